@@ -1,0 +1,1 @@
+"""Sub-commands of ``gam``; one module each, see :mod:`gam.cli`."""

@@ -1,0 +1,12 @@
+"""``gam gws``: placeholder until its issue lands."""
+
+from __future__ import annotations
+
+
+def register(sub) -> None:
+    p = sub.add_parser("gws", help="(not yet implemented)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    raise SystemExit("gam gws: not implemented yet")

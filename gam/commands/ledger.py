@@ -1,0 +1,19 @@
+"""``gam ledger collate RESULTS_DIR``: collate the notebooks' ledger parts."""
+
+from __future__ import annotations
+
+
+def register(sub) -> None:
+    p = sub.add_parser("ledger", help="collate the reproduction ledger")
+    p.add_argument("action", choices=["collate"])
+    p.add_argument("results_dir", nargs="?", default="results")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..ledger import collate
+
+    df = collate(args.results_dir)
+    counts = df["status"].value_counts().to_dict()
+    print(f"ledger: {len(df)} rows -> {args.results_dir}/ledger.csv, ledger.md  {counts}")
+    return 0
