@@ -1,12 +1,66 @@
-"""``gam gws``: placeholder until its issue lands."""
+"""``gam gws CONFIG.toml [--model L1|Linf] [--listing] [--json]``: grasp wrench space quality.
+
+Prints the corrected ε (signed, torques about the configured reference — the chip's centre of
+mass by default — no jitter) for the subspaces FxFyFz, TxTyTz, FzTyTz, FzTxTy and the full 6-D
+set ("all"), with the failure direction of each; ``--listing`` adds Listing A.1's three printed
+values under its own labels (its "FzTxTy" holds rows Ty, Tz, Fz). Keys name axes in the order
+Fx, Fy, Fz, Tx, Ty, Tz. A bad config exits 2 with a message naming the file and the field.
+"""
 
 from __future__ import annotations
 
+import json
+
+from ..grasp import LISTING_KEYS, SUBSPACES, WRENCH_MODELS, evaluate, listing_values, load_grasp
+from ..io import jsonable
+
 
 def register(sub) -> None:
-    p = sub.add_parser("gws", help="(not yet implemented)")
+    p = sub.add_parser(
+        "gws", help="ε-metric of a grasp configuration (thesis §3.3)",
+        description="Grasp wrench space quality of a grasp configuration (data/grasps/*.toml): "
+        "the signed ε-metric (N) per subspace and in 6-D, the failure directions, and "
+        "optionally the values Listing A.1 prints for the same grasp.")
+    p.add_argument("config", metavar="CONFIG.toml", help="grasp configuration (data/grasps/README.md)")
+    p.add_argument("--model", choices=WRENCH_MODELS, default=None,
+                   help="wrench model: L1 (union) or Linf (Minkowski sum); default: the config's")
+    p.add_argument("--listing", action="store_true",
+                   help="also give Listing A.1's three printed values (its own labels)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=run)
 
 
+def result(cfg, model=None, listing=False) -> dict:
+    """The CLI's JSON document for a loaded config."""
+    ev = evaluate(cfg, model=model)
+    out = {"epsilon": {k: ev["epsilon"][k] for k in SUBSPACES},
+           "failure_direction": {k: ev["failure_direction"][k] for k in SUBSPACES}}
+    if listing:
+        out["listing"] = {k: v for k, v in listing_values(cfg, model=model).items()}
+    return out
+
+
+def _fmt_dir(d) -> str:
+    return "—" if d is None else "(" + ", ".join(f"{round(v, 3) + 0.0:+.3f}" for v in d) + ")"
+
+
 def run(args) -> int:
-    raise SystemExit("gam gws: not implemented yet")
+    cfg = load_grasp(args.config)
+    doc = result(cfg, model=args.model, listing=args.listing)
+    if args.json:
+        print(json.dumps(jsonable(doc), indent=2))
+        return 0
+    model = args.model or cfg.wrench_model
+    print(f"{cfg.name} ({cfg.status}) — {args.config}")
+    print(f"  {cfg.k} contacts, tilt {cfg.tilt * 180 / 3.141592653589793:g} deg, mu {cfg.mu:g}, "
+          f"{cfg.n_rays} rays, force bound {cfg.force_bound:g} N, {model}, "
+          f"torques about the {'centre of mass' if cfg.torque_reference == 'com' else 'centroid'}"
+          f"{', suction' if cfg.suction else ''}")
+    print(f"  {'subspace':<9} {'epsilon (N)':>12}  failure direction")
+    for k in SUBSPACES:
+        print(f"  {k:<9} {doc['epsilon'][k]:>12.6f}  {_fmt_dir(doc['failure_direction'][k])}")
+    if args.listing:
+        print("  Listing A.1 (centroid torques, |distance|; its 'FzTxTy' holds rows Ty, Tz, Fz):")
+        for k in LISTING_KEYS:
+            print(f"  {k:<9} {doc['listing'][k]:>12.6f}")
+    return 0

@@ -1,12 +1,95 @@
-"""``gam trials``: placeholder until its issue lands."""
+"""``gam trials pull FILE.csv`` and ``gam trials placement FILE.csv``: trial statistics (§4.1–4.2).
+
+Bad files raise :class:`gam.errors.InputError` (file, row, column); gam/cli.py turns it into one
+line on stderr and exit status 2.
+"""
 
 from __future__ import annotations
 
+import json
+
+from ..errors import InputError
+
 
 def register(sub) -> None:
-    p = sub.add_parser("trials", help="(not yet implemented)")
-    p.set_defaults(func=run)
+    p = sub.add_parser("trials", help="statistics of pull-test and placement CSVs (thesis §4.1–4.2)",
+                       description="Validate a trial CSV (schemas in data/README.md) and print "
+                       "its statistics.")
+    tsub = p.add_subparsers(dest="trials_command", metavar="KIND")
+    tsub.required = True
+    pp = tsub.add_parser("pull", help="per-trial peak force, displacement at peak, torque; mean ± sd")
+    pp.add_argument("file", help="pull CSV: gripper,trial,sample,displacement_mm,force_N")
+    pp.add_argument("--lever-mm", type=float, default=2.5,
+                    help="lever arm of the pull about the centre of mass, mm (§4.1: 2.5)")
+    pp.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    pp.set_defaults(func=run)
+    pl = tsub.add_parser("placement", help="RMS, median, quartiles, range, pass/fail, bootstrap CIs")
+    pl.add_argument("file", help="placement CSV: gripper,trial,x_error_mm,y_error_mm,theta_error_deg")
+    pl.add_argument("--position-tol-mm", type=float, default=0.4,
+                    help="requirement on |x|, |y|, mm (§3.1.2: ±400 µm)")
+    pl.add_argument("--rotation-tol-deg", type=float, default=1.0,
+                    help="requirement on |θ|, deg (§3.1.2: ±1°)")
+    pl.add_argument("--bootstrap", type=int, default=2000, metavar="B",
+                    help="bootstrap resamples for the RMS confidence intervals (0: none)")
+    pl.add_argument("--seed", type=int, default=0, help="bootstrap seed")
+    pl.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    pl.set_defaults(func=run)
+
+
+def _positive(value: float, name: str) -> None:
+    if not value > 0:
+        raise InputError(f"must be positive, got {value}", field=name)
+
+
+def _records(df):
+    return df.to_dict(orient="records")
 
 
 def run(args) -> int:
-    raise SystemExit("gam trials: not implemented yet")
+    import pandas as pd
+
+    from ..io import jsonable
+    from ..trials import schemas, stats
+
+    if args.trials_command == "pull":
+        _positive(args.lever_mm, "--lever-mm")
+        df = schemas.load_pull(args.file)
+        trials = stats.pull_trials(df, lever=args.lever_mm * 1e-3)
+        summary = stats.pull_summary(trials)
+        out = {"file": args.file, "lever_mm": args.lever_mm,
+               "trials": _records(trials), "summary": _records(summary)}
+    else:
+        _positive(args.position_tol_mm, "--position-tol-mm")
+        _positive(args.rotation_tol_deg, "--rotation-tol-deg")
+        if args.bootstrap < 0:
+            raise InputError(f"must be ≥ 0, got {args.bootstrap}", field="--bootstrap")
+        df = schemas.load_placement(args.file)
+        req = stats.Requirement(position=args.position_tol_mm * 1e-3,
+                                rotation_deg=args.rotation_tol_deg)
+        summary = stats.placement_summary(df)
+        if args.bootstrap:
+            ci = stats.rms_intervals(df, n_resamples=args.bootstrap, seed=args.seed)
+            summary = summary.merge(ci[["gripper", "axis", "ci_low", "ci_high"]],
+                                    on=["gripper", "axis"], how="left")
+        passes = stats.pass_summary(stats.pass_fail(df, req))
+        out = {"file": args.file, "position_tol_mm": args.position_tol_mm,
+               "rotation_tol_deg": args.rotation_tol_deg, "bootstrap": args.bootstrap,
+               "seed": args.seed, "summary": _records(summary), "pass_fail": _records(passes)}
+    if args.json:
+        print(json.dumps(jsonable(out), indent=2))
+        return 0
+    with pd.option_context("display.width", 200, "display.max_columns", 40,
+                           "display.float_format", "{:.6g}".format):
+        if args.trials_command == "pull":
+            print(f"{args.file}: pull tests, lever {args.lever_mm:g} mm")
+            print(trials.to_string(index=False))
+            print()
+            print(summary.to_string(index=False))
+        else:
+            print(f"{args.file}: placement errors (RMS about the target; quartiles linear)")
+            print(summary.to_string(index=False))
+            print()
+            print(f"pass/fail: |x|, |y| ≤ {args.position_tol_mm:g} mm and |θ| ≤ "
+                  f"{args.rotation_tol_deg:g} deg")
+            print(passes.to_string(index=False))
+    return 0

@@ -1,0 +1,275 @@
+"""Placement-outcome model: turn emulated places into placement errors (§3.1, §4.2).
+
+Per placement and gripper design (parameters in ``data/machines/placement_model.toml``):
+
+    x = b_x + U(−p, p) + N(0, σ_d),   y = b_y + U(−p, p) + N(0, σ_d)
+    θ = b_θ + U(−θ_p, θ_p) + N(0, σ_θ)
+
+- ``p`` — lateral play: how far the chip can sit off-centre in the gripper when it is
+  released, per side. For grippers with stoppers it is the stopper clearance of
+  ``data/grasps/<design>.toml``; a gripper without stoppers keeps the pick's offset, bounded by
+  the capture range. Uniform: nothing in the pocket prefers a position.
+- ``θ_p`` — rotational play of a square chip of side ``s`` in a square pocket of side
+  ``s + 2p``: the largest θ with (s/2)(cos θ + sin θ) ≤ s/2 + p, i.e.
+  θ_p = asin((1 + 2p/s)/√2) − 45° (≈ 2p/s rad for small p); 0 when the design has no pocket
+  (``rotation_pocket = false``) — then only the release term acts.
+- release from height ``h`` (0.5 mm, §4.2): the chip falls for t_f = √(2h/g); a lateral
+  velocity (sd ``v_r``) and spin rate (sd ``ω_r``) left by the vacuum release give
+  σ_d = v_r t_f and σ_θ = ω_r t_f.
+- ``b`` — systematic offsets (0 unless a mechanism is known).
+
+Closed forms: RMS_x² = b_x² + p²/3 + σ_d², RMS_θ² = b_θ² + θ_p²/3 + σ_θ²
+(:func:`predicted_rms`). Draws are seeded (``numpy.random.default_rng([seed, gripper
+index])``), so a campaign is reproducible and each gripper's stream is independent of the
+others'. Output is placement CSV in the contract's schema
+(gripper, trial, x_error_mm, y_error_mm, theta_error_deg).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import InputError
+
+GRIPPERS = ("surface", "three_point", "four_point")
+PLACEMENT_COLUMNS = ["gripper", "trial", "x_error_mm", "y_error_mm", "theta_error_deg"]
+G = 9.81
+MM = 1e-3
+
+
+@dataclass(frozen=True)
+class OutcomeModel:
+    """Outcome parameters of one gripper design (SI: m, rad, s).
+
+    Attributes
+    ----------
+    gripper : design name.
+    play : lateral play per side at release, m.
+    rotation_pocket : whether stopper walls bound the chip's rotation (θ_p from ``play``).
+    release_velocity : sd of the lateral velocity at release, m/s.
+    release_rate : sd of the spin rate at release, rad/s.
+    bias : (2,) systematic offset, m.
+    bias_theta : systematic rotation, rad.
+    release_height : drop height, m.
+    chip_size : chip edge, m (square chip).
+    play_source : where ``play`` came from.
+    """
+
+    gripper: str
+    play: float
+    rotation_pocket: bool = True
+    release_velocity: float = 5e-3
+    release_rate: float = math.radians(50.0)
+    bias: tuple = (0.0, 0.0)
+    bias_theta: float = 0.0
+    release_height: float = 0.5e-3
+    chip_size: float = 5e-3
+    play_source: str = ""
+
+    def with_(self, **changes) -> "OutcomeModel":
+        return replace(self, **changes)
+
+    @property
+    def fall_time(self) -> float:
+        """t_f = √(2h/g), s."""
+        return math.sqrt(2.0 * self.release_height / G)
+
+    @property
+    def sigma_drop(self) -> float:
+        """Lateral release scatter σ_d = v_r t_f, m."""
+        return self.release_velocity * self.fall_time
+
+    @property
+    def sigma_theta(self) -> float:
+        """Rotational release scatter σ_θ = ω_r t_f, rad."""
+        return self.release_rate * self.fall_time
+
+    @property
+    def theta_play(self) -> float:
+        """Rotational play θ_p, rad (0 without a pocket)."""
+        return pocket_rotation(self.chip_size, self.play) if self.rotation_pocket else 0.0
+
+
+def pocket_rotation(size: float, play: float) -> float:
+    """Largest rotation (rad) of a square chip of side ``size`` in a pocket of side
+    ``size + 2·play``: asin((1 + 2 play/size)/√2) − π/4, capped at π/4."""
+    r = (1.0 + 2.0 * play / size) / math.sqrt(2.0)
+    return math.pi / 4 if r >= 1.0 else math.asin(r) - math.pi / 4
+
+
+def _num(d, key, file, default):
+    v = d.get(key, default)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise InputError(f"'{key}' must be a number, got {v!r}", file=file, field=key)
+    return float(v)
+
+
+def load_models(path: str | Path, grasp_dir: str | Path | None = None,
+                chip_size: float = 5e-3) -> dict:
+    """{gripper: OutcomeModel} from a placement-model TOML.
+
+    ``play_mm`` missing for a gripper → its ``stopper_clearance`` from
+    ``<grasp_dir>/<gripper>.toml`` (gam.grasp; default ``data/grasps`` beside the TOML's folder).
+    """
+    path = Path(path)
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"invalid TOML: {exc}", file=path) from None
+    h = _num(raw, "release_height_mm", path, 0.5) * MM
+    if h < 0:
+        raise InputError("release_height_mm must be ≥ 0", file=path, field="release_height_mm")
+    defaults = raw.get("defaults", {})
+    gdir = Path(grasp_dir) if grasp_dir is not None else path.parent.parent / "grasps"
+    models = {}
+    for g in GRIPPERS:
+        if g not in raw:
+            continue
+        d = {**defaults, **raw[g]}
+        if "play_mm" in d:
+            play, src = _num(d, "play_mm", path, 0.0) * MM, str(path)
+        else:
+            gpath = gdir / f"{g}.toml"
+            if not gpath.exists():
+                raise InputError(f"[{g}] has no play_mm and {gpath} does not exist", file=path,
+                                 field="play_mm")
+            from ..grasp import load_grasp
+            play, src = float(load_grasp(gpath).stopper_clearance), str(gpath)
+        bias = d.get("bias_mm", [0.0, 0.0])
+        if not (isinstance(bias, list) and len(bias) == 2):
+            raise InputError("bias_mm must be [x, y]", file=path, field=f"{g}.bias_mm")
+        pocket = d.get("rotation_pocket", True)
+        if not isinstance(pocket, bool):
+            raise InputError("rotation_pocket must be true or false", file=path,
+                             field=f"{g}.rotation_pocket")
+        for k in ("release_velocity_mm_s", "release_rate_deg_s"):
+            if _num(d, k, path, 0.0) < 0:
+                raise InputError(f"{k} must be ≥ 0", file=path, field=f"{g}.{k}")
+        if play < 0:
+            raise InputError("play must be ≥ 0", file=path, field=f"{g}.play_mm")
+        models[g] = OutcomeModel(
+            gripper=g, play=play, rotation_pocket=pocket,
+            release_velocity=_num(d, "release_velocity_mm_s", path, 5.0) * MM,
+            release_rate=math.radians(_num(d, "release_rate_deg_s", path, 50.0)),
+            bias=(_num({"v": bias[0]}, "v", path, 0) * MM, _num({"v": bias[1]}, "v", path, 0) * MM),
+            bias_theta=math.radians(_num(d, "bias_deg", path, 0.0)),
+            release_height=h, chip_size=chip_size, play_source=src)
+    if not models:
+        raise InputError(f"no gripper tables ({', '.join(GRIPPERS)})", file=path)
+    return models
+
+
+def predicted_rms(model: OutcomeModel) -> dict:
+    """Closed-form RMS about zero: x_mm, y_mm, theta_deg."""
+    p2 = model.play ** 2 / 3.0
+    sd2 = model.sigma_drop ** 2
+    th2 = model.bias_theta ** 2 + model.theta_play ** 2 / 3.0 + model.sigma_theta ** 2
+    return {"x_mm": math.sqrt(model.bias[0] ** 2 + p2 + sd2) / MM,
+            "y_mm": math.sqrt(model.bias[1] ** 2 + p2 + sd2) / MM,
+            "theta_deg": math.degrees(math.sqrt(th2))}
+
+
+def draw(model: OutcomeModel, n: int, rng) -> np.ndarray:
+    """(n, 3) errors: x (m), y (m), θ (rad)."""
+    if n < 0:
+        raise ValueError("n must be ≥ 0")
+    p, sd = model.play, model.sigma_drop
+    x = model.bias[0] + rng.uniform(-p, p, n) + rng.normal(0.0, sd, n) if n else np.zeros(0)
+    y = model.bias[1] + rng.uniform(-p, p, n) + rng.normal(0.0, sd, n) if n else np.zeros(0)
+    tp = model.theta_play
+    th = model.bias_theta + rng.uniform(-tp, tp, n) + rng.normal(0.0, model.sigma_theta, n) \
+        if n else np.zeros(0)
+    return np.column_stack([x, y, th]).reshape(-1, 3)
+
+
+def _rng(seed: int, gripper: str):
+    idx = GRIPPERS.index(gripper) if gripper in GRIPPERS else len(GRIPPERS)
+    return np.random.default_rng([int(seed), idx])
+
+
+def simulate(model: OutcomeModel, n: int, seed: int = 0, first_trial: int = 1) -> pd.DataFrame:
+    """``n`` placements of one gripper as placement-CSV rows (trials first_trial …)."""
+    e = draw(model, n, _rng(seed, model.gripper))
+    return pd.DataFrame({"gripper": model.gripper,
+                         "trial": np.arange(first_trial, first_trial + n, dtype=np.int64),
+                         "x_error_mm": e[:, 0] / MM, "y_error_mm": e[:, 1] / MM,
+                         "theta_error_deg": np.degrees(e[:, 2])})[PLACEMENT_COLUMNS]
+
+
+def campaign(models: dict, n: int | dict, seed: int = 0) -> pd.DataFrame:
+    """A placement campaign: ``n`` placements per gripper (int, or {gripper: n})."""
+    frames = []
+    for g in GRIPPERS:
+        if g in models:
+            k = n[g] if isinstance(n, dict) else n
+            frames.append(simulate(models[g], int(k), seed))
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=PLACEMENT_COLUMNS)
+
+
+def from_result(result, model: OutcomeModel, seed: int = 0) -> pd.DataFrame:
+    """One placement row per place event of an emulation (trial = order of the places)."""
+    return simulate(model, len(result.places), seed)
+
+
+def write_placement_csv(df: pd.DataFrame, path: str | Path) -> Path:
+    """Write placement rows exactly as data/trials/placement.csv is laid out (atomic)."""
+    from ..io import write_csv
+    return write_csv(df[PLACEMENT_COLUMNS], path)
+
+
+def clearance_sweep(model: OutcomeModel, plays, n: int = 0, seed: int = 0,
+                    position_tol: float = 0.4e-3, rotation_tol_deg: float = 1.0) -> pd.DataFrame:
+    """Predicted RMS (closed form) and, with ``n`` > 0, Monte-Carlo RMS and pass rate against
+    the §3.1.2 requirement (±position_tol, ±rotation_tol_deg) for each play (m)."""
+    rows = []
+    for p in np.asarray(plays, float):
+        m = model.with_(play=float(p))
+        r = predicted_rms(m)
+        row = {"gripper": model.gripper, "play_mm": p / MM, "theta_play_deg":
+               math.degrees(m.theta_play), "rms_x_mm": r["x_mm"], "rms_theta_deg": r["theta_deg"]}
+        if n > 0:
+            e = draw(m, n, _rng(seed, model.gripper))
+            ok = ((np.abs(e[:, 0]) <= position_tol) & (np.abs(e[:, 1]) <= position_tol)
+                  & (np.abs(np.degrees(e[:, 2])) <= rotation_tol_deg))
+            row.update({"mc_rms_x_mm": float(np.sqrt(np.mean(e[:, 0] ** 2))) / MM,
+                        "mc_rms_theta_deg": float(np.degrees(np.sqrt(np.mean(e[:, 2] ** 2)))),
+                        "pass_rate": float(ok.mean())})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def max_play_for_rotation(size: float, rotation: float) -> float:
+    """Largest play (m) whose pocket bound θ_p stays within ``rotation`` (rad):
+    p = (s/2)(cos θ + sin θ − 1), the inverse of :func:`pocket_rotation`."""
+    return 0.5 * size * (math.cos(rotation) + math.sin(rotation) - 1.0)
+
+
+def calibrate(model: OutcomeModel, measured: pd.DataFrame) -> dict:
+    """Release scatter that would make the model's RMS match measured placements (moments).
+
+    With the play fixed by geometry and zero bias, σ_d² = mean(RMS_x², RMS_y²) − p²/3 and
+    σ_θ² = RMS_θ² − θ_p²/3. Returns the implied σ (mm, deg), the release velocity/rate
+    (mm/s, deg/s) and the share of the measured mean square that the play explains.
+    ``measured``: placement rows of this gripper.
+    """
+    x = measured["x_error_mm"].to_numpy() * MM
+    y = measured["y_error_mm"].to_numpy() * MM
+    th = np.radians(measured["theta_error_deg"].to_numpy())
+    ms_xy = 0.5 * (np.mean(x ** 2) + np.mean(y ** 2))
+    ms_th = float(np.mean(th ** 2))
+    play_ms, rot_ms = model.play ** 2 / 3.0, model.theta_play ** 2 / 3.0
+    sd = math.sqrt(max(ms_xy - play_ms, 0.0))
+    st = math.sqrt(max(ms_th - rot_ms, 0.0))
+    tf = model.fall_time
+    return {"gripper": model.gripper, "sigma_drop_mm": sd / MM,
+            "sigma_theta_deg": math.degrees(st),
+            "release_velocity_mm_s": (sd / tf) / MM if tf > 0 else math.nan,
+            "release_rate_deg_s": math.degrees(st / tf) if tf > 0 else math.nan,
+            "play_share_xy": min(play_ms / ms_xy, 1.0) if ms_xy > 0 else math.nan,
+            "play_share_theta": min(rot_ms / ms_th, 1.0) if ms_th > 0 else math.nan}

@@ -1,0 +1,318 @@
+"""Finite-element Kirchhoff plate with C¹ quintic Argyris triangles (scikit-fem).
+
+Weak form (Timoshenko & Woinowsky-Krieger §10, energy of bending):
+
+    ∫ D [(1 − ν) ∇∇w : ∇∇v + ν ∇²w ∇²v] dA = ∫ q v dA.
+
+Argyris DOFs per vertex are u, u_x, u_y, u_xx, u_xy, u_yy and one normal derivative u_n per
+edge midpoint. Along an edge the trace of w is the quintic fixed by (u, u_t, u_tt) at its two
+vertices, and the trace of ∂w/∂n the quartic fixed by (u_n, u_nt) at the vertices plus the
+midpoint u_n. Hence, on an edge of normal x:
+  simply supported  w = 0:           u = u_y = u_yy = 0 at its vertices (Mx = 0 is natural);
+  clamped           w = ∂w/∂x = 0:   also u_x = u_xy = 0 at the vertices and u_n = 0 at midpoints;
+  free              nothing (Mx = Vx = 0 are natural);
+and a point support fixes u at its vertex. Shear forces need third derivatives: scikit-fem's
+``ElementGlobal`` evaluates as many derivatives of the power basis as ``derivatives`` says, so
+the subclass below sets 3 and ``DiscreteField.grad3`` is exact for the quintic (Q is then a
+piecewise quadratic, discontinuous between elements — no projection or recovery needed).
+
+Meshes are structured: node lines in x and y pass through every point support, are graded
+towards the plate edges and the support lines (h_min = 0.4 × mean spacing, so h_min ∝ 1/N for
+the refinement study), and each quadrant's diagonals mirror the others', so a symmetric plate
+gets a symmetric mesh.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError
+from .model import FIELDS, Plate, PlateSolution
+
+GRADING = 0.6  # end spacing = (1 − GRADING) × mean spacing within each segment
+_LATTICE = 4   # sample points per element: the order-4 lattice (15 points, vertices included)
+
+
+def _argyris3():
+    """Argyris element with third derivatives, in element-local scaled coordinates.
+
+    scikit-fem's ``ElementGlobal`` builds each element's basis from monomials x^i y^j
+    (i + j ≤ 5) of the *global* coordinates; for a small element far from the origin these are
+    nearly linearly dependent and the inverted Vandermonde matrix loses most digits (third
+    derivatives of a 1/32-size element at x ≈ a come out wrong by 100 %). Here the monomials
+    are taken in ((x, y) − centroid)/size of each element, which keeps the matrix O(1), and
+    every k-th derivative is rescaled by size^(−k). A fresh instance is returned because the
+    element caches per-mesh data.
+    """
+    import itertools
+
+    from skfem import ElementTriArgyris
+    from skfem.element import DiscreteField
+
+    class ElementTriArgyris3(ElementTriArgyris):
+        derivatives = 3
+
+        def _local(self, mesh):
+            v = mesh.p[:, mesh.t]  # (2, 3, nel)
+            self._c = v.mean(axis=1)
+            e = np.diff(v[:, [0, 1, 2, 0]], axis=1)
+            self._h = np.max(np.hypot(e[0], e[1]), axis=0)
+
+        def _eval_dofs(self, mesh, tind=None):
+            # as ElementGlobal._eval_dofs (skfem 12), with vertices and edge midpoints in the
+            # element's scaled coordinates and each derivative functional rescaled by h^(−k)
+            from skfem.assembly import FacetBasis
+
+            self._local(mesh)
+            if tind is None:
+                tind = np.arange(mesh.t.shape[1])
+            N = len(self._pbasis[()])
+            V = np.zeros((len(tind), N, N))
+            c, h = self._c[:, tind], self._h[tind]
+            vg = np.array([mesh.p[:, mesh.t[k, tind]] for k in range(3)])
+            w = {"v": (vg - c[None]) / h[None, None]}
+            eg = np.array([.5 * (vg[k] + vg[(k + 1) % 3]) for k in range(3)])
+            w["e"] = (eg - c[None]) / h[None, None]
+            n = np.array([vg[k] - vg[(k + 1) % 3] for k in range(3)])
+            n[2] = -n[2]
+            for k in range(3):
+                n[k] = np.array([n[k, 1, :], -n[k, 0, :]])
+                n[k] /= np.linalg.norm(n[k], axis=0)
+            fb = FacetBasis(mesh, mesh.elem(), intorder=0)
+            ix = np.isin(mesh.t2f, mesh.boundary_facets())
+            sortix = np.argsort(mesh.t2f[ix])
+            norms1 = np.vstack((n[:, 0, :][ix][sortix], n[:, 1, :][ix][sortix]))
+            signs = np.sum(norms1 * fb.normals[:, :, 0], axis=0)
+            signs1 = signs.copy()
+            signs1[sortix] = signs
+            n[:, 0, :][ix] *= signs1
+            n[:, 1, :][ix] *= signs1
+            w["n"] = n
+            for itr in range(N):
+                F = {key: (lambda *x, f=self._pbasis[key][itr], s=h ** (-len(key)): f(*x) * s)
+                     for key in self._pbasis}
+                for jtr in range(N):
+                    V[:, jtr, itr] = self.gdof(F, w, jtr)
+            return V
+
+        def _monomials(self, mapping, X, tind):
+            """Derivatives (dx, dy), dx + dy ≤ 3, of the 21 scaled monomials at the points:
+            {(dx, dy): (21, nel, nqp)}, cached because gbasis is called once per basis function."""
+            key = (X.tobytes(), tind.tobytes())
+            if getattr(self, "_mkey", None) == key:
+                return self._mono
+            h = self._h[tind][:, None]
+            x = (mapping.F(X, tind=tind) - self._c[:, tind][:, :, None]) / h[None]
+            xp = [np.ones_like(x[0])]
+            yp = [np.ones_like(x[1])]
+            for _ in range(self.maxdeg):
+                xp.append(xp[-1] * x[0])
+                yp.append(yp[-1] * x[1])
+            exps = [(i, j) for i in range(self.maxdeg + 1) for j in range(self.maxdeg + 1)
+                    if i + j <= self.maxdeg]  # the order of ElementGlobal._pbasis_init
+            mono = {}
+            for dx in range(4):
+                for dy in range(4 - dx):
+                    vals = []
+                    for i, j in exps:
+                        if i < dx or j < dy:
+                            vals.append(np.zeros_like(x[0]))
+                            continue
+                        cx = np.prod(np.arange(i - dx + 1, i + 1)) if dx else 1
+                        cy = np.prod(np.arange(j - dy + 1, j + 1)) if dy else 1
+                        vals.append(cx * cy * xp[i - dx] * yp[j - dy] / h ** (dx + dy))
+                    mono[(dx, dy)] = np.array(vals)
+            self._mkey, self._mono = key, mono
+            return mono
+
+        def gbasis(self, mapping, X, i, tind=None):
+            if tind is None:
+                tind = np.arange(mapping.mesh.t.shape[1])
+            if self.V is None:
+                self._pbasis_init(self.maxdeg, self.dim, self.derivatives, self.tensorial_basis)
+                self.V = np.linalg.inv(self._eval_dofs(mapping.mesh))
+            Vi = self.V[tind][:, :, i]  # (nel, 21): coefficients of basis function i
+            mono = self._monomials(mapping, X, np.asarray(tind))
+            cache = {d: np.einsum("en,nep->ep", Vi, m) for d, m in mono.items()}
+            U = []
+            for k in range(self.derivatives + 1):
+                arr = np.zeros((self.dim,) * k + cache[(0, 0)].shape)
+                for diff in itertools.product(range(self.dim), repeat=k):
+                    arr[diff] = cache[(diff.count(0), diff.count(1))]
+                U.append(arr)
+            return (DiscreteField(value=U[0], grad=U[1], hess=U[2], grad3=U[3]),)
+
+    return ElementTriArgyris3()
+
+
+def node_lines(length: float, breaks, n: int, grading: float = GRADING) -> np.ndarray:
+    """Node coordinates on [0, length] with ~``n`` intervals, nodes at every break point,
+    clustered towards the segment ends by s − c sin(2πs)/(2π)."""
+    pts = np.unique(np.concatenate([[0.0, length], np.asarray(breaks, float)]))
+    pts = pts[(pts >= 0) & (pts <= length)]
+    keep = np.concatenate([[True], np.diff(pts) > 1e-9 * length])
+    pts = pts[keep]
+    seg = np.diff(pts)
+    counts = np.maximum(2, np.round(n * seg / length).astype(int))
+    out = [pts[:1]]
+    for x0, L, k in zip(pts[:-1], seg, counts):
+        s = np.linspace(0, 1, k + 1)[1:]
+        out.append(x0 + L * (s - grading * np.sin(2 * np.pi * s) / (2 * np.pi)))
+    x = np.concatenate(out)
+    x[-1] = length
+    return x
+
+
+def structured_mesh(plate: Plate, n: int, grading: float = GRADING):
+    """A MeshTri of about n × n cells (× 2 triangles), nodes on every point support."""
+    from skfem import MeshTri
+
+    if n < 2:
+        raise InputError(f"mesh density must be ≥ 2, got {n}", field="mesh")
+    px = [p[0] for p in plate.points]
+    py = [p[1] for p in plate.points]
+    xs = node_lines(plate.a, px, n, grading)
+    ys = node_lines(plate.b, py, max(2, int(round(n * plate.b / plate.a))), grading)
+    nx, ny = len(xs), len(ys)
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    p = np.vstack([X.ravel(), Y.ravel()])
+    idx = np.arange(nx * ny).reshape(nx, ny)
+    i, j = np.meshgrid(np.arange(nx - 1), np.arange(ny - 1), indexing="ij")
+    i, j = i.ravel(), j.ravel()
+    v00, v10, v01, v11 = idx[i, j], idx[i + 1, j], idx[i, j + 1], idx[i + 1, j + 1]
+    # mirror the diagonal direction across the plate's centre lines
+    xc = 0.5 * (xs[i] + xs[i + 1]) < 0.5 * plate.a
+    yc = 0.5 * (ys[j] + ys[j + 1]) < 0.5 * plate.b
+    main = xc == yc  # diagonal v00–v11 in the lower-left and upper-right quadrants
+    t1 = np.where(main, [v00, v10, v11], [v00, v10, v01])
+    t2 = np.where(main, [v00, v11, v01], [v10, v11, v01])
+    return MeshTri(p, np.hstack([t1, t2]))
+
+
+def _constrained_dofs(basis, mesh, plate: Plate) -> tuple[np.ndarray, np.ndarray]:
+    """(all constrained DOFs, the u DOFs of point supports in plate.points order)."""
+    p = mesh.p
+    tol = 1e-9 * max(plate.a, plate.b)
+    nd = basis.nodal_dofs  # rows: u, u_x, u_y, u_xx, u_xy, u_yy
+    fd = basis.facet_dofs[0]
+    fix = []
+    edges = ((0, 0, 0.0), (1, 0, plate.a), (2, 1, 0.0), (3, 1, plate.b))
+    for k, axis, val in edges:
+        kind = plate.edges[k]
+        if kind == "F":
+            continue
+        on = np.abs(p[axis] - val) < tol
+        if axis == 0:  # edge x = const: tangent y
+            rows = [0, 2, 5] if kind == "S" else [0, 1, 2, 4, 5]
+        else:
+            rows = [0, 1, 3] if kind == "S" else [0, 1, 2, 3, 4]
+        fix.append(nd[rows][:, on].ravel())
+        if kind == "C":
+            mid = p[:, mesh.facets].mean(axis=1)
+            fix.append(fd[np.abs(mid[axis] - val) < tol])
+    pts = []
+    for (x, y) in plate.points:
+        d = np.hypot(p[0] - x, p[1] - y)
+        v = int(np.argmin(d))
+        if d[v] > tol:
+            raise RuntimeError("point support is not a mesh vertex")  # node_lines guarantees it
+        pts.append(nd[0, v])
+    fix.append(np.array(pts, dtype=int))
+    return np.unique(np.concatenate(fix)).astype(int), np.array(pts, dtype=int)
+
+
+def _lattice(order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Reference points (2, P) of the order-``order`` triangle lattice and its sub-triangles."""
+    ij = [(i, j) for j in range(order + 1) for i in range(order + 1 - j)]
+    X = np.array(ij, float).T / order
+    index = {v: k for k, v in enumerate(ij)}
+    tri = []
+    for j in range(order):
+        for i in range(order - j):
+            tri.append((index[(i, j)], index[(i + 1, j)], index[(i, j + 1)]))
+            if i + j + 1 < order:
+                tri.append((index[(i + 1, j)], index[(i + 1, j + 1)], index[(i, j + 1)]))
+    return X, np.array(tri)
+
+
+def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution:
+    """Solve ``plate`` with Argyris triangles on a structured mesh of density ``mesh``.
+
+    Fields are sampled on the order-4 lattice of every element (vertices and edges included),
+    so maxima include boundary and corner values. Reactions come from the residual K u − f at
+    the constrained u DOFs (point supports) and from 2|Mxy| at supported corners.
+    """
+    from skfem import Basis, BilinearForm, LinearForm, asm, condense, solve
+    from scipy.sparse import diags
+    from skfem.helpers import dd, ddot, trace
+
+    m = structured_mesh(plate, mesh, grading)
+    elem = _argyris3()
+    basis = Basis(m, elem, intorder=8)
+    D, nu, q = plate.D, plate.nu, plate.q
+
+    @BilinearForm
+    def bending(u, v, _):
+        return D * ((1 - nu) * ddot(dd(u), dd(v)) + nu * trace(dd(u)) * trace(dd(v)))
+
+    @LinearForm
+    def load(v, _):
+        return q * v
+
+    K = asm(bending, basis)
+    f = asm(load, basis)
+    fixed, point_dofs = _constrained_dofs(basis, m, plate)
+    # Argyris DOFs mix w, its slopes and curvatures, whose scales differ by powers of h: a
+    # symmetric diagonal (Jacobi) scaling keeps the condensed system well conditioned.
+    scale = 1.0 / np.sqrt(np.abs(K.diagonal()))
+    S = diags(scale)
+    us = solve(*condense(S @ K @ S, scale * f, D=fixed))
+    u = scale * us
+    if not np.all(np.isfinite(u)):
+        raise InputError("the finite-element system is singular: the plate is a mechanism",
+                         field="edges")
+    residual = K @ u - f
+    # reaction resisting the load = −(K u − f) at the supports
+    point_reactions = -residual[point_dofs]
+    total = -float(np.sum(residual[basis.nodal_dofs[0][np.isin(basis.nodal_dofs[0], fixed)]]))
+
+    Xr, sub = _lattice(_LATTICE)
+    sb = Basis(m, elem, quadrature=(Xr, np.ones(Xr.shape[1])))
+    U = sb.interpolate(u)
+    H, G3 = U.hess, U.grad3
+    xy = sb.global_coordinates().value  # (2, nelem, P)
+    wxx, wyy, wxy = H[0, 0], H[1, 1], H[0, 1]
+    wxxx, wxyy, wxxy, wyyy = G3[0, 0, 0], G3[0, 1, 1], G3[0, 0, 1], G3[1, 1, 1]
+    fields = {
+        "w": U.value,
+        "Mx": -D * (wxx + nu * wyy),
+        "My": -D * (wyy + nu * wxx),
+        "Mxy": -D * (1 - nu) * wxy,
+        "Qx": -D * (wxxx + wxyy),
+        "Qy": -D * (wxxy + wyyy),
+        "Vx": -D * (wxxx + (2 - nu) * wxyy),
+        "Vy": -D * (wyyy + (2 - nu) * wxxy),
+    }
+    nel, P = xy.shape[1], xy.shape[2]
+    tri = (sub[None, :, :] + P * np.arange(nel)[:, None, None]).reshape(-1, 3)
+    fields = {k: np.asarray(fields[k]).ravel() for k in FIELDS}
+    x, y = xy[0].ravel(), xy[1].ravel()
+
+    from .series import corner_forces_from_twist
+
+    corners = corner_forces_from_twist(plate, x, y, fields["Mxy"], fields["w"])
+    for (px, py), r in zip(plate.points, point_reactions):
+        for i, (cx, cy) in enumerate(plate.corners):
+            if np.hypot(px - cx, py - cy) < 1e-9 * plate.a:
+                corners[i] = r
+    return PlateSolution(plate=plate, method="fem", x=x, y=y, fields=fields,
+                         corner_forces=corners, point_reactions=point_reactions,
+                         total_reaction=total, triangles=tri,
+                         info={"mesh": mesh, "n_dofs": int(basis.N), "n_elements": int(nel),
+                               "h_min": float(_h_min(m)), "grading": grading})
+
+
+def _h_min(m) -> float:
+    """Shortest mesh edge (m)."""
+    e = m.p[:, m.facets]
+    return float(np.min(np.hypot(*(e[:, 0] - e[:, 1]))))

@@ -1,0 +1,223 @@
+"""Analytic plate solutions: Navier (SSSS) and Lévy (two opposite edges simply supported).
+
+Lévy (Timoshenko & Woinowsky-Krieger 1959, §30 and §44–46): with x = 0, a simply supported,
+
+    w = w_strip(x) + Σ_m Y_m(y) sin(α_m x),   α_m = mπ/a,  m = 1, 3, 5, ...
+
+where w_strip = q (x⁴ − 2a x³ + a³ x)/(24 D) is the simply supported strip, summed in closed
+form, and Y_m solves Y'''' − 2α²Y'' + α⁴Y = 0 with the y-edge conditions applied to the total
+W_m = c_m + Y_m (c_m = 4 q a⁴ /(π⁵ D m⁵) the strip's sine coefficient). Y_m is written in the
+decaying exponentials e^{−αy}, αy e^{−αy}, e^{−α(b−y)}, α(b−y) e^{−α(b−y)}, which never overflow
+and give a well-conditioned 4 × 4 system for every m. The strip carries the whole slowly
+converging part of the shear force (Qx = q (a/2 − x)), so the series of Q and V converge
+(terms ~ m⁻² only within ~a/m of the y-edges, exponentially elsewhere) instead of the
+Navier double series' m⁻¹ n⁻¹-like brute force.
+
+Navier: w = Σ_{m,n odd} 16 q /(π⁶ D m n (m²/a² + n²/b²)²) sin sin (Timoshenko §28), kept as
+the textbook cross-check and for the benchmark of series convergence.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError
+from .model import FIELDS, Plate, PlateSolution
+
+_SIGN_CORNER = np.array([1.0, -1.0, -1.0, 1.0])  # corner force = s_c · 2 Mxy (see corner_forces)
+
+
+def _edge_rows(kind: str, nu: float) -> list[np.ndarray]:
+    """Boundary condition rows r (over derivative orders 0..3, in units of α^k) with
+    Σ_k r_k W^(k) = 0, for a y-edge of type ``kind``."""
+    if kind == "S":  # w = 0 and My = 0  ->  W = 0, W'' = 0
+        return [np.array([1.0, 0, 0, 0]), np.array([0, 0, 1.0, 0])]
+    if kind == "C":  # w = 0, ∂w/∂y = 0
+        return [np.array([1.0, 0, 0, 0]), np.array([0, 1.0, 0, 0])]
+    # free: My = 0 -> W'' − ν α² W = 0;  Vy = 0 -> W''' − (2 − ν) α² W' = 0
+    return [np.array([-nu, 0, 1.0, 0]), np.array([0, -(2.0 - nu), 0, 1.0])]
+
+
+def _basis(eta: np.ndarray, beta: np.ndarray) -> np.ndarray:
+    """Derivatives k = 0..3 (in units of α^k) of the four homogeneous solutions at η = αy.
+
+    eta : (M, P) values of α y; beta : (M, 1) values of α b. Returns (4 [k], 4 [function], M, P).
+    """
+    e1 = np.exp(-eta)
+    u = beta - eta
+    e3 = np.exp(-u)
+    one = np.ones_like(eta)
+    phi1 = [e1, -e1, e1, -e1]
+    phi2 = [eta * e1, (1 - eta) * e1, (eta - 2) * e1, (3 - eta) * e1]
+    phi3 = [e3 * one, e3, e3, e3]
+    phi4 = [u * e3, -(1 - u) * e3, (u - 2) * e3, -(3 - u) * e3]
+    return np.array([[f[k] for f in (phi1, phi2, phi3, phi4)] for k in range(4)])
+
+
+def levy_coefficients(plate: Plate, n_terms: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(m, α_m, A) with A (M, 4) the coefficients of Y_m in the exponential basis (m of W)."""
+    a, b = plate.a, plate.b
+    m = 2 * np.arange(n_terms) + 1.0
+    alpha = m * np.pi / a
+    c = 4.0 * plate.q * a ** 4 / (np.pi ** 5 * plate.D * m ** 5)
+    beta = (alpha * b)[:, None]
+    B0 = _basis(np.zeros_like(beta), beta)[..., 0]  # (4k, 4f, M) at y = 0
+    B1 = _basis(beta.copy(), beta)[..., 0]          # at y = b
+    rows = _edge_rows(plate.edges[2], plate.nu) + _edge_rows(plate.edges[3], plate.nu)
+    where = (B0, B0, B1, B1)
+    A = np.zeros((len(m), 4, 4))
+    rhs = np.zeros((len(m), 4))
+    for i, (r, B) in enumerate(zip(rows, where)):
+        A[:, i, :] = np.einsum("k,kfm->mf", r, B)
+        rhs[:, i] = -r[0]  # the strip part contributes c_m to W only (k = 0), per unit c_m
+    coef = np.linalg.solve(A, rhs[..., None])[..., 0] * c[:, None]
+    return m, alpha, coef
+
+
+def _levy_fields(plate: Plate, x: np.ndarray, y: np.ndarray, n_terms: int) -> dict:
+    """Fields on the tensor grid x (nx) × y (ny); arrays (ny, nx), SI."""
+    m, alpha, coef = levy_coefficients(plate, n_terms)
+    eta = alpha[:, None] * y[None, :]
+    B = _basis(eta, (alpha * plate.b)[:, None])  # (4k, 4f, M, ny)
+    # Y^(k)(y) = α^k Σ_f coef_f φ_f^(k): (4, M, ny)
+    Yk = np.einsum("mf,kfmy->kmy", coef, B) * alpha[None, :, None] ** np.arange(4)[:, None, None]
+    S = np.sin(alpha[:, None] * x[None, :])  # (M, nx)
+    C = np.cos(alpha[:, None] * x[None, :])
+    q, D, nu, a = plate.q, plate.D, plate.nu, plate.a
+    al = alpha[None, :]
+
+    def ser(k, trig, power=0, sign=1.0):
+        return sign * (Yk[k].T * al ** power) @ trig
+
+    w1 = q / (24 * D) * (x ** 4 - 2 * a * x ** 3 + a ** 3 * x)
+    w1xx = q / (2 * D) * (x ** 2 - a * x)
+    w1xxx = q / (2 * D) * (2 * x - a)
+    w = w1[None, :] + ser(0, S)
+    wxx = w1xx[None, :] - ser(0, S, 2)
+    wyy = ser(2, S)
+    wxy = ser(1, C, 1)
+    wxxx = w1xxx[None, :] - ser(0, C, 3)
+    wxyy = ser(2, C, 1)
+    wxxy = -ser(1, S, 2)
+    wyyy = ser(3, S)
+    return {
+        "w": w,
+        "Mx": -D * (wxx + nu * wyy),
+        "My": -D * (wyy + nu * wxx),
+        "Mxy": -D * (1 - nu) * wxy,
+        "Qx": -D * (wxxx + wxyy),
+        "Qy": -D * (wxxy + wyyy),
+        "Vx": -D * (wxxx + (2 - nu) * wxyy),
+        "Vy": -D * (wyyy + (2 - nu) * wxxy),
+    }
+
+
+_SWAP = {"w": "w", "Mx": "My", "My": "Mx", "Mxy": "Mxy", "Qx": "Qy", "Qy": "Qx", "Vx": "Vy", "Vy": "Vx"}
+
+
+def levy(plate: Plate, n_terms: int = 200, n_grid: int = 101) -> PlateSolution:
+    """Lévy series solution sampled on an ``n_grid`` × ``n_grid`` grid (edges included).
+
+    Requires two opposite edges simply supported and no point supports; if only the y-edges
+    are simply supported the transposed plate is solved and the fields are mapped back.
+    """
+    if not plate.is_levy():
+        raise InputError(f"no Lévy solution for edges {plate.edges!r} with {len(plate.points)} "
+                         "point support(s): needs two opposite edges simply supported and no "
+                         "points (use the finite-element method)", field="method")
+    if n_terms < 1 or n_grid < 3:
+        raise InputError("n_terms must be ≥ 1 and n_grid ≥ 3", field="n_terms")
+    x = np.linspace(0.0, plate.a, n_grid)
+    y = np.linspace(0.0, plate.b, n_grid)
+    if plate.edges[:2] == "SS":
+        f = _levy_fields(plate, x, y, n_terms)
+    else:  # transpose: solve the plate with x and y exchanged
+        from dataclasses import replace
+
+        tp = replace(plate, a=plate.b, b=plate.a, edges=plate.edges[2:] + plate.edges[:2])
+        ft = _levy_fields(tp, y, x, n_terms)  # (nx, ny) in the original axes
+        f = {_SWAP[k]: v.T for k, v in ft.items()}
+    X, Y = np.meshgrid(x, y)
+    fields = {k: f[k].ravel() for k in FIELDS}
+    corners = corner_forces_from_twist(plate, X.ravel(), Y.ravel(), fields["Mxy"], fields["w"])
+    sol = PlateSolution(plate=plate, method="series", x=X.ravel(), y=Y.ravel(), fields=fields,
+                        corner_forces=corners, point_reactions=np.zeros(0), total_reaction=np.nan,
+                        info={"n_terms": n_terms, "n_grid": n_grid, "grid_shape": X.shape})
+    return _with_total(sol, edge_reaction_total(sol) + float(np.sum(corners)))
+
+
+def _with_total(sol: PlateSolution, total: float) -> PlateSolution:
+    from dataclasses import replace
+
+    return replace(sol, total_reaction=float(total))
+
+
+def corner_forces_from_twist(plate: Plate, x, y, Mxy, w) -> np.ndarray:
+    """Concentrated corner forces (N, positive resisting the load) R = ±2 Mxy at corners where
+    w = 0 is imposed by an adjacent supported edge; zero at a corner between two free edges.
+
+    The sign follows from ∮ ∂M_nt/∂s ds around the rectangle: R = 2Mxy at (0,0) and (a,b),
+    −2Mxy at (a,0) and (0,b).
+    """
+    from .model import CORNER_EDGES
+
+    out = np.zeros(4)
+    for i, (cx, cy) in enumerate(plate.corners):
+        e1, e2 = CORNER_EDGES[i]
+        if plate.edges[e1] == "F" and plate.edges[e2] == "F":
+            continue
+        d = np.hypot(x - cx, y - cy)
+        near = d <= d.min() + 1e-9 * plate.a
+        out[i] = _SIGN_CORNER[i] * 2.0 * float(np.mean(Mxy[near]))
+    return out
+
+
+def edge_reaction_total(sol: PlateSolution) -> float:
+    """∫ (−V_n) ds over the supported edges (N), from boundary samples (Simpson/trapezoid)."""
+    p = sol.plate
+    tol = 1e-9 * max(p.a, p.b)
+    total = 0.0
+    specs = ((0, sol.x, 0.0, "Vx", -1.0, sol.y), (1, sol.x, p.a, "Vx", 1.0, sol.y),
+             (2, sol.y, 0.0, "Vy", -1.0, sol.x), (3, sol.y, p.b, "Vy", 1.0, sol.x))
+    for k, coord, val, name, nsign, s in specs:
+        if p.edges[k] == "F":
+            continue
+        on = np.abs(coord - val) < tol
+        ss, vv = s[on], sol.fields[name][on]
+        order = np.argsort(ss, kind="stable")
+        ss, vv = ss[order], vv[order]
+        # average coincident samples (FEM elements share boundary points)
+        us, inv = np.unique(np.round(ss / max(p.a, p.b), 12), return_inverse=True)
+        vm = np.bincount(inv, weights=vv) / np.bincount(inv)
+        total += float(np.trapezoid(-nsign * vm, us * max(p.a, p.b)))
+    return total
+
+
+def navier(plate: Plate, n_terms: int, x: np.ndarray, y: np.ndarray) -> dict:
+    """Navier double sine series (SSSS), ``n_terms`` odd terms in each direction, at points
+    (x, y); returns w, Mx, My, Mxy, Qx, Qy (SI). Converges fast for w, slowly for Q."""
+    if plate.edges != "SSSS" or plate.points:
+        raise InputError("the Navier solution needs all edges simply supported", field="edges")
+    a, b, q, D, nu = plate.a, plate.b, plate.q, plate.D, plate.nu
+    k = 2 * np.arange(n_terms) + 1.0
+    am, bn = k * np.pi / a, k * np.pi / b
+    coef = 16 * q / (np.pi ** 6 * D * k[:, None] * k[None, :]
+                     * ((k[:, None] / a) ** 2 + (k[None, :] / b) ** 2) ** 2)
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    sx, cx = np.sin(np.outer(x, am)), np.cos(np.outer(x, am))
+    sy, cy = np.sin(np.outer(y, bn)), np.cos(np.outer(y, bn))
+
+    def s(fx, fy, c):
+        return np.einsum("pm,mn,pn->p", fx, c, fy)
+
+    lap = -(am[:, None] ** 2 + bn[None, :] ** 2)
+    wxx = s(sx, sy, -coef * am[:, None] ** 2)
+    wyy = s(sx, sy, -coef * bn[None, :] ** 2)
+    return {
+        "w": s(sx, sy, coef),
+        "Mx": -D * (wxx + nu * wyy),
+        "My": -D * (wyy + nu * wxx),
+        "Mxy": -D * (1 - nu) * s(cx, cy, coef * am[:, None] * bn[None, :]),
+        "Qx": -D * s(cx, sy, coef * lap * am[:, None]),
+        "Qy": -D * s(sx, cy, coef * lap * bn[None, :]),
+    }

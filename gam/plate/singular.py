@@ -1,0 +1,142 @@
+"""Singular shear forces: detection by mesh refinement, and finite substitutes.
+
+Kirchhoff theory makes Q unbounded next to a point support (Q ~ 1/r in the interior) and at
+some corners (e.g. clamped–free). A finite-element maximum there is not a property of the
+plate but of the mesh: it grows without bound as the mesh is refined. We therefore solve on a
+sequence of meshes whose smallest element h_min halves each time, and fit the growth
+max|X| ∝ h_min^(−p) near every candidate point (plate corners and point supports). A
+quantity is *singular* if its local maximum near any candidate grows with p > ``RATE_SINGULAR``;
+it is then reported as ``None`` with its rate, and replaced by two finite numbers:
+
+* the maximum of |X| over the plate at distance ≥ ``radius`` from the singular points (default
+  the plate thickness t: within about t of a concentrated support Kirchhoff theory itself does
+  not apply, the load spreads through the thickness), and
+* the support reactions, which stay finite.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .fem import fem
+from .model import Plate, PlateSolution
+
+QUANTITIES = ("w", "Mx", "My", "Qx", "Qy", "Vx", "Vy")
+# A regular quantity's maximum changes by well under 1 % per halving with Argyris elements;
+# 0.1 means 7 % growth per halving. Logarithmic moment singularities (M ~ ln r at an interior
+# point support) grow by a constant per halving, which also shows up as p of order 0.1–0.3.
+RATE_SINGULAR = 0.1
+LOCAL_RADIUS = 2.0  # × h_min
+
+
+@dataclass(frozen=True)
+class RefinementStudy:
+    """Maxima of each quantity on a refinement sequence.
+
+    ``h_min`` (m) per mesh; ``global_max[name]`` (SI, per mesh); ``local_max[name]`` (meshes ×
+    candidates) maxima within ``local_radius`` × h_min of each candidate point ``candidates`` (k, 2);
+    ``rates[name]`` the growth exponent p of the worst candidate between the two finest
+    meshes; ``singular`` the names with p > RATE_SINGULAR; ``singular_points[name]`` their
+    candidate indices; ``far_max[name]`` (per mesh) the maximum at distance ≥ ``radius`` from the
+    singular points; ``solutions`` the solutions themselves (finest last).
+    """
+
+    plate: Plate
+    meshes: tuple
+    h_min: np.ndarray
+    candidates: np.ndarray
+    local_radius: float
+    radius: float
+    global_max: dict
+    local_max: dict
+    rates: dict
+    singular: tuple
+    singular_points: dict
+    far_max: dict
+    solutions: tuple = field(repr=False, default=())
+
+    @property
+    def finest(self) -> PlateSolution:
+        return self.solutions[-1]
+
+    def table(self):
+        """Long table: mesh, h_min_mm, quantity, coefficient of the global maximum, and of the
+        maximum at distance ≥ radius from singular points."""
+        import pandas as pd
+
+        rows = []
+        p = self.plate
+        for i, n in enumerate(self.meshes):
+            for name in QUANTITIES:
+                rows.append({"mesh": n, "h_min_mm": self.h_min[i] * 1e3, "quantity": name,
+                             "max_coefficient": self.global_max[name][i] / p.scale(name),
+                             "far_max_coefficient": self.far_max[name][i] / p.scale(name),
+                             "rate_p": self.rates[name],
+                             "singular": name in self.singular})
+        return pd.DataFrame(rows)
+
+
+def candidate_points(plate: Plate) -> np.ndarray:
+    """Corners and point supports: where Kirchhoff solutions can be singular (k, 2) in m."""
+    pts = [tuple(c) for c in plate.corners]
+    pts += [p for p in plate.points if p not in pts]
+    return np.array(pts, float)
+
+
+def growth_rate(h: np.ndarray, values: np.ndarray) -> float:
+    """p in values ∝ h^(−p) from the last two entries (0 if values do not grow)."""
+    h, v = np.asarray(h, float), np.abs(np.asarray(values, float))
+    if len(h) < 2 or v[-2] <= 0 or v[-1] <= 0:
+        return 0.0
+    return float(np.log(v[-1] / v[-2]) / np.log(h[-2] / h[-1]))
+
+
+def refinement_study(plate: Plate, meshes=(8, 16, 32), radius: float | None = None,
+                     local_radius: float | None = None) -> RefinementStudy:
+    """Solve ``plate`` on each mesh density in ``meshes`` and classify singular quantities.
+
+    radius : exclusion distance for the finite substitute (m); default the thickness t.
+    local_radius : radius of the neighbourhood of each candidate point, in units of the mesh's
+        h_min; default ``LOCAL_RADIUS`` (the first ring of elements). Shrinking it with the mesh
+        makes a regular quantity's local maximum converge to its value at the point, while a
+        singular one grows as h_min^(−p).
+    """
+    meshes = tuple(int(n) for n in meshes)
+    radius = plate.t if radius is None else float(radius)
+    local_radius = LOCAL_RADIUS if local_radius is None else float(local_radius)
+    cand = candidate_points(plate)
+    sols = tuple(fem(plate, mesh=n) for n in meshes)
+    h = np.array([s.info["h_min"] for s in sols])
+    gmax = {q: np.array([s.max_abs(q) for s in sols]) for q in QUANTITIES}
+    lmax = {}
+    for q in QUANTITIES:
+        rows = []
+        for s in sols:
+            d = np.hypot(s.x[:, None] - cand[None, :, 0], s.y[:, None] - cand[None, :, 1])
+            vals = np.abs(s.fields[q])[:, None] * (d <= local_radius * s.info["h_min"])
+            rows.append(vals.max(axis=0))
+        lmax[q] = np.array(rows)
+    rates, spoints = {}, {}
+    for q in QUANTITIES:
+        r = np.array([growth_rate(h, lmax[q][:, k]) for k in range(len(cand))])
+        # a local maximum that is tiny compared with the plate's maximum is round-off growth
+        big = lmax[q][-1] > 1e-3 * gmax[q][-1]
+        r = np.where(big, r, 0.0)
+        rates[q] = max(float(r.max()), growth_rate(h, gmax[q]))
+        spoints[q] = tuple(int(k) for k in np.flatnonzero(r > RATE_SINGULAR))
+    singular = tuple(q for q in QUANTITIES if rates[q] > RATE_SINGULAR)
+    far = {}
+    for q in QUANTITIES:
+        out = []
+        for s in sols:
+            keep = np.ones(s.x.shape, bool)
+            for k in spoints[q]:
+                keep &= np.hypot(s.x - cand[k, 0], s.y - cand[k, 1]) >= radius
+            out.append(float(np.max(np.abs(s.fields[q][keep]))) if keep.any() else np.nan)
+        far[q] = np.array(out)
+    return RefinementStudy(plate=plate, meshes=meshes, h_min=h, candidates=cand,
+                           local_radius=local_radius, radius=radius, global_max=gmax,
+                           local_max=lmax, rates=rates, singular=singular,
+                           singular_points=spoints, far_max=far, solutions=sols)

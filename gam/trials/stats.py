@@ -1,0 +1,275 @@
+"""Statistics of the Chapter 4 trials: pull-test peaks (§4.1, Table 4.1) and placement errors
+(§4.2, Figures 4.4–4.7), with bootstrap intervals and a permutation test.
+
+Conventions: RMS = sqrt(mean(e²)) about the target (zero), not about the mean — placement bias
+counts as error, as in the thesis. Quartiles use NumPy's default linear interpolation (the
+same as matplotlib's box plots). sd uses ddof = 1.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import pandas as pd
+from scipy import stats as sst
+
+from .schemas import GRIPPERS
+
+#: axis -> (placement CSV column, unit)
+PLACEMENT_AXES = {"x": ("x_error_mm", "mm"), "y": ("y_error_mm", "mm"),
+                  "theta": ("theta_error_deg", "deg")}
+
+
+def _order(df: pd.DataFrame) -> pd.DataFrame:
+    """Rows in the compendium's gripper order (surface, three_point, four_point)."""
+    key = df["gripper"].map({g: i for i, g in enumerate(GRIPPERS)})
+    return df.assign(_k=key).sort_values(["_k"], kind="stable").drop(columns="_k").reset_index(drop=True)
+
+
+# --------------------------------------------------------------------------------------------
+# pull tests
+
+def pull_trials(df: pd.DataFrame, lever: float = 2.5e-3) -> pd.DataFrame:
+    """Per trial: peak force (N), displacement at the (first) peak (mm), torque = peak × lever.
+
+    ``lever`` in metres (§4.1: 2.5 mm from the centre of mass); the torque column is in N·mm,
+    the unit the thesis quotes.
+    """
+    rows = []
+    for (g, t), s in df.groupby(["gripper", "trial"], sort=True):
+        s = s.sort_values("sample", kind="stable")
+        f = s["force_N"].to_numpy()
+        i = int(np.argmax(f))
+        rows.append({"gripper": g, "trial": int(t), "n_samples": len(s),
+                     "peak_force_N": float(f[i]),
+                     "displacement_at_peak_mm": float(s["displacement_mm"].iloc[i]),
+                     "torque_N_mm": float(f[i] * lever * 1e3)})
+    return _order(pd.DataFrame(rows))
+
+
+def pull_summary(trials: pd.DataFrame) -> pd.DataFrame:
+    """Mean ± sd (ddof 1) over trials, per gripper."""
+    rows = []
+    for g, s in trials.groupby("gripper", sort=False):
+        row = {"gripper": g, "n_trials": len(s)}
+        for col in ("peak_force_N", "displacement_at_peak_mm", "torque_N_mm"):
+            name, unit = col.rsplit("_", 1) if col != "torque_N_mm" else ("torque", "N_mm")
+            v = s[col].to_numpy(float)
+            row[f"{name}_mean_{unit}"] = float(v.mean())
+            row[f"{name}_sd_{unit}"] = float(v.std(ddof=1)) if len(v) > 1 else math.nan
+        rows.append(row)
+    return _order(pd.DataFrame(rows))
+
+
+def percent_difference(epsilon: float, force: float, base: str = "experimental") -> float:
+    """100 (ε − F)/F (``base="experimental"``) or 100 (ε − F)/ε (``base="epsilon"``), in %."""
+    if base == "experimental":
+        return 100.0 * (epsilon - force) / force
+    if base == "epsilon":
+        return 100.0 * (epsilon - force) / epsilon
+    raise ValueError(f"base must be 'experimental' or 'epsilon', not {base!r}")
+
+
+def implied_peak(epsilon: float, pct: float, base: str = "experimental") -> float:
+    """The experimental peak F for which :func:`percent_difference` (ε, F) = pct."""
+    p = pct / 100.0
+    return epsilon / (1.0 + p) if base == "experimental" else epsilon * (1.0 - p)
+
+
+def implied_epsilon(force: float, pct: float, base: str = "experimental") -> float:
+    """The ε for which :func:`percent_difference` (ε, F) = pct."""
+    p = pct / 100.0
+    return force * (1.0 + p) if base == "experimental" else force / (1.0 - p)
+
+
+# --------------------------------------------------------------------------------------------
+# placement accuracy
+
+def rms(x) -> float:
+    """Root mean square about zero."""
+    x = np.asarray(x, float)
+    return float(np.sqrt(np.mean(x * x)))
+
+
+def describe(x) -> dict:
+    """n, RMS, mean, sd, median, quartiles, range and max |e| of one sample."""
+    x = np.asarray(x, float)
+    q1, med, q3 = np.percentile(x, [25, 50, 75])
+    return {"n": int(x.size), "rms": rms(x), "mean": float(x.mean()),
+            "sd": float(x.std(ddof=1)) if x.size > 1 else math.nan,
+            "median": float(med), "q1": float(q1), "q3": float(q3),
+            "min": float(x.min()), "max": float(x.max()), "max_abs": float(np.abs(x).max())}
+
+
+def placement_summary(df: pd.DataFrame) -> pd.DataFrame:
+    """One row per (gripper, axis) with :func:`describe`'s statistics and the unit."""
+    rows = []
+    for g, s in df.groupby("gripper", sort=False):
+        for axis, (col, unit) in PLACEMENT_AXES.items():
+            rows.append({"gripper": g, "axis": axis, "unit": unit, **describe(s[col])})
+    return _order(pd.DataFrame(rows))
+
+
+@dataclass(frozen=True)
+class Requirement:
+    """Placement requirement of §3.1.2: ±400 µm from the target and ±1° rotation."""
+    position: float = 0.4e-3        # m
+    rotation_deg: float = 1.0       # deg
+
+    @property
+    def position_mm(self) -> float:
+        return self.position * 1e3
+
+
+def pass_fail(df: pd.DataFrame, req: Requirement = Requirement()) -> pd.DataFrame:
+    """Per placement: |x|, |y| within ±position and |θ| within ±rotation (bounds inclusive)."""
+    out = df[["gripper", "trial"]].copy()
+    out["x_pass"] = df["x_error_mm"].abs() <= req.position_mm
+    out["y_pass"] = df["y_error_mm"].abs() <= req.position_mm
+    out["theta_pass"] = df["theta_error_deg"].abs() <= req.rotation_deg
+    out["position_pass"] = out["x_pass"] & out["y_pass"]
+    out["pass"] = out["position_pass"] & out["theta_pass"]
+    return _order(out)
+
+
+def pass_summary(pf: pd.DataFrame) -> pd.DataFrame:
+    """Per gripper: number of placements passing each requirement and overall."""
+    rows = []
+    for g, s in pf.groupby("gripper", sort=False):
+        rows.append({"gripper": g, "n": len(s), "n_pass_x": int(s["x_pass"].sum()),
+                     "n_pass_y": int(s["y_pass"].sum()), "n_pass_theta": int(s["theta_pass"].sum()),
+                     "n_pass": int(s["pass"].sum()), "pass_rate": float(s["pass"].mean()),
+                     "all_pass": bool(s["pass"].all())})
+    return _order(pd.DataFrame(rows))
+
+
+def min_failures(lo: float, hi: float, median: float, rms_value: float, n: int, tol: float) -> int:
+    """Fewest of n errors outside ±tol that any sample with this range, median and RMS can have.
+
+    Lower bounds, each necessary: a range end beyond ±tol is a failing trial; a median beyond
+    ±tol puts half the sample beyond it; and since every value is at most M = max(|lo|, |hi|)
+    in magnitude, k failures and n − k passes give n·rms² ≤ k M² + (n − k) tol².
+    """
+    k = int(abs(lo) > tol) + int(abs(hi) > tol)
+    if abs(median) > tol:
+        k = max(k, n - (n + 1) // 2 + (1 if n % 2 else 0))
+    M2 = max(lo * lo, hi * hi)
+    excess = n * (rms_value ** 2 - tol ** 2)
+    if excess > 0 and M2 > tol * tol:
+        k = max(k, math.ceil(excess / (M2 - tol * tol) - 1e-12))
+    return min(k, n)
+
+
+def _rms_stat(x, axis=-1):
+    return np.sqrt(np.mean(np.asarray(x) ** 2, axis=axis))
+
+
+def bootstrap_rms_ci(x, n_resamples: int = 9999, seed: int = 0, level: float = 0.95,
+                     method: str = "BCa") -> tuple[float, float]:
+    """Bootstrap confidence interval for the RMS of ``x`` (scipy.stats.bootstrap, seeded).
+
+    BCa by default (it corrects the percentile interval's bias and skew, which matter at N = 10);
+    ``method="percentile"`` is also accepted. A constant sample gives a zero-width interval.
+    """
+    x = np.asarray(x, float)
+    if x.size < 2 or np.all(x == x[0]):
+        r = rms(x)
+        return r, r
+    res = sst.bootstrap((x,), _rms_stat, n_resamples=n_resamples, vectorized=True, axis=-1,
+                        confidence_level=level, method=method, rng=np.random.default_rng(seed))
+    lo, hi = res.confidence_interval
+    return float(lo), float(hi)
+
+
+def rms_intervals(df: pd.DataFrame, n_resamples: int = 9999, seed: int = 0,
+                  level: float = 0.95, method: str = "BCa") -> pd.DataFrame:
+    """RMS and its bootstrap interval per (gripper, axis); one seed per cell, derived from ``seed``."""
+    rows = []
+    for i, (g, s) in enumerate(df.groupby("gripper", sort=False)):
+        for j, (axis, (col, unit)) in enumerate(PLACEMENT_AXES.items()):
+            lo, hi = bootstrap_rms_ci(s[col], n_resamples, seed + 10 * i + j, level, method)
+            rows.append({"gripper": g, "axis": axis, "unit": unit, "n": len(s),
+                         "rms": rms(s[col]), "ci_low": lo, "ci_high": hi, "level": level})
+    return _order(pd.DataFrame(rows))
+
+
+@lru_cache(maxsize=8)
+def _splits(n_total: int, n_a: int) -> np.ndarray:
+    """All index sets of size n_a from range(n_total), (C(n_total, n_a), n_a)."""
+    return np.array(list(itertools.combinations(range(n_total), n_a)), dtype=np.intp)
+
+
+def mse_permutation_test(a, b, max_splits: int = 2_000_000, n_resamples: int = 99_999,
+                         seed: int = 0) -> dict:
+    """One-sided permutation test of H1: mean(a²) < mean(b²) (a: candidate, b: other).
+
+    Statistic mean(b²) − mean(a²) = RMS_b² − RMS_a²; under H0 the two grippers' errors are
+    exchangeable, so every split of the pooled sample into groups of n_a and n_b is equally
+    likely. Up to ``max_splits`` splits (C(20, 10) = 184 756 at N = 10) all are enumerated —
+    exact, no seed, no normality assumption; beyond that ``n_resamples`` seeded random splits
+    (scipy.stats.permutation_test). The p-value counts the observed split.
+    """
+    a2, b2 = np.asarray(a, float) ** 2, np.asarray(b, float) ** 2
+    na, nb = a2.size, b2.size
+    observed = float(b2.mean() - a2.mean())
+    n_splits = math.comb(na + nb, na)
+    if n_splits <= max_splits:
+        pooled = np.concatenate([a2, b2])
+        sa = pooled[_splits(na + nb, na)].sum(axis=1)
+        stat = (pooled.sum() - sa) / nb - sa / na
+        # ties within rounding count as "at least as extreme"
+        tol = 1e-12 * max(1.0, float(np.abs(pooled).max()))
+        p = float(np.mean(stat >= observed - tol))
+        exact = True
+    else:
+        res = sst.permutation_test((a2, b2), lambda u, v, axis: np.mean(v, axis=axis) - np.mean(u, axis=axis),
+                                   permutation_type="independent", vectorized=True,
+                                   n_resamples=n_resamples, alternative="greater",
+                                   rng=np.random.default_rng(seed))
+        p, exact = float(res.pvalue), False
+    return {"statistic": observed, "p_value": p, "n_splits": n_splits, "exact": exact}
+
+
+def mann_whitney_abs(a, b) -> float:
+    """One-sided Mann–Whitney U p-value for |a| stochastically smaller than |b| (a check)."""
+    return float(sst.mannwhitneyu(np.abs(a), np.abs(b), alternative="less").pvalue)
+
+
+def holm(pvalues) -> np.ndarray:
+    """Holm–Bonferroni adjusted p-values (family-wise error control)."""
+    p = np.asarray(pvalues, float)
+    order = np.argsort(p, kind="stable")
+    m = p.size
+    adj = np.maximum.accumulate((m - np.arange(m)) * p[order])
+    out = np.empty(m)
+    out[order] = np.minimum(adj, 1.0)
+    return out
+
+
+def compare_grippers(df: pd.DataFrame, candidate: str = "four_point",
+                     others=("three_point", "surface"), alpha: float = 0.05) -> pd.DataFrame:
+    """Is ``candidate``'s error smaller than each other's, per axis? (§4.2's conclusion)
+
+    One row per (axis, other): the two RMS, the exact permutation p-value on squared errors,
+    its Holm adjustment over all rows (the family of claims tested together), a Mann–Whitney
+    check on |e|, and whether the Holm-adjusted p is below ``alpha``.
+    """
+    rows = []
+    a_all = df[df["gripper"] == candidate]
+    for axis, (col, unit) in PLACEMENT_AXES.items():
+        for o in others:
+            a, b = a_all[col].to_numpy(), df.loc[df["gripper"] == o, col].to_numpy()
+            t = mse_permutation_test(a, b)
+            rows.append({"axis": axis, "unit": unit, "candidate": candidate, "other": o,
+                         "n_candidate": a.size, "n_other": b.size,
+                         "rms_candidate": rms(a), "rms_other": rms(b),
+                         "ms_difference": t["statistic"], "p_permutation": t["p_value"],
+                         "p_mann_whitney": mann_whitney_abs(a, b)})
+    out = pd.DataFrame(rows)
+    out["p_holm"] = holm(out["p_permutation"])
+    out["significant"] = out["p_holm"] < alpha
+    return out

@@ -1,0 +1,203 @@
+"""Signed ε-metric (thesis §2.3.4, eq. 2.18) against closed forms and invariances."""
+
+import math
+
+import numpy as np
+import pytest
+
+from gam.errors import InputError
+from gam.quality import analyse, axes_key, epsilon, epsilon_batch, parse_axes
+from gam.wrenches import grasp_wrench_set
+
+RNG = np.random.default_rng(3)
+
+
+def _w(P, rows):
+    """Embed points P (M, d) in the given rows of a 6×M wrench set."""
+    W = np.zeros((6, P.shape[0]))
+    W[list(rows)] = P.T
+    return W
+
+
+def test_cross_polytope_6d():
+    W = np.hstack([np.eye(6), -np.eye(6)])
+    q = analyse(W)
+    assert q.epsilon == pytest.approx(1 / math.sqrt(6), rel=1e-12)
+    assert q.volume == pytest.approx(2 ** 6 / math.factorial(6), rel=1e-12)
+    assert q.dim == 6
+    assert np.allclose(np.abs(q.failure_direction), 1 / math.sqrt(6))
+
+
+def test_scaled_cross_polytope_in_subspace():
+    P = np.vstack([np.diag([1.0, 2.0, 4.0]), -np.diag([1.0, 2.0, 4.0])])
+    # facet plane x/1 + y/2 + z/4 = 1: distance 1/sqrt(1 + 1/4 + 1/16)
+    assert epsilon(_w(P, [2, 4, 5]), "FzTyTz") == pytest.approx(1 / math.sqrt(1.3125), rel=1e-12)
+
+
+def _two_contact_pair(mu):
+    """Contacts at (∓a, 0, 0), horizontal inward normals ±x, 4 rays, F = 1, R = a."""
+    a = 1e-3
+    p = np.array([[-a, 0, 0], [a, 0, 0]])
+    return grasp_wrench_set(p, 0.0, mu, 4, 1.0, reference="com", R=a)
+
+
+@pytest.mark.parametrize("mu", [0.2, 0.5, 1.0])
+def test_hand_derived_two_contact_case(mu):
+    # By hand: force rays c(±1, ±μ, 0), c(±1, 0, ±μ), c = 1/sqrt(1+μ²): a prism |x| ≤ c,
+    # |y| + |z| ≤ cμ, so ε = c·min(1, μ/√2). Torques about the midpoint: Tx ≡ 0 → flat → 0.
+    W = _two_contact_pair(mu)
+    c = 1 / math.sqrt(1 + mu ** 2)
+    assert epsilon(W, "FxFyFz") == pytest.approx(c * min(1, mu / math.sqrt(2)), rel=1e-12)
+    assert np.allclose(W[3], 0)
+    assert epsilon(W, "TxTyTz") == 0.0
+    assert epsilon(W) == 0.0
+    q = analyse(W, "TxTyTz")
+    assert q.dim == 2 and q.volume == 0.0 and np.allclose(np.abs(q.failure_direction), [1, 0, 0])
+
+
+@pytest.mark.parametrize("P", [
+    np.c_[RNG.standard_normal((20, 2)), np.full(20, 0.7)],           # plane off the origin
+    np.c_[RNG.standard_normal((20, 2)), np.zeros(20)],                # plane through origin
+    np.outer(np.linspace(-1, 1, 9), [1.0, 2.0, -1.0]),               # a line
+    np.ones((5, 3)),                                                  # one point, repeated
+    np.zeros((4, 3)),                                                 # the origin only
+    np.eye(3),                                                        # 3 points < d + 1
+])
+def test_rank_deficient_sets_give_exactly_zero(P):
+    W = _w(P, [0, 1, 2])
+    assert epsilon(W, "FxFyFz") == 0.0
+    assert epsilon_batch(W[None], "FxFyFz")[0] == 0.0
+
+
+def test_rank_deficient_6d_set_and_flat_after_rotation():
+    Q, _ = np.linalg.qr(RNG.standard_normal((6, 6)))
+    P = RNG.standard_normal((40, 5)) @ Q[:5]          # a tilted 5-D hyperplane through 0
+    assert epsilon(P.T) == 0.0
+
+
+def test_thin_but_full_set_is_positive():
+    P = np.vstack([np.eye(3), -np.eye(3)]) * [1, 1, 1e-6]
+    assert epsilon(_w(P, [0, 1, 2]), "FxFyFz") == pytest.approx(1 / math.sqrt(2 + 1e12), rel=1e-9)
+
+
+def test_origin_outside_is_negative_most_violated_facet():
+    cube = np.array([[x, y, z] for x in (1, 3) for y in (-1, 1) for z in (-1, 1)], float)
+    assert epsilon(_w(cube, [0, 1, 2]), "FxFyFz") == pytest.approx(-1.0, rel=1e-12)
+    # square [1,2]² in 2-D: distance to the origin is √2 (a corner), the most violated
+    # facet offset is 1: the documented value is −1 (a lower bound on the distance).
+    sq = np.array([[1, 1], [1, 2], [2, 1], [2, 2]], float)
+    q = analyse(_w(sq, [2, 5]), "FzTz")
+    assert q.epsilon == pytest.approx(-1.0, rel=1e-12)
+    assert np.allclose(np.abs(q.failure_direction), [1, 0]) or np.allclose(np.abs(q.failure_direction), [0, 1])
+
+
+def test_origin_on_boundary_is_exactly_zero():
+    cube = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float) * 0.3
+    assert epsilon(_w(cube, [0, 1, 2]), "FxFyFz") == 0.0
+    tri = np.array([[0, -1], [0, 1], [1, 0]], float)   # origin on an edge, 2-D
+    assert epsilon(_w(tri, [0, 1]), "FxFy") == 0.0
+
+
+def test_failure_direction_attains_epsilon():
+    P = RNG.standard_normal((30, 3)) + [0.2, 0, 0]
+    q = analyse(_w(P, [0, 3, 5]), "FxTxTz")
+    assert np.linalg.norm(q.failure_direction) == pytest.approx(1)
+    # support of the hull in that direction equals ε; no facet plane is closer
+    assert (P @ q.failure_direction).max() == pytest.approx(q.epsilon, rel=1e-9)
+    assert np.all(-q.offsets >= q.epsilon - 1e-12)
+
+
+def test_one_axis_interval():
+    W = _w(np.array([[-0.5], [2.0]]), [2])
+    assert epsilon(W, "Fz") == pytest.approx(0.5)
+    assert epsilon(_w(np.array([[0.5], [2.0]]), [2]), "Fz") == pytest.approx(-0.5)
+
+
+def test_permutation_invariance():
+    P = RNG.standard_normal((25, 6))
+    W = P.T
+    e = epsilon(W)
+    assert epsilon(W[:, RNG.permutation(25)]) == pytest.approx(e, rel=1e-10)
+    assert epsilon(W, "TzFzTy") == pytest.approx(epsilon(W, "FzTyTz"), rel=1e-10)
+
+
+def _rotz(phi):
+    c, s = math.cos(phi), math.sin(phi)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+
+
+@pytest.mark.parametrize("axes", ["FxFyFz", "TxTyTz", "FzTxTy", "FzTz", "FxFyTz", None])
+def test_epsilon_invariant_under_rotating_layout_about_z(axes):
+    # Rotating the contacts about ẑ (through the centre of mass) rotates every force and torque
+    # by Rz, so subspaces closed under Rz keep ε. A non-vertical tilt makes the tangent frames
+    # rotate with the layout (vertical normals fall back to fixed x̂, ŷ).
+    p = RNG.uniform(-2.5e-3, 2.5e-3, (4, 3))
+    p[:, 2] = 0.25e-3
+    args = dict(angle=np.deg2rad(-65), mu=0.3, n_rays=8, force=-0.75, suction=-0.75)
+    e0 = epsilon(grasp_wrench_set(p, **args), axes)
+    for phi in [0.3, 1.0, 2.5]:
+        e1 = epsilon(grasp_wrench_set(p @ _rotz(phi).T, **args), axes)
+        assert e1 == pytest.approx(e0, rel=1e-9, abs=1e-12)
+
+
+def test_rotation_changes_a_subspace_that_is_not_closed_under_rz():
+    # FzTyTz mixes Tx into Ty under rotation: the invariance test above is discriminating.
+    p = np.array([[2.2, 2.2, 0.25], [-2.2, 2.0, 0.25], [1.0, -2.3, 0.25]]) * 1e-3
+    args = dict(angle=np.deg2rad(-65), mu=0.3, n_rays=8, force=-0.75, suction=-0.75)
+    e0 = epsilon(grasp_wrench_set(p, **args), "FzTyTz")
+    e1 = epsilon(grasp_wrench_set(p @ _rotz(1.0).T, **args), "FzTyTz")
+    assert abs(e1 - e0) > 1e-4
+
+
+def test_batch_matches_single_including_flat():
+    p = RNG.uniform(-2.5e-3, 2.5e-3, (6, 4, 3))
+    p[:, :, 2] = 0.25e-3
+    Ws = grasp_wrench_set(p, np.deg2rad(-90), 0.3, 4, -0.75, suction=-0.75)
+    Ws[0, 3:] = 0.0                                     # make one set flat in torque space
+    for axes in ["FxFyFz", "TxTyTz", "FzTyTz", None]:
+        b = epsilon_batch(Ws, axes)
+        assert np.allclose(b, [epsilon(W, axes) for W in Ws], rtol=1e-12, atol=0)
+    assert epsilon_batch(Ws, "TxTyTz")[0] == 0.0
+
+
+def test_parse_axes_and_keys():
+    assert parse_axes(None) == (0, 1, 2, 3, 4, 5)
+    assert parse_axes("FzTyTz") == (2, 4, 5)
+    assert parse_axes(["Ty", "Tz", "Fz"]) == (4, 5, 2)
+    assert axes_key(["Ty", "Tz", "Fz"]) == "FzTyTz"
+    assert axes_key(None) == "all"
+    for bad in ["FzTq", "FzF", "FzFz", ""]:
+        with pytest.raises(InputError):
+            parse_axes(bad)
+
+
+def test_bad_w_shape():
+    with pytest.raises(ValueError):
+        epsilon(np.zeros((3, 5)))
+    with pytest.raises(ValueError):
+        epsilon(np.full((6, 8), np.nan))
+
+
+def test_fast_6d_hull_path_agrees_with_default_qhull():
+    from scipy.spatial import ConvexHull
+    p = RNG.uniform(-2.5e-3, 2.5e-3, (8, 4, 3))
+    p[:, :, 2] = 0.25e-3
+    Ws = grasp_wrench_set(p, np.deg2rad(RNG.uniform(-90, -30, (8, 1))), 0.3, 8, -0.75,
+                          suction=-0.75)
+    for W, e in zip(Ws, epsilon_batch(Ws)):
+        ref = -ConvexHull(W.T, qhull_options="Qt").equations[:, -1].max()
+        assert e == pytest.approx(ref, abs=1e-12) or (e == 0.0 and abs(ref) < 1e-12)
+
+
+def test_3d_epsilon_against_brute_force_facets():
+    # Independent of qhull: every plane through 3 points with all points on one side.
+    from itertools import combinations
+    P = RNG.standard_normal((12, 3)) + [0.3, -0.2, 0.1]
+    T = np.array(list(combinations(range(12), 3)))
+    a, b, c = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
+    n = np.cross(b - a, c - a)
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    off = -(n * a).sum(1)
+    s = P @ n.T + off
+    offs = np.r_[off[(s <= 1e-12).all(0)], -off[(s >= -1e-12).all(0)]]
+    assert epsilon(_w(P, [0, 1, 2]), "FxFyFz") == pytest.approx(-offs.max(), rel=1e-10)
