@@ -24,7 +24,8 @@ import pandas as pd
 from scipy.optimize import brentq
 
 from . import thesis
-from .grasp import LISTING_KEYS, GraspConfig, evaluate, listing_values, replace
+from .grasp import LISTING_KEYS, GraspConfig, evaluate, listing_values, listing_wrench_set, replace
+from .quality import epsilon
 
 #: Half the last printed digit of a 4-decimal value: the rounding tolerance, N.
 ROUNDING_TOL = 5e-5
@@ -258,7 +259,9 @@ def single_parameter_changes(cfg: GraspConfig, target, key="FzTxTy", tol=ROUNDIN
     Rows: the base; every tilt root in ``tilt_window_deg`` (other rays unchanged); the value
     for each ray count in ``rays``; the μ root in [μ, 2μ]; the force bound that scales to it
     (ε is proportional to the force); the Linf model; the other two listing subspaces; the
-    corrected ε with torques about the centre of mass (rows Ty, Tz, Fz).
+    subspace label taken at its word (rows Fz, Tx, Ty of the listing's own wrench set, where the
+    listing computes rows Ty, Tz, Fz under the label "FzTxTy"); the corrected ε with torques about
+    the centre of mass (rows Ty, Tz, Fz).
     """
     base = listing_values(cfg)[key]
     rows = [dict(change="none (recovered config)", parameter="-", setting=float("nan"),
@@ -289,6 +292,10 @@ def single_parameter_changes(cfg: GraspConfig, target, key="FzTxTy", tol=ROUNDIN
         if other != key:
             rows.append(dict(change="subspace", parameter=other, setting=float("nan"),
                              epsilon_N=lv[other]))
+    # the label taken at its word: rows Fz, Tx, Ty of the listing's own wrench set (centroid
+    # torques, same tilt, rays, μ), not the rows [Ty, Tz, Fz] the listing computes under that label
+    rows.append(dict(change="subspace label", parameter="rows Fz,Tx,Ty (listing's wrench set)",
+                     setting=float("nan"), epsilon_N=epsilon(listing_wrench_set(cfg), "FzTxTy")))
     rows.append(dict(change="torque reference", parameter="com (rows Ty,Tz,Fz)",
                      setting=float("nan"),
                      epsilon_N=evaluate(cfg, reference="com", subspaces=("FzTyTz",))["epsilon"]["FzTyTz"]))

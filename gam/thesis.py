@@ -24,9 +24,9 @@ Known departures of the listing, reproduced on purpose:
   qhull throw is decided by the same qhull library (``Qt``, MATLAB's ``convhulln`` default for
   3-D), so borderline-flat sets may differ from MATLAB's build.
 * MATLAB's ``min`` skips NaN (degenerate triangle facets, zero normal); so does the port.
-* Transcription note: line 26 reads ``r = t_pts(c,:) - cen`` with ``cen`` a column, which in
-  MATLAB would broadcast to 3×3; Appendix A.2 and the printed results only make sense for the
-  evident intent ``r = t_pts(c,:)' - cen``, which is what is ported.
+* Transcription note: line 26 reads ``r = t_pts(c,:) - cen`` with ``cen`` a column; taken
+  literally, MATLAB's implicit expansion would make ``r`` a 3×3 matrix, which is not what
+  Appendix A.2 describes. We port the evident intent ``r = t_pts(c,:)' - cen`` (a 3-vector).
 
 Units: t_pts in m, F_norm in N, angle in rad; ε in N (torque rows are divided by R).
 """

@@ -99,8 +99,10 @@ class OutcomeModel:
 def pocket_rotation(size: float, play: float) -> float:
     """Largest rotation (rad) of a square chip of side ``size`` in a pocket of side
     ``size + 2·play``: asin((1 + 2 play/size)/√2) − π/4, capped at π/4."""
+    if play <= 0.0:
+        return 0.0
     r = (1.0 + 2.0 * play / size) / math.sqrt(2.0)
-    return math.pi / 4 if r >= 1.0 else math.asin(r) - math.pi / 4
+    return math.pi / 4 if r >= 1.0 else max(math.asin(r) - math.pi / 4, 0.0)
 
 
 def _num(d, key, file, default):
@@ -273,3 +275,31 @@ def calibrate(model: OutcomeModel, measured: pd.DataFrame) -> dict:
             "release_rate_deg_s": math.degrees(st / tf) if tf > 0 else math.nan,
             "play_share_xy": min(play_ms / ms_xy, 1.0) if ms_xy > 0 else math.nan,
             "play_share_theta": min(rot_ms / ms_th, 1.0) if ms_th > 0 else math.nan}
+
+
+def parameter_table(models: dict) -> pd.DataFrame:
+    """The models' parameters and closed-form RMS, one row per gripper (mm, deg)."""
+    rows = []
+    for g, m in models.items():
+        r = predicted_rms(m)
+        rows.append({"gripper": g, "play_mm": m.play / MM, "rotation_pocket": m.rotation_pocket,
+                     "theta_play_deg": math.degrees(m.theta_play),
+                     "release_height_mm": m.release_height / MM,
+                     "fall_time_ms": 1e3 * m.fall_time,
+                     "sigma_drop_mm": m.sigma_drop / MM,
+                     "sigma_theta_deg": math.degrees(m.sigma_theta),
+                     "rms_x_mm": r["x_mm"], "rms_y_mm": r["y_mm"], "rms_theta_deg": r["theta_deg"],
+                     "play_source": Path(m.play_source).name})
+    return pd.DataFrame(rows)
+
+
+def calibrated(models: dict, measured: pd.DataFrame) -> dict:
+    """Models whose release velocity and rate are set by :func:`calibrate` on ``measured``."""
+    out = {}
+    for g, m in models.items():
+        s = measured[measured["gripper"] == g]
+        if len(s):
+            c = calibrate(m, s)
+            out[g] = m.with_(release_velocity=c["release_velocity_mm_s"] * MM,
+                             release_rate=math.radians(c["release_rate_deg_s"]))
+    return out

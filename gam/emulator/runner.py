@@ -483,29 +483,48 @@ def emulate(blocks, profile: MachineProfile, workspace: Workspace, *, lenient: b
                     continue
                 offsets[int(h)] = z * MM
             elif c == "G28":
+                # Homing, Marlin-style: lift to the safe height if below it, then the XY axes,
+                # then Z, each a rapid segment — so homing never drags the gripper over chips.
                 axes = [i for k, i in _AXIS_INDEX.items() if k in w] or [0, 1, 2]
-                tgt = pos[:]
-                for i in axes:
-                    tgt[i] = pf.home[i]
-                    off[i] = 0.0
                 if all(homed_axes[i] for i in axes):
-                    T = 0.0
-                    for i in axes:
-                        di = abs(tgt[i] - pos[i])
-                        if di > 0.0:
-                            Ti = (2.0 * math.sqrt(di / amax[i]) if di * amax[i] < vmax[i] ** 2
-                                  else di / vmax[i] + vmax[i] / amax[i])
-                            T = max(T, Ti)
-                    vv, aa = vmax, amax
-                    travel_checks(line, pos, tgt, vv, aa)
+                    legs = []
+                    cur = pos[:]
+                    if 2 in axes and cur[2] < safe and any(i < 2 for i in axes):
+                        legs.append([cur[0], cur[1], safe])
+                        cur = legs[-1]
+                    xy = [pf.home[i] if i in axes and i < 2 else cur[i] for i in range(2)]
+                    if xy != cur[:2]:
+                        legs.append([xy[0], xy[1], cur[2]])
+                        cur = legs[-1]
+                    if 2 in axes:
+                        legs.append([cur[0], cur[1], pf.home[2]])
+                    p0 = pos
+                    for p1 in legs:
+                        T = 0.0
+                        for i in range(3):
+                            di = abs(p1[i] - p0[i])
+                            if di > 0.0:
+                                Ti = (2.0 * math.sqrt(di / amax[i]) if di * amax[i] < vmax[i] ** 2
+                                      else di / vmax[i] + vmax[i] / amax[i])
+                                T = max(T, Ti)
+                        travel_checks(line, p0, p1, vmax, amax)
+                        moves.append((line, 0, t, T, p0[0], p0[1], p0[2], p1[0], p1[1], p1[2],
+                                      vmax[0], vmax[1], vmax[2], amax[0], amax[1], amax[2]))
+                        t += T
+                        p0 = p1
                 else:
+                    # first homing: the position before it is unknown; charge homing_time
                     T = pf.homing_time
-                    vv = aa = (0.0, 0.0, 0.0)
-                moves.append((line, 0, t, T, pos[0], pos[1], pos[2], tgt[0], tgt[1], tgt[2],
-                              vv[0], vv[1], vv[2], aa[0], aa[1], aa[2]))
-                t += T
-                pos = tgt
+                    tgt = pos[:]
+                    for i in axes:
+                        tgt[i] = pf.home[i]
+                    moves.append((line, 0, t, T, pos[0], pos[1], pos[2], tgt[0], tgt[1],
+                                  tgt[2], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+                    t += T
+                pos = pos[:]
                 for i in axes:
+                    pos[i] = pf.home[i]
+                    off[i] = 0.0
                     homed_axes[i] = True
                 homed = all(homed_axes)
             elif c == "G90":

@@ -280,11 +280,11 @@ def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution
     sb = Basis(m, elem, quadrature=(Xr, np.ones(Xr.shape[1])))
     U = sb.interpolate(u)
     H, G3 = U.hess, U.grad3
-    xy = sb.global_coordinates().value  # (2, nelem, P)
+    xy = np.array(sb.global_coordinates())  # (2, nelem, P)
     wxx, wyy, wxy = H[0, 0], H[1, 1], H[0, 1]
     wxxx, wxyy, wxxy, wyyy = G3[0, 0, 0], G3[0, 1, 1], G3[0, 0, 1], G3[1, 1, 1]
     fields = {
-        "w": U.value,
+        "w": np.array(U),
         "Mx": -D * (wxx + nu * wyy),
         "My": -D * (wyy + nu * wxx),
         "Mxy": -D * (1 - nu) * wxy,

@@ -92,8 +92,9 @@ class Plate:
                 raise InputError(f"a point support must be (x, y), got {p!r}",
                                  field="points") from None
             if not (-tol <= x <= self.a + tol and -tol <= y <= self.b + tol):
-                raise InputError(f"point support ({x:g}, {y:g}) m lies outside the plate "
-                                 f"0..{self.a:g} × 0..{self.b:g} m", field="points")
+                raise InputError(f"point support ({x * 1e3:g}, {y * 1e3:g}) mm lies outside the "
+                                 f"plate 0..{self.a * 1e3:g} × 0..{self.b * 1e3:g} mm",
+                                 field="points")
             pts.append((min(max(x, 0.0), self.a), min(max(y, 0.0), self.b)))
         if len(set(pts)) != len(pts):
             raise InputError("point supports are repeated", field="points")

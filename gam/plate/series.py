@@ -129,21 +129,45 @@ def levy(plate: Plate, n_terms: int = 200, n_grid: int = 101) -> PlateSolution:
         raise InputError("n_terms must be ≥ 1 and n_grid ≥ 3", field="n_terms")
     x = np.linspace(0.0, plate.a, n_grid)
     y = np.linspace(0.0, plate.b, n_grid)
-    if plate.edges[:2] == "SS":
-        f = _levy_fields(plate, x, y, n_terms)
-    else:  # transpose: solve the plate with x and y exchanged
-        from dataclasses import replace
-
-        tp = replace(plate, a=plate.b, b=plate.a, edges=plate.edges[2:] + plate.edges[:2])
-        ft = _levy_fields(tp, y, x, n_terms)  # (nx, ny) in the original axes
-        f = {_SWAP[k]: v.T for k, v in ft.items()}
+    f = levy_grid(plate, x, y, n_terms)
     X, Y = np.meshgrid(x, y)
     fields = {k: f[k].ravel() for k in FIELDS}
     corners = corner_forces_from_twist(plate, X.ravel(), Y.ravel(), fields["Mxy"], fields["w"])
     sol = PlateSolution(plate=plate, method="series", x=X.ravel(), y=Y.ravel(), fields=fields,
                         corner_forces=corners, point_reactions=np.zeros(0), total_reaction=np.nan,
                         info={"n_terms": n_terms, "n_grid": n_grid, "grid_shape": X.shape})
-    return _with_total(sol, edge_reaction_total(sol) + float(np.sum(corners)))
+    return _with_total(sol, levy_edge_reaction(plate, n_terms) + float(np.sum(corners)))
+
+
+def levy_grid(plate: Plate, x: np.ndarray, y: np.ndarray, n_terms: int = 200) -> dict:
+    """Lévy fields on the tensor grid x × y (m): {name: (ny, nx) array, SI}."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if plate.edges[:2] == "SS":
+        return _levy_fields(plate, x, y, n_terms)
+    from dataclasses import replace
+
+    # only the y-edges are simply supported: solve the plate with x and y exchanged
+    tp = replace(plate, a=plate.b, b=plate.a, edges=plate.edges[2:] + plate.edges[:2])
+    ft = _levy_fields(tp, y, x, n_terms)  # (nx, ny) in the original axes
+    return {_SWAP[k]: v.T for k, v in ft.items()}
+
+
+def levy_edge_reaction(plate: Plate, n_terms: int = 200, n_points: int = 2001) -> float:
+    """∫ (−V_n) ds over the supported edges (N) by Simpson's rule on ``n_points`` per edge."""
+    from scipy.integrate import simpson
+
+    total = 0.0
+    xs = np.linspace(0.0, plate.a, n_points)
+    ys = np.linspace(0.0, plate.b, n_points)
+    for k, (xv, yv, name, sign) in enumerate(((np.array([0.0]), ys, "Vx", -1.0),
+                                              (np.array([plate.a]), ys, "Vx", 1.0),
+                                              (xs, np.array([0.0]), "Vy", -1.0),
+                                              (xs, np.array([plate.b]), "Vy", 1.0))):
+        if plate.edges[k] == "F":
+            continue
+        v = levy_grid(plate, xv, yv, n_terms)[name].ravel()
+        total += float(simpson(-sign * v, x=ys if k < 2 else xs))
+    return total
 
 
 def _with_total(sol: PlateSolution, total: float) -> PlateSolution:

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError
 from .fem import fem
 from .model import Plate, PlateSolution
 
@@ -109,6 +110,10 @@ def refinement_study(plate: Plate, meshes=(8, 16, 32), radius: float | None = No
     cand = candidate_points(plate)
     sols = tuple(fem(plate, mesh=n) for n in meshes)
     h = np.array([s.info["h_min"] for s in sols])
+    if len(h) > 1 and not np.all(h[1:] < 0.95 * h[:-1]):
+        raise InputError(f"meshes {meshes} do not refine the smallest element (h_min = "
+                         f"{', '.join(f'{v * 1e3:.3g}' for v in h)} mm): use a larger mesh "
+                         "density for the refinement study", field="mesh")
     gmax = {q: np.array([s.max_abs(q) for s in sols]) for q in QUANTITIES}
     lmax = {}
     for q in QUANTITIES:

@@ -235,6 +235,10 @@ def reconstruct_pull(peaks: dict[str, float], assumptions: PullAssumptions = Pul
     for g, mean_peak in peaks.items():
         shape = A.shapes[g]
         f_peak = mean_peak * (1 + A.cv_peak * _standardised(rng, A.n_trials))
+        # on the CSV's force resolution, with the last trial absorbing the rounding so that
+        # the mean peak is the target exactly
+        f_peak = np.round(f_peak / res_f) * res_f
+        f_peak[-1] += round((A.n_trials * mean_peak - f_peak.sum()) / res_f) * res_f
         d_peak = shape.d_peak_mm * (1 + A.cv_disp * _standardised(rng, A.n_trials))
         for i in range(A.n_trials):
             k_peak = max(int(round(d_peak[i] / A.step_mm)), 2)

@@ -173,10 +173,11 @@ def bootstrap_rms_ci(x, n_resamples: int = 9999, seed: int = 0, level: float = 0
     """Bootstrap confidence interval for the RMS of ``x`` (scipy.stats.bootstrap, seeded).
 
     BCa by default (it corrects the percentile interval's bias and skew, which matter at N = 10);
-    ``method="percentile"`` is also accepted. A constant sample gives a zero-width interval.
+    ``method="percentile"`` is also accepted. A sample of constant |x| gives a zero-width interval.
     """
     x = np.asarray(x, float)
-    if x.size < 2 or np.all(x == x[0]):
+    a = np.abs(x)
+    if x.size < 2 or np.all(a == a[0]):          # every resample has the same RMS
         r = rms(x)
         return r, r
     res = sst.bootstrap((x,), _rms_stat, n_resamples=n_resamples, vectorized=True, axis=-1,

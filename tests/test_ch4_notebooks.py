@@ -1,0 +1,124 @@
+"""Chapter 4 notebooks, executed on the shipped (reconstructed) data and on a synthetic data set
+whose statistics are known by hand."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from conftest import ROOT, execute_notebook
+
+TABLE = 1e-5   # results tables are written with 6 significant digits (gam.io)
+
+
+def _ledger(results, stem):
+    return pd.read_csv(results / "ledger" / f"{stem}.csv", keep_default_na=False).set_index("id")
+
+
+def test_04_on_shipped_data(executed):
+    res = executed("04_pull_tests")
+    led = _ledger(res, "04_pull_tests")
+    for g in ("three_point", "four_point"):
+        for i in (f"S4.1.{g}.peak", f"T4.1.{g}.peak", f"S4.1.{g}.torque"):
+            assert led.loc[i, "status"] == "reproduced"
+            assert "reconstructed" in led.loc[i, "note"]            # honest about the data
+    # 4.63 % follows from (eps-F)/F with the printed numbers; 10.18 % does not
+    assert led.loc["T4.1.three_point.pct_difference", "status"] == "reproduced"
+    assert led.loc["T4.1.four_point.pct_difference", "status"] == "differs-explained"
+    assert "implies F" in led.loc["T4.1.four_point.pct_difference", "note"]
+    t41 = pd.read_csv(res / "tables" / "ch4_table4_1.csv").set_index("gripper")
+    r = t41.loc["four_point"]
+    assert r.thesis_inputs_pct_vs_experiment_pct == pytest.approx(
+        100 * (r.thesis_epsilon_N - r.thesis_peak_N) / r.thesis_peak_N, rel=TABLE)
+    assert 100 * (r.thesis_epsilon_N - r.implied_peak_vs_experiment_N) / \
+        r.implied_peak_vs_experiment_N == pytest.approx(r.thesis_pct_pct, abs=1e-3)
+    lp = pd.read_csv(res / "tables" / "ch4_pull_resistance_lp.csv")
+    assert (lp["max_pull_N"] > 0).all() and (lp["max_pull_N"] <= lp["force_bound_N"]).all()
+    for ext in ("png", "pdf"):
+        assert (res / "figures" / f"ch4_fig4_3_pull_curves.{ext}").exists()
+
+
+def test_05_on_shipped_data(executed):
+    res = executed("05_placement")
+    led = _ledger(res, "05_placement")
+    rms_ids = [i for i in led.index if "_rms." in i and "repeat" not in i]
+    assert len(rms_ids) == 9 and (led.loc[rms_ids, "status"] == "reproduced").all()
+    rep = led.loc[[i for i in led.index if "y_rms_repeat" in i]]
+    assert (rep["status"] == "differs-explained").all()
+    yr = pd.read_csv(res / "tables" / "ch4_y_rms_paragraphs.csv").set_index("gripper")
+    assert yr["y_paragraph_consistent"].all()
+    # the repeated X values 0.223 and 0.180 mm exceed max |y| of the three-point and surface grasps
+    assert not yr.loc["three_point", "repeated_paragraph_consistent"]
+    assert not yr.loc["surface", "repeated_paragraph_consistent"]
+    assert (yr["repeated_paragraph_rms_mm"] > yr["max_abs_y_mm"]).sum() == 2
+    g = pd.read_csv(res / "tables" / "ch4_guaranteed_failures.csv")
+    assert (g.loc[g["axis"] == "theta", "min_failures_any_consistent_data"] >= 2).all()
+    tests = pd.read_csv(res / "tables" / "ch4_four_point_tests.csv")
+    assert len(tests) == 6 and tests["p_permutation"].between(0, 1).all()
+    for name in ("ch4_fig4_4_x_rms", "ch4_fig4_5_xy_boxes", "ch4_fig4_6_y_rms",
+                 "ch4_fig4_7a_theta_rms", "ch4_fig4_7b_theta_boxes"):
+        assert (res / "figures" / f"{name}.png").exists()
+
+
+@pytest.fixture(scope="module")
+def synthetic(tmp_path_factory):
+    """Known statistics: placements x = ±0.1 mm (RMS 0.1), y = 0.05 mm (RMS 0.05, bias only),
+    θ = ±0.5° or ±2° (four-point vs others); pull peaks 0.2 / 0.3 N with 2 triangular trials."""
+    d = tmp_path_factory.mktemp("synthetic")
+    rows = []
+    for g, th in (("surface", 2.0), ("three_point", 2.0), ("four_point", 0.5)):
+        for t in range(10):
+            s = 1 if t % 2 else -1
+            rows.append((g, t + 1, 0.1 * s, 0.05, th * s))
+    pd.DataFrame(rows, columns=["gripper", "trial", "x_error_mm", "y_error_mm",
+                                "theta_error_deg"]).to_csv(d / "placement.csv", index=False)
+    rows = []
+    for g, peaks in (("three_point", (0.18, 0.22)), ("four_point", (0.3, 0.3))):
+        for t, pk in enumerate(peaks, start=1):
+            f = np.r_[np.linspace(0, pk, 11), 0.01, 0.01]
+            rows += [(g, t, i, 0.05 * i, v) for i, v in enumerate(f)]
+    pd.DataFrame(rows, columns=["gripper", "trial", "sample", "displacement_mm",
+                                "force_N"]).to_csv(d / "pull.csv", index=False)
+    out = d / "results"
+    execute_notebook(ROOT / "notebooks" / "04_pull_tests.ipynb", out, data_path=str(d / "pull.csv"),
+                     lever_mm=2.0, data_note="synthetic test data")
+    execute_notebook(ROOT / "notebooks" / "05_placement.ipynb", out,
+                     data_path=str(d / "placement.csv"), n_bootstrap=200, n_reconstructions=2,
+                     data_note="synthetic test data")
+    return out
+
+
+def test_04_on_synthetic_data(synthetic):
+    s = pd.read_csv(synthetic / "tables" / "ch4_pull_summary.csv").set_index("gripper")
+    assert s.loc["three_point", "peak_force_mean_N"] == pytest.approx(0.2)
+    assert s.loc["three_point", "peak_force_sd_N"] == pytest.approx(math.sqrt(2) * 0.02, rel=TABLE)
+    assert s.loc["four_point", "torque_mean_N_mm"] == pytest.approx(0.6)      # 0.3 N × 2 mm
+    assert s.loc["four_point", "displacement_at_peak_mean_mm"] == pytest.approx(0.5)
+    led = _ledger(synthetic, "04_pull_tests")
+    assert led.loc["S4.1.three_point.peak", "computed_value"] == pytest.approx(0.2)
+    assert led.loc["S4.1.three_point.peak", "status"] == "differs-explained"
+    assert led.loc["S4.1.three_point.peak", "note"] == "synthetic test data"
+
+
+def test_05_on_synthetic_data(synthetic):
+    s = pd.read_csv(synthetic / "tables" / "ch4_placement_summary.csv").set_index(["gripper", "axis"])
+    for g in ("surface", "three_point", "four_point"):
+        assert s.loc[(g, "x"), "rms"] == pytest.approx(0.1)
+        assert s.loc[(g, "x"), "median"] == pytest.approx(0.0)
+        assert s.loc[(g, "y"), "rms"] == pytest.approx(0.05)
+        assert s.loc[(g, "y"), "q1"] == pytest.approx(0.05)
+    assert s.loc[("four_point", "theta"), "rms"] == pytest.approx(0.5)
+    assert s.loc[("surface", "theta"), "rms"] == pytest.approx(2.0)
+    ps = pd.read_csv(synthetic / "tables" / "ch4_placement_pass_summary.csv").set_index("gripper")
+    assert ps.loc["four_point", "n_pass"] == 10 and ps.loc["surface", "n_pass"] == 0
+    t = pd.read_csv(synthetic / "tables" / "ch4_four_point_tests.csv").set_index(["axis", "other"])
+    # θ: all ten four-point squares (0.25) below all ten others (4): the single most extreme split
+    assert t.loc[("theta", "surface"), "p_permutation"] == pytest.approx(1 / math.comb(20, 10), rel=TABLE)
+    # x identical in distribution: every split gives the same statistic → p = 1
+    assert t.loc[("x", "surface"), "p_permutation"] == pytest.approx(1.0)
+    ci = pd.read_csv(synthetic / "tables" / "ch4_placement_rms_ci.csv").set_index(["gripper", "axis"])
+    assert ci.loc[("surface", "x"), "ci_low"] == pytest.approx(0.1)          # |x| constant
+    assert ci.loc[("surface", "x"), "ci_high"] == pytest.approx(0.1)

@@ -1,0 +1,106 @@
+"""``gam emulate`` as a user meets it: JSON report, exit status, logs, bad input."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from gam.cli import main
+from gam.emulator import load_workspace, pick_and_place_program
+
+ROOT = Path(__file__).resolve().parents[1]
+A3 = ROOT / "data" / "gcode" / "appendix_a3.gcode"
+PROFILE = ROOT / "data" / "machines" / "hyrel.toml"
+
+
+def good_program(tmp_path) -> Path:
+    ws = load_workspace(PROFILE)
+    places = np.column_stack([200e-3 + 6e-3 * np.arange(3), np.full(3, 200e-3)])
+    p = tmp_path / "good.gcode"
+    p.write_text(pick_and_place_program(ws.wafer.centres()[:3], places))
+    return p
+
+
+def test_a3_json_report_and_exit_2(capsys):
+    rc = main(["emulate", str(A3), "--json"])
+    out, err = capsys.readouterr()
+    assert rc == 2
+    doc = json.loads(out)
+    assert set(doc) >= {"picks", "places", "cycle_time_s", "warnings", "errors"}
+    assert doc["picks"] == 1 and doc["places"] == 1 and doc["cycle_time_s"] > 0
+    assert {"line", "code", "message"} == set(doc["errors"][0])
+    assert doc["errors"][0]["line"] == 3 and doc["errors"][0]["code"] == "offset-unset"
+    assert err.count("\n") == 1 and f"{A3}:3:" in err and "9 errors" in err
+
+
+def test_clean_program_exits_0(tmp_path, capsys):
+    rc = main(["emulate", str(good_program(tmp_path)), "--json"])
+    doc = json.loads(capsys.readouterr().out)
+    assert rc == 0 and doc["places"] == 3 and doc["errors"] == [] and doc["warnings"] == []
+
+
+def test_text_report_lists_findings_with_lines(capsys):
+    main(["emulate", str(A3)])
+    out = capsys.readouterr().out
+    assert "1 picks, 1 places" in out and f"{A3}:17: error: [pick-no-chip]" in out
+
+
+def test_malformed_program_exit_2_with_line(tmp_path, capsys):
+    p = tmp_path / "bad.gcode"
+    p.write_text("G28\nT0\nM660 H0 Z0\nG0 X1 5\n")
+    assert main(["emulate", str(p)]) == 2
+    assert f"{p}:4: [malformed]" in capsys.readouterr().err
+
+
+def test_lenient_turns_unknown_commands_into_warnings(tmp_path, capsys):
+    p = tmp_path / "m.gcode"
+    p.write_text("G28\nT0\nM660 H0 Z0\nM123\nG0 X10 Z10\n")
+    assert main(["emulate", str(p), "--json"]) == 2
+    capsys.readouterr()
+    assert main(["emulate", str(p), "--json", "--lenient"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["warnings"] == [{"line": 4, "code": "unknown-command",
+                                "message": "unknown command M123"}]
+
+
+def test_log_and_placements_files(tmp_path, capsys):
+    from gam.trials.schemas import load_placement
+
+    log, pl = tmp_path / "events.csv", tmp_path / "placement.csv"
+    rc = main(["emulate", str(good_program(tmp_path)), "--log", str(log), "--placements", str(pl),
+               "--gripper", "three_point", "--seed", "7"])
+    assert rc == 0
+    ev = log.read_text().splitlines()
+    assert ev[0] == "kind,chip,t_s,line,x_mm,y_mm,z_mm" and len(ev) == 7
+    df = load_placement(pl)
+    assert df["gripper"].tolist() == ["three_point"] * 3 and df["trial"].tolist() == [1, 2, 3]
+
+
+def test_wafer_option_moves_the_wafer(capsys):
+    # shifting the wafer 3 mm in -x: every A.3 pick site now misses its chip
+    assert main(["emulate", str(A3), "--json", "--wafer", "247,250,5,5"]) == 2
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["picks"] == 0
+
+
+def test_default_profile_found_from_any_directory(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("GAM_DATA_DIR", raising=False)
+    assert main(["emulate", str(A3), "--json"]) == 2
+    assert json.loads(capsys.readouterr().out)["picks"] == 1
+
+
+def test_bad_inputs_exit_2_without_traceback(tmp_path, capsys):
+    assert main(["emulate", str(tmp_path / "none.gcode")]) == 2
+    assert "no such G-code file" in capsys.readouterr().err
+    assert main(["emulate", str(A3), "--wafer", "1,2,x"]) == 2
+    assert "--wafer" in capsys.readouterr().err
+    bad = tmp_path / "m.toml"
+    bad.write_text("name = [\n")
+    assert main(["emulate", str(A3), "--machine", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "invalid TOML" in err and err.count("\n") == 1
+    assert main(["emulate", str(tmp_path)]) == 2
+    assert "not a file" in capsys.readouterr().err

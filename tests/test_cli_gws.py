@@ -1,0 +1,88 @@
+"""``gam gws`` as a user runs it: a subprocess, exit codes and one-line messages."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PY = str(ROOT / ".venv" / "bin" / "python") if (ROOT / ".venv" / "bin" / "python").exists() else sys.executable
+FOUR = ROOT / "data" / "grasps" / "four_point.toml"
+
+
+def gam(*args):
+    return subprocess.run([PY, "-m", "gam", "gws", *map(str, args)], capture_output=True,
+                          text=True, cwd=ROOT, timeout=120)
+
+
+def test_json_keys_and_values():
+    r = gam(FOUR, "--json", "--listing")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert list(doc) == ["epsilon", "failure_direction", "listing"]
+    assert list(doc["epsilon"]) == ["FxFyFz", "TxTyTz", "FzTyTz", "FzTxTy", "all"]
+    assert list(doc["listing"]) == ["FxFyFz", "TxTyTz", "FzTxTy"]
+    assert len(doc["failure_direction"]["all"]) == 6 and len(doc["failure_direction"]["FzTyTz"]) == 3
+    for v in doc["failure_direction"].values():
+        assert sum(x * x for x in v) == pytest.approx(1.0)
+    # the force subspace does not depend on the torque reference: corrected = listing
+    assert doc["epsilon"]["FxFyFz"] == pytest.approx(doc["listing"]["FxFyFz"], abs=1e-12)
+    assert all(v > 0 for v in doc["epsilon"].values())
+
+
+def test_listing_only_when_asked_and_model_switch():
+    a = json.loads(gam(FOUR, "--json").stdout)
+    assert "listing" not in a
+    b = json.loads(gam(FOUR, "--json", "--model", "Linf").stdout)
+    # L∞ (Minkowski sum) contains the L1 union scaled... at least it is never smaller here
+    assert b["epsilon"]["all"] >= a["epsilon"]["all"]
+
+
+def test_human_readable():
+    r = gam(FOUR, "--listing")
+    assert r.returncode == 0
+    assert "FzTyTz" in r.stdout and "Listing A.1" in r.stdout and "four_point" in r.stdout
+
+
+def _bad(tmp_path, old, new):
+    p = tmp_path / "bad.toml"
+    p.write_text(FOUR.read_text().replace(old, new, 1))
+    return p, gam(p, "--json")
+
+
+def _one_line_error(r):
+    assert r.returncode == 2
+    assert r.stdout == ""
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in r.stderr
+    return lines[0]
+
+
+def test_missing_field(tmp_path):
+    p, r = _bad(tmp_path, "mu = 0.3\n", "")
+    msg = _one_line_error(r)
+    assert str(p) in msg and "'grasp.mu'" in msg and "missing" in msg
+
+
+def test_wrong_type(tmp_path):
+    p, r = _bad(tmp_path, "\nn_rays = 8", "\nn_rays = \"eight\"")
+    msg = _one_line_error(r)
+    assert str(p) in msg and "'grasp.n_rays'" in msg and "integer" in msg
+
+
+def test_contact_in_no_go_zone(tmp_path):
+    p, r = _bad(tmp_path, "position_mm = [-2.2, 2.2, 0.25]", "position_mm = [1.0, 0.0, 0.25]")
+    msg = _one_line_error(r)
+    assert str(p) in msg and "'contacts[1].position_mm'" in msg and "no-go zone" in msg
+
+
+def test_nonexistent_file(tmp_path):
+    msg = _one_line_error(gam(tmp_path / "nope.toml"))
+    assert "nope.toml" in msg and "no such file" in msg
+
+
+def test_bad_model_is_a_usage_error():
+    r = gam(FOUR, "--model", "L2")
+    assert r.returncode == 2 and "Traceback" not in r.stderr

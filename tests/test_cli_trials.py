@@ -1,0 +1,76 @@
+"""``gam trials pull|placement FILE.csv [--json]``: statistics on good files, exit 2 with one
+line naming file:row on bad ones."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from gam.cli import main
+
+MALFORMED = sorted((Path(__file__).parent / "data" / "malformed").glob("*.csv"))
+
+
+def _kind(p: Path) -> str:
+    return "pull" if p.name.startswith("pull") else "placement"
+
+
+def test_pull_json_on_hand_made_file(tmp_path, capsys):
+    f = tmp_path / "p.csv"
+    f.write_text("gripper,trial,sample,displacement_mm,force_N\n"
+                 "three_point,1,0,0,0\nthree_point,1,1,0.1,0.2\nthree_point,1,2,0.2,0.05\n"
+                 "three_point,2,0,0,0\nthree_point,2,1,0.1,0.1\n")
+    assert main(["trials", "pull", str(f), "--json", "--lever-mm", "2"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    s = out["summary"][0]
+    assert s["gripper"] == "three_point" and s["n_trials"] == 2
+    assert s["peak_force_mean_N"] == pytest.approx(0.15)
+    assert s["torque_mean_N_mm"] == pytest.approx(0.3)         # 0.15 N × 2 mm
+    assert [t["displacement_at_peak_mm"] for t in out["trials"]] == [0.1, 0.1]
+
+
+def test_placement_json_on_hand_made_file(tmp_path, capsys):
+    f = tmp_path / "pl.csv"
+    f.write_text("gripper,trial,x_error_mm,y_error_mm,theta_error_deg\n"
+                 "four_point,1,0.3,0.0,0.5\nfour_point,2,-0.4,0.0,-1.5\n")
+    assert main(["trials", "placement", str(f), "--json", "--bootstrap", "100"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    x = next(r for r in out["summary"] if r["axis"] == "x")
+    assert x["rms"] == pytest.approx(((0.09 + 0.16) / 2) ** 0.5) and x["n"] == 2
+    pf = out["pass_fail"][0]
+    assert (pf["n_pass_x"], pf["n_pass_theta"], pf["n_pass"]) == (2, 1, 1)
+
+
+def test_tables_on_shipped_data(root, capsys):
+    assert main(["trials", "pull", str(root / "data/trials/pull.csv")]) == 0
+    assert "peak_force_mean_N" in capsys.readouterr().out
+    assert main(["trials", "placement", str(root / "data/trials/placement.csv"),
+                 "--bootstrap", "200"]) == 0
+    out = capsys.readouterr().out
+    assert "four_point" in out and "pass/fail" in out
+
+
+@pytest.mark.parametrize("path", MALFORMED, ids=lambda p: p.name)
+def test_malformed_exit_2_one_line(path, capsys):
+    assert main(["trials", _kind(path), str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("gam trials: error: ") and str(path) in err
+    assert "\n" not in err and "Traceback" not in err
+
+
+def test_bad_options_and_missing_file(tmp_path, capsys):
+    assert main(["trials", "pull", str(tmp_path / "none.csv")]) == 2
+    assert main(["trials", "pull", str(tmp_path / "none.csv"), "--lever-mm", "0"]) == 2
+    assert "--lever-mm" in capsys.readouterr().err
+
+
+def test_exit_status_through_the_console_entry_point(root):
+    bad = root / "tests/data/malformed/placement_text_in_numeric.csv"
+    r = subprocess.run([sys.executable, "-m", "gam", "trials", "placement", str(bad)],
+                       capture_output=True, text=True)
+    assert r.returncode == 2
+    assert f"{bad}:4: field 'x_error_mm'" in r.stderr and r.stdout == ""

@@ -1,0 +1,135 @@
+"""Argyris finite elements against the series, Timoshenko & Woinowsky-Krieger's tables, statics,
+and the known singularities of Kirchhoff plates."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from gam.errors import InputError
+from gam.plate import Plate, analyse, fem, levy, refinement_study
+from gam.plate.series import edge_reaction_total
+
+SQUARE = dict(a=1.0, b=1.0, t=0.05, E=1e6, q=1.0)
+CORNERS = ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0))
+
+
+def rel(x, ref):
+    return abs(x - ref) / abs(ref)
+
+
+@pytest.mark.parametrize("edges", ["SSSS", "SSFF", "SSSF"])
+def test_fem_agrees_with_series(edges):
+    """Where both apply, to 0.1 % in every maximum (mesh 16); shear forces to 0.1 % of the
+    plate's largest shear force (Vy on a plate with free y-edges is nearly zero everywhere)."""
+    p = Plate(**SQUARE, nu=0.3, edges=edges)
+    f, s = fem(p, mesh=16).summary(), levy(p).summary()
+    shear = max(s[k] for k in ("Qx_max", "Qy_max", "Vx_max", "Vy_max"))
+    for k in s:
+        if k[0] in "QV":
+            assert abs(f[k] - s[k]) < 1e-3 * shear, k
+        else:
+            assert rel(f[k], s[k]) < 1e-3, k
+
+
+def test_fem_agrees_with_series_clamped_edges():
+    """Simply supported–clamped corners carry a slowly converging (log-like) shear peak in both
+    methods, so compare deflection, moments and the edge-midpoint shears there."""
+    p = Plate(**SQUARE, nu=0.3, edges="SSCF")
+    f, s = fem(p, mesh=16), levy(p)
+    for k in ("w_max", "Mx_max", "My_max", "corner_reaction"):
+        assert rel(f.summary()[k], s.summary()[k]) < 1e-3, k
+    for (x, y, name) in ((0.0, 0.5, "Qx"), (0.5, 0.0, "Qy"), (0.5, 1.0, "Vx"), (0.5, 0.5, "Mxy")):
+        assert f.at(x, y, name) == pytest.approx(s.at(x, y, name), rel=1e-3, abs=1e-6)
+
+
+def test_table35_clamped_square():
+    """T&WK Table 35: w = 0.00126 q a⁴/D at the centre, edge moment −0.0513 q a²."""
+    p = Plate(**SQUARE, nu=0.3, edges="CCCC")
+    s = fem(p, mesh=16)
+    assert rel(s.at(0.5, 0.5, "w") / p.scale("w"), 0.00126) < 0.005
+    assert rel(s.at(0.0, 0.5, "Mx") / p.scale("Mx"), -0.0513) < 0.005
+
+
+def test_square_on_four_corner_points():
+    """T&WK, square plate supported at its four corners, ν = 0.25: w 0.0257 q a⁴/D, M 0.1109 q a² at
+    the centre; 1 % tolerance (the table's values are from a truncated series)."""
+    p = Plate(**SQUARE, nu=0.25, edges="FFFF", points=CORNERS)
+    s = fem(p, mesh=16)
+    assert rel(s.at(0.5, 0.5, "w") / p.scale("w"), 0.0257) < 0.01
+    assert rel(s.at(0.5, 0.5, "Mx") / p.scale("Mx"), 0.1109) < 0.01
+    np.testing.assert_allclose(s.point_reactions, p.q * p.a * p.b / 4, rtol=1e-9)
+
+
+def test_three_point_supports_are_statically_determinate():
+    """Three point supports: reactions follow from force and moment equilibrium alone."""
+    pts = ((0.1, 0.2), (0.9, 0.35), (0.4, 0.95))
+    p = Plate(a=1.0, b=1.2, t=0.05, E=1e6, q=2.0, nu=0.3, edges="FFFF", points=pts)
+    s = fem(p, mesh=12)
+    A = np.array([[1, 1, 1], [pt[0] for pt in pts], [pt[1] for pt in pts]])
+    W = p.q * p.a * p.b
+    R = np.linalg.solve(A, [W, W * p.a / 2, W * p.b / 2])
+    np.testing.assert_allclose(s.point_reactions, R, rtol=1e-8)
+
+
+@pytest.mark.parametrize("edges", ["CCCC", "SSSS", "CSFS"])
+def test_edge_forces_and_corner_forces_carry_the_load(edges):
+    """∫(−V_n) over supported edges from the FEM fields, plus the corner forces, = q a b."""
+    p = Plate(**SQUARE, nu=0.3, edges=edges)
+    s = fem(p, mesh=16)
+    assert (edge_reaction_total(s) + s.corner_forces.sum()) / (p.q * p.a * p.b) == \
+        pytest.approx(1.0, abs=5e-3)
+    assert s.total_reaction == pytest.approx(p.q * p.a * p.b, rel=1e-9)
+
+
+def test_mirror_symmetry():
+    p = Plate(**SQUARE, nu=0.3, edges="CCFF")
+    s = fem(p, mesh=12)
+    for x, y in ((0.2, 0.3), (0.05, 0.9)):
+        assert s.at(x, y, "w") == pytest.approx(s.at(1 - x, 1 - y, "w"), rel=1e-9)
+        assert s.at(x, y, "Qx") == pytest.approx(-s.at(1 - x, y, "Qx"), rel=1e-6)
+
+
+def test_coefficients_scale_free():
+    p = Plate(a=5e-3, b=4e-3, t=0.5e-3, q=3e4, nu=0.3, edges="CSFF")
+    a = fem(p, mesh=8).summary()
+    b = fem(replace(p, a=1.0, b=0.8, t=0.1, q=1.0, E=1.0), mesh=8).summary()
+    for k in a:
+        assert a[k] == pytest.approx(b[k], rel=1e-6, abs=1e-12)
+
+
+def test_regular_plates_have_no_singularity():
+    st = refinement_study(Plate(**SQUARE, nu=0.3, edges="SSSS"), meshes=(6, 12))
+    assert st.singular == ()
+
+
+def test_interior_point_support_shear_is_singular_like_one_over_r():
+    """Q ~ R/(2πr) next to a point support: the maximum grows like h^−1."""
+    p = Plate(**SQUARE, nu=0.3, edges="SSSS", points=((0.5, 0.5),))
+    st = refinement_study(p, meshes=(16, 32), radius=0.15)
+    assert {"Qx", "Qy"} <= set(st.singular)
+    assert 0.8 < st.rates["Qx"] < 1.2
+    assert "w" not in st.singular
+    # the finite substitute at distance t converges
+    assert rel(st.far_max["Qx"][-1], st.far_max["Qx"][-2]) < 0.05
+
+
+def test_clamped_free_corner_is_singular_moments_are_not():
+    st = refinement_study(Plate(**SQUARE, nu=0.3, edges="CCFF"), meshes=(8, 16))
+    assert {"Qx", "Qy"} <= set(st.singular)
+    assert not {"w", "Mx", "My"} & set(st.singular)
+    assert set(st.singular_points["Qy"]) == {0, 1, 2, 3}
+
+
+def test_analyse_reports_null_for_singular():
+    res = analyse(Plate(**SQUARE, nu=0.3, edges="FFFF", points=CORNERS), mesh=8)
+    assert res["Qx_max"] is None and "Qx_max" in res["singular"]
+    assert res["w_max"] is not None and res["corner_reaction"] == pytest.approx(0.25)
+    assert res["far"]["Qx_max"] > 0
+
+
+def test_bad_mesh():
+    with pytest.raises(InputError):
+        fem(Plate(**SQUARE), mesh=1)
