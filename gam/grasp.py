@@ -399,14 +399,24 @@ def evaluate(cfg: GraspConfig, model: str | None = None, reference: str | None =
     -------
     dict with ``epsilon`` {subspace: ε in N}, ``failure_direction`` {subspace: unit vector in
     that subspace's axes, in the order the key names them}, ``volume`` {subspace: hull volume}.
-    Keys name axes in the order Fx, Fy, Fz, Tx, Ty, Tz; ``"all"`` is 6-D.
+    Keys name axes in the order Fx, Fy, Fz, Tx, Ty, Tz; ``"all"`` is 6-D. Where qhull cannot
+    build the hull (a QhullError on a near-degenerate 6-D set) ε and volume are NaN and the
+    direction None — never a jittered value.
     """
     from .quality import analyse
+
+    from scipy.spatial import QhullError
 
     W = wrench_set(cfg, model=model, reference=reference, n_rays=n_rays)
     eps, fdir, vol = {}, {}, {}
     for s in subspaces:
-        q = analyse(W, None if s == "all" else s)
+        try:
+            q = analyse(W, None if s == "all" else s)
+        except QhullError:
+            # qhull gave up (seen for near-degenerate 6-D sets, e.g. the surface grasp with
+            # many rays): say so with NaN (JSON null) rather than jitter the points
+            eps[s], fdir[s], vol[s] = math.nan, None, math.nan
+            continue
         eps[s] = float(q.epsilon)
         fd = q.failure_direction
         fdir[s] = None if fd is None else [float(v) for v in np.asarray(fd).ravel()]

@@ -166,18 +166,22 @@ def shear_table(reading: str = "text", meshes=(8, 16, 32), **plate_kw):
 
 
 def mesh_size_for(study: RefinementStudy, target_coef: float, name: str = "Q") -> float:
-    """Smallest element size h (m) at which the mesh-dependent maximum of a singular quantity
-    reaches ``target_coef`` (coefficient Q/(q a)), from the power law max = C h^(−p) fitted to
-    the two finest meshes. ``name`` 'Q' uses max(|Qx|, |Qy|). NaN if the maximum does not grow.
+    """Element size h_min (m) at which the mesh-dependent maximum of a singular quantity equals
+    ``target_coef`` (coefficient Q/(q a)): log–log interpolation between the study's meshes, or
+    the power law max = C h^(−p) of the two nearest meshes outside their range. ``name`` 'Q' uses
+    max(|Qx|, |Qy|). NaN if the maximum does not grow with refinement.
     """
     p = study.plate
     if name == "Q":
         vals = np.maximum(study.global_max["Qx"], study.global_max["Qy"]) / p.scale("Qx")
     else:
         vals = study.global_max[name] / p.scale(name)
-    h = study.h_min
-    rate = np.log(vals[-1] / vals[-2]) / np.log(h[-2] / h[-1])
-    if not rate > 0:
+    lh, lv = np.log(study.h_min), np.log(vals)
+    if not np.all(np.diff(lv) > 0):
         return float("nan")
-    C = vals[-1] * h[-1] ** rate
-    return float((C / target_coef) ** (1.0 / rate))
+    lt = np.log(target_coef)
+    if lv[0] <= lt <= lv[-1]:
+        return float(np.exp(np.interp(lt, lv, lh)))
+    i = 0 if lt < lv[0] else len(lv) - 2
+    slope = (lh[i + 1] - lh[i]) / (lv[i + 1] - lv[i])
+    return float(np.exp(lh[i] + slope * (lt - lv[i])))

@@ -51,13 +51,14 @@ def draw_plate(ax, plate, title: str = "") -> None:
 def plot_supports(panels, ncols: int = 3):
     """``panels``: list of (title, Plate). Returns the figure."""
     nrows = int(np.ceil(len(panels) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 4.0 * nrows), squeeze=False)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 4.6 * nrows), squeeze=False)
     for ax, (title, plate) in zip(axes.flat, panels):
         draw_plate(ax, plate, title)
         ax.grid(False)
     for ax in list(axes.flat)[len(panels):]:
         ax.set_visible(False)
     fig.tight_layout()
+    fig.subplots_adjust(hspace=0.6)
     return fig
 
 

@@ -51,6 +51,9 @@ def rms_bars(intervals, axes=("x", "y"), thesis=None):
         if thesis:
             ax.plot(x, [thesis.get((g, a), np.nan) for g in gs], "k_", ms=18, mew=2,
                     label="thesis")
+        top = np.nanmax(np.r_[s["ci_high"].to_numpy(), [thesis.get((g, a), np.nan) for g in gs]]
+                        if thesis else s["ci_high"].to_numpy())
+        ax.set_ylim(0, 1.35 * top)                 # room for the legend above the bars
         ax.set_xticks(x, [LABELS[g] for g in gs])
         unit = PLACEMENT_AXES[a][1]
         ax.set_ylabel(f"RMS {a} error ({unit})" if a != "theta" else "RMS θ error (deg)")

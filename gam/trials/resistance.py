@@ -186,3 +186,17 @@ def directional_resistance(cfg, lever: float = 2.5e-3, direction=(0.0, 0.0, -1.0
             "force": ext / float(np.linalg.norm(v)),
             "angle_deg": float(np.degrees(np.arccos(np.clip(vh @ normal, -1, 1)))),
             "direction": vh, "failure_direction": normal, "rows": tuple(rows), "R": R}
+
+
+def listing_epsilons(cfg, seed: int = 0) -> dict:
+    """Table 4.1 candidates from the listing's hull (torques about the contacts' centroid / R):
+    ``"listing_FzTxTy"`` — the listing's printed 'FzTxTy' value (rows [Ty, Tz, Fz], as Table 3.2),
+    ``"rows_FzTxTy"`` — ε of the rows the label names (Fz, Tx, Ty). N."""
+    from ..grasp import listing_values
+    from ..quality import epsilon
+    from ..thesis import listing_a1_wrench_set
+
+    W = listing_a1_wrench_set(np.asarray(cfg.positions, float), cfg.tilt, cfg.mu, cfg.F_norm,
+                              cfg.n_rays, cfg.wrench_model)
+    return {"listing_FzTxTy": listing_values(cfg, seed=seed)["FzTxTy"],
+            "rows_FzTxTy": float(epsilon(W, ["Fz", "Tx", "Ty"]))}
