@@ -36,6 +36,7 @@ QHULL_OPTIONS = "Qt"
 # deterministic; no joggle or jitter is involved.
 FAST_OPTIONS_MIN_DIM = 3
 FAST_OPTIONS = "Qt Q0"
+WIDE_MERGE_OPTIONS = "Qt Q12"
 
 
 def parse_axes(axes=None) -> tuple[int, ...]:
@@ -127,7 +128,21 @@ def _hull(P, scale):
                 return h
         except QhullError:
             pass
-    return ConvexHull(P, qhull_options=QHULL_OPTIONS)
+    try:
+        return ConvexHull(P, qhull_options=QHULL_OPTIONS)
+    except QhullError:
+        pass
+    # Pyramids (many wrenches sharing one Fz plus the suction apex) make qhull's merged
+    # base facet "wide"; allowing wide merges (Q12) is exact here — no joggle — and the
+    # result is accepted only if every point satisfies every facet inequality and every
+    # facet plane touches the set (so no facet lies outside and ε is not overestimated).
+    h = ConvexHull(P, qhull_options=WIDE_MERGE_OPTIONS)
+    s = P @ h.equations[:, :-1].T + h.equations[:, -1]
+    tol = 1e-9 * max(scale, 1e-300)
+    if s.max() > tol or np.abs(s.max(axis=0)).max() > tol:
+        raise QhullError(f"qhull could not build an exact hull of {P.shape[0]} points in "
+                         f"{P.shape[1]}-D, even allowing wide merges")
+    return h
 
 
 def _snap(eps, scale):

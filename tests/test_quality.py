@@ -8,6 +8,9 @@ import pytest
 from gam.errors import InputError
 from gam.quality import analyse, axes_key, epsilon, epsilon_batch, parse_axes
 from gam.wrenches import grasp_wrench_set
+from pathlib import Path
+
+DATA = Path(__file__).resolve().parents[1] / "data"
 
 RNG = np.random.default_rng(3)
 
@@ -201,3 +204,33 @@ def test_3d_epsilon_against_brute_force_facets():
     s = P @ n.T + off
     offs = np.r_[off[(s <= 1e-12).all(0)], -off[(s >= -1e-12).all(0)]]
     assert epsilon(_w(P, [0, 1, 2]), "FxFyFz") == pytest.approx(-offs.max(), rel=1e-10)
+
+
+def _pyramid_epsilon(base5, z0, apex5, za):
+    """Independent reference: ε of a 6-D pyramid from the 5-D hull of its base, eps = min over
+    the base plane and the planes through the apex and each base ridge."""
+    from scipy.spatial import ConvexHull
+
+    hb = ConvexHull(base5)
+    dists = [abs(z0)]
+    for eq in hb.equations:
+        n5, d5 = eq[:-1], eq[-1]
+        c = (d5 + n5 @ apex5) / (z0 - za)
+        e = d5 - c * z0
+        dists.append(-e / np.sqrt(n5 @ n5 + c * c))
+    return min(dists)
+
+
+def test_wide_merge_pyramid_is_exact():
+    """Many wrenches sharing one Fz plus a suction apex (the surface grasp at μ 0.5, 64 rays)
+    make qhull's default run fail with a 'wide merge' error; ε must still be exact."""
+    from gam import grasp
+
+    cfg = grasp.replace(grasp.load_grasp(DATA / "grasps" / "surface.toml"), mu=0.5, n_rays=64)
+    W = grasp.wrench_set(cfg)
+    P = W.T
+    top = P[:, 2] > 0
+    assert np.unique(P[top, 2]).size == 1 and (~top).sum() == 1   # the pyramid structure
+    ref = _pyramid_epsilon(np.delete(P[top], 2, axis=1), P[top][0, 2],
+                           np.delete(P[~top][0], 2), P[~top][0, 2])
+    assert epsilon(W) == pytest.approx(ref, rel=1e-9)
