@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from .model import FIELDS, Plate, PlateSolution
+from .model import FIELDS, Plate, PlateSolution, stress_resultants
 
 GRADING = 0.6  # end spacing = (1 − GRADING) × mean spacing within each segment
 _LATTICE = 4   # sample points per element: the order-4 lattice (15 points, vertices included)
@@ -283,16 +283,7 @@ def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution
     xy = np.array(sb.global_coordinates())  # (2, nelem, P)
     wxx, wyy, wxy = H[0, 0], H[1, 1], H[0, 1]
     wxxx, wxyy, wxxy, wyyy = G3[0, 0, 0], G3[0, 1, 1], G3[0, 0, 1], G3[1, 1, 1]
-    fields = {
-        "w": np.array(U),
-        "Mx": -D * (wxx + nu * wyy),
-        "My": -D * (wyy + nu * wxx),
-        "Mxy": -D * (1 - nu) * wxy,
-        "Qx": -D * (wxxx + wxyy),
-        "Qy": -D * (wxxy + wyyy),
-        "Vx": -D * (wxxx + (2 - nu) * wxyy),
-        "Vy": -D * (wyyy + (2 - nu) * wxxy),
-    }
+    fields = stress_resultants(D, nu, np.array(U), wxx, wyy, wxy, wxxx, wxyy, wxxy, wyyy)
     nel, P = xy.shape[1], xy.shape[2]
     tri = (sub[None, :, :] + P * np.arange(nel)[:, None, None]).reshape(-1, 3)
     fields = {k: np.asarray(fields[k]).ravel() for k in FIELDS}

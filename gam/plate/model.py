@@ -197,3 +197,21 @@ class PlateSolution:
                for n in ("w", "Mx", "My", "Qx", "Qy", "Vx", "Vy")}
         out["corner_reaction"] = float(np.max(np.abs(self.corner_forces))) / self.plate.scale("R")
         return out
+
+
+def stress_resultants(D, nu, w, wxx, wyy, wxy, wxxx, wxyy, wxxy, wyyy) -> dict:
+    """Kirchhoff moments, shear and edge forces from the derivatives of w (T&WK §22–23).
+
+    M in N·m/m, Q and V in N/m for D in N·m, derivatives in SI. Shared by the series and the
+    finite-element solver so that both use one sign convention.
+    """
+    return {
+        "w": w,
+        "Mx": -D * (wxx + nu * wyy),
+        "My": -D * (wyy + nu * wxx),
+        "Mxy": -D * (1 - nu) * wxy,
+        "Qx": -D * (wxxx + wxyy),
+        "Qy": -D * (wxxy + wyyy),
+        "Vx": -D * (wxxx + (2 - nu) * wxyy),
+        "Vy": -D * (wyyy + (2 - nu) * wxxy),
+    }

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from .model import FIELDS, Plate, PlateSolution
+from .model import FIELDS, Plate, PlateSolution, stress_resultants
 
 _SIGN_CORNER = np.array([1.0, -1.0, -1.0, 1.0])  # corner force = s_c · 2 Mxy (see corner_forces)
 
@@ -100,16 +100,7 @@ def _levy_fields(plate: Plate, x: np.ndarray, y: np.ndarray, n_terms: int) -> di
     wxyy = ser(2, C, 1)
     wxxy = -ser(1, S, 2)
     wyyy = ser(3, S)
-    return {
-        "w": w,
-        "Mx": -D * (wxx + nu * wyy),
-        "My": -D * (wyy + nu * wxx),
-        "Mxy": -D * (1 - nu) * wxy,
-        "Qx": -D * (wxxx + wxyy),
-        "Qy": -D * (wxxy + wyyy),
-        "Vx": -D * (wxxx + (2 - nu) * wxyy),
-        "Vy": -D * (wyyy + (2 - nu) * wxxy),
-    }
+    return stress_resultants(D, nu, w, wxx, wyy, wxy, wxxx, wxyy, wxxy, wyyy)
 
 
 _SWAP = {"w": "w", "Mx": "My", "My": "Mx", "Mxy": "Mxy", "Qx": "Qy", "Qy": "Qx", "Vx": "Vy", "Vy": "Vx"}
