@@ -21,19 +21,19 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from . import config
 from .errors import InputError
+from .contacts import CONTACT_MODELS
 from .workspace import Chip, check_contacts
+from .wrenches import WRENCH_MODELS
 
 STATUSES = ("published", "recovered", "assumed")
 TORQUE_REFERENCES = ("com", "centroid")
-WRENCH_MODELS = ("L1", "Linf")
-CONTACT_MODELS = ("PwF", "PWoF")
 #: Subspaces reported by :func:`evaluate`; keys name axes in the order Fx, Fy, Fz, Tx, Ty, Tz.
 SUBSPACES = ("FxFyFz", "TxTyTz", "FzTyTz", "FzTxTy", "all")
 #: The listing's three printed values, under its own labels (the third holds rows Ty, Tz, Fz).
@@ -98,201 +98,75 @@ class GraspConfig:
 
 
 # --------------------------------------------------------------------------------------------
-# TOML loading and validation
+# TOML loading and validation (gam.config does the typed access and the error locations)
 
-_NUM = (int, float)
-
-
-def _type_name(v) -> str:
-    return {bool: "boolean", int: "integer", float: "float", str: "string", list: "array",
-            dict: "table"}.get(type(v), type(v).__name__)
-
-
-class _Reader:
-    """Field access with errors that name the file, the line and the field."""
-
-    def __init__(self, path: Path, text: str):
-        self.path = path
-        self.lines = text.splitlines()
-
-    def line_of(self, table: str | None, key: str | None, index: int | None = None):
-        """1-based line of ``key`` inside ``[table]`` (``index``-th ``[[table]]``), or of the
-        table header when ``key`` is None; None when not found (e.g. inline tables)."""
-        current, count, header_line = None, {}, None
-        want_header = table
-        for i, raw in enumerate(self.lines, start=1):
-            s = raw.split("#", 1)[0].strip()
-            m = re.match(r"^\[\[\s*([A-Za-z0-9_.-]+)\s*\]\]$", s) or re.match(
-                r"^\[\s*([A-Za-z0-9_.-]+)\s*\]$", s)
-            if m:
-                current = m.group(1)
-                count[current] = count.get(current, -1) + 1
-                if current == want_header and (index is None or count[current] == index):
-                    header_line = i
-                    if key is None:
-                        return i
-                continue
-            if key is None:
-                continue
-            in_table = (current == table and (index is None or count.get(current) == index))
-            if in_table and re.match(rf"^\s*{re.escape(key)}\s*=", raw):
-                return i
-        return header_line
-
-    def fail(self, msg, field, table=None, key=None, index=None):
-        raise InputError(msg, file=self.path, line=self.line_of(table, key, index), field=field)
-
-
-def _field(tbl_name: str | None, key: str, index: int | None = None) -> str:
-    base = tbl_name if index is None else f"{tbl_name}[{index}]"
-    return key if not base else f"{base}.{key}"
-
-
-def _check_keys(rd: _Reader, d: dict, allowed: dict, tbl: str | None, index=None):
-    for key in d:
-        if key not in allowed:
-            rd.fail(f"unknown key {key!r} (allowed: {', '.join(allowed)})",
-                    _field(tbl, key, index), tbl, key, index)
-    for key, (required, _) in allowed.items():
-        if required and key not in d:
-            where = f"[{tbl}]" if tbl and index is None else (f"{tbl}[{index}]" if tbl else "top level")
-            rd.fail(f"missing required field (in {where})", _field(tbl, key, index), tbl, None, index)
-
-
-def _get(rd, d, key, kind, tbl=None, index=None, *, choices=None, lo=None, hi=None,
-         lo_open=False, length=None, default=None):
-    """Typed access. ``kind``: "str", "float", "int", "bool", "vec" (array of numbers)."""
-    fld = _field(tbl, key, index)
-    if key not in d:
-        return default
-    v = d[key]
-
-    def bad(msg):
-        rd.fail(msg, fld, tbl, key, index)
-
-    if kind == "str":
-        if not isinstance(v, str):
-            bad(f"expected a string, got {_type_name(v)} {v!r}")
-        if choices is not None and v not in choices:
-            bad(f"{v!r} is not one of {', '.join(map(repr, choices))}")
-        return v
-    if kind == "bool":
-        if not isinstance(v, bool):
-            bad(f"expected true or false, got {_type_name(v)} {v!r}")
-        return v
-    if kind == "int":
-        if isinstance(v, bool) or not isinstance(v, int):
-            bad(f"expected an integer, got {_type_name(v)} {v!r}")
-        x = v
-    elif kind == "float":
-        if isinstance(v, bool) or not isinstance(v, _NUM):
-            bad(f"expected a number, got {_type_name(v)} {v!r}")
-        x = float(v)
-        if not math.isfinite(x):
-            bad(f"expected a finite number, got {v!r}")
-    elif kind == "vec":
-        if not isinstance(v, list) or any(isinstance(e, bool) or not isinstance(e, _NUM) for e in v):
-            bad(f"expected an array of numbers, got {_type_name(v)} {v!r}")
-        if length is not None and len(v) != length:
-            bad(f"expected {length} numbers, got {len(v)}")
-        x = np.array(v, dtype=float)
-        if not np.all(np.isfinite(x)):
-            bad(f"expected finite numbers, got {v!r}")
-        if lo is not None and np.any(x <= lo if lo_open else x < lo):
-            bad(f"values must be {'>' if lo_open else '≥'} {lo}, got {v!r}")
-        return x
-    else:  # pragma: no cover
-        raise ValueError(kind)
-    if lo is not None and (x <= lo if lo_open else x < lo):
-        bad(f"must be {'>' if lo_open else '≥'} {lo}, got {v!r}")
-    if hi is not None and x > hi:
-        bad(f"must be ≤ {hi}, got {v!r}")
-    return x
-
-
-def _table(rd, d, key, required=True):
-    if key not in d:
-        if required:
-            rd.fail("missing required table", key)
-        return None
-    v = d[key]
-    if not isinstance(v, dict):
-        rd.fail(f"expected a table [{key}], got {_type_name(v)}", key, None, key)
-    return v
-
-
-_TOP = {"name": (True, "str"), "status": (True, "str"), "source": (True, "str"),
-        "description": (False, "str"), "chip": (True, "table"), "grasp": (True, "table"),
-        "contacts": (True, "array"), "gripper": (True, "table")}
-_CHIP = {"size_mm": (True, "vec"), "thickness_mm": (True, "float"), "rim_mm": (True, "float"),
-         "gap_mm": (True, "float")}
-_GRASP = {"tilt_deg": (True, "float"), "mu": (True, "float"), "n_rays": (True, "int"),
-          "force_bound_N": (True, "float"), "torque_reference": (True, "str"),
-          "torque_scale_mm": (True, "str|float"), "suction": (True, "bool"),
-          "wrench_model": (True, "str"), "contact_model": (False, "str")}
-_CONTACT = {"position_mm": (True, "vec"), "name": (False, "str")}
-_GRIPPER = {"outer_size_mm": (True, "vec"), "stopper_clearance_mm": (True, "float"),
-            "note": (False, "str")}
+# Allowed keys per table: {key: required}.
+_TOP = {"name": True, "status": True, "source": True, "description": False, "chip": True,
+        "grasp": True, "contacts": True, "gripper": True}
+_CHIP = {"size_mm": True, "thickness_mm": True, "rim_mm": True, "gap_mm": True}
+_GRASP = {"tilt_deg": True, "mu": True, "n_rays": True, "force_bound_N": True,
+          "torque_reference": True, "torque_scale_mm": True, "suction": True,
+          "wrench_model": True, "contact_model": False}
+_CONTACT = {"position_mm": True, "name": False}
+_GRIPPER = {"outer_size_mm": True, "stopper_clearance_mm": True, "note": False}
 
 
 def parse_grasp(text: str, path: str | Path = "<string>") -> GraspConfig:
     """Parse and validate a grasp configuration from TOML ``text`` (see :func:`load_grasp`)."""
-    path = Path(path)
-    rd = _Reader(path, text)
-    try:
-        d = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        m = re.search(r"line (\d+)", str(exc))
-        raise InputError(f"not valid TOML: {exc}", file=path,
-                         line=int(m.group(1)) if m else None) from None
+    doc = config.parse(text, path)
+    return _from_document(doc)
 
-    _check_keys(rd, d, _TOP, None)
-    name = _get(rd, d, "name", "str")
+
+def _from_document(doc: config.Document) -> GraspConfig:
+    d, path = doc.data, doc.path
+    doc.check_keys(d, _TOP)
+    name = doc.get(d, "name", "str")
     if not re.fullmatch(r"[a-z][a-z0-9_]*", name):
-        rd.fail(f"name {name!r} must be lower-case letters, digits and _", "name", None, "name")
-    status = _get(rd, d, "status", "str", choices=STATUSES)
-    source = _get(rd, d, "source", "str")
+        doc.fail(f"name {name!r} must be lower-case letters, digits and _", None, "name")
+    status = doc.get(d, "status", "str", choices=STATUSES)
+    source = doc.get(d, "source", "str")
 
-    c = _table(rd, d, "chip")
-    _check_keys(rd, c, _CHIP, "chip")
-    size = _get(rd, c, "size_mm", "vec", "chip", length=2, lo=0, lo_open=True)
-    thick = _get(rd, c, "thickness_mm", "float", "chip", lo=0, lo_open=True)
-    rim = _get(rd, c, "rim_mm", "float", "chip", lo=0)
-    gap = _get(rd, c, "gap_mm", "float", "chip", lo=0)
+    c = doc.table(d, "chip")
+    doc.check_keys(c, _CHIP, "chip")
+    size = doc.get(c, "size_mm", "vec", "chip", length=2, lo=0, lo_open=True)
+    thick = doc.get(c, "thickness_mm", "float", "chip", lo=0, lo_open=True)
+    rim = doc.get(c, "rim_mm", "float", "chip", lo=0)
+    gap = doc.get(c, "gap_mm", "float", "chip", lo=0)
     if 2 * rim >= min(size):
-        rd.fail(f"rim {rim} mm leaves no no-go zone on a {size[0]:g}×{size[1]:g} mm chip",
-                "chip.rim_mm", "chip", "rim_mm")
+        doc.fail(f"rim {rim} mm leaves no no-go zone on a {size[0]:g}×{size[1]:g} mm chip",
+                 "chip", "rim_mm")
     chip = Chip(size_x=size[0] * 1e-3, size_y=size[1] * 1e-3, thickness=thick * 1e-3,
                 rim=rim * 1e-3, gap=gap * 1e-3)
 
-    g = _table(rd, d, "grasp")
-    _check_keys(rd, g, _GRASP, "grasp")
-    tilt = _get(rd, g, "tilt_deg", "float", "grasp", lo=-90.0, hi=90.0)
-    mu = _get(rd, g, "mu", "float", "grasp", lo=0.0)
-    n_rays = _get(rd, g, "n_rays", "int", "grasp", lo=1)
-    fb = _get(rd, g, "force_bound_N", "float", "grasp", lo=0.0, lo_open=True)
-    tref = _get(rd, g, "torque_reference", "str", "grasp", choices=TORQUE_REFERENCES)
+    g = doc.table(d, "grasp")
+    doc.check_keys(g, _GRASP, "grasp")
+    tilt = doc.get(g, "tilt_deg", "float", "grasp", lo=-90.0, hi=90.0)
+    mu = doc.get(g, "mu", "float", "grasp", lo=0.0)
+    n_rays = doc.get(g, "n_rays", "int", "grasp", lo=1)
+    fb = doc.get(g, "force_bound_N", "float", "grasp", lo=0.0, lo_open=True)
+    tref = doc.get(g, "torque_reference", "str", "grasp", choices=TORQUE_REFERENCES)
     ts = g["torque_scale_mm"]
+    # "mean" or a length: the one field whose type decides its meaning
     if isinstance(ts, str):
         if ts != "mean":
-            rd.fail(f"expected \"mean\" or a length in mm, got {ts!r}", "grasp.torque_scale_mm",
-                    "grasp", "torque_scale_mm")
+            doc.fail(f"expected \"mean\" or a length in mm, got {ts!r}", "grasp",
+                     "torque_scale_mm")
         tscale = "mean"
     else:
-        tscale = _get(rd, g, "torque_scale_mm", "float", "grasp", lo=0.0, lo_open=True) * 1e-3
-    suction = _get(rd, g, "suction", "bool", "grasp")
-    model = _get(rd, g, "wrench_model", "str", "grasp", choices=WRENCH_MODELS)
-    cmodel = _get(rd, g, "contact_model", "str", "grasp", choices=CONTACT_MODELS, default="PwF")
+        tscale = doc.get(g, "torque_scale_mm", "float", "grasp", lo=0.0, lo_open=True) * 1e-3
+    suction = doc.get(g, "suction", "bool", "grasp")
+    model = doc.get(g, "wrench_model", "str", "grasp", choices=WRENCH_MODELS)
+    cmodel = doc.get(g, "contact_model", "str", "grasp", choices=CONTACT_MODELS, default="PwF")
 
     cl = d["contacts"]
     if not isinstance(cl, list) or not cl or not all(isinstance(e, dict) for e in cl):
-        rd.fail("expected one or more [[contacts]] tables", "contacts", "contacts", None)
+        doc.fail("expected one or more [[contacts]] tables", "contacts", field="contacts")
     positions, names = [], []
     for i, e in enumerate(cl):
-        _check_keys(rd, e, _CONTACT, "contacts", i)
-        p = _get(rd, e, "position_mm", "vec", "contacts", i, length=3)
+        doc.check_keys(e, _CONTACT, "contacts", i)
+        p = doc.get(e, "position_mm", "vec", "contacts", i, length=3)
         positions.append(p * 1e-3)
-        names.append(_get(rd, e, "name", "str", "contacts", i, default=f"contacts[{i}]"))
+        names.append(doc.get(e, "name", "str", "contacts", i, default=f"contacts[{i}]"))
     positions = np.array(positions)
     # The no-go / reach check names the contact; find its line for the message.
     try:
@@ -300,13 +174,13 @@ def parse_grasp(text: str, path: str | Path = "<string>") -> GraspConfig:
                        file=path)
     except InputError as exc:
         idx = int(re.search(r"contacts\[(\d+)\]", exc.field).group(1))
-        exc.line = rd.line_of("contacts", "position_mm", idx)
-        raise InputError(exc.message, file=path, line=exc.line, field=exc.field) from None
+        raise InputError(exc.message, file=path, line=doc.line_of("contacts", "position_mm", idx),
+                         field=exc.field) from None
 
-    gr = _table(rd, d, "gripper")
-    _check_keys(rd, gr, _GRIPPER, "gripper")
-    outer = _get(rd, gr, "outer_size_mm", "vec", "gripper", length=2, lo=0, lo_open=True)
-    clear = _get(rd, gr, "stopper_clearance_mm", "float", "gripper", lo=0.0)
+    gr = doc.table(d, "gripper")
+    doc.check_keys(gr, _GRIPPER, "gripper")
+    outer = doc.get(gr, "outer_size_mm", "vec", "gripper", length=2, lo=0, lo_open=True)
+    clear = doc.get(gr, "stopper_clearance_mm", "float", "gripper", lo=0.0)
 
     return GraspConfig(
         name=name, status=status, source=source, chip=chip, positions=positions,
@@ -325,14 +199,7 @@ def load_grasp(path: str | Path) -> GraspConfig:
     field, wrong type, unknown key, out-of-range value, a contact in the no-go zone or beyond the
     gap. A nonexistent file raises InputError ("no such file").
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("no such file", file=path) from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read: {exc.__class__.__name__}", file=path) from None
-    return parse_grasp(text, path)
+    return _from_document(config.load(path))
 
 
 def replace(cfg: GraspConfig, **changes) -> GraspConfig:
@@ -386,9 +253,7 @@ def wrench_set(cfg: GraspConfig, model: str | None = None, reference: str | None
     R = cfg.torque_scale if cfg.torque_scale != "mean" else None
     f = forces(cfg)
     W = wr.contact_wrenches(f, cfg.positions, ref, R)
-    m = f.shape[1]
-    prims = [W[:, i * m:(i + 1) * m] for i in range(cfg.k)]
-    return wr.wrench_set(prims, model=model, suction=cfg.F_norm if cfg.suction else None)
+    return wr.wrench_set(W, model=model, suction=cfg.F_norm if cfg.suction else None, k=cfg.k)
 
 
 def evaluate(cfg: GraspConfig, model: str | None = None, reference: str | None = None,

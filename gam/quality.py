@@ -81,6 +81,8 @@ class HullQuality:
     dim : affine dimension of the point set (d when full-dimensional).
     normals : (F, d) unit outward facet normals; offsets : (F,) with n·x + offset ≤ 0 inside.
     vertices : indices of hull vertices into ``points``; points : (M, d) the points used.
+    simplices : (F, d) indices into ``points`` of each facet's vertices (qhull's triangulated
+        facets, for drawing the very hull ε was computed on); (0, d) if lower-dimensional.
     """
 
     epsilon: float
@@ -91,6 +93,7 @@ class HullQuality:
     offsets: np.ndarray
     vertices: np.ndarray
     points: np.ndarray
+    simplices: np.ndarray
 
 
 def _points(W, axes):
@@ -103,14 +106,14 @@ def _points(W, axes):
 
 
 def _affine_rank(P):
-    """(rank, scale, null direction or None) of the points P (M, d), relative tolerance."""
+    """(rank, null direction or None) of the points P (M, d), relative tolerance."""
     C = P - P.mean(axis=0)
     _, s, Vt = np.linalg.svd(C, full_matrices=True)
     d = P.shape[1]
     if s.size == 0 or s[0] == 0.0:
-        return 0, 0.0, Vt[-1] if d else None
+        return 0, Vt[-1] if d else None
     rank = int(np.count_nonzero(s > RANK_RTOL * s[0]))
-    return rank, s[0], (Vt[-1] if rank < d else None)
+    return rank, (Vt[-1] if rank < d else None)
 
 
 def _interval(P):
@@ -155,23 +158,24 @@ def analyse(W, axes=None) -> HullQuality:
     M, d = P.shape
     empty = np.empty((0, d))
     scale = float(np.abs(P).max()) if M else 0.0
-    rank, _, null = _affine_rank(P) if M else (0, 0.0, np.eye(d)[-1])
+    rank, null = _affine_rank(P) if M else (0, np.eye(d)[-1])
     if rank < d:
         direction = np.asarray(null, dtype=float)
         if M and direction @ P.mean(axis=0) > 0:
             direction = -direction
         return HullQuality(0.0, direction, 0.0, rank, empty, np.empty(0),
-                           np.arange(0), P)
+                           np.arange(0), P, np.empty((0, d), dtype=int))
     if d == 1:
         eps, direction = _interval(P[:, 0])
-        verts = np.unique([P[:, 0].argmin(), P[:, 0].argmax()])
+        lo, hi = int(P[:, 0].argmin()), int(P[:, 0].argmax())
         return HullQuality(_snap(eps, scale), direction, float(np.ptp(P)), 1,
-                           np.array([[1.0], [-1.0]]), np.array([-P.max(), P.min()]), verts, P)
+                           np.array([[1.0], [-1.0]]), np.array([-P.max(), P.min()]),
+                           np.unique([lo, hi]), P, np.array([[hi], [lo]]))
     hull = _hull(P, scale)
     normals, offsets = hull.equations[:, :-1], hull.equations[:, -1]
     f = int(np.argmin(-offsets))
     return HullQuality(_snap(float(-offsets[f]), scale), normals[f].copy(), float(hull.volume),
-                       d, normals, offsets, hull.vertices, P)
+                       d, normals, offsets, hull.vertices, P, hull.simplices)
 
 
 def epsilon(W, axes=None) -> float:
@@ -195,11 +199,11 @@ def epsilon_batch(Ws, axes=None) -> np.ndarray:
     idx = list(parse_axes(axes))
     P = np.ascontiguousarray(Ws[:, idx, :].transpose(0, 2, 1))   # (B, M, d)
     B, M, d = P.shape
+    if not np.all(np.isfinite(P)):  # checked first: a small set must not hide a NaN as ε = 0
+        raise ValueError("Ws contains NaN or infinity")
     out = np.zeros(B)
     if M < d + 1:
         return out
-    if not np.all(np.isfinite(P)):
-        raise ValueError("Ws contains NaN or infinity")
     s = np.linalg.svd(P - P.mean(axis=1, keepdims=True), compute_uv=False)  # (B, d)
     full = s[:, -1] > RANK_RTOL * s[:, 0]
     scale = np.abs(P).max(axis=(1, 2))
@@ -208,6 +212,5 @@ def epsilon_batch(Ws, axes=None) -> np.ndarray:
         e = np.minimum(hi, -lo)
         return np.where(full & (np.abs(e) > BOUNDARY_RTOL * scale), e, 0.0)
     for i in np.flatnonzero(full):
-        e = -_hull(P[i], scale[i]).equations[:, -1].max()
-        out[i] = 0.0 if abs(e) <= BOUNDARY_RTOL * scale[i] else e
+        out[i] = _snap(-_hull(P[i], scale[i]).equations[:, -1].max(), scale[i])
     return out

@@ -26,6 +26,7 @@ from scipy.optimize import brentq
 from . import thesis
 from .grasp import LISTING_KEYS, GraspConfig, evaluate, listing_values, listing_wrench_set, replace
 from .quality import epsilon
+from .wrenches import reference_point, torque_scale
 
 #: Half the last printed digit of a 4-decimal value: the rounding tolerance, N.
 ROUNDING_TOL = 5e-5
@@ -240,8 +241,7 @@ def surface_candidates(tilt_rad=-math.pi / 2, layouts=None, **kw) -> pd.DataFram
     rows = []
     for name, pos in layouts.items():
         v = thesis.listing_a1(pos, tilt_rad, **kw)
-        c = pos.mean(axis=0)
-        R = float(np.linalg.norm(pos - c, axis=1).mean())
+        R = torque_scale(pos, reference_point(pos, "centroid"))  # the listing's R
         rows.append(dict(layout=name, n_contacts=len(pos), R_mm=1e3 * R,
                          **{f"{k}_N": float(v[k]) for k in LISTING_KEYS}))
     return pd.DataFrame(rows)
@@ -263,7 +263,8 @@ def single_parameter_changes(cfg: GraspConfig, target, key="FzTxTy", tol=ROUNDIN
     listing computes rows Ty, Tz, Fz under the label "FzTxTy"); the corrected ε with torques about
     the centre of mass (rows Ty, Tz, Fz).
     """
-    base = listing_values(cfg)[key]
+    lv = listing_values(cfg)
+    base = lv[key]
     rows = [dict(change="none (recovered config)", parameter="-", setting=float("nan"),
                  epsilon_N=base)]
     tilt = tilt_solutions(cfg.positions, target, *tilt_window_deg, step_deg=0.25, tol=tol,
@@ -287,7 +288,6 @@ def single_parameter_changes(cfg: GraspConfig, target, key="FzTxTy", tol=ROUNDIN
                      epsilon_N=listing_values(replace(cfg, force_bound=fb))[key]))
     rows.append(dict(change="wrench model", parameter="Linf", setting=float("nan"),
                      epsilon_N=listing_values(cfg, model="Linf")[key]))
-    lv = listing_values(cfg)
     for other in LISTING_KEYS:
         if other != key:
             rows.append(dict(change="subspace", parameter=other, setting=float("nan"),

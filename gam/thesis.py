@@ -1,5 +1,9 @@
 """Faithful ports of the thesis' own computations, kept apart from the corrected method.
 
+The ports share only those building blocks of the corrected method that do what the listing
+does (tilt rule, cone rays, skew matrix, Minkowski sum, ``unique … 'stable'``); everything the
+corrected method changes (torque reference, signed ε, no jitter) is the listing's own here.
+
 * :func:`listing_a1` — Listing A.1 (Appendix A.4, ``grasp_FC_Linf_vs_L1``), line by line:
   torques about the contacts' centroid, R = mean contact distance from it, L1 = union with the
   suction column (``unique … 'stable'``), Linf = Minkowski sum incl. the suction column, per
@@ -57,62 +61,49 @@ LISTING_MU = 0.3
 LISTING_F_NORM = -0.75
 LISTING_N_RAYS = 8
 
-_Z = np.array([0.0, 0.0, 1.0])
-
 
 def _listing_primitives(t_pts, angle, mu, F_norm, n_rays):
     """Listing lines 18–55, vectorised over contacts (and a leading batch axis).
 
+    The contact normals, tangents and cone rays (lines 26–51) are the corrected method's own
+    building blocks, which follow the listing: :func:`gam.contacts.tilted_normals` leaning
+    towards the centroid, and :func:`gam.contacts.friction_cone` with ``tol = 0`` — the
+    listing's exact test ``|n_z| < 1`` for the tangent-frame fallback (line 34). What is the
+    listing's own is kept here: torques about the centroid, R from it, and S(r) divided by R
+    *before* it multiplies the force (lines 41–44, 52), as MATLAB does.
+
     Returns (..., n, 6, n_rays) primitive wrench blocks (``primitives{c}``).
     """
+    from gam.contacts import friction_cone, tilted_normals
+    from gam.wrenches import skew
+
     t = np.asarray(t_pts, dtype=float)
     cen = t.mean(axis=-2)                                        # line 19
     r = t - cen[..., None, :]                                    # line 26 (see module note)
     R = np.sqrt((r ** 2).sum(axis=-1)).mean(axis=-1)             # lines 20–21
-    v = -r                                                       # line 27
-    nv = np.linalg.norm(v, axis=-1, keepdims=True)
-    small = nv < 1e-12                                           # lines 28–30 fallback
-    h = np.where(small, _Z, v / np.where(small, 1.0, nv))        # line 31
-    a = np.asarray(angle, dtype=float)[..., None]
-    n1 = h * np.cos(a) + _Z * np.sin(a)                          # line 32
-    n1 = n1 / np.linalg.norm(n1, axis=-1, keepdims=True)         # line 33
-    slanted = (np.abs(n1[..., 2]) < 1)[..., None]                # line 34, exact test
-    t1 = np.cross(_Z, n1)
-    t1 = t1 / np.where(slanted, np.linalg.norm(t1, axis=-1, keepdims=True), 1.0)
-    t2 = np.cross(n1, t1)
-    t2 = t2 / np.where(slanted, np.linalg.norm(t2, axis=-1, keepdims=True), 1.0)
-    t1 = np.where(slanted, t1, [1.0, 0.0, 0.0])                  # line 38
-    t2 = np.where(slanted, t2, [0.0, 1.0, 0.0])
-    # G_i = [I; S(r)/R] (lines 41–44): S divided by R first, as MATLAB does.
-    S = np.zeros(r.shape[:-1] + (3, 3))
-    S[..., 0, 1], S[..., 0, 2] = -r[..., 2], r[..., 1]
-    S[..., 1, 0], S[..., 1, 2] = r[..., 2], -r[..., 0]
-    S[..., 2, 0], S[..., 2, 1] = -r[..., 1], r[..., 0]
-    S = S / np.asarray(R)[..., None, None, None]
-    thetas = np.linspace(0.0, 2.0 * np.pi, int(n_rays) + 1)[:-1]  # lines 46–47
-    fdir = (n1[..., None, :] + mu * (np.cos(thetas)[:, None] * t1[..., None, :]
-                                     + np.sin(thetas)[:, None] * t2[..., None, :]))  # line 50
-    funit = fdir / np.linalg.norm(fdir, axis=-1, keepdims=True) * F_norm            # line 51
+    n1 = tilted_normals(t, cen, angle)                           # lines 27–33
+    funit = friction_cone(n1, mu, n_rays, F_norm, tol=0.0)       # lines 34–51
+    S = skew(r) / np.asarray(R)[..., None, None, None]           # lines 41–44: S/R first
     tau = np.einsum("...ij,...mj->...mi", S, funit)              # line 52, torque rows
     Wc = np.concatenate([funit, tau], axis=-1)                   # (..., n, m, 6)
     return np.swapaxes(Wc, -1, -2)                               # (..., n, 6, m)
 
 
 def _assemble(prims, F_norm, norm):
-    """Listing lines 57–72 for one grasp: prims (n, 6, m) → Wset (6, M)."""
-    suction = np.zeros((6, 1))
-    suction[2, 0] = F_norm                                       # lines 58–59
-    if norm == "Linf":
-        W = prims[0]
-        for c in range(1, prims.shape[0]):                       # lines 63–66
-            W = (W[:, :, None] + prims[c][:, None, :]).reshape(6, -1)
-        return W + suction                                       # line 67
-    if norm == "L1":
-        allW = np.concatenate([prims[c] for c in range(prims.shape[0])] + [suction], axis=1)
-        U = allW.T + 0.0                                         # MATLAB: -0 == 0
-        _, idx = np.unique(U, axis=0, return_index=True)         # line 70, 'stable'
-        return allW[:, np.sort(idx)]
-    raise ValueError(f"norm must be 'L1' or 'Linf', got {norm!r}")
+    """Listing lines 57–72: prims (..., n, 6, m) → Wset (..., 6, M).
+
+    L1: all columns then the suction column, de-duplicated ``unique … 'stable'`` for a single
+    grasp (batched sets keep duplicates). Linf: Minkowski sum of the contacts' rays (every
+    contact at full force) translated by the suction column — :func:`gam.wrenches.wrench_set`
+    with ``bounded=False``.
+    """
+    from gam.wrenches import wrench_set
+
+    if norm not in ("L1", "Linf"):
+        raise ValueError(f"norm must be 'L1' or 'Linf', got {norm!r}")
+    prims = np.asarray(prims)
+    return wrench_set([prims[..., c, :, :] for c in range(prims.shape[-3])], model=norm,
+                      suction=F_norm, dedupe=(norm == "L1"), bounded=False)
 
 
 def listing_a1_wrench_set(t_pts, angle=LISTING_ANGLE, mu=LISTING_MU, F_norm=LISTING_F_NORM,
@@ -211,23 +202,12 @@ def listing_a1_batch(t_pts, angle=LISTING_ANGLE, mu=LISTING_MU, F_norm=LISTING_F
     t = np.asarray(t_pts, dtype=float)
     if t.ndim != 3 or t.shape[2] != 3:
         raise ValueError(f"t_pts must be B×n×3, got shape {t.shape}")
-    B, n = t.shape[:2]
+    B = t.shape[0]
     ang = np.broadcast_to(np.asarray(angle, dtype=float), (B,))
     prims = _listing_primitives(t, ang[:, None], mu, F_norm, n_rays)   # (B, n, 6, m)
-    suction = np.zeros((B, 6, 1))
-    suction[:, 2, 0] = F_norm
-    if norm == "L1":
-        # Duplicate columns never change a hull; only the "< 4 points" rule needs the count.
-        Ws = np.concatenate([prims.transpose(0, 2, 1, 3).reshape(B, 6, -1), suction], axis=2)
-        count = _distinct_columns(Ws)
-    elif norm == "Linf":
-        Ws = prims[:, 0]
-        for c in range(1, n):
-            Ws = (Ws[:, :, :, None] + prims[:, c][:, :, None, :]).reshape(B, 6, -1)
-        Ws = Ws + suction
-        count = np.full(B, Ws.shape[2])
-    else:
-        raise ValueError(f"norm must be 'L1' or 'Linf', got {norm!r}")
+    Ws = _assemble(prims, F_norm, norm)                                  # (B, 6, M)
+    # Duplicate columns never change a hull; only the L1 "< 4 points" rule needs the count.
+    count = _distinct_columns(Ws) if norm == "L1" else np.full(B, Ws.shape[2])
     names = list(LISTING_SUBSPACES)
     tris, seg = [], np.zeros((B, len(names)), dtype=np.int64)
     for i in np.flatnonzero(count >= 4):

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from gam.contacts import friction_cone, tilted_normals
+
 REFERENCES = ("com", "centroid")
 WRENCH_MODELS = ("L1", "Linf")
 
@@ -198,8 +200,6 @@ def grasp_wrench_set(positions, angle, mu, n_rays, force, reference="com",
     (``"com"``/``"centroid"``/point) divided by R (``"mean"`` or metres), then
     :func:`wrench_set`. positions (..., k, 3) m → (..., 6, M). Batched L1 sets keep duplicates.
     """
-    from gam.contacts import friction_cone, tilted_normals
-
     p = np.asarray(positions, dtype=float)
     n = tilted_normals(p, centroid, angle)
     f = friction_cone(n, mu, n_rays, force)

@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from ..errors import InputError
+from ..trials import GRIPPERS
 
 
 def register(sub) -> None:
@@ -31,7 +32,7 @@ def register(sub) -> None:
     p.add_argument("--wafer", metavar="X0,Y0[,NX,NY]",
                    help="wafer map: centre of chip r0c0 in mm and chip counts (default: the "
                    "profile's [workspace.wafer])")
-    p.add_argument("--gripper", choices=("surface", "three_point", "four_point"),
+    p.add_argument("--gripper", choices=GRIPPERS,
                    help="gripper design whose footprint data/grasps/<name>.toml gives")
     p.add_argument("--json", action="store_true", help="print the JSON report")
     p.add_argument("--log", metavar="EVENTS.csv", help="write the pick/place events as CSV")
@@ -71,10 +72,7 @@ def run(args) -> int:
     from ..emulator import outcome
     from ..io import jsonable, write_csv
 
-    program = Path(args.program)
-    if not program.is_file():
-        raise InputError("no such G-code file" if not program.exists() else "not a file",
-                         file=program)
+    program = Path(args.program)                 # read_program reports a missing file
     machine = Path(args.machine) if args.machine else default_profile_path()
     if not machine.is_file():
         raise InputError("no such machine profile", file=machine)

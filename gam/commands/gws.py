@@ -10,6 +10,7 @@ Fx, Fy, Fz, Tx, Ty, Tz. A bad config exits 2 with a message naming the file and 
 from __future__ import annotations
 
 import json
+import math
 
 from ..grasp import LISTING_KEYS, SUBSPACES, WRENCH_MODELS, evaluate, listing_values, load_grasp
 from ..io import jsonable
@@ -36,7 +37,7 @@ def result(cfg, model=None, listing=False) -> dict:
     out = {"epsilon": {k: ev["epsilon"][k] for k in SUBSPACES},
            "failure_direction": {k: ev["failure_direction"][k] for k in SUBSPACES}}
     if listing:
-        out["listing"] = {k: v for k, v in listing_values(cfg, model=model).items()}
+        out["listing"] = listing_values(cfg, model=model)
     return out
 
 
@@ -52,7 +53,7 @@ def run(args) -> int:
         return 0
     model = args.model or cfg.wrench_model
     print(f"{cfg.name} ({cfg.status}) — {args.config}")
-    print(f"  {cfg.k} contacts, tilt {cfg.tilt * 180 / 3.141592653589793:g} deg, mu {cfg.mu:g}, "
+    print(f"  {cfg.k} contacts, tilt {math.degrees(cfg.tilt):g} deg, mu {cfg.mu:g}, "
           f"{cfg.n_rays} rays, force bound {cfg.force_bound:g} N, {model}, "
           f"torques about the {'centre of mass' if cfg.torque_reference == 'com' else 'centroid'}"
           f"{', suction' if cfg.suction else ''}")

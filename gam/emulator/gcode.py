@@ -103,7 +103,8 @@ def parse_line(text: str, line: int = 1, file=None) -> Block | None:
             bad = s[m.end():]
         raise InputError(f"malformed G-code near {bad[:20]!r}", file=file, line=line)
     pairs = _WORD.findall(s)
-    has_m = any(p[0] in "Mm" for p in pairs)
+    # s is now only words (letters, numbers, spaces), so any 'M' is an M word's letter
+    has_m = "M" in s or "m" in s
     commands = []
     words = {}
     for letter, value in pairs:
@@ -153,9 +154,14 @@ def parse(text: str, file=None, errors: str = "raise"):
 
 
 def read_program(path: str | Path) -> str:
-    """Read a G-code file as text (UTF-8; undecodable bytes are an InputError)."""
+    """Read a G-code file as text (UTF-8). A missing file, a directory and undecodable bytes
+    are InputErrors."""
     path = Path(path)
+    if not path.is_file():
+        raise InputError("no such G-code file" if not path.exists() else "not a file", file=path)
     try:
         return path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise InputError(f"not a UTF-8 text file ({exc.reason})", file=path) from None
+    except OSError as exc:
+        raise InputError(f"cannot read the G-code file ({exc.strerror})", file=path) from None

@@ -16,12 +16,12 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from .. import config
 from ..errors import InputError
 from ..workspace import Chip, Wafer
 
@@ -166,47 +166,10 @@ class Workspace:
                 and self.substrate_min[1] <= y <= self.substrate_max[1])
 
 
-def _get(d: dict, key: str, file, kind=float, n: int | None = None, default=...):
-    if key not in d:
-        if default is ...:
-            raise InputError(f"missing key '{key}'", file=file, field=key)
-        return default
-    val = d[key]
-    try:
-        if n is not None:
-            if not isinstance(val, list) or len(val) != n:
-                raise TypeError
-            out = tuple(kind(v) for v in val)
-            if kind is float and not all(math.isfinite(v) for v in out):
-                raise TypeError
-            return out
-        if kind is float:
-            if isinstance(val, bool):
-                raise TypeError
-            v = float(val)
-            if not math.isfinite(v):
-                raise TypeError
-            return v
-        if kind is int:
-            if isinstance(val, bool) or int(val) != val:
-                raise TypeError
-            return int(val)
-        if kind is bool:
-            if not isinstance(val, bool):
-                raise TypeError
-            return val
-        return kind(val)
-    except (TypeError, ValueError):
-        what = f"a list of {n} {kind.__name__}s" if n else f"a {kind.__name__}"
-        raise InputError(f"'{key}' must be {what}, got {val!r}", file=file, field=key) from None
-
-
-def _read_toml(path: Path) -> dict:
-    try:
-        with open(path, "rb") as f:
-            return tomllib.load(f)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"invalid TOML: {exc}", file=path) from None
+def _vec(doc: config.Document, d: dict, key: str, table: str, n: int, default=config.REQUIRED):
+    """``n`` finite numbers as a tuple of floats (the profile's vectors are small tuples)."""
+    v = doc.get(d, key, "vec", table, length=n, default=default)
+    return default if v is default else tuple(float(x) for x in v)
 
 
 def find_data_dir(start: str | Path | None = None) -> Path | None:
@@ -234,68 +197,103 @@ def default_profile_path() -> Path:
     return d / "machines" / DEFAULT_PROFILE
 
 
+_PROFILE_KEYS = {
+    None: ("name", "axes", "heads", "vacuum", "events", "safety", "workspace"),
+    "axes": ("min_mm", "max_mm", "max_feed_mm_s", "max_accel_mm_s2", "home_mm", "homing_time_s"),
+    "heads": ("count", "default", "offsets_mm"),
+    "vacuum": ("on", "off"),
+    "events": ("dwell_is_pick", "pick_dwell_min_s", "pick_height_mm", "place_height_mm",
+               "height_tolerance_mm", "capture_range_mm"),
+    "safety": ("safe_travel_height_mm", "unknown_commands"),
+    "workspace": ("wafer", "substrate", "gripper"),
+    "workspace.wafer": ("origin_mm", "nx", "ny", "chip_size_mm", "chip_thickness_mm", "rim_mm",
+                        "gap_mm"),
+    "workspace.substrate": ("min_mm", "max_mm"),
+    "workspace.gripper": ("design", "footprint_mm"),
+}
+
+
+def _check_profile_keys(doc) -> None:
+    """Unknown keys anywhere in a machine profile are errors (documented in data/machines)."""
+    for table, keys in _PROFILE_KEYS.items():
+        d = doc.data
+        for part in (table.split(".") if table else ()):
+            d = d.get(part, {}) if isinstance(d, dict) else {}
+        if isinstance(d, dict):
+            doc.check_keys(d, dict.fromkeys(keys, False), table)
+
+
 def load_profile(path: str | Path | None = None) -> MachineProfile:
-    """Read a machine profile TOML (default :func:`default_profile_path`)."""
+    """Read a machine profile TOML (default :func:`default_profile_path`).
+
+    Raises
+    ------
+    InputError naming the file, line and field (e.g. ``axes.max_feed_mm_s``) for a missing
+    file, invalid TOML, a missing or mistyped field or an out-of-range value.
+    """
     path = Path(path) if path is not None else default_profile_path()
-    raw = _read_toml(path)
-    f = path
-    axes = raw.get("axes", {})
-    lo = _get(axes, "min_mm", f, float, 3)
-    hi = _get(axes, "max_mm", f, float, 3)
+    doc = config.load(path)
+    raw = doc.data
+    # a misspelt optional key would silently fall back to its default: reject unknown keys
+    _check_profile_keys(doc)
+    # every table is optional; its fields then take their defaults or are reported missing
+    axes = doc.table(raw, "axes", default={})
+    lo = _vec(doc, axes, "min_mm", "axes", 3)
+    hi = _vec(doc, axes, "max_mm", "axes", 3)
     if any(a >= b for a, b in zip(lo, hi)):
-        raise InputError("axes.min_mm must be below axes.max_mm on every axis", file=f,
-                         field="max_mm")
-    feed = _get(axes, "max_feed_mm_s", f, float, 3)
-    acc = _get(axes, "max_accel_mm_s2", f, float, 3)
+        doc.fail("axes.min_mm must be below axes.max_mm on every axis", "axes", "max_mm")
+    feed = _vec(doc, axes, "max_feed_mm_s", "axes", 3)
+    acc = _vec(doc, axes, "max_accel_mm_s2", "axes", 3)
     for k, v in (("max_feed_mm_s", feed), ("max_accel_mm_s2", acc)):
         if min(v) <= 0:
-            raise InputError(f"axes.{k} must be positive", file=f, field=k)
-    home = _get(axes, "home_mm", f, float, 3)
-    heads = raw.get("heads", {})
-    n_heads = _get(heads, "count", f, int, default=1)
-    if n_heads < 1:
-        raise InputError("heads.count must be at least 1", file=f, field="count")
+            doc.fail(f"axes.{k} must be positive on every axis, got {list(v)}", "axes", k)
+    home = _vec(doc, axes, "home_mm", "axes", 3)
+    heads = doc.table(raw, "heads", default={})
+    n_heads = doc.get(heads, "count", "int", "heads", default=1, lo=1)
     offsets = {}
-    for k, v in heads.get("offsets_mm", {}).items():
+    offs = doc.table(heads, "offsets_mm", "heads", default={})
+    for k in offs:
         try:
             h = int(k)
         except ValueError:
-            raise InputError(f"head index {k!r} is not an integer", file=f,
-                             field="offsets_mm") from None
+            doc.fail(f"head index {k!r} is not an integer", "heads.offsets_mm", k)
         if not 0 <= h < n_heads:
-            raise InputError(f"head {h} outside 0..{n_heads - 1}", file=f, field="offsets_mm")
-        offsets[h] = _get({"v": v}, "v", f) * MM
-    vac = raw.get("vacuum", {})
-    ev = raw.get("events", {})
-    safety = raw.get("safety", {})
-    unknown = safety.get("unknown_commands", "error")
-    if unknown not in ("error", "warning"):
-        raise InputError("safety.unknown_commands must be 'error' or 'warning'", file=f,
-                         field="unknown_commands")
+            doc.fail(f"head {h} outside 0..{n_heads - 1}", "heads.offsets_mm", k)
+        offsets[h] = doc.get(offs, k, "float", "heads.offsets_mm") * MM
+    vac = doc.table(raw, "vacuum", default={})
+    ev = doc.table(raw, "events", default={})
+    safety = doc.table(raw, "safety", default={})
+    unknown = doc.get(safety, "unknown_commands", "str", "safety", default="error",
+                      choices=("error", "warning"))
 
     def words(key):
+        # one word or a list of words
         v = vac.get(key, [])
         if isinstance(v, str):
             v = [v]
-        if not all(isinstance(w, str) for w in v):
-            raise InputError(f"vacuum.{key} must be a list of command words", file=f, field=key)
+        if not isinstance(v, list) or not all(isinstance(w, str) for w in v):
+            doc.fail(f"vacuum.{key} must be a list of command words, got {v!r}", "vacuum", key)
         return tuple(w.strip().upper() for w in v)
 
+    def mm(table, d, key, default):
+        return doc.get(d, key, "float", table, default=default) * MM
+
     return MachineProfile(
-        name=str(raw.get("name", path.stem)),
+        name=doc.get(raw, "name", "str", default=path.stem),
         limits=tuple((a * MM, b * MM) for a, b in zip(lo, hi)),
         max_feed=tuple(v * MM for v in feed), max_accel=tuple(v * MM for v in acc),
         home=tuple(v * MM for v in home),
-        homing_time=_get(axes, "homing_time_s", f, default=0.0),
-        heads=n_heads, default_head=_get(heads, "default", f, int, default=0),
+        homing_time=doc.get(axes, "homing_time_s", "float", "axes", default=0.0),
+        heads=n_heads, default_head=doc.get(heads, "default", "int", "heads", default=0, lo=0,
+                                                hi=n_heads - 1),
         preset_offsets=offsets, vacuum_on=words("on"), vacuum_off=words("off"),
-        dwell_is_pick=_get(ev, "dwell_is_pick", f, bool, default=True),
-        pick_dwell_min=_get(ev, "pick_dwell_min_s", f, default=0.25),
-        pick_height=_get(ev, "pick_height_mm", f, default=0.5) * MM,
-        place_height=_get(ev, "place_height_mm", f, default=0.5) * MM,
-        height_tol=_get(ev, "height_tolerance_mm", f, default=0.05) * MM,
-        capture_range=_get(ev, "capture_range_mm", f, default=0.25) * MM,
-        safe_height=_get(safety, "safe_travel_height_mm", f, default=2.0) * MM,
+        dwell_is_pick=doc.get(ev, "dwell_is_pick", "bool", "events", default=True),
+        pick_dwell_min=doc.get(ev, "pick_dwell_min_s", "float", "events", default=0.25),
+        pick_height=mm("events", ev, "pick_height_mm", 0.5),
+        place_height=mm("events", ev, "place_height_mm", 0.5),
+        height_tol=mm("events", ev, "height_tolerance_mm", 0.05),
+        capture_range=mm("events", ev, "capture_range_mm", 0.25),
+        safe_height=mm("safety", safety, "safe_travel_height_mm", 2.0),
         unknown_commands=unknown, source=str(path))
 
 
@@ -329,31 +327,35 @@ def load_workspace(profile_path: str | Path | None = None, *, gripper: str | Non
     grasp_dir : default ``data/grasps`` beside the profile's ``data/machines``.
     """
     path = Path(profile_path) if profile_path is not None else default_profile_path()
-    raw = _read_toml(path).get("workspace", {})
-    f = path
-    w = raw.get("wafer", {})
-    size = _get(w, "chip_size_mm", f, float, 2, default=(5.0, 5.0))
+    doc = config.load(path)
+    raw = doc.table(doc.data, "workspace", default={})
+    T = "workspace.wafer"
+    w = doc.table(raw, "wafer", "workspace", default={})
+    size = _vec(doc, w, "chip_size_mm", T, 2, default=(5.0, 5.0))
     chip = Chip(size_x=size[0] * MM, size_y=size[1] * MM,
-                thickness=_get(w, "chip_thickness_mm", f, default=0.5) * MM,
-                rim=_get(w, "rim_mm", f, default=0.5) * MM,
-                gap=_get(w, "gap_mm", f, default=0.5) * MM)
+                thickness=doc.get(w, "chip_thickness_mm", "float", T, default=0.5) * MM,
+                rim=doc.get(w, "rim_mm", "float", T, default=0.5) * MM,
+                gap=doc.get(w, "gap_mm", "float", T, default=0.5) * MM)
+    # the profile's origin and counts are read (and must be valid) only when not overridden
     origin = wafer_origin if wafer_origin is not None else tuple(
-        v * MM for v in _get(w, "origin_mm", f, float, 2))
-    nx, ny = wafer_counts if wafer_counts is not None else (
-        _get(w, "nx", f, int), _get(w, "ny", f, int))
-    if nx < 1 or ny < 1:
-        raise InputError("wafer chip counts must be positive", file=f, field="nx")
+        v * MM for v in _vec(doc, w, "origin_mm", T, 2))
+    if wafer_counts is not None:
+        nx, ny = wafer_counts
+        if nx < 1 or ny < 1:
+            raise InputError("wafer chip counts must be positive", field="wafer_counts")
+    else:
+        nx, ny = (doc.get(w, k, "int", T, lo=1) for k in ("nx", "ny"))
     wafer = Wafer(chip=chip, nx=int(nx), ny=int(ny), origin=(float(origin[0]), float(origin[1])))
-    s = raw.get("substrate", {})
-    smin = tuple(v * MM for v in _get(s, "min_mm", f, float, 2))
-    smax = tuple(v * MM for v in _get(s, "max_mm", f, float, 2))
-    g = raw.get("gripper", {})
-    name = gripper or str(g.get("design", "four_point"))
+    s = doc.table(raw, "substrate", "workspace", default={})
+    smin = tuple(v * MM for v in _vec(doc, s, "min_mm", "workspace.substrate", 2))
+    smax = tuple(v * MM for v in _vec(doc, s, "max_mm", "workspace.substrate", 2))
+    g = doc.table(raw, "gripper", "workspace", default={})
+    name = gripper or doc.get(g, "design", "str", "workspace.gripper", default="four_point")
     gdir = Path(grasp_dir) if grasp_dir is not None else path.parent.parent / "grasps"
     fp = _grasp_footprint(gdir / f"{name}.toml")
     source = str(gdir / f"{name}.toml")
     if fp is None:
-        fp = tuple(v * MM for v in _get(g, "footprint_mm", f, float, 2))
+        fp = tuple(v * MM for v in _vec(doc, g, "footprint_mm", "workspace.gripper", 2))
         source = "profile"
     return Workspace(wafer=wafer, substrate_min=smin, substrate_max=smax, footprint=fp,
                      gripper=name, footprint_source=source)

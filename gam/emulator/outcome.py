@@ -28,16 +28,16 @@ others'. Output is placement CSV in the contract's schema
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from .. import config
 from ..errors import InputError
+from ..trials import GRIPPERS
 
-GRIPPERS = ("surface", "three_point", "four_point")
 PLACEMENT_COLUMNS = ["gripper", "trial", "x_error_mm", "y_error_mm", "theta_error_deg"]
 G = 9.81
 MM = 1e-3
@@ -105,11 +105,8 @@ def pocket_rotation(size: float, play: float) -> float:
     return math.pi / 4 if r >= 1.0 else max(math.asin(r) - math.pi / 4, 0.0)
 
 
-def _num(d, key, file, default):
-    v = d.get(key, default)
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise InputError(f"'{key}' must be a number, got {v!r}", file=file, field=key)
-    return float(v)
+_MODEL_KEYS = ("play_mm", "rotation_pocket", "release_velocity_mm_s", "release_rate_deg_s",
+               "bias_mm", "bias_deg")
 
 
 def load_models(path: str | Path, grasp_dir: str | Path | None = None,
@@ -118,49 +115,46 @@ def load_models(path: str | Path, grasp_dir: str | Path | None = None,
 
     ``play_mm`` missing for a gripper → its ``stopper_clearance`` from
     ``<grasp_dir>/<gripper>.toml`` (gam.grasp; default ``data/grasps`` beside the TOML's folder).
+    Bad values raise InputError naming the file, line and field (``four_point.play_mm``).
     """
-    path = Path(path)
-    try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"invalid TOML: {exc}", file=path) from None
-    h = _num(raw, "release_height_mm", path, 0.5) * MM
-    if h < 0:
-        raise InputError("release_height_mm must be ≥ 0", file=path, field="release_height_mm")
-    defaults = raw.get("defaults", {})
+    doc = config.load(path)
+    path, raw = doc.path, doc.data
+    # a misspelt key would silently fall back to its default: reject unknown keys
+    doc.check_keys(raw, dict.fromkeys(("release_height_mm", "defaults") + tuple(GRIPPERS), False))
+    for tbl in ("defaults",) + tuple(GRIPPERS):
+        if isinstance(raw.get(tbl), dict):
+            doc.check_keys(raw[tbl], dict.fromkeys(_MODEL_KEYS, False), tbl)
+    h = doc.get(raw, "release_height_mm", "float", default=0.5, lo=0.0) * MM
+    defaults = doc.table(raw, "defaults", default={})
     gdir = Path(grasp_dir) if grasp_dir is not None else path.parent.parent / "grasps"
     models = {}
     for g in GRIPPERS:
         if g not in raw:
             continue
-        d = {**defaults, **raw[g]}
-        if "play_mm" in d:
-            play, src = _num(d, "play_mm", path, 0.0) * MM, str(path)
+        own = doc.table(raw, g)
+
+        def get(key, kind, default, **kw):
+            # a gripper's own table overrides [defaults]; read the value where it is written
+            # so that the error names that table and line
+            tbl, d = (g, own) if key in own else ("defaults", defaults)
+            return doc.get(d, key, kind, tbl, default=default, **kw)
+
+        if "play_mm" in own or "play_mm" in defaults:
+            play, src = get("play_mm", "float", 0.0, lo=0.0) * MM, str(path)
         else:
             gpath = gdir / f"{g}.toml"
             if not gpath.exists():
                 raise InputError(f"[{g}] has no play_mm and {gpath} does not exist", file=path,
-                                 field="play_mm")
+                                 line=doc.line_of(g), field=f"{g}.play_mm")
             from ..grasp import load_grasp
             play, src = float(load_grasp(gpath).stopper_clearance), str(gpath)
-        bias = d.get("bias_mm", [0.0, 0.0])
-        if not (isinstance(bias, list) and len(bias) == 2):
-            raise InputError("bias_mm must be [x, y]", file=path, field=f"{g}.bias_mm")
-        pocket = d.get("rotation_pocket", True)
-        if not isinstance(pocket, bool):
-            raise InputError("rotation_pocket must be true or false", file=path,
-                             field=f"{g}.rotation_pocket")
-        for k in ("release_velocity_mm_s", "release_rate_deg_s"):
-            if _num(d, k, path, 0.0) < 0:
-                raise InputError(f"{k} must be ≥ 0", file=path, field=f"{g}.{k}")
-        if play < 0:
-            raise InputError("play must be ≥ 0", file=path, field=f"{g}.play_mm")
+        bias = get("bias_mm", "vec", (0.0, 0.0), length=2)
         models[g] = OutcomeModel(
-            gripper=g, play=play, rotation_pocket=pocket,
-            release_velocity=_num(d, "release_velocity_mm_s", path, 5.0) * MM,
-            release_rate=math.radians(_num(d, "release_rate_deg_s", path, 50.0)),
-            bias=(_num({"v": bias[0]}, "v", path, 0) * MM, _num({"v": bias[1]}, "v", path, 0) * MM),
-            bias_theta=math.radians(_num(d, "bias_deg", path, 0.0)),
+            gripper=g, play=play, rotation_pocket=get("rotation_pocket", "bool", True),
+            release_velocity=get("release_velocity_mm_s", "float", 5.0, lo=0.0) * MM,
+            release_rate=math.radians(get("release_rate_deg_s", "float", 50.0, lo=0.0)),
+            bias=(float(bias[0]) * MM, float(bias[1]) * MM),
+            bias_theta=math.radians(get("bias_deg", "float", 0.0)),
             release_height=h, chip_size=chip_size, play_source=src)
     if not models:
         raise InputError(f"no gripper tables ({', '.join(GRIPPERS)})", file=path)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-MM = 1e-3
+from .machine import MM
 
 
 def _mm(v: float) -> str:

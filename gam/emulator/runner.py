@@ -184,6 +184,19 @@ def _fmt(v_m: float) -> str:
     return f"{v_m / MM:.6g}"
 
 
+def _axes_time(d0: float, d1: float, d2: float, v, a) -> float:
+    """Duration (s) of a move whose axes run independently (G0, a G28 leg): the slowest
+    axis's rest-to-rest trapezoid (:func:`gam.emulator.machine.trapezoid_time` for scalars).
+    d in m; v, a per-axis limits (m/s, m/s²). The G0 branch of :func:`emulate` inlines it."""
+    T = 0.0
+    for di, vi, ai in ((d0, v[0], a[0]), (d1, v[1], a[1]), (d2, v[2], a[2])):
+        if di > 0.0:
+            Ti = 2.0 * math.sqrt(di / ai) if di * ai < vi * vi else di / vi + vi / ai
+            if Ti > T:
+                T = Ti
+    return T
+
+
 def emulate(blocks, profile: MachineProfile, workspace: Workspace, *, lenient: bool = False,
             problems=(), file=None) -> EmulationResult:
     """Run parsed ``blocks`` (gam.emulator.gcode.parse) and return an EmulationResult.
@@ -341,7 +354,10 @@ def emulate(blocks, profile: MachineProfile, workspace: Workspace, *, lenient: b
                     continue
                 cmds = (motion,)
             elif words.keys() == {"F"} and words["F"] is not None:
-                feed = words["F"] / 60000.0
+                if words["F"] <= 0:     # as for F on a G0/G1 line: F0 would divide by zero
+                    add(Finding(line, "malformed", ERROR, "F must be a positive number (mm/min)"))
+                else:
+                    feed = words["F"] / 60000.0
                 continue
             else:
                 add(Finding(line, "unknown-word", unknown_sev,
@@ -353,11 +369,13 @@ def emulate(blocks, profile: MachineProfile, workspace: Workspace, *, lenient: b
             for c in cmds:
                 if _ALLOWED.get(c):
                     taker = c
-            known = all(c in _ALLOWED or c in vac_words or c[0] == "T" for c in cmds)
-            extra = sorted(k for k in words if taker is None or k not in _ALLOWED[taker])
-            if extra and known:
-                add(Finding(line, "unknown-word", unknown_sev,
-                            f"{taker or cmds[-1]} does not take word(s) {''.join(extra)}"))
+            # the usual case — every word is one the taker takes — costs one set test
+            if taker is None or not _ALLOWED[taker].issuperset(words):
+                known = all(c in _ALLOWED or c in vac_words or c[0] == "T" for c in cmds)
+                extra = sorted(k for k in words if taker is None or k not in _ALLOWED[taker])
+                if extra and known:
+                    add(Finding(line, "unknown-word", unknown_sev,
+                                f"{taker or cmds[-1]} does not take word(s) {''.join(extra)}"))
         for c in cmds:
             w = words if c == taker else {}
             if c == "G0" or c == "G1":
@@ -405,6 +423,7 @@ def emulate(blocks, profile: MachineProfile, workspace: Workspace, *, lenient: b
                     cap = fw / 60000.0 if fw else math.inf
                     v = (min(vmax[0], cap), min(vmax[1], cap), min(vmax[2], cap))
                     a = amax
+                    # _axes_time(d0, d1, d2, v, a), inlined: G0 is the hot path of the loop
                     T = 0.0
                     for di, vi, ai in ((d0, v[0], a[0]), (d1, v[1], a[1]), (d2, v[2], a[2])):
                         if di > 0.0:
@@ -500,13 +519,8 @@ def emulate(blocks, profile: MachineProfile, workspace: Workspace, *, lenient: b
                         legs.append([cur[0], cur[1], pf.home[2]])
                     p0 = pos
                     for p1 in legs:
-                        T = 0.0
-                        for i in range(3):
-                            di = abs(p1[i] - p0[i])
-                            if di > 0.0:
-                                Ti = (2.0 * math.sqrt(di / amax[i]) if di * amax[i] < vmax[i] ** 2
-                                      else di / vmax[i] + vmax[i] / amax[i])
-                                T = max(T, Ti)
+                        T = _axes_time(abs(p1[0] - p0[0]), abs(p1[1] - p0[1]),
+                                       abs(p1[2] - p0[2]), vmax, amax)
                         travel_checks(line, p0, p1, vmax, amax)
                         moves.append((line, 0, t, T, p0[0], p0[1], p0[2], p1[0], p1[1], p1[2],
                                       vmax[0], vmax[1], vmax[2], amax[0], amax[1], amax[2]))
@@ -565,8 +579,8 @@ def emulate(blocks, profile: MachineProfile, workspace: Workspace, *, lenient: b
             continue
         break  # M2 / M30: end of program
 
-    if holding is not None:
-        add(Finding(blocks[-1].line if blocks else 0, "still-holding", WARNING,
+    if holding is not None:              # ``line``: the last line run (M2/M30 ends early)
+        add(Finding(line, "still-holding", WARNING,
                     f"the program ends holding chip {holding[0]} (picked at line {holding[1]})"))
     findings.sort(key=lambda f: f.line)
     mv = np.array(moves, dtype=float).reshape(-1, len(MOVE_COLUMNS))

@@ -26,11 +26,12 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import InputError
+from ..trials import GRIPPERS
 from .model import Plate, PlateSolution
 from .series import levy
 from .singular import QUANTITIES, RefinementStudy, refinement_study
 
-GRASPS = ("surface", "three_point", "four_point")
+GRASPS = GRIPPERS
 READINGS = ("table", "text")
 _EDGES = {("surface", "table"): "CCFF", ("surface", "text"): "SSSS",
           ("three_point", "table"): "CCFF", ("three_point", "text"): "CCFF",
@@ -93,9 +94,9 @@ def analyse(plate: Plate, method: str = "auto", mesh: int = 16, n_terms: int = 2
     (R/(q a²)), ``equilibrium`` (total reaction / (q a b)), ``method`` and ``mesh``/``n_terms``.
     """
     method = choose_method(plate, method)
+    if plate.q == 0:  # every coefficient divides by q
+        raise InputError("q must be non-zero to form coefficients", field="q")
     if method == "series":
-        if plate.q == 0:
-            raise InputError("q must be non-zero to form coefficients", field="q")
         sol = levy(plate, n_terms=n_terms)
         out = sol.summary()
         out.update(singular=[], rates={}, far={}, method="series", n_terms=n_terms)
@@ -103,7 +104,7 @@ def analyse(plate: Plate, method: str = "auto", mesh: int = 16, n_terms: int = 2
         mesh = int(mesh)
         if mesh < 4:
             raise InputError(f"mesh density must be at least 4, got {mesh}", field="mesh")
-        study = refinement_study(plate, meshes=(max(2, mesh // 2), mesh), radius=radius)
+        study = refinement_study(plate, meshes=(mesh // 2, mesh), radius=radius)
         sol = study.finest
         out = sol.summary()
         out.update(_singular_report(study))

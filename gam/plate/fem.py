@@ -291,7 +291,7 @@ def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution
 
     from .series import corner_forces_from_twist
 
-    corners = corner_forces_from_twist(plate, x, y, fields["Mxy"], fields["w"])
+    corners = corner_forces_from_twist(plate, x, y, fields["Mxy"])
     for (px, py), r in zip(plate.points, point_reactions):
         for i, (cx, cy) in enumerate(plate.corners):
             if np.hypot(px - cx, py - cy) < 1e-9 * plate.a:

@@ -151,8 +151,8 @@ class PlateSolution:
     ``x``, ``y`` (m) are sample points (a grid for series, element lattice points for FEM);
     ``triangles`` (k, 3) indexes them for plotting (None for a grid). ``fields`` maps the names in
     ``FIELDS`` to SI arrays at the sample points. ``corner_forces`` (4,) are the concentrated
-    forces at the corners (N; 2|Mxy| where two supported edges meet, the point reaction where a
-    point support sits); ``point_reactions`` (N) one per point support; ``total_reaction`` (N) the
+    forces at the corners (N, positive resisting the load: ±2 Mxy where a supported edge ends,
+    zero between two free edges, the point reaction where a point support sits); ``point_reactions`` (N) one per point support; ``total_reaction`` (N) the
     sum of all support forces (equals q a b by equilibrium).
     """
 
@@ -185,11 +185,14 @@ class PlateSolution:
         near = d <= d.min() + 1e-12 * max(self.plate.a, self.plate.b)
         return float(np.mean(self.fields[name][near]))
 
+    def shear_force(self) -> np.ndarray:
+        """Q = max(|Qx|, |Qy|) pointwise (N/m), the shear force compared in §3.4."""
+        return np.maximum(np.abs(self.fields["Qx"]), np.abs(self.fields["Qy"]))
+
     def shear_stress(self) -> np.ndarray:
-        """Maximum transverse shear stress τ = 3|Q|/(2t) (Pa), Q = max(|Qx|, |Qy|) pointwise
+        """Maximum transverse shear stress τ = 3Q/(2t) (Pa), Q = :meth:`shear_force`
         (parabolic distribution through the thickness)."""
-        Q = np.maximum(np.abs(self.fields["Qx"]), np.abs(self.fields["Qy"]))
-        return 1.5 * Q / self.plate.t
+        return 1.5 * self.shear_force() / self.plate.t
 
     def summary(self) -> dict:
         """Dimensionless maxima as in the CLI's JSON: w_max ... Vy_max and corner_reaction."""

@@ -19,12 +19,14 @@ the textbook cross-check and for the benchmark of series convergence.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..errors import InputError
-from .model import FIELDS, Plate, PlateSolution, stress_resultants
+from .model import CORNER_EDGES, FIELDS, Plate, PlateSolution, stress_resultants
 
-_SIGN_CORNER = np.array([1.0, -1.0, -1.0, 1.0])  # corner force = s_c · 2 Mxy (see corner_forces)
+_SIGN_CORNER = np.array([1.0, -1.0, -1.0, 1.0])  # corner force = s_c · 2 Mxy (see corner_forces_from_twist)
 
 
 def _edge_rows(kind: str, nu: float) -> list[np.ndarray]:
@@ -123,11 +125,12 @@ def levy(plate: Plate, n_terms: int = 200, n_grid: int = 101) -> PlateSolution:
     f = levy_grid(plate, x, y, n_terms)
     X, Y = np.meshgrid(x, y)
     fields = {k: f[k].ravel() for k in FIELDS}
-    corners = corner_forces_from_twist(plate, X.ravel(), Y.ravel(), fields["Mxy"], fields["w"])
-    sol = PlateSolution(plate=plate, method="series", x=X.ravel(), y=Y.ravel(), fields=fields,
-                        corner_forces=corners, point_reactions=np.zeros(0), total_reaction=np.nan,
-                        info={"n_terms": n_terms, "n_grid": n_grid, "grid_shape": X.shape})
-    return _with_total(sol, levy_edge_reaction(plate, n_terms) + float(np.sum(corners)))
+    corners = corner_forces_from_twist(plate, X.ravel(), Y.ravel(), fields["Mxy"])
+    total = levy_edge_reaction(plate, n_terms) + float(np.sum(corners))
+    return PlateSolution(plate=plate, method="series", x=X.ravel(), y=Y.ravel(), fields=fields,
+                         corner_forces=corners, point_reactions=np.zeros(0),
+                         total_reaction=float(total),
+                         info={"n_terms": n_terms, "n_grid": n_grid, "grid_shape": X.shape})
 
 
 def levy_grid(plate: Plate, x: np.ndarray, y: np.ndarray, n_terms: int = 200) -> dict:
@@ -135,8 +138,6 @@ def levy_grid(plate: Plate, x: np.ndarray, y: np.ndarray, n_terms: int = 200) ->
     x, y = np.asarray(x, float), np.asarray(y, float)
     if plate.edges[:2] == "SS":
         return _levy_fields(plate, x, y, n_terms)
-    from dataclasses import replace
-
     # only the y-edges are simply supported: solve the plate with x and y exchanged
     tp = replace(plate, a=plate.b, b=plate.a, edges=plate.edges[2:] + plate.edges[:2])
     ft = _levy_fields(tp, y, x, n_terms)  # (nx, ny) in the original axes
@@ -161,21 +162,13 @@ def levy_edge_reaction(plate: Plate, n_terms: int = 200, n_points: int = 2001) -
     return total
 
 
-def _with_total(sol: PlateSolution, total: float) -> PlateSolution:
-    from dataclasses import replace
-
-    return replace(sol, total_reaction=float(total))
-
-
-def corner_forces_from_twist(plate: Plate, x, y, Mxy, w) -> np.ndarray:
+def corner_forces_from_twist(plate: Plate, x, y, Mxy) -> np.ndarray:
     """Concentrated corner forces (N, positive resisting the load) R = ±2 Mxy at corners where
     w = 0 is imposed by an adjacent supported edge; zero at a corner between two free edges.
 
     The sign follows from ∮ ∂M_nt/∂s ds around the rectangle: R = 2Mxy at (0,0) and (a,b),
     −2Mxy at (a,0) and (0,b).
     """
-    from .model import CORNER_EDGES
-
     out = np.zeros(4)
     for i, (cx, cy) in enumerate(plate.corners):
         e1, e2 = CORNER_EDGES[i]

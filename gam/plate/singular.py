@@ -115,14 +115,12 @@ def refinement_study(plate: Plate, meshes=(8, 16, 32), radius: float | None = No
                          f"{', '.join(f'{v * 1e3:.3g}' for v in h)} mm): use a larger mesh "
                          "density for the refinement study", field="mesh")
     gmax = {q: np.array([s.max_abs(q) for s in sols]) for q in QUANTITIES}
-    lmax = {}
-    for q in QUANTITIES:
-        rows = []
-        for s in sols:
-            d = np.hypot(s.x[:, None] - cand[None, :, 0], s.y[:, None] - cand[None, :, 1])
-            vals = np.abs(s.fields[q])[:, None] * (d <= local_radius * s.info["h_min"])
-            rows.append(vals.max(axis=0))
-        lmax[q] = np.array(rows)
+    # distance of every sample point to every candidate (P, k), once per mesh
+    dist = [np.hypot(s.x[:, None] - cand[None, :, 0], s.y[:, None] - cand[None, :, 1])
+            for s in sols]
+    near = [d <= local_radius * s.info["h_min"] for d, s in zip(dist, sols)]
+    lmax = {q: np.array([(np.abs(s.fields[q])[:, None] * nr).max(axis=0)
+                         for s, nr in zip(sols, near)]) for q in QUANTITIES}
     rates, spoints = {}, {}
     for q in QUANTITIES:
         r = np.array([growth_rate(h, lmax[q][:, k]) for k in range(len(cand))])
@@ -135,10 +133,8 @@ def refinement_study(plate: Plate, meshes=(8, 16, 32), radius: float | None = No
     far = {}
     for q in QUANTITIES:
         out = []
-        for s in sols:
-            keep = np.ones(s.x.shape, bool)
-            for k in spoints[q]:
-                keep &= np.hypot(s.x - cand[k, 0], s.y - cand[k, 1]) >= radius
+        for s, d in zip(sols, dist):
+            keep = np.all(d[:, list(spoints[q])] >= radius, axis=1)
             out.append(float(np.max(np.abs(s.fields[q][keep]))) if keep.any() else np.nan)
         far[q] = np.array(out)
     return RefinementStudy(plate=plate, meshes=meshes, h_min=h, candidates=cand,

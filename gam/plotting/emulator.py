@@ -7,9 +7,28 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
 
-MM = 1e-3
+from ..emulator.machine import MM
+from ..trials import GRIPPERS
+from ..trials.stats import PLACEMENT_AXES
+from .trials import AXIS_LABEL
+
 _EVENT_STYLE = {"pick": dict(marker="v", color="tab:green"),
                 "place": dict(marker="^", color="tab:blue")}
+
+
+def _at_lines(result, lines) -> np.ndarray:
+    """(n, 3): end time (s), x, y (m) of the last segment at or before each G-code line, i.e.
+    the machine's state when that line's finding arises (a line without motion, such as a
+    vacuum M-code or a malformed line, takes the state the lines before left; before any
+    motion: t = 0 at home)."""
+    m = result.moves
+    lines = np.asarray(lines, float)
+    out = np.tile([0.0, result.profile.home[0], result.profile.home[1]], (lines.size, 1))
+    k = np.searchsorted(m[:, 0], lines, side="right") - 1     # moves are in line order
+    ok = k >= 0
+    k = k[ok]
+    out[ok] = np.column_stack([m[k, 2] + m[k, 3], m[k, 7], m[k, 8]])
+    return out
 
 
 def _chips(ax, result):
@@ -35,6 +54,9 @@ def toolpath(result, samples: int = 48, title: str = "", zoom: bool = True):
     fig, axes = plt.subplots(1, ncol, figsize=(13 if zoom else 11, 4.2),
                              gridspec_kw={"width_ratios": [1, 1, 1.5][-ncol:]})
     xy_axes = axes[:-1]
+    bad = [f.line for f in result.errors
+           if f.code in ("pick-no-chip", "place-empty", "place-overlap")]
+    bad_xy = _at_lines(result, bad)[:, 1:]
     for a in xy_axes:
         _chips(a, result)
         a.plot(path["x_mm"], path["y_mm"], color="k", lw=0.8, label="tool path")
@@ -42,11 +64,8 @@ def toolpath(result, samples: int = 48, title: str = "", zoom: bool = True):
             ev = [e for e in result.events if e.kind == kind]
             a.scatter([e.x / MM for e in ev], [e.y / MM for e in ev], s=40, label=kind,
                       zorder=3, **st)
-        bad = [f for f in result.errors if f.code in ("pick-no-chip", "place-empty", "place-overlap")]
-        if bad:
-            m = result.moves_frame()
-            xy = [m.loc[m["line"] == f.line, ["x1_m", "y1_m"]].iloc[-1] for f in bad]
-            a.scatter([p["x1_m"] / MM for p in xy], [p["y1_m"] / MM for p in xy], marker="x",
+        if len(bad_xy):
+            a.scatter(bad_xy[:, 0] / MM, bad_xy[:, 1] / MM, marker="x",
                       color="tab:red", s=50, label="failed pick / place", zorder=4)
         a.set_aspect("equal")
         a.set_xlabel("X (mm)")
@@ -89,11 +108,9 @@ def timeline(result, title: str = ""):
         for e in ev:
             ax.annotate(e.chip, (e.t_s, 2.0), textcoords="offset points", xytext=(0, -12),
                         ha="center", fontsize=7)
-    start = m.groupby("line")["t0_s"].min()
-    end = (m["t0_s"] + m["duration_s"]).groupby(m["line"]).max()
     for sev, y, col in (("error", 1.0, "tab:red"), ("warning", 0.4, "tab:orange")):
         fs = [f for f in result.findings if f.severity == sev]
-        ts = [float(end.get(f.line, start.get(f.line, 0.0))) for f in fs]
+        ts = _at_lines(result, [f.line for f in fs])[:, 0]
         ax.scatter(ts, [y] * len(fs), marker="x" if sev == "error" else "o", color=col, s=30,
                    label=f"{sev}s")
         for f, t in zip(fs, ts):
@@ -109,10 +126,9 @@ def timeline(result, title: str = ""):
     return fig
 
 
-def campaign(df, measured=None, grippers=("surface", "three_point", "four_point")):
+def campaign(df, measured=None, grippers=GRIPPERS):
     """Box plots of x, y (mm) and θ (deg) errors per gripper; measured data beside if given."""
-    cols = [("x_error_mm", "x error (mm)"), ("y_error_mm", "y error (mm)"),
-            ("theta_error_deg", "θ error (deg)")]
+    cols = [(col, AXIS_LABEL[a]) for a, (col, _) in PLACEMENT_AXES.items()]
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.6))
     for ax, (col, label) in zip(axes, cols):
         data, labels, colors = [], [], []
@@ -145,12 +161,15 @@ def clearance_sweep(sweeps: dict, requirement_mm: float = 0.4, requirement_deg: 
         axes[1].plot(s["play_mm"], s["rms_theta_deg"], label=label)
         if has_pass:
             axes[2].plot(s["play_mm"], s["pass_rate"], label=label)
-    axes[0].axhline(requirement_mm, color="tab:red", ls="--", lw=0.8, label="±0.4 mm (§3.1.2)")
-    axes[1].axhline(requirement_deg, color="tab:red", ls="--", lw=0.8, label="1° (§3.1.2)")
+    axes[0].axhline(requirement_mm, color="tab:red", ls="--", lw=0.8,
+                    label=f"±{requirement_mm:g} mm (§3.1.2)")
+    axes[1].axhline(requirement_deg, color="tab:red", ls="--", lw=0.8,
+                    label=f"{requirement_deg:g}° (§3.1.2)")
     axes[0].set_ylabel("RMS x error (mm)")
     axes[1].set_ylabel("RMS θ error (deg)")
     if has_pass:
-        axes[2].set_ylabel("placements within ±0.4 mm and ±1° (fraction)")
+        axes[2].set_ylabel(f"placements within ±{requirement_mm:g} mm and ±{requirement_deg:g}° "
+                           "(fraction)")
         axes[2].set_ylim(0, 1.02)
     for ax in axes:
         ax.set_xlabel("stopper play per side (mm)")

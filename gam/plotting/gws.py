@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib import pyplot as plt
+from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-from scipy.spatial import ConvexHull
+from scipy.spatial import ConvexHull, QhullError
 
 from ..quality import AXES, analyse, parse_axes
 
@@ -71,8 +72,6 @@ def workspace_figure(chip, designs: dict, wafer=None):
         ax.set_ylabel("y (mm)")
         ax.set_title(name)
         ax.grid(False)
-    from matplotlib.lines import Line2D
-
     handles = [Rectangle((0, 0), 1, 1, fc=ZONE_COLOURS[z], ec="k") for z in ("no-go", "rim", "neighbour")]
     handles += [Line2D([], [], ls="none", marker="o", color="navy"),
                 Rectangle((0, 0), 1, 1, fill=False, ls="--", ec="navy")]
@@ -96,8 +95,7 @@ def hull_3d(ax, W, axes, title=""):
     names = [AXES[i] for i in parse_axes(axes)]
     ax.scatter(P[:, 0], P[:, 1], P[:, 2], s=8, c="k", depthshade=False)
     if q.dim == 3:
-        hull = ConvexHull(P)
-        tri = P[hull.simplices]
+        tri = P[q.simplices]  # the facets ε was computed on (no second qhull run)
         ax.add_collection3d(Poly3DCollection(tri, facecolor="tab:blue", edgecolor="0.3",
                                              linewidths=0.3, alpha=0.12))
     if q.epsilon > 0:
@@ -126,7 +124,7 @@ def projection_2d(ax, W, axes, pair, title=""):
         h = ConvexHull(P2)
         loop = np.append(h.vertices, h.vertices[0])
         ax.plot(P2[loop, 0], P2[loop, 1], "k-", lw=1)
-    except Exception:  # a collinear projection has no polygon; the points still show it
+    except QhullError:  # a collinear projection has no polygon; the points still show it
         pass
     if q.epsilon > 0:
         ax.add_patch(Circle((0, 0), q.epsilon, fill=False, ec="r", lw=1.5, label="ε-ball"))

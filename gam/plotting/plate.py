@@ -91,7 +91,7 @@ def plot_shear_maps(solutions: dict, clip: dict | None = None):
     fig, axes = plt.subplots(2, len(names), figsize=(4.2 * len(names), 7.0), squeeze=False)
     for j, name in enumerate(names):
         sol = solutions[name]
-        Q = np.maximum(np.abs(sol.fields["Qx"]), np.abs(sol.fields["Qy"])) * 1e-3  # N/mm
+        Q = sol.shear_force() * 1e-3  # N/mm
         vmax = (clip or {}).get(name, float(Q.max()))
         _map(axes[0, j], sol, Q, vmax, "Q (N/mm)")
         axes[0, j].set_title(f"{name}: {sol.plate.edges}"

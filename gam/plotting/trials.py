@@ -6,12 +6,14 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..trials.schemas import GRIPPERS
+from ..trials import GRIPPERS
 from ..trials.stats import PLACEMENT_AXES
 
 LABELS = {"surface": "surface", "three_point": "three-point", "four_point": "four-point"}
 COLORS = {"surface": "tab:gray", "three_point": "tab:orange", "four_point": "tab:blue"}
-AXIS_LABEL = {"x": "x error (mm)", "y": "y error (mm)", "theta": "θ error (deg)"}
+#: axis -> "x error (mm)", "θ error (deg)" …, units from the placement CSV contract
+AXIS_LABEL = {a: f"{'θ' if a == 'theta' else a} error ({unit})"
+              for a, (_, unit) in PLACEMENT_AXES.items()}
 
 
 def _grippers(present):
@@ -47,7 +49,7 @@ def rms_bars(intervals, axes=("x", "y"), thesis=None):
         x = np.arange(len(gs))
         err = np.vstack([s["rms"] - s["ci_low"], s["ci_high"] - s["rms"]])
         ax.bar(x, s["rms"], color=[COLORS[g] for g in gs], yerr=err, capsize=4,
-               label=f"RMS, {int(100 * s['level'].iloc[0])}% bootstrap CI")
+               label=f"RMS, {100 * s['level'].iloc[0]:.3g}% bootstrap CI")
         if thesis:
             ax.plot(x, [thesis.get((g, a), np.nan) for g in gs], "k_", ms=18, mew=2,
                     label="thesis")
@@ -55,8 +57,7 @@ def rms_bars(intervals, axes=("x", "y"), thesis=None):
                         if thesis else s["ci_high"].to_numpy())
         ax.set_ylim(0, 1.35 * top)                 # room for the legend above the bars
         ax.set_xticks(x, [LABELS[g] for g in gs])
-        unit = PLACEMENT_AXES[a][1]
-        ax.set_ylabel(f"RMS {a} error ({unit})" if a != "theta" else "RMS θ error (deg)")
+        ax.set_ylabel(f"RMS {AXIS_LABEL[a]}")
         ax.legend(fontsize=7, loc="upper right")
     fig.tight_layout()
     return fig

@@ -36,10 +36,13 @@ import numpy as np
 import pandas as pd
 
 from ..io import write_csv
-from .schemas import GRIPPERS, validate_placement, validate_pull
+from . import GRIPPERS
+from .schemas import validate_placement, validate_pull
+from .stats import PLACEMENT_AXES, compare_grippers, describe
 
-AXES = {"x": ("S4.2.1", "x_error_mm"), "y": ("S4.2.1", "y_error_mm"),
-        "theta": ("S4.2.2", "theta_error_deg")}
+#: axis -> (thesis section of its summaries, placement CSV column)
+AXES = {a: (sec, PLACEMENT_AXES[a][0])
+        for a, sec in (("x", "S4.2.1"), ("y", "S4.2.1"), ("theta", "S4.2.2"))}
 STATS = ("min", "max", "median", "rms")
 #: decimals kept in the CSVs: 0.1 µm and 0.001° — finer than the reported digits, so the
 #: summaries survive the rounding.
@@ -106,7 +109,13 @@ def extreme_samples(a: float, b: float, m: float, n: int) -> tuple[np.ndarray, n
 def rms_bounds(a: float, b: float, m: float, n: int) -> tuple[float, float]:
     """Least and largest RMS of n values with minimum a, maximum b and median m (exact)."""
     lo, hi = extreme_samples(a, b, m, n)
-    return math.sqrt(lo @ lo / n), math.sqrt(hi @ hi / n)
+    return _rms(lo), _rms(hi)
+
+
+def _rms(x: np.ndarray) -> float:
+    # the same as gam.trials.stats.rms, kept in this exact arithmetic: the bounds decide the
+    # clipping of the RMS target, and the shipped CSVs must rebuild bit for bit
+    return math.sqrt(x @ x / x.size)
 
 
 def _random_point(a, b, m, n, rng) -> np.ndarray:
@@ -132,7 +141,7 @@ def fit_sample(a: float, b: float, m: float, rms: float, n: int, rng) -> SampleF
     ``rng`` is a ``numpy.random.Generator``; the result is a deterministic function of its state.
     """
     lo_x, hi_x = extreme_samples(a, b, m, n)
-    lo, hi = math.sqrt(lo_x @ lo_x / n), math.sqrt(hi_x @ hi_x / n)
+    lo, hi = _rms(lo_x), _rms(hi_x)
     feasible = lo <= rms <= hi
     target = n * min(max(rms, lo), hi) ** 2
     x0 = _random_point(a, b, m, n, rng)
@@ -141,7 +150,7 @@ def fit_sample(a: float, b: float, m: float, rms: float, n: int, rng) -> SampleF
     # S(t) = |x0 + t (x1 - x0)|^2 = A t^2 + B t + C; S(0) and S(1) bracket the target.
     dx = x1 - x0
     A, B, C = float(dx @ dx), 2.0 * float(x0 @ dx), s0 - target
-    if A == 0.0 or abs(C) == 0.0:
+    if A == 0.0 or C == 0.0:
         t = 0.0
     else:
         disc = max(B * B - 4 * A * C, 0.0)
@@ -207,6 +216,7 @@ class PullAssumptions:
     post_peak_mm: float = 0.25     # recorded travel after the drop (mm)
     noise_N: float = 0.0015        # load-cell noise sd (N)
     residual: float = 0.06         # force left after the drop / peak (sliding friction)
+    drop: tuple = (0.35, 0.12)     # force / peak on the first samples after the peak (sharp drop)
     shapes: dict = field(default_factory=lambda: {
         "three_point": PullShape(d_peak_mm=1.2, exponent=1.6),   # gradual rise, sharp drop
         "four_point": PullShape(d_peak_mm=0.7, exponent=1.1),    # steeper build-up
@@ -231,6 +241,7 @@ def reconstruct_pull(peaks: dict[str, float], assumptions: PullAssumptions = Pul
     rng = np.random.default_rng(seed)
     A = assumptions
     res_f = 10.0 ** -DECIMALS["force_N"]
+    k_post = int(round(A.post_peak_mm / A.step_mm))
     frames = []
     for g, mean_peak in peaks.items():
         shape = A.shapes[g]
@@ -242,14 +253,14 @@ def reconstruct_pull(peaks: dict[str, float], assumptions: PullAssumptions = Pul
         d_peak = shape.d_peak_mm * (1 + A.cv_disp * _standardised(rng, A.n_trials))
         for i in range(A.n_trials):
             k_peak = max(int(round(d_peak[i] / A.step_mm)), 2)
-            k_post = int(round(A.post_peak_mm / A.step_mm))
             k = np.arange(k_peak + 1 + k_post)
             s = np.minimum(k / k_peak, 1.0)
             f = f_peak[i] * s ** shape.exponent
             after = k > k_peak
-            # sharp drop over two samples, then sliding friction
+            # sharp drop over the first samples, then sliding friction
             drop = np.full(after.sum(), A.residual)
-            drop[:2] = [0.35, 0.12][:len(drop[:2])]
+            head = min(len(A.drop), drop.size)
+            drop[:head] = A.drop[:head]
             f[after] = f_peak[i] * drop
             f = f + A.noise_N * rng.standard_normal(k.size)
             f = np.clip(f, 0.0, f_peak[i] - 2 * res_f)   # the peak sample stays the maximum
@@ -277,6 +288,53 @@ def reconstruct(data_dir, seed: int = 0) -> dict:
     return {"placement": placement, "pull": pull, "report": report}
 
 
+def test_sensitivity(targets: pd.DataFrame, seeds, candidate: str = "four_point") -> pd.DataFrame:
+    """How much the four-point test's p-values depend on the reconstruction: the permutation
+    p-value of :func:`gam.trials.stats.compare_grippers` for placement data rebuilt with each
+    seed (all of them match the same published summaries). One row per (axis, other)."""
+    seeds = [int(s) for s in seeds]
+    runs = pd.concat([compare_grippers(reconstruct_placement(targets, seed=s)[0], candidate)
+                      .assign(seed=s) for s in seeds], ignore_index=True)
+    g = runs.groupby(["axis", "other"], sort=False)
+    out = g["p_permutation"].agg(p_min="min", p_median="median", p_max="max").reset_index()
+    out["fraction_significant_holm"] = g["significant"].mean().to_numpy()
+    out["n_reconstructions"] = len(seeds)
+    return out
+
+
+def placement_check(df: pd.DataFrame, targets: pd.DataFrame) -> pd.DataFrame:
+    """Reported summary vs the statistics of ``df``, per (gripper, axis, statistic), with the
+    RMS interval that the reported range and median allow (:func:`rms_bounds`)."""
+    rows = []
+    for t in targets.itertuples(index=False):
+        col, unit = PLACEMENT_AXES[t.axis]
+        v = df.loc[df["gripper"] == t.gripper, col].to_numpy(float)
+        d = describe(v) if v.size else {}
+        lo, hi = rms_bounds(t.min, t.max, t.median, t.n)
+        for st in ("n",) + STATS:
+            target = float(t.n) if st == "n" else float(getattr(t, st))
+            got = float(d.get(st, np.nan))
+            rows.append({"gripper": t.gripper, "axis": t.axis, "unit": unit,
+                         "statistic": st, "thesis": target, "data": got,
+                         "difference": got - target,
+                         "rms_attainable_min": lo if st == "rms" else np.nan,
+                         "rms_attainable_max": hi if st == "rms" else np.nan,
+                         "thesis_consistent": bool(lo <= t.rms <= hi) if st == "rms" else True})
+    return pd.DataFrame(rows)
+
+
+def check_markdown(check: pd.DataFrame) -> str:
+    """The reconstruction-quality table of data/README.md."""
+    lines = ["| gripper | axis | statistic | thesis | reconstruction | attainable RMS |",
+             "|---|---|---|---|---|---|"]
+    for r in check.itertuples(index=False):
+        att = (f"[{r.rms_attainable_min:.4f}, {r.rms_attainable_max:.4f}]"
+               if r.statistic == "rms" else "")
+        lines.append(f"| {r.gripper} | {r.axis} ({r.unit}) | {r.statistic} | {r.thesis:g} | "
+                     f"{r.data:.5g} | {att} |")
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m gam.trials.reconstruct",
                                 description="Rebuild data/trials/*.csv from the thesis' summaries.")
@@ -296,54 +354,3 @@ def main(argv=None) -> int:
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())
-
-
-def test_sensitivity(targets: pd.DataFrame, seeds, candidate: str = "four_point") -> pd.DataFrame:
-    """How much the four-point test's p-values depend on the reconstruction: the permutation
-    p-value of :func:`gam.trials.stats.compare_grippers` for placement data rebuilt with each
-    seed (all of them match the same published summaries). One row per (axis, other)."""
-    from .stats import compare_grippers
-
-    seeds = [int(s) for s in seeds]
-    runs = pd.concat([compare_grippers(reconstruct_placement(targets, seed=int(s))[0], candidate)
-                      .assign(seed=int(s)) for s in seeds], ignore_index=True)
-    g = runs.groupby(["axis", "other"], sort=False)
-    out = g["p_permutation"].agg(p_min="min", p_median="median", p_max="max").reset_index()
-    out["fraction_significant_holm"] = g["significant"].mean().to_numpy()
-    out["n_reconstructions"] = len(seeds)
-    return out
-
-
-def placement_check(df: pd.DataFrame, targets: pd.DataFrame) -> pd.DataFrame:
-    """Reported summary vs the statistics of ``df``, per (gripper, axis, statistic), with the
-    RMS interval that the reported range and median allow (:func:`rms_bounds`)."""
-    from .stats import describe
-
-    rows = []
-    for t in targets.itertuples(index=False):
-        col = AXES[t.axis][1]
-        v = df.loc[df["gripper"] == t.gripper, col].to_numpy(float)
-        d = describe(v) if v.size else {}
-        lo, hi = rms_bounds(t.min, t.max, t.median, t.n)
-        for st in ("n",) + STATS:
-            target = float(t.n) if st == "n" else float(getattr(t, st))
-            got = float(d.get(st, np.nan))
-            rows.append({"gripper": t.gripper, "axis": t.axis, "unit": col.rsplit("_", 1)[1],
-                         "statistic": st, "thesis": target, "data": got,
-                         "difference": got - target,
-                         "rms_attainable_min": lo if st == "rms" else np.nan,
-                         "rms_attainable_max": hi if st == "rms" else np.nan,
-                         "thesis_consistent": bool(lo <= t.rms <= hi) if st == "rms" else True})
-    return pd.DataFrame(rows)
-
-
-def check_markdown(check: pd.DataFrame) -> str:
-    """The reconstruction-quality table of data/README.md."""
-    lines = ["| gripper | axis | statistic | thesis | reconstruction | attainable RMS |",
-             "|---|---|---|---|---|---|"]
-    for r in check.itertuples(index=False):
-        att = (f"[{r.rms_attainable_min:.4f}, {r.rms_attainable_max:.4f}]"
-               if r.statistic == "rms" else "")
-        lines.append(f"| {r.gripper} | {r.axis} ({r.unit}) | {r.statistic} | {r.thesis:g} | "
-                     f"{r.data:.5g} | {att} |")
-    return "\n".join(lines)

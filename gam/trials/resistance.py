@@ -12,7 +12,7 @@ Load wrench (chip frame, origin at the centre of mass, z up, gripper above the c
 
 Default: d = −ẑ (pulling the chip out of the gripper, the out-of-plane direction the thesis
 names: "vertical load", Fz and Ty), r_load = (+lever, 0, 0): Fz = −P and Ty = +lever·P, so the
-torque is P × lever as in §4.1's 0.275 / 0.375 N·mm. The lab frame's "horizontal" is taken as
+torque is P × lever as in §4.1's quoted torques. The lab frame's "horizontal" is taken as
 the chip normal (the gripper held sideways); ``direction`` and ``point`` are parameters.
 
 Contact forces (the physical signs; the listing's columns are their negatives, −F_norm > 0):
@@ -117,8 +117,10 @@ def max_pull_force(cfg, lever: float = 2.5e-3, direction=(0.0, 0.0, -1.0), point
         b_ub = [Fb] * (k + ns)
     cost = np.zeros(nv)
     cost[-1] = -1.0
-    # Torque rows are ~1e-3 of force rows; scale them to N (divide by the lever) for HiGHS.
-    scale = np.array([1, 1, 1, 1 / lever, 1 / lever, 1 / lever])
+    # Torque rows are ~1e-3 of force rows; scale them to N (divide by a length: the lever, or
+    # the grasp's size for a pull at the centre of mass) for HiGHS. Equilibrium is unchanged.
+    ell = lever if lever > 0 else max(float(np.abs(r).max()), 1e-3)
+    scale = np.array([1, 1, 1, 1 / ell, 1 / ell, 1 / ell])
     res = linprog(cost, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq * scale[:, None], b_eq=np.zeros(6),
                   bounds=[(0, None)] * nv, method="highs")
     if res.status != 0:
@@ -152,7 +154,7 @@ LISTING_FZTXTY = ("Ty", "Tz", "Fz")
 
 
 def directional_resistance(cfg, lever: float = 2.5e-3, direction=(0.0, 0.0, -1.0), point=None,
-                           rows=LISTING_FZTXTY, seed: int = 0) -> dict:
+                           rows=LISTING_FZTXTY) -> dict:
     """The test's direction in the listing's own hull (Listing A.1 conventions).
 
     The listing's columns are −(contact wrenches), i.e. the disturbances the grasp resists,

@@ -32,8 +32,7 @@ import pandera.pandas as pa
 from pandera.errors import SchemaError, SchemaErrors
 
 from ..errors import InputError
-
-GRIPPERS = ("surface", "three_point", "four_point")
+from . import GRIPPERS
 
 _INT = re.compile(r"^[+-]?\d+$")
 _FLOAT = re.compile(r"^[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$|^[+-]?(nan|inf|infinity)$",
@@ -226,7 +225,7 @@ def _load(path, columns, text_schema, schema, key, label) -> pd.DataFrame:
     raw = _validate(text_schema, raw, columns, key, path, label)
     df = pd.DataFrame(index=raw.index)
     for col, (kind, _, _) in columns.items():
-        s = raw[col].str.strip()
+        s = raw[col]                         # cells already stripped by _read_text
         if kind == "int":
             df[col] = s.astype("int64")
         elif kind == "float":

@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats as sst
 
-from .schemas import GRIPPERS
+from . import GRIPPERS
 
 #: axis -> (placement CSV column, unit)
 PLACEMENT_AXES = {"x": ("x_error_mm", "mm"), "y": ("y_error_mm", "mm"),
@@ -51,13 +51,18 @@ def pull_trials(df: pd.DataFrame, lever: float = 2.5e-3) -> pd.DataFrame:
     return _order(pd.DataFrame(rows))
 
 
+#: per-trial column of :func:`pull_trials` -> (quantity, unit suffix) of the summary columns
+_PULL_QUANTITIES = {"peak_force_N": ("peak_force", "N"),
+                    "displacement_at_peak_mm": ("displacement_at_peak", "mm"),
+                    "torque_N_mm": ("torque", "N_mm")}
+
+
 def pull_summary(trials: pd.DataFrame) -> pd.DataFrame:
     """Mean ± sd (ddof 1) over trials, per gripper."""
     rows = []
     for g, s in trials.groupby("gripper", sort=False):
         row = {"gripper": g, "n_trials": len(s)}
-        for col in ("peak_force_N", "displacement_at_peak_mm", "torque_N_mm"):
-            name, unit = col.rsplit("_", 1) if col != "torque_N_mm" else ("torque", "N_mm")
+        for col, (name, unit) in _PULL_QUANTITIES.items():
             v = s[col].to_numpy(float)
             row[f"{name}_mean_{unit}"] = float(v.mean())
             row[f"{name}_sd_{unit}"] = float(v.std(ddof=1)) if len(v) > 1 else math.nan
@@ -65,23 +70,27 @@ def pull_summary(trials: pd.DataFrame) -> pd.DataFrame:
     return _order(pd.DataFrame(rows))
 
 
+def _check_base(base: str) -> None:
+    if base not in ("experimental", "epsilon"):
+        raise ValueError(f"base must be 'experimental' or 'epsilon', not {base!r}")
+
+
 def percent_difference(epsilon: float, force: float, base: str = "experimental") -> float:
     """100 (ε − F)/F (``base="experimental"``) or 100 (ε − F)/ε (``base="epsilon"``), in %."""
-    if base == "experimental":
-        return 100.0 * (epsilon - force) / force
-    if base == "epsilon":
-        return 100.0 * (epsilon - force) / epsilon
-    raise ValueError(f"base must be 'experimental' or 'epsilon', not {base!r}")
+    _check_base(base)
+    return 100.0 * (epsilon - force) / (force if base == "experimental" else epsilon)
 
 
 def implied_peak(epsilon: float, pct: float, base: str = "experimental") -> float:
     """The experimental peak F for which :func:`percent_difference` (ε, F) = pct."""
+    _check_base(base)
     p = pct / 100.0
     return epsilon / (1.0 + p) if base == "experimental" else epsilon * (1.0 - p)
 
 
 def implied_epsilon(force: float, pct: float, base: str = "experimental") -> float:
     """The ε for which :func:`percent_difference` (ε, F) = pct."""
+    _check_base(base)
     p = pct / 100.0
     return force * (1.0 + p) if base == "experimental" else force / (1.0 - p)
 
@@ -89,10 +98,12 @@ def implied_epsilon(force: float, pct: float, base: str = "experimental") -> flo
 # --------------------------------------------------------------------------------------------
 # placement accuracy
 
-def rms(x) -> float:
-    """Root mean square about zero."""
+def rms(x, axis=None):
+    """Root mean square about zero: a float, or an array along ``axis`` (the vectorised form
+    scipy.stats.bootstrap calls)."""
     x = np.asarray(x, float)
-    return float(np.sqrt(np.mean(x * x)))
+    r = np.sqrt(np.mean(x * x, axis=axis))
+    return float(r) if axis is None else r
 
 
 def describe(x) -> dict:
@@ -156,16 +167,14 @@ def min_failures(lo: float, hi: float, median: float, rms_value: float, n: int, 
     """
     k = int(abs(lo) > tol) + int(abs(hi) > tol)
     if abs(median) > tol:
-        k = max(k, n - (n + 1) // 2 + (1 if n % 2 else 0))
+        # odd n: the median and the (n − 1)/2 values beyond it; even n: the n/2 values on the
+        # far side of the middle pair's mean
+        k = max(k, (n + 1) // 2)
     M2 = max(lo * lo, hi * hi)
     excess = n * (rms_value ** 2 - tol ** 2)
     if excess > 0 and M2 > tol * tol:
         k = max(k, math.ceil(excess / (M2 - tol * tol) - 1e-12))
     return min(k, n)
-
-
-def _rms_stat(x, axis=-1):
-    return np.sqrt(np.mean(np.asarray(x) ** 2, axis=axis))
 
 
 def bootstrap_rms_ci(x, n_resamples: int = 9999, seed: int = 0, level: float = 0.95,
@@ -180,7 +189,7 @@ def bootstrap_rms_ci(x, n_resamples: int = 9999, seed: int = 0, level: float = 0
     if x.size < 2 or np.all(a == a[0]):          # every resample has the same RMS
         r = rms(x)
         return r, r
-    res = sst.bootstrap((x,), _rms_stat, n_resamples=n_resamples, vectorized=True, axis=-1,
+    res = sst.bootstrap((x,), rms, n_resamples=n_resamples, vectorized=True, axis=-1,
                         confidence_level=level, method=method, rng=np.random.default_rng(seed))
     lo, hi = res.confidence_interval
     return float(lo), float(hi)
@@ -188,9 +197,11 @@ def bootstrap_rms_ci(x, n_resamples: int = 9999, seed: int = 0, level: float = 0
 
 def rms_intervals(df: pd.DataFrame, n_resamples: int = 9999, seed: int = 0,
                   level: float = 0.95, method: str = "BCa") -> pd.DataFrame:
-    """RMS and its bootstrap interval per (gripper, axis); one seed per cell, derived from ``seed``."""
+    """RMS and its bootstrap interval per (gripper, axis); one seed per cell, derived from
+    ``seed`` and the cell's gripper and axis (not from the order of the grippers in the file)."""
     rows = []
-    for i, (g, s) in enumerate(df.groupby("gripper", sort=False)):
+    for g, s in df.groupby("gripper", sort=False):
+        i = GRIPPERS.index(g) if g in GRIPPERS else len(GRIPPERS)
         for j, (axis, (col, unit)) in enumerate(PLACEMENT_AXES.items()):
             lo, hi = bootstrap_rms_ci(s[col], n_resamples, seed + 10 * i + j, level, method)
             rows.append({"gripper": g, "axis": axis, "unit": unit, "n": len(s),

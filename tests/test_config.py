@@ -1,0 +1,229 @@
+"""gam.config: typed TOML access whose errors name file, line and field."""
+
+import math
+
+import pytest
+
+from gam import config
+from gam.errors import InputError
+
+# line numbers are written next to each line so the expected values are read off, not computed
+TEXT = "\n".join([
+    'name = "demo"',              # 1
+    "",                           # 2
+    "[axes]  # a comment",        # 3
+    "count = 3",                  # 4
+    "speed = 1.5",                # 5
+    'mode = "fast"',              # 6
+    "size = [1.0, 2.0, 3.0]",     # 7
+    "flag = true",                # 8
+    "",                           # 9
+    "[[items]]",                  # 10
+    "x = 1",                      # 11
+    "",                           # 12
+    "[[items]]",                  # 13
+    "x = 2",                      # 14
+    "y = 5",                      # 15
+    "",                           # 16
+    "[heads]",                    # 17
+    "offsets = {0 = 1.0}",        # 18
+    "",                           # 19
+    "[workspace.wafer]",          # 20
+    "nx = 5",                     # 21
+]) + "\n"
+
+
+@pytest.fixture
+def doc():
+    return config.parse(TEXT, "cfg/x.toml")
+
+
+def _raises(fn, *a, **kw) -> InputError:
+    with pytest.raises(InputError) as e:
+        fn(*a, **kw)
+    return e.value
+
+
+def test_values_parsed(doc):
+    ax = doc.table(doc.data, "axes")
+    assert doc.get(doc.data, "name", "str") == "demo"
+    assert doc.get(ax, "count", "int", "axes") == 3
+    # an integer where a float is expected is accepted and returned as a float
+    v = doc.get(ax, "count", "float", "axes")
+    assert v == 3.0 and type(v) is float
+    assert doc.get(ax, "speed", "float", "axes", lo=0, lo_open=True, hi=2) == 1.5
+    assert doc.get(ax, "mode", "str", "axes", choices=("fast", "slow")) == "fast"
+    assert doc.get(ax, "flag", "bool", "axes") is True
+    size = doc.get(ax, "size", "vec", "axes", length=3)
+    assert size.dtype == float and size.tolist() == [1.0, 2.0, 3.0]
+
+
+def test_defaults_when_missing(doc):
+    ax = doc.table(doc.data, "axes")
+    assert doc.get(ax, "absent", "float", "axes", default=0.25) == 0.25
+    assert doc.table(doc.data, "nothing", default={}) == {}
+
+
+def test_missing_key_points_at_table_header(doc):
+    e = _raises(doc.get, doc.table(doc.data, "axes"), "absent", "float", "axes")
+    assert (e.file, e.line, e.field) == ("cfg/x.toml", 3, "axes.absent")
+    assert "missing" in e.message and "[axes]" in e.message
+    assert str(e).startswith("cfg/x.toml:3: field 'axes.absent': ")
+
+
+def test_missing_top_level_key_has_no_line(doc):
+    e = _raises(doc.get, doc.data, "absent", "str")
+    assert (e.line, e.field) == (None, "absent") and "top level" in e.message
+
+
+def test_missing_required_table(doc):
+    e = _raises(doc.table, doc.data, "nothing")
+    assert e.field == "nothing" and "missing required table" in e.message
+
+
+@pytest.mark.parametrize("key, kind, line, words", [
+    ("speed", "int", 5, "expected an integer"),      # 1.5 is not a count
+    ("flag", "int", 8, "expected an integer"),       # true is not a count either
+    ("flag", "float", 8, "expected a number"),
+    ("mode", "float", 6, "expected a number"),
+    ("count", "str", 4, "expected a string"),
+    ("count", "bool", 4, "expected true or false"),
+    ("mode", "vec", 6, "expected an array of numbers"),
+])
+def test_wrong_type(doc, key, kind, line, words):
+    e = _raises(doc.get, doc.table(doc.data, "axes"), key, kind, "axes")
+    assert (e.line, e.field) == (line, f"axes.{key}") and words in e.message
+
+
+@pytest.mark.parametrize("kw, words", [
+    (dict(lo=2.0), "≥ 2.0"),
+    (dict(lo=1.5, lo_open=True), "> 1.5"),
+    (dict(hi=1.0), "≤ 1.0"),
+])
+def test_out_of_range(doc, kw, words):
+    e = _raises(doc.get, doc.table(doc.data, "axes"), "speed", "float", "axes", **kw)
+    assert (e.line, e.field) == (5, "axes.speed") and words in e.message
+
+
+def test_choices_and_vector_checks(doc):
+    ax = doc.table(doc.data, "axes")
+    e = _raises(doc.get, ax, "mode", "str", "axes", choices=("slow",))
+    assert e.line == 6 and "'fast' is not one of 'slow'" in e.message
+    e = _raises(doc.get, ax, "size", "vec", "axes", length=2)
+    assert e.line == 7 and "expected 2 numbers, got 3" in e.message
+    e = _raises(doc.get, ax, "size", "vec", "axes", lo=1.0, lo_open=True)
+    assert e.line == 7 and "> 1.0" in e.message
+
+
+def test_non_finite_numbers_rejected():
+    d = config.parse("a = nan\nb = [1.0, inf]\n", "f.toml")
+    e = _raises(d.get, d.data, "a", "float")
+    assert (e.line, e.field) == (1, "a") and "finite" in e.message
+    e = _raises(d.get, d.data, "b", "vec")
+    assert (e.line, e.field) == (2, "b") and "finite" in e.message
+
+
+def test_unknown_key(doc):
+    ax = doc.table(doc.data, "axes")
+    allowed = {"count": True, "speed": True, "mode": False, "size": False}
+    e = _raises(doc.check_keys, ax, allowed, "axes")
+    assert (e.line, e.field) == (8, "axes.flag") and "unknown key 'flag'" in e.message
+
+
+def test_missing_key_check(doc):
+    ax = doc.table(doc.data, "axes")
+    allowed = dict.fromkeys(ax, False) | {"needed": True}
+    e = _raises(doc.check_keys, ax, allowed, "axes")
+    assert (e.line, e.field) == (3, "axes.needed")
+    doc.check_keys(ax, dict.fromkeys(ax, True) | {"optional": False})  # passes
+
+
+def test_array_of_tables_lines(doc):
+    items = doc.data["items"]
+    # the second [[items]] (index 1) starts on line 13; its y on line 15
+    e = _raises(doc.check_keys, items[1], {"x": True}, "items", 1)
+    assert (e.line, e.field) == (15, "items[1].y")
+    e = _raises(doc.get, items[1], "z", "float", "items", 1)
+    assert (e.line, e.field) == (13, "items[1].z")
+    e = _raises(doc.get, items[0], "x", "str", "items", 0)
+    assert (e.line, e.field) == (11, "items[0].x")
+
+
+def test_dotted_and_inline_tables(doc):
+    wafer = doc.table(doc.table(doc.data, "workspace"), "wafer", "workspace")
+    e = _raises(doc.get, wafer, "nx", "int", "workspace.wafer", lo=6)
+    assert (e.line, e.field) == (21, "workspace.wafer.nx")
+    # an inline table has no header of its own: point at the key that holds it
+    offsets = doc.table(doc.table(doc.data, "heads"), "offsets", "heads")
+    e = _raises(doc.get, offsets, "0", "str", "heads.offsets")
+    assert (e.line, e.field) == (18, "heads.offsets.0")
+
+
+def test_table_of_wrong_type(doc):
+    e = _raises(doc.table, doc.data, "name")
+    assert (e.line, e.field) == (1, "name") and "expected a table" in e.message
+
+
+def test_invalid_toml_gives_line():
+    text = "a = 1\n[t]\nb = = 2\n"
+    e = _raises(config.parse, text, "bad.toml")
+    assert (e.file, e.line) == ("bad.toml", 3)
+    assert e.message.startswith("invalid TOML: ") and "column" in e.message
+    assert "at line" not in e.message  # the line lives in e.line, not twice in the text
+    assert str(e).startswith("bad.toml:3: invalid TOML")
+
+
+def test_invalid_toml_at_end_of_document():
+    # an unclosed array is only detected at the end: the line is the last one
+    e = _raises(config.parse, "a = 1\nb = [\n", "bad.toml")
+    assert e.line == 2 and "invalid TOML" in e.message
+
+
+def test_duplicate_key_is_invalid_toml():
+    e = _raises(config.parse, "a = 1\na = 2\n", "dup.toml")
+    assert e.line == 2
+
+
+def test_load_file_errors(tmp_path):
+    e = _raises(config.load, tmp_path / "none.toml")
+    assert "no such file" in e.message and e.file.endswith("none.toml")
+    e = _raises(config.load, tmp_path)
+    assert "cannot read" in e.message
+    latin = tmp_path / "latin.toml"
+    latin.write_bytes('name = "caf\xe9"\n'.encode("latin-1"))
+    assert "cannot read" in _raises(config.load, latin).message
+
+
+def test_load_reads_file(tmp_path):
+    p = tmp_path / "ok.toml"
+    p.write_text("[g]\nmu = 0.3\n", encoding="utf-8")
+    d = config.load(p)
+    assert d.path == p and math.isclose(d.get(d.data["g"], "mu", "float", "g"), 0.3)
+
+
+def test_field_name():
+    assert config.field_name(None, "a") == "a"
+    assert config.field_name("t", "a") == "t.a"
+    assert config.field_name("t", "a", 2) == "t[2].a"
+    assert config.field_name("t.u", None) == "t.u"
+
+
+def test_machine_profile_rejects_misspelt_key(tmp_path):
+    """A misspelt optional key must not silently fall back to its default."""
+    from gam.emulator.machine import load_profile
+
+    p = tmp_path / "m.toml"
+    p.write_text('name = "x"\n[events]\npick_hieght_mm = 0.4\n')
+    with pytest.raises(InputError) as e:
+        load_profile(p)
+    assert e.value.line == 3 and e.value.field == "events.pick_hieght_mm"
+
+
+def test_placement_model_rejects_misspelt_key(tmp_path):
+    from gam.emulator.outcome import load_models
+
+    p = tmp_path / "pm.toml"
+    p.write_text('[defaults]\nplay_mn = 0.1\n[surface]\nplay_mm = 0.2\n')
+    with pytest.raises(InputError) as e:
+        load_models(p)
+    assert e.value.line == 2 and e.value.field == "defaults.play_mn"
