@@ -14,7 +14,7 @@ import pandas as pd
 from . import thesis
 from .contacts import tangent_frame, tilted_normals
 from .grasp import LISTING_KEYS, listing_values
-from .quality import AXES, epsilon
+from .quality import AXES, origin_in_hull
 from .wrenches import reference_point, torque_scale
 
 ROW_NAMES = ("Fx", "Fy", "Fz", "Tx/R", "Ty/R", "Tz/R")
@@ -64,7 +64,8 @@ def table32(cfgs) -> pd.DataFrame:
 
 def false_positive_table() -> pd.DataFrame:
     """The listing's blind spot (gam.thesis.listing_false_positive_example), L1 and Linf:
-    the listing's printed value next to the signed ε and where the set lies in Fz."""
+    the listing's printed value next to the signed ε, where the set lies in Fz, and an
+    independent linear-programming test of whether the origin is in the hull at all."""
     rows = []
     for norm in ("L1", "Linf"):
         ex = thesis.listing_false_positive_example(norm)
@@ -73,7 +74,7 @@ def false_positive_table() -> pd.DataFrame:
                          n_wrenches=W.shape[1], Fz_min_N=float(W[2].min()),
                          Fz_max_N=float(W[2].max()), listing_N=float(ex["listing"]),
                          signed_epsilon_N=float(ex["signed"]),
-                         signed_epsilon_check_N=float(epsilon(W, ex["subspace"]))))
+                         origin_in_hull_lp=origin_in_hull(W, ex["subspace"])))
     return pd.DataFrame(rows)
 
 

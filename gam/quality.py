@@ -214,3 +214,20 @@ def epsilon_batch(Ws, axes=None) -> np.ndarray:
     for i in np.flatnonzero(full):
         out[i] = _snap(-_hull(P[i], scale[i]).equations[:, -1].max(), scale[i])
     return out
+
+
+def origin_in_hull(W, axes=None) -> bool:
+    """Whether the origin lies in conv(W[axes]), decided by a linear program (HiGHS).
+
+    Feasibility of λ ≥ 0, Σλ = 1, W[axes] λ = 0 — independent of qhull, so it cross-checks
+    the sign of :func:`epsilon` (ε < 0 ⇔ not contained; boundary points count as contained).
+    """
+    from scipy.optimize import linprog
+
+    P = _points(W, axes).T                                   # (d, M)
+    d, M = P.shape
+    A = np.vstack([P, np.ones((1, M))])
+    b = np.concatenate([np.zeros(d), [1.0]])
+    res = linprog(np.zeros(M), A_eq=A, b_eq=b, bounds=(0, None), method="highs")
+    return bool(res.status == 0)
+

@@ -65,6 +65,12 @@ def _refine(g, a, b, xtol):
     return brentq(g, a, b, xtol=xtol)
 
 
+def _runs(mask) -> list[np.ndarray]:
+    """Index runs of consecutive True entries of a boolean array."""
+    idx = np.flatnonzero(mask)
+    return [r for r in np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1) if r.size]
+
+
 def scan_solutions(values, grid, target, tol=ROUNDING_TOL, keys=None, xtol=1e-10,
                    jump_tol=1e-9) -> list[dict]:
     """All solutions of ``values(x)[key] = target`` on a 1-D parameter grid.
@@ -82,7 +88,8 @@ def scan_solutions(values, grid, target, tol=ROUNDING_TOL, keys=None, xtol=1e-10
     Returns
     -------
     list of dicts: key, kind ("root" — value crosses the target; "touch" — comes within tol
-    without crossing), x (the root, or the grid point closest to the target), value at x,
+    without crossing; "undefined" — the value is NaN on a run of grid points, where the scan
+    cannot tell whether a solution lies), x (the root, or the grid point closest to the target), value at x,
     x_lo / x_hi (the interval around x where |value − target| ≤ tol).
     """
     grid = np.asarray(grid, dtype=float)
@@ -112,7 +119,16 @@ def scan_solutions(values, grid, target, tol=ROUNDING_TOL, keys=None, xtol=1e-10
             return float(_refine(h, a, b, xtol))
 
         covered = np.zeros(len(grid), dtype=bool)
+        undefined = np.isnan(f)
+        # where the value is undefined (e.g. every facet degenerate) the scan cannot decide:
+        # report the run as such rather than crash in brentq or silently miss a root there
+        for run in _runs(undefined):
+            lo_i, hi_i = max(run[0] - 1, 0), min(run[-1] + 1, len(grid) - 1)
+            out.append(dict(key=key, kind="undefined", x=float(grid[run].mean()),
+                            value=math.nan, x_lo=float(grid[lo_i]), x_hi=float(grid[hi_i])))
         for i in range(len(grid) - 1):
+            if undefined[i] or undefined[i + 1]:
+                continue
             if f[i] == 0 or (np.sign(f[i]) != np.sign(f[i + 1]) and f[i + 1] != 0):
                 x = _refine(g, grid[i], grid[i + 1], xtol)
                 if abs(g(x)) > jump_tol:
@@ -123,9 +139,7 @@ def scan_solutions(values, grid, target, tol=ROUNDING_TOL, keys=None, xtol=1e-10
                 out.append(dict(key=key, kind="root", x=float(x), value=float(g(x) + target),
                                 x_lo=lo, x_hi=hi))
         near = (np.abs(f) <= tol) & ~covered
-        for run in np.split(np.flatnonzero(near), np.flatnonzero(np.diff(np.flatnonzero(near)) > 1) + 1):
-            if run.size == 0:
-                continue
+        for run in _runs(near):
             i = int(run[np.argmin(np.abs(f[run]))])
             out.append(dict(key=key, kind="touch", x=float(grid[i]), value=float(v[i]),
                             x_lo=edge(int(run[0]), -1), x_hi=edge(int(run[-1]), +1)))

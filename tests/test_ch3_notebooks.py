@@ -54,6 +54,7 @@ def test_nb02_outputs_and_ledger(executed):
     assert conv["n_rays"].min() == 4 and conv["n_rays"].max() == 64
     fp = pd.read_csv(res / "tables" / "ch3_listing_false_positive.csv")
     assert (fp["listing_N"] > 0).all() and (fp["signed_epsilon_N"] < 0).all()
+    assert not fp["origin_in_hull_lp"].any()   # the LP agrees: the origin is outside
 
 
 def test_nb02_has_mu_parameter():

@@ -234,3 +234,20 @@ def test_wide_merge_pyramid_is_exact():
     ref = _pyramid_epsilon(np.delete(P[top], 2, axis=1), P[top][0, 2],
                            np.delete(P[~top][0], 2), P[~top][0, 2])
     assert epsilon(W) == pytest.approx(ref, rel=1e-9)
+
+
+def test_origin_in_hull_lp_agrees_with_signed_epsilon():
+    """The LP containment test (no qhull) and the sign of ε tell the same story."""
+    from gam.quality import origin_in_hull
+
+    rng = np.random.default_rng(7)
+    for shift in (0.0, 0.3, 0.8, 1.5):
+        for _ in range(10):
+            W = rng.normal(size=(6, 40)) * 0.5
+            W[2] += shift
+            for axes in ("FxFyFz", "FzTyTz", None):
+                e = epsilon(W, axes)
+                if abs(e) > 1e-9:
+                    assert origin_in_hull(W, axes) == (e > 0)
+    cross = np.hstack([np.eye(6), -np.eye(6)])
+    assert origin_in_hull(cross) and not origin_in_hull(cross + 2.0)

@@ -117,3 +117,23 @@ def test_force_bound_scales_epsilon_linearly():
     from gam.grasp import replace
     assert listing_values(replace(c, force_bound=1.5))["FzTxTy"] == pytest.approx(
         2 * listing_values(c)["FzTxTy"], rel=1e-12)
+
+
+def test_scan_reports_undefined_runs_and_still_finds_roots():
+    """NaN values (degenerate hulls) are reported as 'undefined', not a crash or a silent miss."""
+    import math
+
+    import numpy as np
+
+    from gam.recover import scan_solutions
+
+    def values(x):
+        return {"v": math.nan if 0.4 < x < 0.6 else x}
+
+    sols = scan_solutions(values, np.linspace(0.0, 1.0, 21), target=0.25, tol=1e-6)
+    kinds = {s["kind"] for s in sols}
+    assert kinds == {"root", "undefined"}
+    root = next(s for s in sols if s["kind"] == "root")
+    assert root["x"] == pytest.approx(0.25, abs=1e-9)
+    und = next(s for s in sols if s["kind"] == "undefined")
+    assert und["x_lo"] <= 0.45 and und["x_hi"] >= 0.55
