@@ -10,7 +10,8 @@ Status values
 -------------
 reproduced          |computed − thesis| ≤ tolerance
 differs-explained   outside the tolerance, and the note says why (a finding)
-not-reproducible    the thesis does not give enough to compute it (computed is empty)
+not-reproducible    the thesis does not give enough to compute it: computed is empty, or shows
+                    what reconstructed inputs give (Chapter 4's data), for reference only
 """
 
 from __future__ import annotations
@@ -58,22 +59,29 @@ def load_references(data_dir: str | Path) -> pd.DataFrame:
 
 
 def entry(refs: pd.DataFrame, ref_id: str, computed: float | None, tolerance: float,
-          note: str = "", differs: str = "differs-explained") -> dict:
+          note: str = "", differs: str = "differs-explained", status: str | None = None) -> dict:
     """A ledger row comparing ``computed`` with reference ``ref_id``.
 
     ``computed=None`` (or NaN) marks the claim ``not-reproducible``; a value outside
     ``tolerance`` (absolute, in the reference's unit) gets status ``differs`` and must carry a note.
+    ``status`` forces the verdict while keeping the computed value, e.g. ``"not-reproducible"``
+    for a statistic of reconstructed data, which matches the thesis by construction only.
     """
     if ref_id not in refs.index:
         raise KeyError(f"no reference value with id {ref_id!r} in data/thesis_values")
     ref = refs.loc[ref_id]
     thesis = float(ref["thesis_value"])
+    forced = status
     if computed is None or (isinstance(computed, float) and math.isnan(computed)):
         status, computed = "not-reproducible", math.nan
     elif abs(float(computed) - thesis) <= tolerance:
         status = "reproduced"
     else:
         status = differs
+    if forced is not None:
+        if forced == "reproduced" and status != "reproduced":
+            raise ValueError(f"ledger row {ref_id!r}: cannot force 'reproduced' outside tolerance")
+        status = forced
     if status not in STATUSES:
         raise ValueError(f"unknown status {status!r}")
     if status != "reproduced" and not note:

@@ -23,8 +23,10 @@ def test_04_on_shipped_data(executed):
     led = _ledger(res, "04_pull_tests")
     for g in ("three_point", "four_point"):
         for i in (f"S4.1.{g}.peak", f"T4.1.{g}.peak", f"S4.1.{g}.torque"):
-            assert led.loc[i, "status"] == "reproduced"
-            assert "reconstructed" in led.loc[i, "note"]            # honest about the data
+            # the thesis has no raw data: matching a reconstruction proves nothing
+            assert led.loc[i, "status"] == "not-reproducible"
+            assert "reconstruction" in led.loc[i, "note"]           # honest about the data
+            assert not math.isnan(led.loc[i, "computed_value"])     # value kept for reference
     # 4.63 % follows from (eps-F)/F with the printed numbers; 10.18 % does not
     assert led.loc["T4.1.three_point.pct_difference", "status"] == "reproduced"
     assert led.loc["T4.1.four_point.pct_difference", "status"] == "differs-explained"
@@ -45,7 +47,10 @@ def test_05_on_shipped_data(executed):
     res = executed("05_placement")
     led = _ledger(res, "05_placement")
     rms_ids = [i for i in led.index if "_rms." in i and "repeat" not in i]
-    assert len(rms_ids) == 9 and (led.loc[rms_ids, "status"] == "reproduced").all()
+    assert len(rms_ids) == 9 and (led.loc[rms_ids, "status"] == "not-reproducible").all()
+    # ...while the reconstruction does match every printed RMS to half its last digit
+    assert ((led.loc[rms_ids, "computed_value"] - led.loc[rms_ids, "thesis_value"]).abs()
+            <= led.loc[rms_ids, "tolerance"]).all()
     rep = led.loc[[i for i in led.index if "y_rms_repeat" in i]]
     assert (rep["status"] == "differs-explained").all()
     yr = pd.read_csv(res / "tables" / "ch4_y_rms_paragraphs.csv").set_index("gripper")

@@ -34,3 +34,10 @@ def test_collate_roundtrip(tmp_path, refs):
     df = ledger.collate(tmp_path)
     assert list(df["id"]) == ["a"] and df["source"][0] == "01_x"
     assert (tmp_path / "ledger.md").read_text().startswith("# Reproduction ledger")
+
+
+def test_forced_status_keeps_value_but_never_forces_reproduced(refs):
+    row = ledger.entry(refs, "a", 1.0, 1e-3, note="reconstructed", status="not-reproducible")
+    assert row["status"] == "not-reproducible" and row["computed_value"] == 1.0
+    with pytest.raises(ValueError):
+        ledger.entry(refs, "a", 2.0, 1e-3, note="x", status="reproduced")
