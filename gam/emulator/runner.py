@@ -187,7 +187,7 @@ def _fmt(v_m: float) -> str:
 def _axes_time(d0: float, d1: float, d2: float, v, a) -> float:
     """Duration (s) of a move whose axes run independently (G0, a G28 leg): the slowest
     axis's rest-to-rest trapezoid (:func:`gam.emulator.machine.trapezoid_time` for scalars).
-    d in m; v, a per-axis limits (m/s, m/s²). The G0 branch of :func:`emulate` inlines it."""
+    d in m; v, a per-axis limits (m/s, m/s²)."""
     T = 0.0
     for di, vi, ai in ((d0, v[0], a[0]), (d1, v[1], a[1]), (d2, v[2], a[2])):
         if di > 0.0:
@@ -423,13 +423,7 @@ def emulate(blocks, profile: MachineProfile, workspace: Workspace, *, lenient: b
                     cap = fw / 60000.0 if fw else math.inf
                     v = (min(vmax[0], cap), min(vmax[1], cap), min(vmax[2], cap))
                     a = amax
-                    # _axes_time(d0, d1, d2, v, a), inlined: G0 is the hot path of the loop
-                    T = 0.0
-                    for di, vi, ai in ((d0, v[0], a[0]), (d1, v[1], a[1]), (d2, v[2], a[2])):
-                        if di > 0.0:
-                            Ti = 2.0 * math.sqrt(di / ai) if di * ai < vi * vi else di / vi + vi / ai
-                            if Ti > T:
-                                T = Ti
+                    T = _axes_time(d0, d1, d2, v, a)
                 else:
                     if fw:
                         feed = fw / 60000.0
