@@ -55,6 +55,11 @@ def write_json(path: str | Path, obj) -> Path:
     return write_text(path, json.dumps(obj, indent=2, sort_keys=False, allow_nan=False) + "\n")
 
 
+def to_json(obj) -> str:
+    """``obj`` as indented JSON for the CLI's ``--json``: NumPy values converted, NaN as null."""
+    return json.dumps(jsonable(obj), indent=2, allow_nan=False)
+
+
 def jsonable(x):
     """Convert NumPy scalars/arrays and NaN to JSON-safe values (NaN/inf -> None)."""
     import math

@@ -11,7 +11,6 @@ still written, so a failing program can be inspected.
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
@@ -70,7 +69,7 @@ def _wafer(text: str):
 def run(args) -> int:
     from ..emulator import default_profile_path, run_program
     from ..emulator import outcome
-    from ..io import jsonable, write_csv
+    from ..io import to_json, write_csv
 
     program = Path(args.program)                 # read_program reports a missing file
     machine = Path(args.machine) if args.machine else default_profile_path()
@@ -91,7 +90,7 @@ def run(args) -> int:
                                     args.placements)
     summary = res.summary()
     if args.json:
-        print(json.dumps(jsonable(summary), indent=2))
+        print(to_json(summary))
     else:
         tpc = res.time_per_chip_s
         print(f"{program}: {summary['picks']} picks, {summary['places']} places, cycle time "

@@ -9,11 +9,10 @@ Fx, Fy, Fz, Tx, Ty, Tz. A bad config exits 2 with a message naming the file and 
 
 from __future__ import annotations
 
-import json
 import math
 
 from ..grasp import LISTING_KEYS, SUBSPACES, WRENCH_MODELS, evaluate, listing_values, load_grasp
-from ..io import jsonable
+from ..io import to_json
 
 
 def register(sub) -> None:
@@ -49,7 +48,7 @@ def run(args) -> int:
     cfg = load_grasp(args.config)
     doc = result(cfg, model=args.model, listing=args.listing)
     if args.json:
-        print(json.dumps(jsonable(doc), indent=2))
+        print(to_json(doc))
         return 0
     model = args.model or cfg.wrench_model
     print(f"{cfg.name} ({cfg.status}) — {args.config}")

@@ -13,10 +13,9 @@ of absolute values over the plate. A quantity that grows without bound under mes
 from __future__ import annotations
 
 import argparse
-import json
 
 from ..errors import InputError
-from ..io import jsonable
+from ..io import to_json
 
 MM = 1e-3
 
@@ -74,7 +73,7 @@ def run(args) -> int:
                   edges=str(args.edges), points=_points(args.points, a, b), q=1.0)
     res = analyse(plate, method=args.method, mesh=args.mesh)
     if args.json:
-        print(json.dumps(jsonable(res), indent=2))
+        print(to_json(res))
         return 0
     print(f"plate {a / MM:g} x {b / MM:g} mm, nu = {plate.nu:g}, edges {plate.edges} "
           f"(x=0, x=a, y=0, y=b), {len(plate.points)} point support(s), method {res['method']}")

@@ -6,7 +6,6 @@ line on stderr and exit status 2.
 
 from __future__ import annotations
 
-import json
 
 from ..errors import InputError
 
@@ -48,7 +47,7 @@ def _records(df):
 def run(args) -> int:
     import pandas as pd
 
-    from ..io import jsonable
+    from ..io import to_json
     from ..trials import schemas, stats
 
     if args.trials_command == "pull":
@@ -76,7 +75,7 @@ def run(args) -> int:
                "rotation_tol_deg": args.rotation_tol_deg, "bootstrap": args.bootstrap,
                "seed": args.seed, "summary": _records(summary), "pass_fail": _records(passes)}
     if args.json:
-        print(json.dumps(jsonable(out), indent=2))
+        print(to_json(out))
         return 0
     with pd.option_context("display.width", 200, "display.max_columns", 40,
                            "display.float_format", "{:.6g}".format):
