@@ -6,7 +6,7 @@ centre of mass. Measures, on one core:
 
 * three-subspace evaluation: build the wrench sets (batched NumPy) + ε in FxFyFz, TxTyTz, FzTyTz;
 * full 6-D ε (wrench sets prebuilt);
-* the Listing A.1 port (``gam.thesis.listing_a1_batch``): build + its three printed values.
+* the Listing A.1 port (``gam.gws.listing.listing_a1_batch``): build + its three printed values.
 
 Run: ``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_gws.py``.
 Prints the machine, then one line per measurement (best of ``--repeat`` runs).
@@ -27,9 +27,9 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _machine import print_machine  # noqa: E402
 
-from gam.quality import epsilon, epsilon_batch  # noqa: E402
-from gam.thesis import listing_a1_batch  # noqa: E402
-from gam.wrenches import grasp_wrench_set  # noqa: E402
+from gam.gws.quality import epsilon, epsilon_batch  # noqa: E402
+from gam.gws.listing import listing_a1_batch  # noqa: E402
+from gam.gws.wrenches import grasp_wrench_set  # noqa: E402
 
 HALF, RIM = 2.5e-3, 0.5e-3
 SUBSPACES = ("FxFyFz", "TxTyTz", "FzTyTz")

@@ -1,6 +1,6 @@
 """TOML configuration reading with errors that name the file, the line and the field.
 
-Used by every TOML loader (gam.grasp, gam.emulator.machine, gam.emulator.outcome):
+Used by every TOML loader (gam.gws, gam.emulator.machine, gam.emulator.outcome):
 :func:`load` / :func:`parse` give a :class:`Document`, whose methods give typed, range-checked
 access to its values and check for unknown and missing keys. Every problem raises
 :class:`gam.errors.InputError` with ``file``, ``line`` (when the key can be found in the

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gam.contacts import (Contact, contact_forces, friction_cone, ray_angles, tangent_frame,
+from gam.gws.contacts import (Contact, contact_forces, friction_cone, ray_angles, tangent_frame,
                           tilted_normals)
 
 RNG = np.random.default_rng(1)

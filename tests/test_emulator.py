@@ -283,7 +283,7 @@ def test_release_scatter_from_fall_time():
 
 
 def test_play_comes_from_the_grasp_files():
-    from gam.grasp import load_grasp
+    from gam.gws import load_grasp
     models = outcome.load_models(MODEL)
     for g in ("three_point", "four_point"):
         assert models[g].play == load_grasp(ROOT / "data" / "grasps" / f"{g}.toml").stopper_clearance

@@ -6,11 +6,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gam import thesis
+from gam.gws import listing
 from gam.errors import InputError
-from gam.grasp import (evaluate, listing_values, listing_wrench_set, load_grasp, parse_grasp,
-                       replace, wrench_set)
-from gam.quality import epsilon
+from gam.gws import (evaluate, listing_values, listing_wrench_set, load_grasp, parse_grasp,
+                       replace, config_wrench_set)
+from gam.gws.quality import epsilon
 
 ROOT = Path(__file__).resolve().parents[1]
 GRASPS = ROOT / "data" / "grasps"
@@ -81,8 +81,8 @@ def test_good_config_units():
 def test_listing_configuration_matches_listing_port():
     """The demo config is Listing A.1 as printed: both paths give the same values."""
     cfg = parse_grasp(GOOD, "demo.toml")
-    assert listing_values(cfg) == pytest.approx(thesis.listing_a1(), abs=1e-12)
-    W = wrench_set(cfg)
+    assert listing_values(cfg) == pytest.approx(listing.listing_a1(), abs=1e-12)
+    W = config_wrench_set(cfg)
     # independent path: corrected machinery (contacts/wrenches/quality) at listing conventions
     assert epsilon(W, "FzTyTz") == pytest.approx(listing_values(cfg)["FzTxTy"], abs=1e-12)
     assert epsilon(W, "FxFyFz") == pytest.approx(listing_values(cfg)["FxFyFz"], abs=1e-12)

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from gam.errors import InputError
-from gam.quality import analyse, axes_key, epsilon, epsilon_batch, parse_axes
-from gam.wrenches import grasp_wrench_set
+from gam.gws.quality import hull_quality as analyse, axes_key, epsilon, epsilon_batch, parse_axes
+from gam.gws.wrenches import grasp_wrench_set
 from pathlib import Path
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -224,10 +224,10 @@ def _pyramid_epsilon(base5, z0, apex5, za):
 def test_wide_merge_pyramid_is_exact():
     """Many wrenches sharing one Fz plus a suction apex (the surface grasp at μ 0.5, 64 rays)
     make qhull's default run fail with a 'wide merge' error; ε must still be exact."""
-    from gam import grasp
+    from gam import gws as grasp
 
     cfg = grasp.replace(grasp.load_grasp(DATA / "grasps" / "surface.toml"), mu=0.5, n_rays=64)
-    W = grasp.wrench_set(cfg)
+    W = grasp.config_wrench_set(cfg)
     P = W.T
     top = P[:, 2] > 0
     assert np.unique(P[top, 2]).size == 1 and (~top).sum() == 1   # the pyramid structure
@@ -238,7 +238,7 @@ def test_wide_merge_pyramid_is_exact():
 
 def test_origin_in_hull_lp_agrees_with_signed_epsilon():
     """The LP containment test (no qhull) and the sign of ε tell the same story."""
-    from gam.quality import origin_in_hull
+    from gam.gws.quality import origin_in_hull
 
     rng = np.random.default_rng(7)
     for shift in (0.0, 0.3, 0.8, 1.5):

@@ -1,4 +1,4 @@
-"""Inversion of Table 3.2 (gam.recover): the scan/root machinery on closed forms, and the
+"""Inversion of Table 3.2 (gam.gws.recover): the scan/root machinery on closed forms, and the
 recovered parameters checked through an independent path (the corrected machinery configured
 to the listing's conventions) against the thesis values (labelled references)."""
 
@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gam import recover, thesis
+from gam.gws import listing, recover
 from gam.ledger import load_references
-from gam.grasp import listing_values, listing_wrench_set, load_grasp, wrench_set
-from gam.quality import epsilon
+from gam.gws import listing_values, listing_wrench_set, load_grasp, config_wrench_set
+from gam.gws.quality import epsilon
 
 ROOT = Path(__file__).resolve().parents[1]
 REFS = load_references(ROOT / "data")["thesis_value"]   # thesis values, labelled by id
@@ -52,16 +52,16 @@ def test_scan_ignores_jumps_and_reports_touches():
 def test_recovered_config_reproduces_table_3_2(name):
     c = cfg(name)
     assert c.status == "recovered"
-    port = thesis.listing_a1(c.positions, c.tilt, c.mu, c.F_norm, c.n_rays)["FzTxTy"]
-    # independent path: gam.contacts/wrenches/quality with the listing's reference (centroid);
+    port = listing.listing_a1(c.positions, c.tilt, c.mu, c.F_norm, c.n_rays)["FzTxTy"]
+    # independent path: gam.gws.contacts/wrenches/quality with the listing's reference (centroid);
     # the listing's "FzTxTy" holds rows Ty, Tz, Fz, i.e. our FzTyTz
-    ours = epsilon(wrench_set(c, reference="centroid"), "FzTyTz")
+    ours = epsilon(config_wrench_set(c, reference="centroid"), "FzTyTz")
     assert ours == pytest.approx(port, abs=1e-12)
     assert abs(ours - TABLE_3_2[name]) <= TOL
 
 
 def test_four_point_tilt_is_not_unique():
-    sol = recover.tilt_solutions(thesis.LISTING_T_PTS, TABLE_3_2["four_point"], step_deg=0.5)
+    sol = recover.tilt_solutions(listing.LISTING_T_PTS, TABLE_3_2["four_point"], step_deg=0.5)
     third = sol[(sol.subspace == "FzTxTy") & sol.admissible & (sol.kind == "root")]
     assert len(third) == 2
     assert third.tilt_deg.min() == pytest.approx(-16.73, abs=0.01)
@@ -71,7 +71,7 @@ def test_four_point_tilt_is_not_unique():
 
 
 def test_surface_is_the_listing_as_printed():
-    assert abs(thesis.listing_a1()["FzTxTy"] - TABLE_3_2["surface"]) <= TOL
+    assert abs(listing.listing_a1()["FzTxTy"] - TABLE_3_2["surface"]) <= TOL
     cand = recover.surface_candidates().set_index("layout")
     # any square of corner contacts gives the same value (torques are divided by R) ...
     corners = cand.filter(like="corners", axis=0)["FzTxTy_N"]
@@ -84,9 +84,9 @@ def test_three_point_layout_classes_are_mirror_invariant():
     lay = recover.three_point_layouts()
     assert len(lay) == 15                      # C(8,3) = 56, minus 4 collinear, / mirror classes
     for pos in list(lay.values())[:5]:
-        a = thesis.listing_a1(pos, math.radians(-30))
+        a = listing.listing_a1(pos, math.radians(-30))
         m = pos * np.array([-1.0, 1.0, 1.0])
-        b = thesis.listing_a1(m, math.radians(-30))
+        b = listing.listing_a1(m, math.radians(-30))
         assert [a[k] for k in a] == pytest.approx([b[k] for k in b], abs=1e-12)
 
 
@@ -114,7 +114,7 @@ def test_table_4_1_is_the_label_taken_at_its_word():
 
 def test_force_bound_scales_epsilon_linearly():
     c = cfg("four_point")
-    from gam.grasp import replace
+    from gam.gws import replace
     assert listing_values(replace(c, force_bound=1.5))["FzTxTy"] == pytest.approx(
         2 * listing_values(c)["FzTxTy"], rel=1e-12)
 
@@ -125,7 +125,7 @@ def test_scan_reports_undefined_runs_and_still_finds_roots():
 
     import numpy as np
 
-    from gam.recover import scan_solutions
+    from gam.gws.recover import scan_solutions
 
     def values(x):
         return {"v": math.nan if 0.4 < x < 0.6 else x}

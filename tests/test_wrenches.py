@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from gam.contacts import friction_cone, tilted_normals
-from gam.quality import epsilon
-from gam.wrenches import (contact_wrenches, grasp_matrix, grasp_wrench_set, minkowski_sum,
+from gam.gws.contacts import friction_cone, tilted_normals
+from gam.gws.quality import epsilon
+from gam.gws.wrenches import (contact_wrenches, grasp_matrix, grasp_wrench_set, minkowski_sum,
                           reference_point, skew, suction_wrench, torque_scale, unique_stable,
                           wrench_set)
 

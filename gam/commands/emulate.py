@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 
 from ..errors import InputError
-from ..trials import GRIPPERS
+from ..facts import THESIS_GRIPPERS as GRIPPERS
 
 
 def register(sub) -> None:

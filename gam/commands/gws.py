@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from ..grasp import LISTING_KEYS, SUBSPACES, WRENCH_MODELS, evaluate, listing_values, load_grasp
+from ..gws import LISTING_KEYS, SUBSPACES, WRENCH_MODELS, evaluate, listing_values, load_grasp
 from ..io import to_json
 
 

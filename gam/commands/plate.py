@@ -17,7 +17,7 @@ import argparse
 from ..errors import InputError
 from ..io import to_json
 
-MM = 1e-3
+from ..facts import MM
 
 
 def _points(text: str | None, a: float, b: float) -> tuple:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 
 from ..errors import InputError
+from ..facts import MM, PLACEMENT_REQUIREMENT, PULL_LEVER
 
 
 def register(sub) -> None:
@@ -18,16 +19,16 @@ def register(sub) -> None:
     tsub.required = True
     pp = tsub.add_parser("pull", help="per-trial peak force, displacement at peak, torque; mean ± sd")
     pp.add_argument("file", help="pull CSV: gripper,trial,sample,displacement_mm,force_N")
-    pp.add_argument("--lever-mm", type=float, default=2.5,
-                    help="lever arm of the pull about the centre of mass, mm (§4.1: 2.5)")
+    pp.add_argument("--lever-mm", type=float, default=PULL_LEVER / MM,
+                    help="lever arm of the pull about the centre of mass, mm (default: §4.1's %(default)g)")
     pp.add_argument("--json", action="store_true", help="print JSON instead of tables")
     pp.set_defaults(func=run)
     pl = tsub.add_parser("placement", help="RMS, median, quartiles, range, pass/fail, bootstrap CIs")
     pl.add_argument("file", help="placement CSV: gripper,trial,x_error_mm,y_error_mm,theta_error_deg")
-    pl.add_argument("--position-tol-mm", type=float, default=0.4,
-                    help="requirement on |x|, |y|, mm (§3.1.2: ±400 µm)")
-    pl.add_argument("--rotation-tol-deg", type=float, default=1.0,
-                    help="requirement on |θ|, deg (§3.1.2: ±1°)")
+    pl.add_argument("--position-tol-mm", type=float, default=PLACEMENT_REQUIREMENT.position_mm,
+                    help="requirement on |x|, |y|, mm (default: §3.1.2's ±%(default)g)")
+    pl.add_argument("--rotation-tol-deg", type=float, default=PLACEMENT_REQUIREMENT.rotation_deg,
+                    help="requirement on |θ|, deg (default: §3.1.2's ±%(default)g)")
     pl.add_argument("--bootstrap", type=int, default=2000, metavar="B",
                     help="bootstrap resamples for the RMS confidence intervals (0: none)")
     pl.add_argument("--seed", type=int, default=0, help="bootstrap seed")
@@ -53,7 +54,7 @@ def run(args) -> int:
     if args.trials_command == "pull":
         _positive(args.lever_mm, "--lever-mm")
         df = schemas.load_pull(args.file)
-        trials = stats.pull_trials(df, lever=args.lever_mm * 1e-3)
+        trials = stats.pull_trials(df, lever=args.lever_mm * MM)
         summary = stats.pull_summary(trials)
         out = {"file": args.file, "lever_mm": args.lever_mm,
                "trials": _records(trials), "summary": _records(summary)}
@@ -63,7 +64,7 @@ def run(args) -> int:
         if args.bootstrap < 0:
             raise InputError(f"must be ≥ 0, got {args.bootstrap}", field="--bootstrap")
         df = schemas.load_placement(args.file)
-        req = stats.Requirement(position=args.position_tol_mm * 1e-3,
+        req = stats.Requirement(position=args.position_tol_mm * MM,
                                 rotation_deg=args.rotation_tol_deg)
         summary = stats.placement_summary(df)
         if args.bootstrap:

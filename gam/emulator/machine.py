@@ -23,9 +23,9 @@ import numpy as np
 
 from .. import config
 from ..errors import InputError
+from ..facts import MM
 from ..workspace import Chip, Wafer
 
-MM = 1e-3
 AXES = ("X", "Y", "Z")
 DEFAULT_PROFILE = "hyrel.toml"
 
@@ -321,7 +321,7 @@ def load_workspace(profile_path: str | Path | None = None, *, gripper: str | Non
     ----------
     profile_path : the machine profile (default :func:`default_profile_path`).
     gripper : design name; its footprint is read from ``<grasp_dir>/<gripper>.toml`` when that
-        file gives one (gam.grasp), else the profile's ``footprint_mm`` fallback is used.
+        file gives one (gam.gws), else the profile's ``footprint_mm`` fallback is used.
     wafer_origin : (x0, y0) m of chip r0c0's centre, overriding the profile.
     wafer_counts : (nx, ny), overriding the profile.
     grasp_dir : default ``data/grasps`` beside the profile's ``data/machines``.

@@ -36,11 +36,11 @@ import pandas as pd
 
 from .. import config
 from ..errors import InputError
-from ..trials import GRIPPERS
+from ..facts import MM, PLACEMENT_REQUIREMENT, Requirement
+from ..facts import THESIS_GRIPPERS as GRIPPERS
 
 PLACEMENT_COLUMNS = ["gripper", "trial", "x_error_mm", "y_error_mm", "theta_error_deg"]
 G = 9.81
-MM = 1e-3
 
 
 @dataclass(frozen=True)
@@ -114,7 +114,7 @@ def load_models(path: str | Path, grasp_dir: str | Path | None = None,
     """{gripper: OutcomeModel} from a placement-model TOML.
 
     ``play_mm`` missing for a gripper → its ``stopper_clearance`` from
-    ``<grasp_dir>/<gripper>.toml`` (gam.grasp; default ``data/grasps`` beside the TOML's folder).
+    ``<grasp_dir>/<gripper>.toml`` (gam.gws; default ``data/grasps`` beside the TOML's folder).
     Bad values raise InputError naming the file, line and field (``four_point.play_mm``).
     """
     doc = config.load(path)
@@ -146,7 +146,7 @@ def load_models(path: str | Path, grasp_dir: str | Path | None = None,
             if not gpath.exists():
                 raise InputError(f"[{g}] has no play_mm and {gpath} does not exist", file=path,
                                  line=doc.line_of(g), field=f"{g}.play_mm")
-            from ..grasp import load_grasp
+            from ..gws.config import load_grasp
             play, src = float(load_grasp(gpath).stopper_clearance), str(gpath)
         bias = get("bias_mm", "vec", (0.0, 0.0), length=2)
         models[g] = OutcomeModel(
@@ -220,9 +220,9 @@ def write_placement_csv(df: pd.DataFrame, path: str | Path) -> Path:
 
 
 def clearance_sweep(model: OutcomeModel, plays, n: int = 0, seed: int = 0,
-                    position_tol: float = 0.4e-3, rotation_tol_deg: float = 1.0) -> pd.DataFrame:
+                    requirement: Requirement = PLACEMENT_REQUIREMENT) -> pd.DataFrame:
     """Predicted RMS (closed form) and, with ``n`` > 0, Monte-Carlo RMS and pass rate against
-    the §3.1.2 requirement (±position_tol, ±rotation_tol_deg) for each play (m)."""
+    the placement requirement (default §3.1.2's) for each play (m)."""
     rows = []
     for p in np.asarray(plays, float):
         m = model.with_(play=float(p))
@@ -231,8 +231,9 @@ def clearance_sweep(model: OutcomeModel, plays, n: int = 0, seed: int = 0,
                math.degrees(m.theta_play), "rms_x_mm": r["x_mm"], "rms_theta_deg": r["theta_deg"]}
         if n > 0:
             e = draw(m, n, _rng(seed, model.gripper))
-            ok = ((np.abs(e[:, 0]) <= position_tol) & (np.abs(e[:, 1]) <= position_tol)
-                  & (np.abs(np.degrees(e[:, 2])) <= rotation_tol_deg))
+            tol = requirement.position
+            ok = ((np.abs(e[:, 0]) <= tol) & (np.abs(e[:, 1]) <= tol)
+                  & (np.abs(np.degrees(e[:, 2])) <= requirement.rotation_deg))
             row.update({"mc_rms_x_mm": float(np.sqrt(np.mean(e[:, 0] ** 2))) / MM,
                         "mc_rms_theta_deg": float(np.degrees(np.sqrt(np.mean(e[:, 2] ** 2)))),
                         "pass_rate": float(ok.mean())})

@@ -26,7 +26,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import InputError
-from ..trials import GRIPPERS
+from ..facts import THESIS_GRIPPERS as GRIPPERS
 from .model import Plate, PlateSolution
 from .series import levy
 from .singular import QUANTITIES, RefinementStudy, refinement_study

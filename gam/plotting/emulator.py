@@ -8,7 +8,7 @@ import numpy as np
 from matplotlib.patches import Rectangle
 
 from ..emulator.machine import MM
-from ..trials import GRIPPERS
+from ..facts import THESIS_GRIPPERS as GRIPPERS
 from ..trials.stats import PLACEMENT_AXES
 from .trials import AXIS_LABEL
 

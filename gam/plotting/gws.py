@@ -14,7 +14,7 @@ from matplotlib.patches import Circle, Rectangle
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from scipy.spatial import ConvexHull, QhullError
 
-from ..quality import AXES, analyse, parse_axes
+from ..gws.quality import WRENCH_AXES, hull_quality, parse_axes
 
 ZONE_COLOURS = {"no-go": "#e06666", "rim": "#93c47d", "gap": "#ffffff", "neighbour": "#cccccc"}
 DESIGN_MARKERS = {"surface": "s", "three_point": "^", "four_point": "o"}
@@ -90,9 +90,9 @@ def _sphere(ax, r, colour="r", alpha=0.35):
 
 def hull_3d(ax, W, axes, title=""):
     """3-D convex hull of W[axes] (W 6×M) with the ε-ball (if ε > 0) on axis ``ax`` (3-D)."""
-    q = analyse(W, axes)
+    q = hull_quality(W, axes)
     P = q.points
-    names = [AXES[i] for i in parse_axes(axes)]
+    names = [WRENCH_AXES[i] for i in parse_axes(axes)]
     ax.scatter(P[:, 0], P[:, 1], P[:, 2], s=8, c="k", depthshade=False)
     if q.dim == 3:
         tri = P[q.simplices]  # the facets ε was computed on (no second qhull run)
@@ -115,8 +115,8 @@ def projection_2d(ax, W, axes, pair, title=""):
     """2-D projection of conv(W[axes]) onto the axes ``pair`` (two names out of ``axes``): the
     hull polygon, the ε-ball's circle (ε of the 3-D subspace) and the failure direction arrow
     (the facet normal attaining ε, projected onto the plane, drawn to length ε)."""
-    q = analyse(W, axes)
-    names = [AXES[i] for i in parse_axes(axes)]
+    q = hull_quality(W, axes)
+    names = [WRENCH_AXES[i] for i in parse_axes(axes)]
     ia, ib = names.index(pair[0]), names.index(pair[1])
     P2 = q.points[:, [ia, ib]]
     ax.scatter(P2[:, 0], P2[:, 1], s=8, c="k", zorder=3)

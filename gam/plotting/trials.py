@@ -6,7 +6,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..trials import GRIPPERS
+from ..facts import THESIS_GRIPPERS as GRIPPERS
 from ..trials.stats import PLACEMENT_AXES
 
 LABELS = {"surface": "surface", "three_point": "three-point", "four_point": "four-point"}

@@ -36,7 +36,7 @@ import numpy as np
 import pandas as pd
 
 from ..io import write_csv
-from . import GRIPPERS
+from ..facts import THESIS_GRIPPERS as GRIPPERS
 from .schemas import validate_placement, validate_pull
 from .stats import PLACEMENT_AXES, compare_grippers, describe
 

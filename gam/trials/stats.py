@@ -17,7 +17,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats as sst
 
-from . import GRIPPERS
+from ..facts import PLACEMENT_REQUIREMENT, PULL_LEVER, Requirement
+from ..facts import THESIS_GRIPPERS as GRIPPERS
 
 #: axis -> (placement CSV column, unit)
 PLACEMENT_AXES = {"x": ("x_error_mm", "mm"), "y": ("y_error_mm", "mm"),
@@ -33,7 +34,7 @@ def _order(df: pd.DataFrame) -> pd.DataFrame:
 # --------------------------------------------------------------------------------------------
 # pull tests
 
-def pull_trials(df: pd.DataFrame, lever: float = 2.5e-3) -> pd.DataFrame:
+def pull_trials(df: pd.DataFrame, lever: float = PULL_LEVER) -> pd.DataFrame:
     """Per trial: peak force (N), displacement at the (first) peak (mm), torque = peak × lever.
 
     ``lever`` in metres (§4.1: 2.5 mm from the centre of mass); the torque column is in N·mm,
@@ -125,18 +126,7 @@ def placement_summary(df: pd.DataFrame) -> pd.DataFrame:
     return _order(pd.DataFrame(rows))
 
 
-@dataclass(frozen=True)
-class Requirement:
-    """Placement requirement of §3.1.2: ±400 µm from the target and ±1° rotation."""
-    position: float = 0.4e-3        # m
-    rotation_deg: float = 1.0       # deg
-
-    @property
-    def position_mm(self) -> float:
-        return self.position * 1e3
-
-
-def pass_fail(df: pd.DataFrame, req: Requirement = Requirement()) -> pd.DataFrame:
+def pass_fail(df: pd.DataFrame, req: Requirement = PLACEMENT_REQUIREMENT) -> pd.DataFrame:
     """Per placement: |x|, |y| within ±position and |θ| within ±rotation (bounds inclusive)."""
     out = df[["gripper", "trial"]].copy()
     out["x_pass"] = df["x_error_mm"].abs() <= req.position_mm

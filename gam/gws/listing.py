@@ -38,8 +38,11 @@ Units: t_pts in m, F_norm in N, angle in rad; ε in N (torque rows are divided b
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import ConvexHull
-from scipy.spatial import QhullError
+from scipy.spatial import ConvexHull, QhullError
+
+from .contacts import friction_cone, tilted_normals
+from .quality import epsilon
+from .wrenches import contact_wrenches, reference_point, skew, torque_scale, wrench_set
 
 # Listing A.1 lines 75–77 (MATLAB 1-based rows [1,2,3], [4,5,6], [5,6,3]).
 LISTING_SUBSPACES = {"FxFyFz": (0, 1, 2), "TxTyTz": (3, 4, 5), "FzTxTy": (4, 5, 2)}
@@ -66,16 +69,14 @@ def _listing_primitives(t_pts, angle, mu, F_norm, n_rays):
     """Listing lines 18–55, vectorised over contacts (and a leading batch axis).
 
     The contact normals, tangents and cone rays (lines 26–51) are the corrected method's own
-    building blocks, which follow the listing: :func:`gam.contacts.tilted_normals` leaning
-    towards the centroid, and :func:`gam.contacts.friction_cone` with ``tol = 0`` — the
+    building blocks, which follow the listing: :func:`gam.gws.contacts.tilted_normals` leaning
+    towards the centroid, and :func:`gam.gws.contacts.friction_cone` with ``tol = 0`` — the
     listing's exact test ``|n_z| < 1`` for the tangent-frame fallback (line 34). What is the
     listing's own is kept here: torques about the centroid, R from it, and S(r) divided by R
     *before* it multiplies the force (lines 41–44, 52), as MATLAB does.
 
     Returns (..., n, 6, n_rays) primitive wrench blocks (``primitives{c}``).
     """
-    from gam.contacts import friction_cone, tilted_normals
-    from gam.wrenches import skew
 
     t = np.asarray(t_pts, dtype=float)
     cen = t.mean(axis=-2)                                        # line 19
@@ -94,10 +95,9 @@ def _assemble(prims, F_norm, norm):
 
     L1: all columns then the suction column, de-duplicated ``unique … 'stable'`` for a single
     grasp (batched sets keep duplicates). Linf: Minkowski sum of the contacts' rays (every
-    contact at full force) translated by the suction column — :func:`gam.wrenches.wrench_set`
+    contact at full force) translated by the suction column — :func:`gam.gws.wrenches.wrench_set`
     with ``bounded=False``.
     """
-    from gam.wrenches import wrench_set
 
     if norm not in ("L1", "Linf"):
         raise ValueError(f"norm must be 'L1' or 'Linf', got {norm!r}")
@@ -237,10 +237,8 @@ def appendix_a2(reference="com") -> np.ndarray:
     F = −0.75 N; torques about ``reference`` — ``"com"`` = midplane centre of mass (0, 0, 0),
     what A.2 states — or ``"centroid"`` = the contacts' centroid, what Listing A.1 does; R is
     the mean contact distance from that reference. Columns: contact then ray (θ = 0°, 90°,
-    180°, 270°). Built with the corrected method's building blocks (gam.contacts/wrenches).
+    180°, 270°). Built with the corrected method's building blocks (gam.gws.contacts/wrenches).
     """
-    from gam.contacts import friction_cone, tilted_normals
-    from gam.wrenches import contact_wrenches, reference_point, torque_scale
 
     p = A2_POSITIONS
     ref = reference_point(p, reference, com=A2_COM)
@@ -263,9 +261,8 @@ def listing_false_positive_example(norm="L1") -> dict:
     -------
     dict with the listing inputs (t_pts m, angle rad, mu, F_norm N, n_rays, norm), the
     subspace name, the listing's wrench set ``W`` (6, M), the listing's printed value
-    ``listing`` (N) and the signed ε of :func:`gam.quality.epsilon` ``signed`` (N, < 0).
+    ``listing`` (N) and the signed ε of :func:`gam.gws.quality.epsilon` ``signed`` (N, < 0).
     """
-    from gam.quality import epsilon
 
     angle = np.deg2rad(30.0) if norm == "L1" else np.deg2rad(-60.0)
     args = dict(t_pts=LISTING_T_PTS.copy(), angle=float(angle), mu=LISTING_MU,

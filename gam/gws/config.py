@@ -26,14 +26,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import config
-from .errors import InputError
+from .. import config
+from ..errors import InputError
+from ..workspace import Chip, check_contacts
 from .contacts import CONTACT_MODELS
-from .workspace import Chip, check_contacts
-from .wrenches import WRENCH_MODELS
+from .wrenches import REFERENCES, WRENCH_MODELS
 
-STATUSES = ("published", "recovered", "assumed")
-TORQUE_REFERENCES = ("com", "centroid")
+GRASP_STATUSES = ("published", "recovered", "assumed")
 #: Subspaces reported by :func:`evaluate`; keys name axes in the order Fx, Fy, Fz, Tx, Ty, Tz.
 SUBSPACES = ("FxFyFz", "TxTyTz", "FzTyTz", "FzTxTy", "all")
 #: The listing's three printed values, under its own labels (the third holds rows Ty, Tz, Fz).
@@ -48,7 +47,7 @@ class GraspConfig:
     ----------
     name : gripper name (``surface``, ``three_point``, ``four_point``).
     status : ``"published"`` (all values from the thesis), ``"recovered"`` (some inferred by
-        inverting a thesis result, see gam.recover) or ``"assumed"``.
+        inverting a thesis result, see gam.gws.recover) or ``"assumed"``.
     source : where the values come from, in words.
     chip : the chip (§3.1.1).
     positions : (k, 3) contact positions, m, chip frame (origin at the centre of mass).
@@ -123,7 +122,7 @@ def _from_document(doc: config.Document) -> GraspConfig:
     name = doc.get(d, "name", "str")
     if not re.fullmatch(r"[a-z][a-z0-9_]*", name):
         doc.fail(f"name {name!r} must be lower-case letters, digits and _", None, "name")
-    status = doc.get(d, "status", "str", choices=STATUSES)
+    status = doc.get(d, "status", "str", choices=GRASP_STATUSES)
     source = doc.get(d, "source", "str")
 
     c = doc.table(d, "chip")
@@ -144,7 +143,7 @@ def _from_document(doc: config.Document) -> GraspConfig:
     mu = doc.get(g, "mu", "float", "grasp", lo=0.0)
     n_rays = doc.get(g, "n_rays", "int", "grasp", lo=1)
     fb = doc.get(g, "force_bound_N", "float", "grasp", lo=0.0, lo_open=True)
-    tref = doc.get(g, "torque_reference", "str", "grasp", choices=TORQUE_REFERENCES)
+    tref = doc.get(g, "torque_reference", "str", "grasp", choices=REFERENCES)
     ts = g["torque_scale_mm"]
     # "mean" or a length: the one field whose type decides its meaning
     if isinstance(ts, str):
@@ -211,112 +210,3 @@ def replace(cfg: GraspConfig, **changes) -> GraspConfig:
         if "contact_names" not in changes:
             changes["contact_names"] = tuple(f"contacts[{i}]" for i in range(len(changes["positions"])))
     return dataclasses.replace(cfg, **changes)
-
-
-# --------------------------------------------------------------------------------------------
-# Wrench sets and quality
-
-def normals(cfg: GraspConfig) -> np.ndarray:
-    """(k, 3) contact normals by the listing's tilt rule, leaning towards the contacts' centroid."""
-    from .contacts import tilted_normals
-
-    return tilted_normals(cfg.positions, None, cfg.tilt)
-
-
-def forces(cfg: GraspConfig) -> np.ndarray:
-    """(k, m, 3) contact force rays, N (signed force −force_bound, as the listing)."""
-    from .contacts import friction_cone
-
-    n = normals(cfg)
-    if cfg.contact_model == "PWoF":
-        return (n * cfg.F_norm)[:, None, :]
-    return friction_cone(n, cfg.mu, cfg.n_rays, cfg.F_norm)
-
-
-def wrench_set(cfg: GraspConfig, model: str | None = None, reference: str | None = None,
-               n_rays: int | None = None) -> np.ndarray:
-    """(6, M) wrench set of the grasp (eq. 2.7–2.11; rows Fx, Fy, Fz, Tx, Ty, Tz in N, torques
-    divided by the torque scale R).
-
-    ``model`` overrides ``cfg.wrench_model``, ``reference`` overrides ``cfg.torque_reference``
-    ("com" | "centroid"), ``n_rays`` overrides ``cfg.n_rays``.
-    """
-    from . import wrenches as wr
-
-    if n_rays is not None:
-        cfg = replace(cfg, n_rays=int(n_rays))
-    model = model or cfg.wrench_model
-    if model not in WRENCH_MODELS:
-        raise InputError(f"wrench model must be one of {', '.join(WRENCH_MODELS)}, got {model!r}",
-                         field="model")
-    ref = wr.reference_point(cfg.positions, reference or cfg.torque_reference)
-    R = cfg.torque_scale if cfg.torque_scale != "mean" else None
-    f = forces(cfg)
-    W = wr.contact_wrenches(f, cfg.positions, ref, R)
-    return wr.wrench_set(W, model=model, suction=cfg.F_norm if cfg.suction else None, k=cfg.k)
-
-
-def evaluate(cfg: GraspConfig, model: str | None = None, reference: str | None = None,
-             n_rays: int | None = None, subspaces=SUBSPACES) -> dict:
-    """Corrected ε of the grasp, per subspace (§2.3.4, signed, no jitter).
-
-    Returns
-    -------
-    dict with ``epsilon`` {subspace: ε in N}, ``failure_direction`` {subspace: unit vector in
-    that subspace's axes, in the order the key names them}, ``volume`` {subspace: hull volume}.
-    Keys name axes in the order Fx, Fy, Fz, Tx, Ty, Tz; ``"all"`` is 6-D. Where qhull cannot
-    build the hull (a QhullError on a near-degenerate 6-D set) ε and volume are NaN and the
-    direction None — never a jittered value.
-    """
-    from .quality import analyse
-
-    from scipy.spatial import QhullError
-
-    W = wrench_set(cfg, model=model, reference=reference, n_rays=n_rays)
-    eps, fdir, vol = {}, {}, {}
-    for s in subspaces:
-        try:
-            q = analyse(W, None if s == "all" else s)
-        except QhullError:
-            # qhull gave up (seen for near-degenerate 6-D sets, e.g. the surface grasp with
-            # many rays): say so with NaN (JSON null) rather than jitter the points
-            eps[s], fdir[s], vol[s] = math.nan, None, math.nan
-            continue
-        eps[s] = float(q.epsilon)
-        fd = q.failure_direction
-        fdir[s] = None if fd is None else [float(v) for v in np.asarray(fd).ravel()]
-        vol[s] = float(q.volume)
-    return {"epsilon": eps, "failure_direction": fdir, "volume": vol}
-
-
-def listing_values(cfg: GraspConfig, model: str | None = None, n_rays: int | None = None,
-                   seed: int = 0) -> dict:
-    """The listing's three printed values for this grasp (gam.thesis.listing_a1: torques about
-    the contacts' centroid, |distance| per facet, suction always on), under its own labels."""
-    from .thesis import listing_a1
-
-    vals = listing_a1(cfg.positions, cfg.tilt, cfg.mu, cfg.F_norm,
-                      int(n_rays or cfg.n_rays), norm=model or cfg.wrench_model, seed=seed)
-    return {k: float(vals[k]) for k in LISTING_KEYS}
-
-
-def listing_wrench_set(cfg: GraspConfig, model: str | None = None, n_rays: int | None = None):
-    """The listing's ``Wset`` (6, M) for this grasp: torques about the contacts' centroid,
-    R = mean distance from it, suction column always on (gam.thesis.listing_a1_wrench_set)."""
-    from .thesis import listing_a1_wrench_set
-
-    return listing_a1_wrench_set(cfg.positions, cfg.tilt, cfg.mu, cfg.F_norm,
-                                 int(n_rays or cfg.n_rays), norm=model or cfg.wrench_model)
-
-
-def contacts_table(cfgs) -> "pd.DataFrame":
-    """One row per contact of each config: grasp, status, contact, x_mm, y_mm, z_mm, zone."""
-    import pandas as pd
-
-    rows = []
-    for cfg in cfgs:
-        zones = cfg.chip.zone_of(cfg.positions[:, :2])
-        for name, p, z in zip(cfg.contact_names, cfg.positions, np.atleast_1d(zones)):
-            rows.append(dict(grasp=cfg.name, status=cfg.status, contact=name,
-                             x_mm=1e3 * p[0], y_mm=1e3 * p[1], z_mm=1e3 * p[2], zone=str(z)))
-    return pd.DataFrame(rows)

@@ -4,7 +4,7 @@ The thesis prints the ε values of Table 3.2 and Listing A.1's parameters (μ 0.
 8 rays, L1, four corner contacts at (±2.2, ±2.2, 0.25) mm) but not the contact tilt of each
 design, nor the three-point layout, nor how the surface grasp was modelled, nor which of the
 listing's three subspaces Table 3.2 reports. Here we invert under the listing's own conventions
-(:func:`gam.thesis.listing_a1`): scan a parameter (the tilt, or a layout parameter), find every
+(:func:`gam.listing.listing_a1`): scan a parameter (the tilt, or a layout parameter), find every
 value at which one of the listing's three printed values equals the target, refine it with
 :func:`scipy.optimize.brentq`, and report the interval of the parameter over which the printed
 4-decimal value is reproduced (|value − target| ≤ tol). Every solution in the scanned range is
@@ -23,8 +23,9 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from . import thesis
-from .grasp import LISTING_KEYS, GraspConfig, evaluate, listing_values, listing_wrench_set, replace
+from . import listing
+from .config import LISTING_KEYS, GraspConfig, replace
+from .evaluate import evaluate, listing_values, listing_wrench_set
 from .quality import epsilon
 from .wrenches import reference_point, torque_scale
 
@@ -38,8 +39,8 @@ ADMISSIBLE_TILT_DEG = (-90.0, 0.0)
 def listing_kwargs(cfg: GraspConfig | None = None, **over) -> dict:
     """Listing A.1 parameters (mu, F_norm, n_rays, norm): the listing's printed ones, or a config's."""
     if cfg is None:
-        kw = dict(mu=thesis.LISTING_MU, F_norm=thesis.LISTING_F_NORM,
-                  n_rays=thesis.LISTING_N_RAYS, norm="L1")
+        kw = dict(mu=listing.LISTING_MU, F_norm=listing.LISTING_F_NORM,
+                  n_rays=listing.LISTING_N_RAYS, norm="L1")
     else:
         kw = dict(mu=cfg.mu, F_norm=cfg.F_norm, n_rays=cfg.n_rays, norm=cfg.wrench_model)
     kw.update(over)
@@ -51,7 +52,7 @@ def listing_tilt_curve(positions, tilts_rad, **kw) -> dict:
     kw = listing_kwargs(**kw)
     t = np.asarray(positions, dtype=float)
     a = np.atleast_1d(np.asarray(tilts_rad, dtype=float))
-    out = thesis.listing_a1_batch(np.broadcast_to(t, (a.size,) + t.shape), a, **kw)
+    out = listing.listing_a1_batch(np.broadcast_to(t, (a.size,) + t.shape), a, **kw)
     return {k: np.asarray(out[k], dtype=float) for k in LISTING_KEYS}
 
 
@@ -160,7 +161,7 @@ def tilt_solutions(positions, target, lo_deg=-90.0, hi_deg=90.0, step_deg=0.25,
     grid = np.linspace(lo_deg, hi_deg, n)
 
     def values(a_deg):
-        return thesis.listing_a1(pos, math.radians(a_deg), **kw)
+        return listing.listing_a1(pos, math.radians(a_deg), **kw)
 
     rows = scan_solutions(values, grid, target, tol=tol, keys=keys)
     lo_a, hi_a = ADMISSIBLE_TILT_DEG
@@ -254,7 +255,7 @@ def surface_candidates(tilt_rad=-math.pi / 2, layouts=None, **kw) -> pd.DataFram
     layouts = patch_layouts() if layouts is None else layouts
     rows = []
     for name, pos in layouts.items():
-        v = thesis.listing_a1(pos, tilt_rad, **kw)
+        v = listing.listing_a1(pos, tilt_rad, **kw)
         R = torque_scale(pos, reference_point(pos, "centroid"))  # the listing's R
         rows.append(dict(layout=name, n_contacts=len(pos), R_mm=1e3 * R,
                          **{f"{k}_N": float(v[k]) for k in LISTING_KEYS}))
@@ -292,7 +293,7 @@ def single_parameter_changes(cfg: GraspConfig, target, key="FzTxTy", tol=ROUNDIN
                          epsilon_N=listing_values(cfg, n_rays=n)[key]))
 
     def fmu(m):
-        return thesis.listing_a1(cfg.positions, cfg.tilt, **listing_kwargs(cfg, mu=m))[key] - target
+        return listing.listing_a1(cfg.positions, cfg.tilt, **listing_kwargs(cfg, mu=m))[key] - target
 
     if fmu(cfg.mu) * fmu(2 * cfg.mu) < 0:
         m = brentq(fmu, cfg.mu, 2 * cfg.mu, xtol=1e-12)

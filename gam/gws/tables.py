@@ -11,10 +11,11 @@ import math
 import numpy as np
 import pandas as pd
 
-from . import thesis
+from . import listing
+from .config import LISTING_KEYS
 from .contacts import tangent_frame, tilted_normals
-from .grasp import LISTING_KEYS, listing_values
-from .quality import AXES, origin_in_hull
+from .evaluate import listing_values
+from .quality import WRENCH_AXES, origin_in_hull
 from .wrenches import reference_point, torque_scale
 
 ROW_NAMES = ("Fx", "Fy", "Fz", "Tx/R", "Ty/R", "Tz/R")
@@ -40,15 +41,15 @@ def compare_matrix(W, refs: pd.DataFrame, prefix: str = "A2.W") -> pd.DataFrame:
 def a2_quantities() -> dict:
     """The intermediate numbers of Appendix A.2 steps 2 and 4, computed from its parameters:
     ``A2.R`` (mm), ``A2.r_xy_over_R``, ``A2.r_z_over_R``, ``A2.fprime_norm`` (‖n + μ t1‖)."""
-    p = thesis.A2_POSITIONS
-    ref = reference_point(p, "com", com=thesis.A2_COM)
+    p = listing.A2_POSITIONS
+    ref = reference_point(p, "com", com=listing.A2_COM)
     R = torque_scale(p, ref)
     r = p - ref
-    n = tilted_normals(p, None, thesis.A2_ANGLE)
+    n = tilted_normals(p, None, listing.A2_ANGLE)
     t1, _ = tangent_frame(n)
     return {"A2.R": 1e3 * R, "A2.r_xy_over_R": float(abs(r[0, 0]) / R),
             "A2.r_z_over_R": float(r[0, 2] / R),
-            "A2.fprime_norm": float(np.linalg.norm(n[0] + thesis.A2_MU * t1[0]))}
+            "A2.fprime_norm": float(np.linalg.norm(n[0] + listing.A2_MU * t1[0]))}
 
 
 def table32(cfgs) -> pd.DataFrame:
@@ -63,12 +64,12 @@ def table32(cfgs) -> pd.DataFrame:
 
 
 def false_positive_table() -> pd.DataFrame:
-    """The listing's blind spot (gam.thesis.listing_false_positive_example), L1 and Linf:
+    """The listing's blind spot (gam.listing.listing_false_positive_example), L1 and Linf:
     the listing's printed value next to the signed ε, where the set lies in Fz, and an
     independent linear-programming test of whether the origin is in the hull at all."""
     rows = []
     for norm in ("L1", "Linf"):
-        ex = thesis.listing_false_positive_example(norm)
+        ex = listing.listing_false_positive_example(norm)
         W = ex["W"]
         rows.append(dict(model=norm, tilt_deg=math.degrees(ex["angle"]), subspace=ex["subspace"],
                          n_wrenches=W.shape[1], Fz_min_N=float(W[2].min()),
@@ -79,4 +80,4 @@ def false_positive_table() -> pd.DataFrame:
 
 
 __all__ = ["matrix_long", "compare_matrix", "a2_quantities", "table32", "false_positive_table",
-           "AXES"]
+           "WRENCH_AXES"]

@@ -17,7 +17,7 @@ the chip normal (the gripper held sideways); ``direction`` and ``point`` are par
 
 Contact forces (the physical signs; the listing's columns are their negatives, −F_norm > 0):
 contact i pushes with f_i = Σ_j λ_ij u_ij, λ_ij ≥ 0, u_ij the unit friction-cone rays about its
-inward normal n_i (gam.grasp.normals, the listing's tilt rule); the suction pulls the chip
+inward normal n_i (gam.gws.normals, the listing's tilt rule); the suction pulls the chip
 towards the gripper with s ẑ, s ≥ 0, at ``suction_point`` (the listing's suction column has no
 torque: it acts at the reference point, here the centre of mass). Bounds, as in the wrench-set
 models: ``"L1"`` Σ_ij λ_ij + s ≤ F_b (the listing's union: one force budget), ``"Linf"``
@@ -44,10 +44,16 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linprog
 
+from ..facts import PULL_LEVER
+from .contacts import friction_cone
+from .evaluate import listing_values, normals
+from .listing import listing_a1_wrench_set
+from .quality import epsilon, hull_quality, parse_axes
+
 Z = np.array([0.0, 0.0, 1.0])
 
 
-def load_wrench(lever: float = 2.5e-3, direction=(0.0, 0.0, -1.0), point=None,
+def load_wrench(lever: float = PULL_LEVER, direction=(0.0, 0.0, -1.0), point=None,
                 reference=(0.0, 0.0, 0.0)) -> np.ndarray:
     """(6,) wrench of a unit pull: force along unit ``direction`` at ``point`` (m; default
     (lever, 0, 0)), torque about ``reference`` in N·m."""
@@ -76,8 +82,6 @@ class PullResistance:
 
 def _rays(cfg) -> np.ndarray:
     """(k, m, 3) unit contact force rays (physical sign: along the inward normal)."""
-    from ..contacts import friction_cone
-    from ..grasp import normals
 
     n = normals(cfg)
     if cfg.contact_model == "PWoF":
@@ -85,10 +89,10 @@ def _rays(cfg) -> np.ndarray:
     return friction_cone(n, cfg.mu, cfg.n_rays, 1.0)
 
 
-def max_pull_force(cfg, lever: float = 2.5e-3, direction=(0.0, 0.0, -1.0), point=None,
+def max_pull_force(cfg, lever: float = PULL_LEVER, direction=(0.0, 0.0, -1.0), point=None,
                    bound: str = "L1", suction_point=(0.0, 0.0, 0.0),
                    com=(0.0, 0.0, 0.0)) -> PullResistance:
-    """Largest pull the grasp ``cfg`` (gam.grasp.GraspConfig) balances; see the module text."""
+    """Largest pull the grasp ``cfg`` (gam.gws.GraspConfig) balances; see the module text."""
     if bound not in ("L1", "Linf"):
         raise ValueError(f"bound must be 'L1' or 'Linf', not {bound!r}")
     c = np.asarray(com, float)
@@ -149,11 +153,11 @@ def directional_extent(P, u) -> float:
     return float(res.x[-1]) if res.status == 0 else float("-inf")
 
 
-#: the listing's third subspace, printed 'FzTxTy', holds rows [Ty, Tz, Fz] (gam.thesis)
+#: the listing's third subspace, printed 'FzTxTy', holds rows [Ty, Tz, Fz] (gam.gws.listing)
 LISTING_FZTXTY = ("Ty", "Tz", "Fz")
 
 
-def directional_resistance(cfg, lever: float = 2.5e-3, direction=(0.0, 0.0, -1.0), point=None,
+def directional_resistance(cfg, lever: float = PULL_LEVER, direction=(0.0, 0.0, -1.0), point=None,
                            rows=LISTING_FZTXTY) -> dict:
     """The test's direction in the listing's own hull (Listing A.1 conventions).
 
@@ -166,8 +170,6 @@ def directional_resistance(cfg, lever: float = 2.5e-3, direction=(0.0, 0.0, -1.0
     ``angle_deg`` between v̂ and the outward normal of the facet that sets ε, ``direction``
     v̂ and ``failure_direction`` (in ``rows`` order).
     """
-    from ..quality import analyse, parse_axes
-    from ..thesis import listing_a1_wrench_set
 
     idx = list(parse_axes(list(rows)))
     pos = np.asarray(cfg.positions, float)
@@ -176,9 +178,9 @@ def directional_resistance(cfg, lever: float = 2.5e-3, direction=(0.0, 0.0, -1.0
     R = float(np.linalg.norm(pos - cen, axis=1).mean())
     w = load_wrench(lever, direction, point, cen)
     v = np.concatenate([w[:3], w[3:] / R])[idx]
-    q = analyse(W, list(rows))
-    # The listing's ε is |distance| of the nearest facet plane (gam.thesis); equal to the signed
-    # ε when the origin is inside, which :func:`analyse` reports.
+    q = hull_quality(W, list(rows))
+    # The listing's ε is |distance| of the nearest facet plane (gam.gws.listing); equal to the signed
+    # ε when the origin is inside, which :func:`hull_quality` reports.
     dists = np.abs(q.offsets)
     f = int(np.argmin(dists))
     normal = q.normals[f]
@@ -194,9 +196,6 @@ def listing_epsilons(cfg, seed: int = 0) -> dict:
     """Table 4.1 candidates from the listing's hull (torques about the contacts' centroid / R):
     ``"listing_FzTxTy"`` — the listing's printed 'FzTxTy' value (rows [Ty, Tz, Fz], as Table 3.2),
     ``"rows_FzTxTy"`` — ε of the rows the label names (Fz, Tx, Ty). N."""
-    from ..grasp import listing_values
-    from ..quality import epsilon
-    from ..thesis import listing_a1_wrench_set
 
     W = listing_a1_wrench_set(np.asarray(cfg.positions, float), cfg.tilt, cfg.mu, cfg.F_norm,
                               cfg.n_rays, cfg.wrench_model)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gam.contacts import friction_cone, tilted_normals
+from .contacts import friction_cone, tilted_normals
 
 REFERENCES = ("com", "centroid")
 WRENCH_MODELS = ("L1", "Linf")

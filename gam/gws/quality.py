@@ -23,9 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from gam.errors import InputError
+from ..errors import InputError
 
-AXES = ("Fx", "Fy", "Fz", "Tx", "Ty", "Tz")
+WRENCH_AXES = ("Fx", "Fy", "Fz", "Tx", "Ty", "Tz")
 RANK_RTOL = 1e-9      # singular value / largest singular value below this → flat direction
 BOUNDARY_RTOL = 1e-12  # |ε| / point-set scale below this → origin on the boundary, ε = 0.0
 QHULL_OPTIONS = "Qt"
@@ -54,10 +54,10 @@ def parse_axes(axes=None) -> tuple[int, ...]:
     for a in names:
         if isinstance(a, (int, np.integer)) and 0 <= a < 6:
             idx.append(int(a))
-        elif isinstance(a, str) and a in AXES:
-            idx.append(AXES.index(a))
+        elif isinstance(a, str) and a in WRENCH_AXES:
+            idx.append(WRENCH_AXES.index(a))
         else:
-            raise InputError(f"unknown axis {a!r}; axes are {', '.join(AXES)}", field="axes")
+            raise InputError(f"unknown axis {a!r}; axes are {', '.join(WRENCH_AXES)}", field="axes")
     if len(set(idx)) != len(idx) or not idx:
         raise InputError(f"axes {axes!r} repeat an axis or are empty", field="axes")
     return tuple(idx)
@@ -66,12 +66,12 @@ def parse_axes(axes=None) -> tuple[int, ...]:
 def axes_key(axes=None) -> str:
     """Canonical name of an axis selection, in the order Fx, Fy, Fz, Tx, Ty, Tz (``"all"`` = 6-D)."""
     idx = sorted(parse_axes(axes))
-    return "all" if len(idx) == 6 else "".join(AXES[i] for i in idx)
+    return "all" if len(idx) == 6 else "".join(WRENCH_AXES[i] for i in idx)
 
 
 @dataclass(frozen=True)
 class HullQuality:
-    """Result of :func:`analyse` in the selected axes' coordinates (order as selected).
+    """Result of :func:`hull_quality` in the selected axes' coordinates (order as selected).
 
     epsilon : signed ε, N (see module docstring).
     failure_direction : (d,) unit vector — outward normal of the facet attaining ε; for a
@@ -152,7 +152,7 @@ def _snap(eps, scale):
     return 0.0 if abs(eps) <= BOUNDARY_RTOL * scale else float(eps)
 
 
-def analyse(W, axes=None) -> HullQuality:
+def hull_quality(W, axes=None) -> HullQuality:
     """Hull, signed ε, failure direction and volume of conv(W[axes]) (eq. 2.17–2.18)."""
     P = _points(W, axes)
     M, d = P.shape
@@ -185,7 +185,7 @@ def epsilon(W, axes=None) -> float:
     lower-dimensional set or the origin on the boundary; < 0 origin outside (minus the largest
     facet-plane violation, see the module docstring).
     """
-    return analyse(W, axes).epsilon
+    return hull_quality(W, axes).epsilon
 
 
 def epsilon_batch(Ws, axes=None) -> np.ndarray:

@@ -1,0 +1,115 @@
+"""Evaluation of a grasp configuration (:mod:`gam.gws.config`): its wrench set, the corrected ε
+per subspace (§2.3.4, §3.3) and the listing's printed values for the same grasp.
+
+The corrected evaluation uses the listing's contact and force model (tilt rule, cone rays,
+signed force ``−force_bound``, suction column ``Fz = −force_bound``) so that any difference to
+:func:`listing_values` comes from what we correct: the torque reference (centre of mass by
+default, §3.3), signed ε without jitter, subspaces labelled by the rows they hold, and the full
+6-D ε.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+from scipy.spatial import QhullError
+
+from ..errors import InputError
+from . import wrenches as wr
+from .config import LISTING_KEYS, SUBSPACES, GraspConfig, replace
+from .contacts import friction_cone, tilted_normals
+from .listing import listing_a1, listing_a1_wrench_set
+from .quality import hull_quality
+from .wrenches import WRENCH_MODELS
+
+
+def normals(cfg: GraspConfig) -> np.ndarray:
+    """(k, 3) contact normals by the listing's tilt rule, leaning towards the contacts' centroid."""
+    return tilted_normals(cfg.positions, None, cfg.tilt)
+
+
+def forces(cfg: GraspConfig) -> np.ndarray:
+    """(k, m, 3) contact force rays, N (signed force −force_bound, as the listing)."""
+    n = normals(cfg)
+    if cfg.contact_model == "PWoF":
+        return (n * cfg.F_norm)[:, None, :]
+    return friction_cone(n, cfg.mu, cfg.n_rays, cfg.F_norm)
+
+
+def config_wrench_set(cfg: GraspConfig, model: str | None = None, reference: str | None = None,
+               n_rays: int | None = None) -> np.ndarray:
+    """(6, M) wrench set of the grasp (eq. 2.7–2.11; rows Fx, Fy, Fz, Tx, Ty, Tz in N, torques
+    divided by the torque scale R).
+
+    ``model`` overrides ``cfg.wrench_model``, ``reference`` overrides ``cfg.torque_reference``
+    ("com" | "centroid"), ``n_rays`` overrides ``cfg.n_rays``.
+    """
+    if n_rays is not None:
+        cfg = replace(cfg, n_rays=int(n_rays))
+    model = model or cfg.wrench_model
+    if model not in WRENCH_MODELS:
+        raise InputError(f"wrench model must be one of {', '.join(WRENCH_MODELS)}, got {model!r}",
+                         field="model")
+    ref = wr.reference_point(cfg.positions, reference or cfg.torque_reference)
+    R = cfg.torque_scale if cfg.torque_scale != "mean" else None
+    f = forces(cfg)
+    W = wr.contact_wrenches(f, cfg.positions, ref, R)
+    return wr.wrench_set(W, model=model, suction=cfg.F_norm if cfg.suction else None, k=cfg.k)
+
+
+def evaluate(cfg: GraspConfig, model: str | None = None, reference: str | None = None,
+             n_rays: int | None = None, subspaces=SUBSPACES) -> dict:
+    """Corrected ε of the grasp, per subspace (§2.3.4, signed, no jitter).
+
+    Returns
+    -------
+    dict with ``epsilon`` {subspace: ε in N}, ``failure_direction`` {subspace: unit vector in
+    that subspace's axes, in the order the key names them}, ``volume`` {subspace: hull volume}.
+    Keys name axes in the order Fx, Fy, Fz, Tx, Ty, Tz; ``"all"`` is 6-D. Where qhull cannot
+    build the hull (a QhullError on a near-degenerate 6-D set) ε and volume are NaN and the
+    direction None — never a jittered value.
+    """
+    W = config_wrench_set(cfg, model=model, reference=reference, n_rays=n_rays)
+    eps, fdir, vol = {}, {}, {}
+    for s in subspaces:
+        try:
+            q = hull_quality(W, None if s == "all" else s)
+        except QhullError:
+            # qhull gave up (seen for near-degenerate 6-D sets, e.g. the surface grasp with
+            # many rays): say so with NaN (JSON null) rather than jitter the points
+            eps[s], fdir[s], vol[s] = math.nan, None, math.nan
+            continue
+        eps[s] = float(q.epsilon)
+        fd = q.failure_direction
+        fdir[s] = None if fd is None else [float(v) for v in np.asarray(fd).ravel()]
+        vol[s] = float(q.volume)
+    return {"epsilon": eps, "failure_direction": fdir, "volume": vol}
+
+
+def listing_values(cfg: GraspConfig, model: str | None = None, n_rays: int | None = None,
+                   seed: int = 0) -> dict:
+    """The listing's three printed values for this grasp (gam.gws.listing.listing_a1: torques about
+    the contacts' centroid, |distance| per facet, suction always on), under its own labels."""
+    vals = listing_a1(cfg.positions, cfg.tilt, cfg.mu, cfg.F_norm,
+                      int(n_rays or cfg.n_rays), norm=model or cfg.wrench_model, seed=seed)
+    return {k: float(vals[k]) for k in LISTING_KEYS}
+
+
+def listing_wrench_set(cfg: GraspConfig, model: str | None = None, n_rays: int | None = None):
+    """The listing's ``Wset`` (6, M) for this grasp: torques about the contacts' centroid,
+    R = mean distance from it, suction column always on (gam.gws.listing.listing_a1_wrench_set)."""
+    return listing_a1_wrench_set(cfg.positions, cfg.tilt, cfg.mu, cfg.F_norm,
+                                 int(n_rays or cfg.n_rays), norm=model or cfg.wrench_model)
+
+
+def contacts_table(cfgs) -> pd.DataFrame:
+    """One row per contact of each config: grasp, status, contact, x_mm, y_mm, z_mm, zone."""
+    rows = []
+    for cfg in cfgs:
+        zones = cfg.chip.zone_of(cfg.positions[:, :2])
+        for name, p, z in zip(cfg.contact_names, cfg.positions, np.atleast_1d(zones)):
+            rows.append(dict(grasp=cfg.name, status=cfg.status, contact=name,
+                             x_mm=1e3 * p[0], y_mm=1e3 * p[1], z_mm=1e3 * p[2], zone=str(z)))
+    return pd.DataFrame(rows)
