@@ -40,6 +40,10 @@ def main(argv: list[str] | None = None) -> int:
     except FileNotFoundError as exc:
         print(f"gam {args.command}: error: {exc.filename or exc}: no such file", file=sys.stderr)
         return 2
+    except (IsADirectoryError, NotADirectoryError, PermissionError) as exc:
+        # the user named a path that cannot be read or written: their input, not our bug
+        print(f"gam {args.command}: error: {exc.filename or exc}: {exc.strerror}", file=sys.stderr)
+        return 2
     except BrokenPipeError:
         return 0
 
