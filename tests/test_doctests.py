@@ -1,0 +1,16 @@
+"""Run the runnable examples in the public GWS docstrings."""
+
+import doctest
+
+import pytest
+
+import gam.grippers
+
+MODULES = [gam.grippers]
+
+
+@pytest.mark.parametrize("module", MODULES, ids=lambda m: m.__name__)
+def test_doctests(module):
+    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted > 0
+    assert result.failed == 0
