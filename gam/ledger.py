@@ -8,10 +8,18 @@ collates the parts into ``results/ledger.csv`` and ``results/ledger.md`` (:func:
 
 Status values
 -------------
-reproduced          |computed − thesis| ≤ tolerance
+reproduced          |computed − thesis| ≤ tolerance, from inputs the thesis states
+fitted              within the tolerance, but only because unpublished parameters were fitted
+                    to the thesis' value (e.g. Table 3.2's tilts, recovered by inversion)
+rounding            within the tolerance only after the thesis' rounding or truncation of the
+                    computed value (the note says which)
 differs-explained   outside the tolerance, and the note says why (a finding)
 not-reproducible    the thesis does not give enough to compute it: computed is empty, or shows
                     what reconstructed inputs give (Chapter 4's data), for reference only
+other-inputs        the notebook ran on inputs that are not the thesis': the computed value is
+                    kept, never scored
+
+Derived checks that are not claims of the thesis do not go into the ledger.
 """
 
 from __future__ import annotations
@@ -27,7 +35,17 @@ from .io import write_csv, write_text
 REFERENCE_COLUMNS = ["id", "section", "quantity", "unit", "thesis_value"]
 LEDGER_COLUMNS = ["id", "section", "quantity", "unit", "thesis_value", "computed_value",
                   "tolerance", "status", "note", "source"]
-STATUSES = ("reproduced", "differs-explained", "not-reproducible")
+STATUSES = ("reproduced", "fitted", "rounding", "differs-explained", "not-reproducible",
+            "other-inputs")
+#: Statuses that say the computed value matches the thesis' (within the tolerance).
+MATCHES = ("reproduced", "fitted", "rounding")
+#: How a thesis value may have been shortened from the exact one: {name: (value, decimals) -> value}.
+ROUNDINGS = {
+    "round": lambda x, n: round(x, n),
+    "truncate": lambda x, n: math.trunc(x * 10**n) / 10**n,
+}
+#: Note given to an ``other-inputs`` row that has none.
+OTHER_INPUTS_NOTE = "computed on inputs other than the thesis'; not scored"
 
 
 def load_references(data_dir: str | Path) -> pd.DataFrame:
@@ -59,36 +77,96 @@ def load_references(data_dir: str | Path) -> pd.DataFrame:
 
 
 def entry(refs: pd.DataFrame, ref_id: str, computed: float | None, tolerance: float,
-          note: str = "", differs: str = "differs-explained", status: str | None = None) -> dict:
+          note: str = "", differs: str = "differs-explained", status: str | None = None,
+          rounding: tuple[str, int] | None = None, thesis_inputs: bool = True) -> dict:
     """A ledger row comparing ``computed`` with reference ``ref_id``.
 
-    ``computed=None`` (or NaN) marks the claim ``not-reproducible``; a value outside
-    ``tolerance`` (absolute, in the reference's unit) gets status ``differs`` and must carry a note.
-    ``status`` forces the verdict while keeping the computed value, e.g. ``"not-reproducible"``
-    for a statistic of reconstructed data, which matches the thesis by construction only.
+    Parameters
+    ----------
+    refs : pandas.DataFrame
+        Reference values, from :func:`load_references`.
+    ref_id : str
+        Id of the thesis claim.
+    computed : float or None
+        The computed value, in the reference's unit; ``None`` or NaN marks the claim
+        ``not-reproducible``.
+    tolerance : float
+        Absolute tolerance, in the reference's unit.
+    note : str
+        Why the row is not plainly ``reproduced``; required for every other status.
+    differs : str
+        Status of a value outside the tolerance (default ``differs-explained``).
+    status : str, optional
+        Forces the verdict while keeping the computed value: ``"fitted"`` for a value matched
+        only by fitting unpublished parameters, ``"not-reproducible"`` for a statistic of
+        reconstructed data. A matching status (:data:`MATCHES`) can only be forced on a value
+        within the tolerance.
+    rounding : (str, int), optional
+        ``("round" | "truncate", decimals)``: the thesis' way of shortening the value. A value
+        outside the tolerance that matches once shortened this way gets status ``rounding``.
+    thesis_inputs : bool
+        ``False`` when the notebook ran on inputs that are not the thesis': the status is then
+        always ``other-inputs`` and the value is kept unscored.
+
+    Returns
+    -------
+    dict
+        One row with the columns of :data:`LEDGER_COLUMNS` except ``source``.
+
+    Raises
+    ------
+    KeyError
+        Unknown ``ref_id``.
+    ValueError
+        Unknown status, a matching status forced outside the tolerance, or a missing note.
     """
     if ref_id not in refs.index:
         raise KeyError(f"no reference value with id {ref_id!r} in data/thesis_values")
     ref = refs.loc[ref_id]
     thesis = float(ref["thesis_value"])
-    forced = status
-    if computed is None or (isinstance(computed, float) and math.isnan(computed)):
-        status, computed = "not-reproducible", math.nan
-    elif abs(float(computed) - thesis) <= tolerance:
-        status = "reproduced"
+    missing = computed is None or math.isnan(float(computed))
+    computed = math.nan if missing else float(computed)
+    if not thesis_inputs:
+        verdict, note = "other-inputs", note or OTHER_INPUTS_NOTE
     else:
-        status = differs
-    if forced is not None:
-        if forced == "reproduced" and status != "reproduced":
-            raise ValueError(f"ledger row {ref_id!r}: cannot force 'reproduced' outside tolerance")
-        status = forced
-    if status not in STATUSES:
-        raise ValueError(f"unknown status {status!r}")
-    if status != "reproduced" and not note:
-        raise ValueError(f"ledger row {ref_id!r} is {status} and needs a note saying why")
+        verdict = _verdict(ref_id, thesis, computed, tolerance, differs, status, rounding)
+    if verdict not in STATUSES:
+        raise ValueError(f"ledger row {ref_id!r}: unknown status {verdict!r}")
+    if verdict != "reproduced" and not note:
+        raise ValueError(f"ledger row {ref_id!r} is {verdict} and needs a note saying why")
     return {"id": ref_id, "section": ref["section"], "quantity": ref["quantity"],
-            "unit": ref["unit"], "thesis_value": thesis, "computed_value": float(computed),
-            "tolerance": float(tolerance), "status": status, "note": note}
+            "unit": ref["unit"], "thesis_value": thesis, "computed_value": computed,
+            "tolerance": float(tolerance), "status": verdict, "note": note}
+
+
+def _verdict(ref_id, thesis, computed, tolerance, differs, forced, rounding) -> str:
+    """The status of a row computed on the thesis' inputs (see :func:`entry`)."""
+    if math.isnan(computed):
+        return "not-reproducible" if forced is None else forced
+    within = abs(computed - thesis) <= tolerance
+    if not within and rounding is not None:
+        mode, decimals = rounding
+        if mode not in ROUNDINGS:
+            raise ValueError(f"ledger row {ref_id!r}: rounding {mode!r} is not one of "
+                             f"{sorted(ROUNDINGS)}")
+        if abs(ROUNDINGS[mode](computed, decimals) - thesis) <= tolerance:
+            return "rounding"
+    if forced in MATCHES and not within:
+        raise ValueError(f"ledger row {ref_id!r}: cannot force {forced!r} outside tolerance")
+    if forced is not None:
+        return forced
+    return "reproduced" if within else differs
+
+
+def status_counts(df: pd.DataFrame) -> dict:
+    """{status: number of rows} for every status in :data:`STATUSES`, in that order."""
+    counts = df["status"].value_counts()
+    return {s: int(counts.get(s, 0)) for s in STATUSES}
+
+
+def summary(df: pd.DataFrame) -> str:
+    """The summary line: how many rows have each status, e.g. ``"3 reproduced, 1 fitted, …"``."""
+    return ", ".join(f"{n} {s}" for s, n in status_counts(df).items())
 
 
 def write_part(rows: list[dict], results_dir: str | Path, source: str) -> Path:
@@ -118,12 +196,16 @@ def _fmt(x) -> str:
 
 
 def to_markdown(df: pd.DataFrame) -> str:
-    counts = df["status"].value_counts()
     lines = ["# Reproduction ledger", "",
              "One row per numeric claim of the thesis: what it reports, what this compendium "
              "computes, the tolerance, and the verdict. Regenerated by `make all`; do not edit.",
              "",
-             "Summary: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in STATUSES), "",
+             "Summary: " + summary(df), "",
+             "Statuses: *reproduced* from the thesis' stated inputs; *fitted* only by fitting "
+             "parameters the thesis does not publish; *rounding* only after the thesis' "
+             "rounding or truncation; *differs-explained* outside the tolerance, the note says "
+             "why; *not-reproducible* the thesis does not give enough to compute it; "
+             "*other-inputs* computed on other inputs, not scored.", "",
              "| id | section | quantity | unit | thesis | computed | tolerance | status | note |",
              "|---|---|---|---|---|---|---|---|---|"]
     for r in df.itertuples(index=False):

@@ -41,3 +41,60 @@ def test_forced_status_keeps_value_but_never_forces_reproduced(refs):
     assert row["status"] == "not-reproducible" and row["computed_value"] == 1.0
     with pytest.raises(ValueError):
         ledger.entry(refs, "a", 2.0, 1e-3, note="x", status="reproduced")
+
+
+def test_fitted_needs_a_match_and_a_note(refs):
+    row = ledger.entry(refs, "a", 1.00004, 1e-4, note="tilt fitted", status="fitted")
+    assert row["status"] == "fitted" and row["computed_value"] == 1.00004
+    with pytest.raises(ValueError):                       # fitted but does not match
+        ledger.entry(refs, "a", 1.01, 1e-4, note="tilt fitted", status="fitted")
+    with pytest.raises(ValueError):                       # no note
+        ledger.entry(refs, "a", 1.0, 1e-4, status="fitted")
+
+
+@pytest.fixture
+def pct():
+    return pd.DataFrame({"id": ["p"], "section": ["T"], "quantity": ["q"], "unit": ["%"],
+                         "thesis_value": [4.63]}).set_index("id")
+
+
+def test_rounding_truncation(pct):
+    # 4.636 truncated to 2 decimals is 4.63; rounded it is 4.64
+    row = ledger.entry(pct, "p", 4.636, 1e-3, note="truncated", rounding=("truncate", 2))
+    assert row["status"] == "rounding"
+    row = ledger.entry(pct, "p", 4.636, 1e-3, note="rounded", rounding=("round", 2))
+    assert row["status"] == "differs-explained"
+    # an exact match stays reproduced even when a rounding is allowed
+    assert ledger.entry(pct, "p", 4.6304, 1e-3, rounding=("truncate", 2))["status"] == "reproduced"
+    with pytest.raises(ValueError):
+        ledger.entry(pct, "p", 4.636, 1e-3, note="x", rounding=("floor", 2))
+    with pytest.raises(ValueError):                       # rounding needs its note
+        ledger.entry(pct, "p", 4.636, 1e-3, rounding=("truncate", 2))
+
+
+def test_other_inputs_is_never_scored(refs):
+    for computed in (1.0, 5.0, None):
+        row = ledger.entry(refs, "a", computed, 1e-3, thesis_inputs=False)
+        assert row["status"] == "other-inputs" and row["note"]
+    row = ledger.entry(refs, "a", 1.0, 1e-3, status="fitted", note="n", thesis_inputs=False)
+    assert row["status"] == "other-inputs" and row["computed_value"] == 1.0
+
+
+def test_summary_counts_every_status(tmp_path):
+    refs = pd.DataFrame({"id": list("abcdef"), "section": "§", "quantity": "x", "unit": "N",
+                         "thesis_value": 1.0}).set_index("id")
+    rows = [ledger.entry(refs, "a", 1.0, 1e-3),
+            ledger.entry(refs, "b", 1.0, 1e-3, note="f", status="fitted"),
+            ledger.entry(refs, "c", 1.009, 1e-3, note="t", rounding=("truncate", 2)),
+            ledger.entry(refs, "d", 2.0, 1e-3, note="d"),
+            ledger.entry(refs, "e", None, 1e-3, note="n"),
+            ledger.entry(refs, "f", 3.0, 1e-3, thesis_inputs=False)]
+    assert [r["status"] for r in rows] == list(ledger.STATUSES)
+    ledger.write_part(rows, tmp_path, "x")
+    df = ledger.collate(tmp_path)
+    assert ledger.status_counts(df) == {s: 1 for s in ledger.STATUSES}
+    md = (tmp_path / "ledger.md").read_text()
+    assert "Summary: 1 reproduced, 1 fitted, 1 rounding, 1 differs-explained, " \
+           "1 not-reproducible, 1 other-inputs" in md
+    ledger.write_part(rows[:1] * 2, tmp_path, "x")
+    assert ledger.summary(ledger.collate(tmp_path)).startswith("2 reproduced, 0 fitted")

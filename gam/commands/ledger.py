@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..ledger import collate, summary
+
 
 def register(sub) -> None:
     p = sub.add_parser("ledger", help="collate the reproduction ledger")
@@ -11,9 +13,6 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..ledger import collate
-
     df = collate(args.results_dir)
-    counts = df["status"].value_counts().to_dict()
-    print(f"ledger: {len(df)} rows -> {args.results_dir}/ledger.csv, ledger.md  {counts}")
+    print(f"ledger: {len(df)} rows -> {args.results_dir}/ledger.csv, ledger.md: {summary(df)}")
     return 0
