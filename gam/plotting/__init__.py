@@ -1,13 +1,22 @@
 """Figures. ``save_figure`` writes PNG (for viewing) and PDF (for print) with no timestamps,
 so regenerated figures differ only when their content does. Topic plots live in submodules:
-``gws``, ``plate``, ``trials``, ``emulator``."""
+``gws``, ``plate``, ``trials``, ``emulator``.
+
+One style for every figure lives here: :func:`use_style` (sizes that read on a printed page,
+the colour-blind-safe Okabe–Ito palette as the colour cycle), :func:`gripper_colors` (the same
+colour for a gripper in every chapter), :data:`REQUIREMENT_COLOR` for requirement lines and
+:func:`add_data_label` (where the data came from, written on every panel).
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import matplotlib
+from cycler import cycler
 
+from ..facts import THESIS_GRIPPERS
+from ..grippers import order_grippers
 from ..io import atomic_path
 
 # PDF/SVG carry a creation date unless told otherwise; PNG carries the matplotlib version.
@@ -16,6 +25,22 @@ _METADATA = {
     "pdf": {"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None},
     "svg": {"Date": None, "Creator": None},
 }
+
+#: Okabe & Ito (2008), "Color Universal Design": distinguishable with every common colour-vision
+#: deficiency. Order: blue, orange, bluish green, vermillion, reddish purple, sky blue, yellow, black.
+OKABE_ITO = ("#0072B2", "#E69F00", "#009E73", "#D55E00", "#CC79A7", "#56B4E9", "#F0E442",
+             "#000000")
+#: Neutral grey (the surface grasp; backgrounds).
+GREY = "#7F7F7F"
+#: Requirement and limit lines (±0.4 mm, ±1°, safe heights): vermillion, dashed.
+REQUIREMENT_COLOR = OKABE_ITO[3]
+REQUIREMENT_STYLE = dict(color=REQUIREMENT_COLOR, ls="--", lw=1.0)
+#: The thesis' grippers keep one colour each in every figure.
+_THESIS_COLORS = dict(zip(THESIS_GRIPPERS, (GREY, OKABE_ITO[1], OKABE_ITO[0])))
+#: Colours for further grippers, in display order (none of them reused by a thesis gripper).
+_OTHER_COLORS = (OKABE_ITO[2], OKABE_ITO[4], OKABE_ITO[5], OKABE_ITO[3], OKABE_ITO[6], "#000000")
+#: Text size of the data label, pt.
+DATA_LABEL_SIZE = 7.5
 
 
 def save_figure(fig, results_dir: str | Path, name: str, formats=("png", "pdf"), dpi: int = 150):
@@ -30,13 +55,55 @@ def save_figure(fig, results_dir: str | Path, name: str, formats=("png", "pdf"),
 
 
 def use_style() -> None:
-    """The compendium's plot style: readable at notebook size, consistent across chapters."""
+    """The compendium's plot style: readable when a 10–13 in wide figure is shown at page
+    width, the Okabe–Ito colour cycle, light grids, no top/right spines."""
     matplotlib.rcParams.update({
         "figure.dpi": 100,
         "axes.grid": True,
         "grid.alpha": 0.3,
         "axes.spines.top": False,
         "axes.spines.right": False,
+        "axes.prop_cycle": cycler(color=list(OKABE_ITO)),
+        "image.cmap": "viridis",
         "font.size": 10,
+        "axes.titlesize": 10,
+        "axes.labelsize": 10,
+        "xtick.labelsize": 9,
+        "ytick.labelsize": 9,
+        "legend.fontsize": 8,
+        "legend.framealpha": 0.9,
         "svg.hashsalt": "gam",
     })
+
+
+def gripper_colors(names) -> dict[str, str]:
+    """{gripper: colour}: the thesis grippers' fixed colours, then the others (sorted) from the
+    rest of the palette, so a gripper has the same colour in every figure of one data set."""
+    names = order_grippers(names)
+    others = [n for n in names if n not in _THESIS_COLORS]
+    out = {n: _THESIS_COLORS[n] for n in names if n in _THESIS_COLORS}
+    out.update({n: _OTHER_COLORS[i % len(_OTHER_COLORS)] for i, n in enumerate(others)})
+    return out
+
+
+def gripper_label(name: str) -> str:
+    """Display name of a gripper: "three_point" -> "three-point"."""
+    return name.replace("_", "-")
+
+
+def _panels(fig):
+    """The data panels of ``fig``: visible axes that are not colour bars."""
+    return [ax for ax in fig.axes if ax.get_visible() and not hasattr(ax, "_colorbar")]
+
+
+def add_data_label(fig, data_label: str | None):
+    """Write ``data_label`` (e.g. "reconstruction, not measured") on every panel of ``fig``,
+    under the panel's title, so that a panel cropped out of the figure still says what its data
+    are. ``None`` or "" leaves the figure unchanged. Returns ``fig``."""
+    if not data_label:
+        return fig
+    for ax in _panels(fig):
+        title = ax.get_title()
+        ax.set_title(f"{title}\n[{data_label}]" if title else f"[{data_label}]",
+                     fontsize=ax.title.get_fontsize())
+    return fig

@@ -5,15 +5,18 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.patches import Rectangle
+from matplotlib.patches import Patch, Rectangle
 
 from ..emulator.machine import MM
 from ..facts import THESIS_GRIPPERS as GRIPPERS
+from ..grippers import order_grippers
 from ..trials.stats import PLACEMENT_AXES
+from . import (GREY, OKABE_ITO, REQUIREMENT_STYLE, add_data_label, gripper_colors,
+               gripper_label)
 from .trials import AXIS_LABEL
 
-_EVENT_STYLE = {"pick": dict(marker="v", color="tab:green"),
-                "place": dict(marker="^", color="tab:blue")}
+_EVENT_STYLE = {"pick": dict(marker="v", color=OKABE_ITO[2]),
+                "place": dict(marker="^", color=OKABE_ITO[0])}
 
 
 def _at_lines(result, lines) -> np.ndarray:
@@ -39,13 +42,14 @@ def _chips(ax, result):
                                fc="0.85", ec="0.5", lw=0.5))
     (x0, y0), (x1, y1) = ws.substrate_min, ws.substrate_max
     ax.add_patch(Rectangle((x0 / MM, y0 / MM), (x1 - x0) / MM, (y1 - y0) / MM, fc="none",
-                           ec="tab:purple", ls="--", lw=0.8, label="substrate"))
+                           ec=OKABE_ITO[4], ls="--", lw=0.8, label="substrate"))
     for e in result.places:
         ax.add_patch(Rectangle((e.x / MM - hx / MM, e.y / MM - hy / MM), 2 * hx / MM,
-                               2 * hy / MM, fc="tab:blue", alpha=0.3, ec="tab:blue"))
+                               2 * hy / MM, fc=OKABE_ITO[0], alpha=0.3, ec=OKABE_ITO[0]))
 
 
-def toolpath(result, samples: int = 48, title: str = "", zoom: bool = True):
+def toolpath(result, samples: int = 48, title: str = "", zoom: bool = True, *,
+             data_label: str | None = None):
     """XY path over the wafer map and substrate (left), the wafer region enlarged (middle, if
     ``zoom``), Z against time (right)."""
     path = result.path(samples)
@@ -66,7 +70,7 @@ def toolpath(result, samples: int = 48, title: str = "", zoom: bool = True):
                       zorder=3, **st)
         if len(bad_xy):
             a.scatter(bad_xy[:, 0] / MM, bad_xy[:, 1] / MM, marker="x",
-                      color="tab:red", s=50, label="failed pick / place", zorder=4)
+                      color=OKABE_ITO[3], s=50, label="failed pick / place", zorder=4)
         a.set_aspect("equal")
         a.set_xlabel("X (mm)")
         a.set_ylabel("Y (mm)")
@@ -80,8 +84,8 @@ def toolpath(result, samples: int = 48, title: str = "", zoom: bool = True):
         a.set_title("wafer", fontsize=9)
     b = axes[-1]
     b.plot(path["t_s"], path["z_mm"], color="k", lw=0.9)
-    b.axhline(pf.safe_height / MM, color="tab:orange", ls="--", lw=0.8, label="safe travel height")
-    b.axhline(pf.pick_height / MM, color="tab:green", ls=":", lw=0.8, label="pick / place height")
+    b.axhline(pf.safe_height / MM, color=OKABE_ITO[1], ls="--", lw=0.9, label="safe travel height")
+    b.axhline(pf.pick_height / MM, color=OKABE_ITO[2], ls=":", lw=0.9, label="pick / place height")
     for kind, st in _EVENT_STYLE.items():
         ev = [e for e in result.events if e.kind == kind]
         b.scatter([e.t_s for e in ev], [e.z / MM for e in ev], s=40, label=kind, zorder=3, **st)
@@ -90,68 +94,104 @@ def toolpath(result, samples: int = 48, title: str = "", zoom: bool = True):
     b.legend(fontsize=7)
     if title:
         fig.suptitle(title)
+    add_data_label(fig, data_label)
     fig.tight_layout()
     return fig
 
 
-def timeline(result, title: str = ""):
-    """Segments (G0, G1, dwell) against time with events and findings at their lines."""
+def _findings_row(ax, result, severity: str, y: float, style: dict) -> None:
+    """Findings of one severity at the time their line is reached, each labelled with its
+    G-code line; labels of findings close in time are staggered so that they stay readable."""
+    fs = [f for f in result.findings if f.severity == severity]
+    if not fs:
+        return
+    ts = _at_lines(result, [f.line for f in fs])[:, 0]
+    ax.scatter(ts, [y] * len(fs), s=36, label=f"{severity}s (labelled with the G-code line)",
+               zorder=3, **style)
+    span = max(float(result.cycle_time_s), 1e-9)
+    level, last = 0, -np.inf
+    for f, t in sorted(zip(fs, ts), key=lambda p: p[1]):
+        level = (level + 1) % 3 if t - last < 0.04 * span else 0
+        last = t
+        ax.annotate(f"L{f.line}", (t, y), textcoords="offset points", xytext=(0, 6 + 8 * level),
+                    ha="center", fontsize=7, color=style["color"])
+
+
+def timeline(result, title: str = "", *, data_label: str | None = None):
+    """Segments (G0, G1, dwell) against time with events and findings at their lines; only
+    what occurs gets a legend entry."""
     m = result.moves_frame()
-    fig, ax = plt.subplots(figsize=(11, 2.8))
-    colours = {"G0": "tab:gray", "G1": "tab:olive", "dwell": "tab:cyan"}
+    fig, ax = plt.subplots(figsize=(11, 3.2))
+    colours = {"G0": GREY, "G1": OKABE_ITO[2], "dwell": OKABE_ITO[5]}
+    names = {"G0": "G0 rapid move", "G1": "G1 feed move", "dwell": "G4 dwell"}
     for kind, c in colours.items():
         s = m[m["kind"] == kind]
-        ax.broken_barh(list(zip(s["t0_s"], s["duration_s"])), (2.6, 0.8), color=c, label=kind)
+        if len(s):
+            ax.broken_barh(list(zip(s["t0_s"], s["duration_s"])), (2.6, 0.8), color=c,
+                           label=names[kind])
     for kind, st in _EVENT_STYLE.items():
         ev = [e for e in result.events if e.kind == kind]
-        ax.scatter([e.t_s for e in ev], [2.0] * len(ev), s=50, label=kind, **st)
+        if not ev:
+            continue
+        ax.scatter([e.t_s for e in ev], [2.0] * len(ev), s=50, label=kind, zorder=3, **st)
         for e in ev:
-            ax.annotate(e.chip, (e.t_s, 2.0), textcoords="offset points", xytext=(0, -12),
+            ax.annotate(e.chip, (e.t_s, 2.0), textcoords="offset points", xytext=(0, -13),
                         ha="center", fontsize=7)
-    for sev, y, col in (("error", 1.0, "tab:red"), ("warning", 0.4, "tab:orange")):
-        fs = [f for f in result.findings if f.severity == sev]
-        ts = _at_lines(result, [f.line for f in fs])[:, 0]
-        ax.scatter(ts, [y] * len(fs), marker="x" if sev == "error" else "o", color=col, s=30,
-                   label=f"{sev}s")
-        for f, t in zip(fs, ts):
-            ax.annotate(f"{f.line}", (t, y), textcoords="offset points", xytext=(0, 5),
-                        ha="center", fontsize=6, color=col)
-    ax.set_yticks([0.4, 1.0, 2.0, 3.0], ["warnings", "errors", "events", "motion"])
+    _findings_row(ax, result, "error", 1.0, dict(marker="x", color=OKABE_ITO[3]))
+    _findings_row(ax, result, "warning", 0.35, dict(marker="o", color=OKABE_ITO[1]))
+    ax.set_yticks([0.35, 1.0, 2.0, 3.0], ["warnings", "errors", "events", "motion"])
     ax.set_ylim(0, 3.7)
+    ax.grid(axis="y", visible=False)
     ax.set_xlabel("time (s)")
-    ax.legend(fontsize=7, ncol=7, loc="upper center", bbox_to_anchor=(0.5, -0.25))
+    ax.legend(ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.22), frameon=False)
     if title:
         ax.set_title(title)
+    add_data_label(fig, data_label)
     fig.tight_layout()
     return fig
 
 
-def campaign(df, measured=None, grippers=GRIPPERS):
-    """Box plots of x, y (mm) and θ (deg) errors per gripper; measured data beside if given."""
-    cols = [(col, AXIS_LABEL[a]) for a, (col, _) in PLACEMENT_AXES.items()]
-    fig, axes = plt.subplots(1, 3, figsize=(11, 3.6))
-    for ax, (col, label) in zip(axes, cols):
-        data, labels, colors = [], [], []
-        for g in grippers:
-            data.append(df.loc[df["gripper"] == g, col].to_numpy())
-            labels.append(f"{g}\nemulated")
-            colors.append("tab:blue")
-            if measured is not None:
-                data.append(measured.loc[measured["gripper"] == g, col].to_numpy())
-                labels.append(f"{g}\nmeasured")
-                colors.append("tab:orange")
-        bp = ax.boxplot(data, patch_artist=True)
-        for patch, c in zip(bp["boxes"], colors):
-            patch.set_facecolor(c)
-            patch.set_alpha(0.4)
-        ax.set_xticks(np.arange(1, len(labels) + 1), labels, fontsize=6, rotation=0)
-        ax.set_ylabel(label)
+def campaign(df, measured=None, grippers=GRIPPERS, *, data_label: str | None = None,
+             measured_label: str = "Chapter 4 data", emulated_label: str = "emulated"):
+    """Box plots of x, y (mm) and θ (deg) errors per gripper (every placement overlaid as a
+    point): the emulated campaign filled, the comparison data (``measured``, named by
+    ``measured_label`` — say "reconstruction" when it is one) hatched beside it, each in the
+    gripper's colour."""
+    gs = [g for g in order_grippers(grippers) if (df["gripper"] == g).any()]
+    colors = gripper_colors(gs)
+    sets = [(df, emulated_label, dict(alpha=0.45))]
+    if measured is not None:
+        sets.append((measured, measured_label, dict(alpha=1.0, hatch="///", fill=False)))
+    width = 0.8 / len(sets)
+    fig, axes = plt.subplots(1, 3, figsize=(12, 4.0))
+    for ax, (a, (col, _)) in zip(axes, PLACEMENT_AXES.items()):
+        for k, (frame, _, style) in enumerate(sets):
+            pos = np.arange(len(gs)) + (k - (len(sets) - 1) / 2) * width
+            data = [frame.loc[frame["gripper"] == g, col].to_numpy() for g in gs]
+            bp = ax.boxplot(data, positions=pos, widths=0.8 * width, patch_artist=True,
+                            manage_ticks=False, medianprops=dict(color="k"),
+                            flierprops=dict(marker=""))
+            for patch, g in zip(bp["boxes"], gs):
+                patch.set(facecolor=colors[g], edgecolor=colors[g] if "hatch" in style else "k",
+                          **style)
+            for p, v in zip(pos, data):
+                ax.plot(np.full(v.size, p) + np.linspace(-0.2, 0.2, v.size) * width, v, ".",
+                        color="k", ms=2.5, alpha=0.6)
+        ax.set_xticks(np.arange(len(gs)), [gripper_label(g) for g in gs])
+        ax.set_ylabel(AXIS_LABEL[a])
         ax.axhline(0, color="k", lw=0.5)
-    fig.tight_layout()
+        ax.grid(axis="x", visible=False)
+    handles = [Patch(facecolor="0.6", edgecolor="k", alpha=0.45, label=emulated_label)]
+    if measured is not None:
+        handles.append(Patch(facecolor="none", edgecolor="0.3", hatch="///", label=measured_label))
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
+    add_data_label(fig, data_label)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     return fig
 
 
-def clearance_sweep(sweeps: dict, requirement_mm: float = 0.4, requirement_deg: float = 1.0):
+def clearance_sweep(sweeps: dict, requirement_mm: float = 0.4, requirement_deg: float = 1.0, *,
+                    data_label: str | None = None):
     """RMS translation (mm) and rotation (deg) against stopper play (mm), one line per entry
     of ``sweeps`` ({label: clearance_sweep table}); pass rate when present."""
     has_pass = all("pass_rate" in s for s in sweeps.values())
@@ -161,10 +201,10 @@ def clearance_sweep(sweeps: dict, requirement_mm: float = 0.4, requirement_deg: 
         axes[1].plot(s["play_mm"], s["rms_theta_deg"], label=label)
         if has_pass:
             axes[2].plot(s["play_mm"], s["pass_rate"], label=label)
-    axes[0].axhline(requirement_mm, color="tab:red", ls="--", lw=0.8,
-                    label=f"±{requirement_mm:g} mm (§3.1.2)")
-    axes[1].axhline(requirement_deg, color="tab:red", ls="--", lw=0.8,
-                    label=f"{requirement_deg:g}° (§3.1.2)")
+    axes[0].axhline(requirement_mm, **REQUIREMENT_STYLE,
+                    label=f"±{requirement_mm:g} mm requirement (§3.1.2)")
+    axes[1].axhline(requirement_deg, **REQUIREMENT_STYLE,
+                    label=f"±{requirement_deg:g}° requirement (§3.1.2)")
     axes[0].set_ylabel("RMS x error (mm)")
     axes[1].set_ylabel("RMS θ error (deg)")
     if has_pass:
@@ -173,6 +213,7 @@ def clearance_sweep(sweeps: dict, requirement_mm: float = 0.4, requirement_deg: 
         axes[2].set_ylim(0, 1.02)
     for ax in axes:
         ax.set_xlabel("stopper play per side (mm)")
-        ax.legend(fontsize=7)
+        ax.legend()
+    add_data_label(fig, data_label)
     fig.tight_layout()
     return fig
