@@ -17,6 +17,10 @@ outside   beyond the gap: over a neighbouring chip or off the wafer
 
 Comparisons use a tolerance of 1 nm so that positions typed in millimetres and converted to
 metres land on the side of a boundary they were meant for.
+
+A gripper reaches into the dicing gap to touch the chip's side face: a contact in the gap must
+lie on that face, |x| = size_x/2 or |y| = size_y/2 within :data:`SIDE_FACE_TOL`. A point in the
+gap but off the face touches nothing (and would get a lever arm the chip does not have).
 """
 
 from __future__ import annotations
@@ -29,6 +33,10 @@ from .errors import InputError
 
 #: Boundary tolerance (m): 1 nm, far below any machining or placement scale.
 TOL = 1e-9
+
+#: How far (m) a contact in the dicing gap may be from the chip's side face: 1 µm, the scale of
+#: a machined tip's flatness, far below the 0.5 mm gap.
+SIDE_FACE_TOL = 1e-6
 
 ZONES = ("no-go", "rim", "gap", "outside")
 
@@ -86,6 +94,24 @@ class Chip:
         """Centre-to-centre distance of neighbouring chips on the wafer (size + gap, m)."""
         return (self.size_x + self.gap, self.size_y + self.gap)
 
+    def on_side_face(self, xy, tol: float = SIDE_FACE_TOL):
+        """Whether points ``xy`` (..., 2) m lie on the chip's side faces (within ``tol``, m).
+
+        A point is on a side face when |x| = size_x/2 (and |y| ≤ size_y/2) or |y| = size_y/2
+        (and |x| ≤ size_x/2), each within ``tol``.
+
+        >>> c = Chip()
+        >>> bool(c.on_side_face((2.5e-3, 1e-3))), bool(c.on_side_face((2.8e-3, 0.0)))
+        (True, False)
+        """
+        p = np.asarray(xy, dtype=float)
+        ax, ay = np.abs(p[..., 0]), np.abs(p[..., 1])
+        hx, hy = self.half
+        on_x = (np.abs(ax - hx) <= tol) & (ay <= hy + tol)
+        on_y = (np.abs(ay - hy) <= tol) & (ax <= hx + tol)
+        out = on_x | on_y
+        return bool(out) if out.ndim == 0 else out
+
     def zone_of(self, xy):
         """Zone of a point or of points ``xy`` (..., 2) m in the chip frame.
 
@@ -108,6 +134,12 @@ class Chip:
 def _fmt_mm(p) -> str:
     # round(., 6) + 0.0 prints 1e-3 m as "1.0" and never "-0.0"
     return "(" + ", ".join(repr(round(1e3 * float(v), 6) + 0.0) for v in p) + ")"
+
+
+def _off_chip(chip: Chip, xy) -> float:
+    """Distance (m) from a point outside the chip to the chip's outline."""
+    d = np.maximum(np.abs(np.asarray(xy, dtype=float)) - np.array(chip.half), 0.0)
+    return float(np.hypot(d[0], d[1]))
 
 
 def check_contacts(chip: Chip, positions, names=None, file=None, field_suffix=".position_mm"):
@@ -150,6 +182,13 @@ def check_contacts(chip: Chip, positions, names=None, file=None, field_suffix=".
                 f"{name} at {_fmt_mm(q[:2])} mm lies beyond the rim and the {1e3 * chip.gap:.6g} mm "
                 f"gap (|x| ≤ {1e3 * rx:.6g} mm and |y| ≤ {1e3 * ry:.6g} mm), over a neighbouring "
                 "chip where no gripper can be", file=file, field=fld)
+        if zone == "gap" and not chip.on_side_face(q[:2]):
+            raise InputError(
+                f"{name} at {_fmt_mm(q[:2])} mm lies in the dicing gap "
+                f"{1e3 * _off_chip(chip, q[:2]):.6g} mm off the chip; a contact in the gap must "
+                f"touch the chip's side face (|x| = {1e3 * chip.half[0]:.6g} mm or "
+                f"|y| = {1e3 * chip.half[1]:.6g} mm, within {1e6 * SIDE_FACE_TOL:g} µm)",
+                file=file, field=fld)
         if len(q) == 3 and abs(q[2]) > chip.top_z + TOL:
             raise InputError(
                 f"{name} at z = {1e3 * q[2]:.6g} mm is off the chip, whose faces are at "

@@ -153,6 +153,28 @@ def test_contact_in_no_go_zone():
     assert "contacts[1] at (1.0, 0.0) mm lies in the 4×4 mm no-go zone" in str(e)
 
 
+def test_contact_in_the_gap_must_touch_the_side_face():
+    text = GOOD.replace("position_mm = [2.2, -2.2, 0.25]", "position_mm = [2.8, 0.0, 0.0]")
+    e = _err(text)
+    assert e.field == "contacts[2].position_mm" and e.line == _line(text, "position_mm = [2.8")
+    assert str(e).startswith(f"data/grasps/x.toml:{e.line}: field 'contacts[2].position_mm': ")
+    assert "0.3 mm off the chip" in str(e)
+    ok = parse_grasp(GOOD.replace("position_mm = [2.2, -2.2, 0.25]", "position_mm = [2.5, 0.0, 0.0]"))
+    assert ok.positions[2] == pytest.approx([2.5e-3, 0.0, 0.0])
+
+
+@pytest.mark.parametrize("name", ["Mine", "my-gripper_2", "x"])
+def test_any_gripper_name(name):
+    assert parse_grasp(GOOD.replace('name = "demo"', f'name = "{name}"')).name == name
+
+
+@pytest.mark.parametrize("name", ["2point", "my gripper", "a.b", ""])
+def test_bad_gripper_name(name):
+    text = GOOD.replace('name = "demo"', f'name = "{name}"')
+    e = _err(text)
+    assert e.field == "name" and e.line == 1
+
+
 def test_contact_with_two_coordinates():
     e = _err(GOOD.replace("position_mm = [2.2, -2.2, 0.25]", "position_mm = [2.2, -2.2]"))
     assert e.field == "contacts[2].position_mm"

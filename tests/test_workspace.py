@@ -52,7 +52,7 @@ def test_check_contacts_outside_and_off_chip():
         check_contacts(Chip(), np.array([[3.2, 0, 0.25]]) * MM)
     with pytest.raises(InputError, match="off the chip"):
         check_contacts(Chip(), np.array([[2.2, 2.2, 0.5]]) * MM)
-    check_contacts(Chip(), np.array([[2.2, 2.2, 0.25], [2.7, 0, 0.0], [-2.5, 0, -0.25]]) * MM)
+    check_contacts(Chip(), np.array([[2.2, 2.2, 0.25], [2.5, 0, 0.0], [-2.5, 0, -0.25]]) * MM)
 
 
 def test_chip_rejects_rim_without_no_go_zone():
@@ -71,3 +71,25 @@ def test_wafer_grid():
     assert w.chip_at((1 * MM + 2.75 * MM, 2 * MM)) is None                     # in the dicing gap
     assert w.chip_at((1 * MM + 2.75 * MM, 2 * MM), capture=3 * MM) == "r0c0"   # nearest within 3 mm
     assert w.chip_at((100 * MM, 0), capture=1 * MM) is None
+
+
+@pytest.mark.parametrize("xy_mm", [(2.5, 0.0), (-2.5, 2.5), (1.0, -2.5), (2.5009, 1.0), (0.0, 2.4991)])
+def test_side_face_contacts_pass(xy_mm):
+    check_contacts(Chip(), np.array([[*xy_mm, 0.0]]) * MM)
+
+
+@pytest.mark.parametrize("xy_mm, off_mm", [((2.8, 0.0), 0.3), ((0.0, -2.502), 0.002),
+                                            ((2.5, 2.7), 0.2), ((2.8, 2.9), 0.5)])
+def test_gap_contact_off_the_side_face_is_rejected(xy_mm, off_mm):
+    with pytest.raises(InputError) as e:
+        check_contacts(Chip(), np.array([[2.2, 2.2, 0.25], [*xy_mm, 0.0]]) * MM, file="g.toml")
+    assert e.value.field == "contacts[1].position_mm"
+    assert f"dicing gap {off_mm:g} mm off the chip" in str(e.value)
+    assert str(e.value).startswith("g.toml: field 'contacts[1].position_mm': ")
+
+
+def test_side_face_on_a_rectangular_chip():
+    c = Chip(size_x=6 * MM, size_y=4 * MM)
+    assert c.on_side_face((3 * MM, 1.9 * MM)) and c.on_side_face((-2.9 * MM, -2 * MM))
+    assert not c.on_side_face((2 * MM, 2.3 * MM)) and not c.on_side_face((3 * MM, 2.1 * MM))
+    assert list(c.on_side_face(np.array([[3, 0], [0, 0]]) * MM)) == [True, False]

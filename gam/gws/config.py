@@ -28,6 +28,7 @@ import numpy as np
 
 from .. import config
 from ..errors import InputError
+from ..facts import GRIPPER_NAME
 from ..workspace import Chip, check_contacts
 from .contacts import CONTACT_MODELS
 from .wrenches import REFERENCES, WRENCH_MODELS
@@ -120,8 +121,9 @@ def _from_document(doc: config.Document) -> GraspConfig:
     d, path = doc.data, doc.path
     doc.check_keys(d, _TOP)
     name = doc.get(d, "name", "str")
-    if not re.fullmatch(r"[a-z][a-z0-9_]*", name):
-        doc.fail(f"name {name!r} must be lower-case letters, digits and _", None, "name")
+    if not GRIPPER_NAME.fullmatch(name):
+        doc.fail(f"gripper name {name!r} must be a letter followed by letters, digits, '_' or "
+                 "'-'", None, "name")
     status = doc.get(d, "status", "str", choices=GRASP_STATUSES)
     source = doc.get(d, "source", "str")
 
