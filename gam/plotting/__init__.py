@@ -54,9 +54,25 @@ def save_figure(fig, results_dir: str | Path, name: str, formats=("png", "pdf"),
     return out
 
 
-def use_style() -> None:
+def show_inline() -> None:
+    """In a Jupyter kernel, show every figure under the cell that made it, even when
+    ``MPLBACKEND=Agg`` (make and the tests set it for headless runs): the executed notebooks,
+    and the book built from them, then carry their figures. Elsewhere it does nothing."""
+    try:  # IPython is deferred: scripts and the CLI that plot need not load it
+        from IPython import get_ipython
+    except ImportError:
+        return
+    shell = get_ipython()
+    if shell is not None and getattr(shell, "kernel", None) is not None:
+        shell.run_line_magic("matplotlib", "inline")
+
+
+def use_style(inline: bool = True) -> None:
     """The compendium's plot style: readable when a 10–13 in wide figure is shown at page
-    width, the Okabe–Ito colour cycle, light grids, no top/right spines."""
+    width, the Okabe–Ito colour cycle, light grids, no top/right spines. ``inline``: in a
+    notebook, show figures under their cells (:func:`show_inline`)."""
+    if inline:
+        show_inline()
     matplotlib.rcParams.update({
         "figure.dpi": 100,
         "axes.grid": True,
