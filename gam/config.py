@@ -1,20 +1,32 @@
 """TOML configuration reading with errors that name the file, the line and the field.
 
 Used by every TOML loader (gam.gws, gam.emulator.machine, gam.emulator.outcome):
-:func:`load` / :func:`parse` give a :class:`Document`, whose methods give typed, range-checked
-access to its values and check for unknown and missing keys. Every problem raises
-:class:`gam.errors.InputError` with ``file``, ``line`` (when the key can be found in the
-text) and ``field`` (dotted: ``grasp.mu``, ``contacts[1].position_mm``,
-``workspace.wafer.nx``).
+:func:`load` / :func:`parse` give a :class:`Document`; :meth:`Document.root` gives a
+:class:`Table`, a typed view of one TOML table that knows its own path, so that every value
+it returns is type- and range-checked and every error it raises names the same place::
 
-Tables are named by their dotted TOML path (``"workspace.wafer"``; ``None`` for the top
-level); ``index`` picks the ``index``-th (0-based) ``[[table]]`` of an array of tables.
+    t = load("data/grasps/four_point.toml").root()
+    t.keys(allowed={"name": True, "chip": True, "contacts": True})
+    chip = t.table("chip")
+    mu = t.table("grasp").float("mu", lo=0)
+    size = chip.vec("size_mm", length=2, lo=0, lo_open=True)
+    for c in t.tables("contacts"):
+        c.vec("position_mm", length=3)
+
+Every problem raises :class:`gam.errors.InputError` with ``file``, ``line`` (when the key can
+be found in the text) and ``field`` (dotted: ``grasp.mu``, ``contacts[1].position_mm``,
+``workspace.wafer.nx``), printed as ``file:line: field 'a.b[2].c': message``.
+
+Numbers are finite and, when not zero, normal: TOML allows ``inf`` and ``nan``, and a
+subnormal such as ``1e-320`` would overflow any quotient it enters; no physical parameter
+here is either.
 """
 
 from __future__ import annotations
 
 import math
 import re
+import sys
 import tomllib
 from pathlib import Path
 
@@ -26,6 +38,7 @@ from .errors import InputError
 REQUIRED = object()
 
 _NUM = (int, float)
+_TINY = sys.float_info.min       # smallest normal double
 _HEADER = re.compile(r"^\[\[\s*([A-Za-z0-9_.-]+)\s*\]\]$|^\[\s*([A-Za-z0-9_.-]+)\s*\]$")
 _AT = re.compile(r"\s*\(at line (\d+), column (\d+)\)")
 
@@ -43,6 +56,224 @@ def field_name(table: str | None, key: str | None, index: int | None = None) -> 
     if key is None:
         return base or ""
     return key if not base else f"{base}.{key}"
+
+
+def _bad_number(x: float) -> str | None:
+    """Why ``x`` is not a usable parameter value (None when it is)."""
+    if not math.isfinite(x):
+        return "expected a finite number"
+    if x != 0.0 and abs(x) < _TINY:
+        return "expected a normal number (subnormal values lose precision and overflow)"
+    return None
+
+
+def _range_text(lo, hi, lo_open, hi_open) -> str:
+    if lo == 0 and lo_open and hi is None:
+        return "positive (> 0)"
+    parts = []
+    if lo is not None:
+        parts.append(f"{'>' if lo_open else '≥'} {lo}")
+    if hi is not None:
+        parts.append(f"{'<' if hi_open else '≤'} {hi}")
+    return " and ".join(parts)
+
+
+def _outside(x, lo, hi, lo_open, hi_open) -> bool:
+    """Whether scalar or array ``x`` has any value outside the bounds."""
+    x = np.asarray(x)
+    if lo is not None and np.any(x <= lo if lo_open else x < lo):
+        return True
+    return hi is not None and bool(np.any(x >= hi if hi_open else x > hi))
+
+
+class Table:
+    """A typed view of one TOML table that knows where it is.
+
+    Parameters
+    ----------
+    doc : the Document it belongs to.
+    data : the table's dict.
+    name : its field path (``None`` for the top level, ``"workspace.wafer"``,
+        ``"contacts[2]"``).
+    header : the TOML header it is written under (``"contacts"`` for ``contacts[2]``), for
+        finding lines.
+    index : its position in an array of tables (``None`` otherwise).
+    parent : the table holding it (lines of an inline table are found through its key there).
+    key : its key in ``parent``.
+
+    Every getter takes ``default`` (returned when the key is absent; :data:`REQUIRED`, the
+    default, makes absence an error) and raises InputError at ``file:line: field 'name.key'``.
+    """
+
+    def __init__(self, doc: "Document", data: dict, name: str | None = None,
+                 header: str | None = None, index: int | None = None,
+                 parent: "Table | None" = None, key: str | None = None):
+        self.doc, self.data, self.name = doc, data, name
+        self.header = name if header is None and index is None else header
+        self.index, self.parent, self.key = index, parent, key
+        # a table under an array element ([[a]] then [a.b]) cannot be told apart from the
+        # other elements' by its header: its lines are found through its parent
+        self._findable = parent is None or index is not None or (
+            parent._findable and parent.index is None)
+
+    # ------------------------------------------------------------------------ places
+    def __contains__(self, key: str) -> bool:
+        return key in self.data
+
+    def __iter__(self):
+        return iter(self.data)
+
+    def __len__(self) -> int:
+        return len(self.data)
+
+    def field(self, key: str | None = None) -> str:
+        """Dotted field name of ``key`` in this table (the table's own name when None)."""
+        if key is None:
+            return self.name or ""
+        return key if not self.name else f"{self.name}.{key}"
+
+    def line(self, key: str | None = None) -> int | None:
+        """1-based line of ``key`` (or of the table's header), None when it cannot be found."""
+        ln = self.doc.line_of(self.header, key, self.index) if self._findable else None
+        if ln is None and self.parent is not None:
+            ln = self.parent.line(self.key)
+        return ln
+
+    def fail(self, message: str, key: str | None = None):
+        """Raise InputError at ``key`` of this table (the table itself when None)."""
+        raise InputError(message, file=self.doc.path, line=self.line(key), field=self.field(key))
+
+    def _missing(self, key: str):
+        where = f"[{self.name}]" if self.name else "top level"
+        # the key is not in the text: point at the table's header
+        raise InputError(f"missing required field (in {where})", file=self.doc.path,
+                         line=self.line() if self.name else None, field=self.field(key))
+
+    def keys(self, allowed: dict) -> "Table":
+        """Reject keys not in ``allowed`` ({key: required}) and missing required ones."""
+        for key in self.data:
+            if key not in allowed:
+                self.fail(f"unknown key {key!r} (allowed: {', '.join(allowed)})", key)
+        for key, required in allowed.items():
+            if required and key not in self.data:
+                self._missing(key)
+        return self
+
+    # ------------------------------------------------------------------------ sub-tables
+    def table(self, key: str, default=REQUIRED) -> "Table":
+        """The sub-table ``key``; when absent, ``default`` (REQUIRED: an error; any other value,
+        e.g. ``None``: an empty view, so its fields give their defaults)."""
+        name = self.field(key)
+        if key not in self.data:
+            if default is REQUIRED:
+                raise InputError("missing required table", file=self.doc.path,
+                                 line=self.line() if self.name else None, field=name)
+            return Table(self.doc, {}, name, parent=self, key=key)
+        v = self.data[key]
+        if not isinstance(v, dict):
+            self.fail(f"expected a table [{name}], got {type_name(v)}", key)
+        return Table(self.doc, v, name, parent=self, key=key)
+
+    def tables(self, key: str, default=REQUIRED, *, min_len: int = 1) -> list:
+        """The array of tables ``[[key]]`` as a list of views (``default`` when absent)."""
+        if key not in self.data:
+            if default is REQUIRED:
+                self._missing(key)
+            return default
+        v = self.data[key]
+        if not isinstance(v, list) or not all(isinstance(e, dict) for e in v):
+            self.fail(f"expected [[{self.field(key)}]] tables, got {type_name(v)}", key)
+        if len(v) < min_len:
+            self.fail(f"expected at least {min_len} [[{self.field(key)}]] table(s)", key)
+        base = self.field(key)
+        return [Table(self.doc, e, f"{base}[{i}]", header=base, index=i, parent=self, key=key)
+                for i, e in enumerate(v)]
+
+    # ------------------------------------------------------------------------ values
+    def _value(self, key, default):
+        if key not in self.data:
+            if default is REQUIRED:
+                self._missing(key)
+            return REQUIRED
+        return self.data[key]
+
+    def str(self, key: str, default=REQUIRED, *, choices=None) -> str:
+        """A string (one of ``choices`` when given)."""
+        v = self._value(key, default)
+        if v is REQUIRED:
+            return default
+        if not isinstance(v, str):
+            self.fail(f"expected a string, got {type_name(v)} {v!r}", key)
+        if choices is not None and v not in choices:
+            self.fail(f"{v!r} is not one of {', '.join(map(repr, choices))}", key)
+        return v
+
+    def strs(self, key: str, default=REQUIRED) -> tuple:
+        """A string or an array of strings, as a tuple of strings."""
+        v = self._value(key, default)
+        if v is REQUIRED:
+            return default
+        v = [v] if isinstance(v, str) else v
+        if not isinstance(v, list) or not all(isinstance(w, str) for w in v):
+            self.fail(f"expected a string or an array of strings, got {type_name(v)} {v!r}", key)
+        return tuple(v)
+
+    def bool(self, key: str, default=REQUIRED) -> bool:
+        """``true`` or ``false``."""
+        v = self._value(key, default)
+        if v is REQUIRED:
+            return default
+        if not isinstance(v, bool):
+            self.fail(f"expected true or false, got {type_name(v)} {v!r}", key)
+        return v
+
+    def int(self, key: str, default=REQUIRED, *, lo=None, hi=None) -> int:
+        """An integer in [lo, hi]."""
+        v = self._value(key, default)
+        if v is REQUIRED:
+            return default
+        # bool is an int subclass in Python, but `true` is not a count in TOML
+        if isinstance(v, bool) or not isinstance(v, int):
+            self.fail(f"expected an integer, got {type_name(v)} {v!r}", key)
+        if _outside(v, lo, hi, False, False):
+            self.fail(f"must be {_range_text(lo, hi, False, False)}, got {v!r}", key)
+        return v
+
+    def float(self, key: str, default=REQUIRED, *, lo=None, hi=None, lo_open: bool = False,
+              hi_open: bool = False) -> float:
+        """A finite, normal (or zero) number in the bounds (integers accepted)."""
+        v = self._value(key, default)
+        if v is REQUIRED:
+            return default
+        if isinstance(v, bool) or not isinstance(v, _NUM):
+            self.fail(f"expected a number, got {type_name(v)} {v!r}", key)
+        x = float(v)
+        why = _bad_number(x)
+        if why:
+            self.fail(f"{why}, got {v!r}", key)
+        if _outside(x, lo, hi, lo_open, hi_open):
+            self.fail(f"must be {_range_text(lo, hi, lo_open, hi_open)}, got {v!r}", key)
+        return x
+
+    def vec(self, key: str, default=REQUIRED, *, length: int | None = None, lo=None, hi=None,
+            lo_open: bool = False, hi_open: bool = False) -> np.ndarray:
+        """An array of finite, normal numbers as a float ndarray; bounds apply per element."""
+        v = self._value(key, default)
+        if v is REQUIRED:
+            return default
+        if not isinstance(v, list) or any(isinstance(e, bool) or not isinstance(e, _NUM)
+                                          for e in v):
+            self.fail(f"expected an array of numbers, got {type_name(v)} {v!r}", key)
+        if length is not None and len(v) != length:
+            self.fail(f"expected {length} numbers, got {len(v)}", key)
+        x = np.array(v, dtype=float)
+        for e in x:
+            why = _bad_number(float(e))
+            if why:
+                self.fail(f"{why}s, got {v!r}", key)
+        if _outside(x, lo, hi, lo_open, hi_open):
+            self.fail(f"values must be {_range_text(lo, hi, lo_open, hi_open)}, got {v!r}", key)
+        return x
 
 
 class Document:
@@ -75,6 +306,10 @@ class Document:
                 # tomllib says "at end of document" (e.g. an unclosed bracket): point there
                 line = max(len(self.lines), 1)
             raise InputError(f"invalid TOML: {msg}", file=self.path, line=line) from None
+
+    def root(self) -> Table:
+        """The top-level table."""
+        return Table(self, self.data)
 
     # ---------------------------------------------------------------------------- lines
     def line_of(self, table: str | None, key: str | None = None,
@@ -110,107 +345,41 @@ class Document:
         raise InputError(message, file=self.path, line=self.line_of(table, key, index),
                          field=field_name(table, key, index) if field is None else field)
 
-    # ---------------------------------------------------------------------------- keys
+    # ------------------------------------------------- the older dict-based interface
+    def _view(self, d: dict, table: str | None, index: int | None) -> Table:
+        name = field_name(table, None, index) or None
+        return Table(self, d, name, header=table, index=index)
+
     def check_keys(self, d: dict, allowed: dict, table: str | None = None,
                    index: int | None = None) -> None:
-        """Reject keys of ``d`` not in ``allowed`` ({key: required}) and missing required ones."""
-        for key in d:
-            if key not in allowed:
-                self.fail(f"unknown key {key!r} (allowed: {', '.join(allowed)})",
-                          table, key, index)
-        for key, required in allowed.items():
-            if required and key not in d:
-                self._missing(table, key, index)
-
-    def _missing(self, table, key, index):
-        where = (f"[{table}]" if table and index is None
-                 else f"{table}[{index}]" if table else "top level")
-        # the key is not in the text: point at the table's header
-        raise InputError(f"missing required field (in {where})", file=self.path,
-                         line=self.line_of(table, None, index), field=field_name(table, key, index))
+        """Reject keys of ``d`` not in ``allowed`` ({key: required}) and missing required ones
+        (as :meth:`Table.keys`)."""
+        self._view(d, table, index).keys(allowed)
 
     def table(self, d: dict, key: str, parent: str | None = None, index: int | None = None,
               default=REQUIRED) -> dict:
         """The sub-table ``d[key]`` (``default`` when missing; REQUIRED: an error)."""
-        name = field_name(parent, key, index)
-        if key not in d:
-            if default is REQUIRED:
-                raise InputError("missing required table", file=self.path,
-                                 line=self.line_of(parent, None, index) if parent else None,
-                                 field=name)
+        if key not in d and default is not REQUIRED:
             return default
-        v = d[key]
-        if not isinstance(v, dict):
-            self.fail(f"expected a table [{name}], got {type_name(v)}", parent, key, index)
-        return v
+        return self._view(d, parent, index).table(key).data
 
-    # ---------------------------------------------------------------------------- values
     def get(self, d: dict, key: str, kind: str, table: str | None = None,
             index: int | None = None, *, default=REQUIRED, choices=None, lo=None, hi=None,
             lo_open: bool = False, length: int | None = None):
-        """Typed, checked value of ``d[key]``, the dict found at ``table`` (``index``).
-
-        Parameters
-        ----------
-        kind : "str", "bool", "int", "float" (finite; integers accepted) or "vec" (array of
-            finite numbers, returned as a float ndarray).
-        default : returned when the key is missing (REQUIRED: missing is an error).
-        choices : allowed strings.
-        lo, hi : bounds (inclusive; ``lo_open``: exclusive lower bound); per element for "vec".
-        length : required number of elements of a "vec".
-        """
-        if key not in d:
-            if default is REQUIRED:
-                self._missing(table, key, index)
-            return default
-        v = d[key]
-
-        def bad(msg):
-            self.fail(msg, table, key, index)
-
+        """Typed, checked value of ``d[key]``, the dict found at ``table`` (``index``): ``kind``
+        names the :class:`Table` getter ("str", "bool", "int", "float", "vec")."""
+        view = self._view(d, table, index)
         if kind == "str":
-            if not isinstance(v, str):
-                bad(f"expected a string, got {type_name(v)} {v!r}")
-            if choices is not None and v not in choices:
-                bad(f"{v!r} is not one of {', '.join(map(repr, choices))}")
-            return v
+            return view.str(key, default, choices=choices)
         if kind == "bool":
-            if not isinstance(v, bool):
-                bad(f"expected true or false, got {type_name(v)} {v!r}")
-            return v
+            return view.bool(key, default)
         if kind == "int":
-            # bool is an int subclass in Python, but `true` is not a count in TOML
-            if isinstance(v, bool) or not isinstance(v, int):
-                bad(f"expected an integer, got {type_name(v)} {v!r}")
-            x = v
-        elif kind == "float":
-            if isinstance(v, bool) or not isinstance(v, _NUM):
-                bad(f"expected a number, got {type_name(v)} {v!r}")
-            x = float(v)
-            # TOML allows inf and nan; no physical parameter here may be either
-            if not math.isfinite(x):
-                bad(f"expected a finite number, got {v!r}")
-        elif kind == "vec":
-            if not isinstance(v, list) or any(isinstance(e, bool) or not isinstance(e, _NUM)
-                                              for e in v):
-                bad(f"expected an array of numbers, got {type_name(v)} {v!r}")
-            if length is not None and len(v) != length:
-                bad(f"expected {length} numbers, got {len(v)}")
-            x = np.array(v, dtype=float)
-            if not np.all(np.isfinite(x)):
-                bad(f"expected finite numbers, got {v!r}")
-            if lo is not None and np.any(x <= lo if lo_open else x < lo):
-                bad(f"values must be {'>' if lo_open else '≥'} {lo}, got {v!r}")
-            if hi is not None and np.any(x > hi):
-                bad(f"values must be ≤ {hi}, got {v!r}")
-            return x
-        else:  # pragma: no cover - a programming error, not bad input
-            raise ValueError(f"unknown kind {kind!r}")
-        if lo is not None and (x <= lo if lo_open else x < lo):
-            bad(f"must be {'>' if lo_open else '≥'} {lo}, got {v!r}")
-        if hi is not None and x > hi:
-            bad(f"must be ≤ {hi}, got {v!r}")
-        return x
+            return view.int(key, default, lo=lo, hi=hi)
+        if kind == "float":
+            return view.float(key, default, lo=lo, hi=hi, lo_open=lo_open)
+        if kind == "vec":
+            return view.vec(key, default, length=length, lo=lo, hi=hi, lo_open=lo_open)
+        raise ValueError(f"unknown kind {kind!r}")  # pragma: no cover - a programming error
 
 
 def parse(text: str, path: str | Path = "<string>") -> Document:

@@ -227,3 +227,94 @@ def test_placement_model_rejects_misspelt_key(tmp_path):
     with pytest.raises(InputError) as e:
         load_models(p)
     assert e.value.line == 2 and e.value.field == "defaults.play_mn"
+
+
+# ----------------------------------------------------------------------------- Table views
+def test_table_view_values_and_paths(doc):
+    root = doc.root()
+    assert root.str("name") == "demo" and root.field("name") == "name"
+    ax = root.table("axes")
+    assert ax.int("count", lo=1, hi=3) == 3
+    v = ax.float("count")
+    assert v == 3.0 and type(v) is float
+    assert ax.float("speed", lo=0, lo_open=True, hi=2, hi_open=True) == 1.5
+    assert ax.str("mode", choices=("fast", "slow")) == "fast"
+    assert ax.bool("flag") is True
+    assert ax.vec("size", length=3).tolist() == [1.0, 2.0, 3.0]
+    assert ax.float("absent", 0.25) == 0.25 and ax.vec("absent", None) is None
+    assert "count" in ax and "absent" not in ax and len(ax) == 5
+    wafer = root.table("workspace").table("wafer")
+    assert wafer.field("nx") == "workspace.wafer.nx" and wafer.line("nx") == 21
+
+
+def test_table_view_errors_name_file_line_field(doc):
+    ax = doc.root().table("axes")
+    e = _raises(ax.float, "speed", hi=1.5, hi_open=True)
+    assert (e.file, e.line, e.field) == ("cfg/x.toml", 5, "axes.speed") and "< 1.5" in e.message
+    assert str(e).startswith("cfg/x.toml:5: field 'axes.speed': ")
+    e = _raises(ax.int, "count", lo=4)
+    assert (e.line, e.field) == (4, "axes.count") and "≥ 4" in e.message
+    e = _raises(ax.float, "absent")
+    assert (e.line, e.field) == (3, "axes.absent") and "[axes]" in e.message
+    e = _raises(doc.root().table, "nothing")
+    assert e.field == "nothing" and "missing required table" in e.message
+
+
+def test_tables_give_indexed_paths_and_lines(doc):
+    items = doc.root().tables("items")
+    assert [t.name for t in items] == ["items[0]", "items[1]"]
+    e = _raises(items[1].keys, {"x": True})
+    assert (e.line, e.field) == (15, "items[1].y")
+    e = _raises(items[1].str, "x")
+    assert (e.line, e.field) == (14, "items[1].x")
+    e = _raises(items[0].float, "z")
+    assert (e.line, e.field) == (10, "items[0].z")
+    e = _raises(doc.root().tables, "axes")
+    assert e.field == "axes" and "[[axes]]" in e.message
+
+
+def test_nested_table_under_an_array_element_points_at_its_element():
+    text = "[[c]]\nx = 1\n[[c]]\nx = 2\n[c.f]\nk = 1\nj = true\n"
+    d = config.parse(text, "n.toml")
+    f = d.root().tables("c")[1].table("f")
+    e = _raises(f.float, "j")
+    # the field path is exact; the line is the element's (no key-level line for [c.f])
+    assert e.field == "c[1].f.j" and e.line == 3
+
+
+def test_absent_optional_table_gives_defaults(doc):
+    opt = doc.root().table("nothing", None)
+    assert opt.float("x", 1.5) == 1.5 and opt.field("x") == "nothing.x"
+    e = _raises(opt.float, "x")
+    assert e.field == "nothing.x" and "missing" in e.message
+
+
+def test_inline_table_lines(doc):
+    offsets = doc.root().table("heads").table("offsets")
+    e = _raises(offsets.str, "0")
+    assert (e.line, e.field) == (18, "heads.offsets.0")
+
+
+@pytest.mark.parametrize("value, words", [
+    ("nan", "finite"), ("inf", "finite"), ("-inf", "finite"), ("1e-320", "normal"),
+    ("-4e-310", "normal"), ("[1.0, 1e-320]", "normal"), ("[1.0, nan]", "finite"),
+])
+def test_non_finite_and_subnormal_numbers_rejected(value, words):
+    t = config.parse(f"a = {value}\n", "f.toml").root()
+    getter = t.vec if value.startswith("[") else t.float
+    e = _raises(getter, "a")
+    assert (e.line, e.field) == (1, "a") and words in e.message
+
+
+def test_zero_and_smallest_normal_accepted():
+    t = config.parse("a = 0.0\nb = 2.2250738585072014e-308\n").root()
+    assert t.float("a") == 0.0 and t.float("b") > 0
+
+
+def test_strs_and_keys():
+    t = config.parse('a = "M7"\nb = ["M7", "M8"]\nc = [1]\n', "s.toml").root()
+    assert t.strs("a") == ("M7",) and t.strs("b") == ("M7", "M8") and t.strs("z", ()) == ()
+    assert _raises(t.strs, "c").line == 3
+    assert t.keys({"a": True, "b": False, "c": False, "d": False}) is t
+    e = _raises(t.keys, {"a": True, "b": True, "c": True, "d": True})
+    assert e.field == "d" and e.line is None and "top level" in e.message

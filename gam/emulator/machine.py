@@ -2,21 +2,24 @@
 
 Profiles are TOML files under ``data/machines/`` (fields documented in
 ``data/machines/README.md``); lengths there are millimetres, speeds mm/s, accelerations mm/s²;
-everything here is SI (m, s).
+everything here is SI (m, s). Every field is type- and range-checked on load; a bad one raises
+:class:`gam.errors.InputError` naming the file, the line and the field.
 
-Motion time (issue 5): every move starts and ends at rest (no look-ahead blending — a
-conservative, controller-independent bound) and follows a trapezoidal velocity profile:
-accelerate at ``a`` to ``v``, cruise, decelerate at ``a``; when the distance is too short to
-reach ``v`` (``d < v²/a``) the profile is triangular. ``G0`` moves every axis independently at
-its own limits (time = slowest axis); ``G1`` moves along the straight path at the programmed
-feed, clipped so that no axis exceeds its own speed or acceleration limit.
+Motion time: every move starts and ends at rest (no look-ahead blending — a conservative,
+controller-independent bound) and follows a trapezoidal velocity profile: accelerate at ``a``
+to ``v``, cruise, decelerate at ``a``; when the distance is too short to reach ``v``
+(``d < v²/a``) the profile is triangular. :func:`ramp` is the one place this is written.
+``G0`` moves every axis independently at its own limits (:func:`axes_time`: the slowest axis);
+``G1`` moves along the straight path at the programmed feed, clipped so that no axis exceeds its
+own speed or acceleration limit (:func:`path_motion`).
 """
 
 from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass, field
+import re
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -24,49 +27,70 @@ import numpy as np
 from .. import config
 from ..errors import InputError
 from ..facts import MM
+from ..grippers import check_gripper_name, resolve_grasp_path
+from ..gws.config import load_grasp
 from ..workspace import Chip, Wafer
 
 AXES = ("X", "Y", "Z")
 DEFAULT_PROFILE = "hyrel.toml"
+#: How G0 treats F: "shared" (Marlin: F is modal and shared by G0 and G1), "one-shot" (F on a
+#: G0 line caps that move only) or "rapid" (G0 ignores F).
+G0_FEED_MODES = ("shared", "one-shot", "rapid")
+#: Commands whose argument is the rest of the line (Marlin: M117 display text, M118 echo).
+DEFAULT_STRING_COMMANDS = ("M117", "M118")
+#: Command words the dialect itself gives a meaning; a vacuum word may not be one of them.
+RESERVED_COMMANDS = frozenset({"G0", "G1", "G4", "G20", "G21", "G28", "G90", "G91", "G92",
+                               "M2", "M30", "M400", "M660"})
+#: Largest chip count per wafer axis (any count costs the same; beyond this it is a typo).
+MAX_CHIPS_PER_AXIS = 10 ** 9
+#: Largest number of heads.
+MAX_HEADS = 1000
+_COMMAND_WORD = re.compile(r"[GM]\d+")
 
 
 # --------------------------------------------------------------------------- motion model
+def ramp(d: float, v: float, a: float) -> tuple[float, float]:
+    """Rest-to-rest trapezoid of length ``d`` (m, > 0) at speed limit ``v`` (m/s) and
+    acceleration ``a`` (m/s²): ``(t_a, T)``, the time spent accelerating and the duration, s.
+
+    ``T = d/v + v/a`` when ``d ≥ v²/a`` (trapezoid), else ``2√(d/a)`` (triangle, ``t_a = T/2``).
+    """
+    if d * a < v * v:
+        ta = math.sqrt(d / a)
+        return ta, 2.0 * ta
+    return v / a, d / v + v / a
+
+
+_ramp_array = np.vectorize(ramp, otypes=[float, float])
+
+
 def trapezoid_time(d, v, a):
     """Duration (s) of a rest-to-rest move of length ``d`` (m) with speed limit ``v`` (m/s) and
-    acceleration ``a`` (m/s²): ``d/v + v/a`` if ``d ≥ v²/a`` (trapezoid), else ``2√(d/a)``
-    (triangle). Works on scalars and arrays; ``d = 0`` gives 0."""
-    d, v, a = np.asarray(d, float), np.asarray(v, float), np.asarray(a, float)
-    tri = d < v * v / a
-    t = np.where(tri, 2.0 * np.sqrt(np.where(tri, d, 0.0) / a), d / v + v / a)
-    t = np.where(d > 0, t, 0.0)
+    acceleration ``a`` (m/s²) (:func:`ramp`). Works on scalars and arrays; ``d = 0`` gives 0."""
+    d, v, a = np.broadcast_arrays(*(np.asarray(x, float) for x in (d, v, a)))
+    moving = d > 0
+    t = np.zeros(d.shape)
+    if moving.any():
+        t[moving] = _ramp_array(d[moving], v[moving], a[moving])[1]
     return float(t) if t.ndim == 0 else t
-
-
-def _trap_time(d: float, v: float, a: float) -> float:
-    # scalar fast path of trapezoid_time for the emulator loop
-    if d <= 0.0:
-        return 0.0
-    if d * a < v * v:
-        return 2.0 * math.sqrt(d / a)
-    return d / v + v / a
 
 
 def trapezoid_position(d, v, a, t):
     """Distance travelled (m) at time ``t`` (s) along a rest-to-rest trapezoidal move
-    (see :func:`trapezoid_time`); ``t`` is clipped to [0, T]. Broadcasts over arrays."""
-    d, v, a, t = (np.asarray(x, float) for x in (d, v, a, t))
-    d, v, a, t = np.broadcast_arrays(d, v, a, t)
-    safe_a = np.where(a > 0, a, 1.0)
-    tri = d < v * v / safe_a
-    ta = np.where(tri, np.sqrt(np.where(d > 0, d, 0.0) / safe_a), v / safe_a)
+    (see :func:`ramp`); ``t`` is clipped to [0, T]. Broadcasts over arrays."""
+    d, v, a, t = np.broadcast_arrays(*(np.asarray(x, float) for x in (d, v, a, t)))
+    moving = (d > 0) & (v > 0) & (a > 0)
+    ta, T = np.zeros(d.shape), np.zeros(d.shape)
+    if moving.any():
+        ta[moving], T[moving] = _ramp_array(d[moving], v[moving], a[moving])
+    safe_a = np.where(moving, a, 1.0)
     vp = safe_a * ta
-    T = np.where(tri, 2 * ta, np.where(v > 0, d / np.where(v > 0, v, 1.0), 0.0) + ta)
     tc = np.clip(t, 0.0, T)
     s_acc = 0.5 * safe_a * tc ** 2
     s_cru = 0.5 * safe_a * ta ** 2 + vp * (tc - ta)
     s_dec = d - 0.5 * safe_a * (T - tc) ** 2
     s = np.where(tc < ta, s_acc, np.where(tc <= T - ta, s_cru, s_dec))
-    return np.where(d > 0, s, 0.0)
+    return np.where(moving, s, 0.0)
 
 
 def trapezoid_time_at(d: float, v: float, a: float, s: float) -> float:
@@ -75,22 +99,51 @@ def trapezoid_time_at(d: float, v: float, a: float, s: float) -> float:
     if d <= 0.0:
         return 0.0
     s = min(max(s, 0.0), d)
-    tri = d * a < v * v
-    ta = math.sqrt(d / a) if tri else v / a
-    vp = a * ta
-    T = 2 * ta if tri else d / v + v / a
+    ta, T = ramp(d, v, a)
     sa = 0.5 * a * ta * ta
     if s <= sa:
         return math.sqrt(2 * s / a)
     if s <= d - sa:
-        return ta + (s - sa) / vp
+        return ta + (s - sa) / (a * ta)
     return T - math.sqrt(max(2 * (d - s) / a, 0.0))
+
+
+def axes_time(d, v, a) -> float:
+    """Duration (s) of a move whose axes run independently (G0, a G28 leg): the slowest axis's
+    :func:`ramp`. ``d`` (3,) absolute axis distances, m; ``v``, ``a`` per-axis limits."""
+    T = 0.0
+    for di, vi, ai in zip(d, v, a):
+        if di > 0.0:
+            Ti = ramp(di, vi, ai)[1]
+            if Ti > T:
+                T = Ti
+    return T
+
+
+def path_motion(d, feed: float, vmax, amax):
+    """A coordinated straight move (G1): ``(T, v, a)``, the duration (s) and the per-axis
+    speed and acceleration (3-tuples, m/s and m/s²) of its :func:`ramp`.
+
+    ``d`` (3,) absolute axis distances, m; ``feed`` the programmed path speed, m/s (``inf``:
+    none); the path speed and acceleration are clipped so that no axis exceeds its limit.
+    """
+    L = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    if L <= 0.0:
+        return 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+    u = (d[0] / L, d[1] / L, d[2] / L)
+    vp, ap = feed, math.inf
+    for i in range(3):
+        if u[i] > 0.0:
+            vp = min(vp, vmax[i] / u[i])
+            ap = min(ap, amax[i] / u[i])
+    T = ramp(L, vp, ap)[1]
+    return T, (vp * u[0], vp * u[1], vp * u[2]), (ap * u[0], ap * u[1], ap * u[2])
 
 
 # --------------------------------------------------------------------------- profile
 @dataclass(frozen=True)
 class MachineProfile:
-    """A machine: axes, heads, vacuum commands, event rules and safety rules. SI units.
+    """A machine: axes, heads, vacuum commands, event rules, safety rules and dialect. SI.
 
     Attributes
     ----------
@@ -112,6 +165,9 @@ class MachineProfile:
     capture_range : largest distance from a chip centre at which a pick still captures it, m.
     safe_height : lowest Z for XY travel over chips, m.
     unknown_commands : "error" or "warning".
+    g0_feed : one of :data:`G0_FEED_MODES`.
+    string_commands : commands whose argument is the rest of the line (``M117 text``).
+    source : the file it was loaded from.
     """
 
     name: str
@@ -133,11 +189,12 @@ class MachineProfile:
     capture_range: float = 0.25e-3
     safe_height: float = 2e-3
     unknown_commands: str = "error"
+    g0_feed: str = "shared"
+    string_commands: tuple = DEFAULT_STRING_COMMANDS
     source: str | None = None
 
     def with_(self, **changes) -> "MachineProfile":
         """A copy with some fields changed (e.g. ``max_feed`` for a sensitivity study)."""
-        from dataclasses import replace
         return replace(self, **changes)
 
 
@@ -150,7 +207,7 @@ class Workspace:
     wafer : gam.workspace.Wafer (chip r0c0 centred at ``wafer.origin``, machine frame).
     substrate_min, substrate_max : (2,) corners of the target substrate, m.
     footprint : (2,) outer width and depth of the gripper (what must clear neighbouring chips), m.
-    gripper : gripper design name (surface, three_point, four_point).
+    gripper : gripper design name.
     footprint_source : where the footprint came from (grasp file or the profile's fallback).
     """
 
@@ -164,12 +221,6 @@ class Workspace:
     def on_substrate(self, x: float, y: float) -> bool:
         return (self.substrate_min[0] <= x <= self.substrate_max[0]
                 and self.substrate_min[1] <= y <= self.substrate_max[1])
-
-
-def _vec(doc: config.Document, d: dict, key: str, table: str, n: int, default=config.REQUIRED):
-    """``n`` finite numbers as a tuple of floats (the profile's vectors are small tuples)."""
-    v = doc.get(d, key, "vec", table, length=n, default=default)
-    return default if v is default else tuple(float(x) for x in v)
 
 
 def find_data_dir(start: str | Path | None = None) -> Path | None:
@@ -197,30 +248,123 @@ def default_profile_path() -> Path:
     return d / "machines" / DEFAULT_PROFILE
 
 
+def _keys(*names) -> dict:
+    return dict.fromkeys(names, False)
+
+
 _PROFILE_KEYS = {
-    None: ("name", "axes", "heads", "vacuum", "events", "safety", "workspace"),
-    "axes": ("min_mm", "max_mm", "max_feed_mm_s", "max_accel_mm_s2", "home_mm", "homing_time_s"),
-    "heads": ("count", "default", "offsets_mm"),
-    "vacuum": ("on", "off"),
-    "events": ("dwell_is_pick", "pick_dwell_min_s", "pick_height_mm", "place_height_mm",
-               "height_tolerance_mm", "capture_range_mm"),
-    "safety": ("safe_travel_height_mm", "unknown_commands"),
-    "workspace": ("wafer", "substrate", "gripper"),
-    "workspace.wafer": ("origin_mm", "nx", "ny", "chip_size_mm", "chip_thickness_mm", "rim_mm",
-                        "gap_mm"),
-    "workspace.substrate": ("min_mm", "max_mm"),
-    "workspace.gripper": ("design", "footprint_mm"),
+    None: _keys("name", "axes", "heads", "vacuum", "events", "safety", "dialect", "workspace"),
+    "axes": _keys("min_mm", "max_mm", "max_feed_mm_s", "max_accel_mm_s2", "home_mm",
+                  "homing_time_s"),
+    "heads": _keys("count", "default", "offsets_mm"),
+    "vacuum": _keys("on", "off"),
+    "events": _keys("dwell_is_pick", "pick_dwell_min_s", "pick_height_mm", "place_height_mm",
+                    "height_tolerance_mm", "capture_range_mm"),
+    "safety": _keys("safe_travel_height_mm", "unknown_commands"),
+    "dialect": _keys("g0_feed", "string_commands"),
+    "workspace": _keys("wafer", "substrate", "gripper"),
+    "workspace.wafer": _keys("origin_mm", "nx", "ny", "chip_size_mm", "chip_thickness_mm",
+                             "rim_mm", "gap_mm"),
+    "workspace.substrate": _keys("min_mm", "max_mm"),
+    "workspace.gripper": _keys("design", "footprint_mm"),
 }
 
 
-def _check_profile_keys(doc) -> None:
-    """Unknown keys anywhere in a machine profile are errors (documented in data/machines)."""
-    for table, keys in _PROFILE_KEYS.items():
-        d = doc.data
-        for part in (table.split(".") if table else ()):
-            d = d.get(part, {}) if isinstance(d, dict) else {}
-        if isinstance(d, dict):
-            doc.check_keys(d, dict.fromkeys(keys, False), table)
+def _tables(root: config.Table) -> dict:
+    """{dotted name: Table} of every profile table (absent ones empty), unknown keys refused:
+    a misspelt optional key would otherwise silently fall back to its default."""
+    out = {None: root.keys(_PROFILE_KEYS[None])}
+    for name, allowed in _PROFILE_KEYS.items():
+        if name is None:
+            continue
+        parent, _, key = name.rpartition(".")
+        out[name] = out[parent or None].table(key, None).keys(allowed)
+    return out
+
+
+def _mm3(t: config.Table, key: str, **kw) -> tuple:
+    return tuple(float(v) * MM for v in t.vec(key, length=3, **kw))
+
+
+def _axes(t: config.Table) -> dict:
+    lo, hi = _mm3(t, "min_mm"), _mm3(t, "max_mm")
+    if any(a >= b for a, b in zip(lo, hi)):
+        t.fail("axes.min_mm must be below axes.max_mm on every axis", "max_mm")
+    home = _mm3(t, "home_mm")
+    for i, h in enumerate(home):
+        if not lo[i] - 1e-12 <= h <= hi[i] + 1e-12:
+            t.fail(f"home {AXES[i]} {h / MM:g} mm is outside the travel limits "
+                   f"[{lo[i] / MM:g}, {hi[i] / MM:g}] mm", "home_mm")
+    return dict(limits=tuple(zip(lo, hi)), home=home,
+                max_feed=_mm3(t, "max_feed_mm_s", lo=0, lo_open=True),
+                max_accel=_mm3(t, "max_accel_mm_s2", lo=0, lo_open=True),
+                homing_time=t.float("homing_time_s", 0.0, lo=0.0))
+
+
+def _heads(t: config.Table) -> dict:
+    n = t.int("count", 1, lo=1, hi=MAX_HEADS)
+    offs = t.table("offsets_mm", None)
+    preset = {}
+    for k in offs:
+        if not k.isdigit() or not int(k) < n:
+            offs.fail(f"head {k!r} is not one of 0 … {n - 1}", k)
+        preset[int(k)] = offs.float(k) * MM
+    return dict(heads=n, default_head=t.int("default", 0, lo=0, hi=n - 1),
+                preset_offsets=preset)
+
+
+def _command_words(t: config.Table, key: str, default) -> tuple:
+    words = tuple(w.strip().upper() for w in t.strs(key, default))
+    for w in words:
+        if not _COMMAND_WORD.fullmatch(w):
+            t.fail(f"{w!r} is not a command word (G or M and a number, e.g. M7)", key)
+        if str(int(w[1:])) != w[1:]:
+            t.fail(f"write {w!r} as {w[0]}{int(w[1:])}", key)
+    return words
+
+
+def _vacuum(t: config.Table) -> dict:
+    on, off = _command_words(t, "on", ()), _command_words(t, "off", ())
+    for key, words in (("on", on), ("off", off)):
+        for w in words:
+            if w in RESERVED_COMMANDS:
+                t.fail(f"{w} is a command of the dialect itself, not a vacuum word", key)
+    if set(on) & set(off):
+        t.fail(f"{sorted(set(on) & set(off))} both switch the vacuum on and off", "off")
+    return dict(vacuum_on=on, vacuum_off=off)
+
+
+def _events(t: config.Table, limits) -> dict:
+    z0, z1 = limits[2]
+    heights = {}
+    for key in ("pick_height_mm", "place_height_mm"):
+        h = t.float(key, 0.5) * MM
+        if not z0 <= h <= z1:
+            t.fail(f"{h / MM:g} mm is outside the Z travel [{z0 / MM:g}, {z1 / MM:g}] mm", key)
+        heights[key] = h
+    return dict(dwell_is_pick=t.bool("dwell_is_pick", True),
+                pick_dwell_min=t.float("pick_dwell_min_s", 0.25, lo=0.0),
+                pick_height=heights["pick_height_mm"], place_height=heights["place_height_mm"],
+                height_tol=t.float("height_tolerance_mm", 0.05, lo=0.0) * MM,
+                capture_range=t.float("capture_range_mm", 0.25, lo=0.0) * MM)
+
+
+def _safety(t: config.Table, limits) -> dict:
+    safe = t.float("safe_travel_height_mm", 2.0, lo=0.0) * MM
+    if safe > limits[2][1]:
+        t.fail(f"{safe / MM:g} mm is above the Z travel limit {limits[2][1] / MM:g} mm",
+               "safe_travel_height_mm")
+    return dict(safe_height=safe,
+                unknown_commands=t.str("unknown_commands", "error", choices=("error", "warning")))
+
+
+def _dialect(t: config.Table, reserved) -> dict:
+    strings = _command_words(t, "string_commands", DEFAULT_STRING_COMMANDS)
+    for w in strings:
+        if w in RESERVED_COMMANDS or w in reserved:
+            t.fail(f"{w} takes words; it cannot be a string command", "string_commands")
+    return dict(g0_feed=t.str("g0_feed", "shared", choices=G0_FEED_MODES),
+                string_commands=strings)
 
 
 def load_profile(path: str | Path | None = None) -> MachineProfile:
@@ -229,87 +373,51 @@ def load_profile(path: str | Path | None = None) -> MachineProfile:
     Raises
     ------
     InputError naming the file, line and field (e.g. ``axes.max_feed_mm_s``) for a missing
-    file, invalid TOML, a missing or mistyped field or an out-of-range value.
+    file, invalid TOML, an unknown key, a missing or mistyped field or an out-of-range value.
     """
     path = Path(path) if path is not None else default_profile_path()
-    doc = config.load(path)
-    raw = doc.data
-    # a misspelt optional key would silently fall back to its default: reject unknown keys
-    _check_profile_keys(doc)
-    # every table is optional; its fields then take their defaults or are reported missing
-    axes = doc.table(raw, "axes", default={})
-    lo = _vec(doc, axes, "min_mm", "axes", 3)
-    hi = _vec(doc, axes, "max_mm", "axes", 3)
-    if any(a >= b for a, b in zip(lo, hi)):
-        doc.fail("axes.min_mm must be below axes.max_mm on every axis", "axes", "max_mm")
-    feed = _vec(doc, axes, "max_feed_mm_s", "axes", 3)
-    acc = _vec(doc, axes, "max_accel_mm_s2", "axes", 3)
-    for k, v in (("max_feed_mm_s", feed), ("max_accel_mm_s2", acc)):
-        if min(v) <= 0:
-            doc.fail(f"axes.{k} must be positive on every axis, got {list(v)}", "axes", k)
-    home = _vec(doc, axes, "home_mm", "axes", 3)
-    heads = doc.table(raw, "heads", default={})
-    n_heads = doc.get(heads, "count", "int", "heads", default=1, lo=1)
-    offsets = {}
-    offs = doc.table(heads, "offsets_mm", "heads", default={})
-    for k in offs:
-        try:
-            h = int(k)
-        except ValueError:
-            doc.fail(f"head index {k!r} is not an integer", "heads.offsets_mm", k)
-        if not 0 <= h < n_heads:
-            doc.fail(f"head {h} outside 0..{n_heads - 1}", "heads.offsets_mm", k)
-        offsets[h] = doc.get(offs, k, "float", "heads.offsets_mm") * MM
-    vac = doc.table(raw, "vacuum", default={})
-    ev = doc.table(raw, "events", default={})
-    safety = doc.table(raw, "safety", default={})
-    unknown = doc.get(safety, "unknown_commands", "str", "safety", default="error",
-                      choices=("error", "warning"))
-
-    def words(key):
-        # one word or a list of words
-        v = vac.get(key, [])
-        if isinstance(v, str):
-            v = [v]
-        if not isinstance(v, list) or not all(isinstance(w, str) for w in v):
-            doc.fail(f"vacuum.{key} must be a list of command words, got {v!r}", "vacuum", key)
-        return tuple(w.strip().upper() for w in v)
-
-    def mm(table, d, key, default):
-        return doc.get(d, key, "float", table, default=default) * MM
-
+    t = _tables(config.load(path).root())
+    axes = _axes(t["axes"])
+    vac = _vacuum(t["vacuum"])
     return MachineProfile(
-        name=doc.get(raw, "name", "str", default=path.stem),
-        limits=tuple((a * MM, b * MM) for a, b in zip(lo, hi)),
-        max_feed=tuple(v * MM for v in feed), max_accel=tuple(v * MM for v in acc),
-        home=tuple(v * MM for v in home),
-        homing_time=doc.get(axes, "homing_time_s", "float", "axes", default=0.0),
-        heads=n_heads, default_head=doc.get(heads, "default", "int", "heads", default=0, lo=0,
-                                                hi=n_heads - 1),
-        preset_offsets=offsets, vacuum_on=words("on"), vacuum_off=words("off"),
-        dwell_is_pick=doc.get(ev, "dwell_is_pick", "bool", "events", default=True),
-        pick_dwell_min=doc.get(ev, "pick_dwell_min_s", "float", "events", default=0.25),
-        pick_height=mm("events", ev, "pick_height_mm", 0.5),
-        place_height=mm("events", ev, "place_height_mm", 0.5),
-        height_tol=mm("events", ev, "height_tolerance_mm", 0.05),
-        capture_range=mm("events", ev, "capture_range_mm", 0.25),
-        safe_height=mm("safety", safety, "safe_travel_height_mm", 2.0),
-        unknown_commands=unknown, source=str(path))
+        name=t[None].str("name", path.stem), **axes, **_heads(t["heads"]), **vac,
+        **_events(t["events"], axes["limits"]), **_safety(t["safety"], axes["limits"]),
+        **_dialect(t["dialect"], set(vac["vacuum_on"]) | set(vac["vacuum_off"])),
+        source=str(path))
 
 
-def _grasp_footprint(path: Path):
-    """(width, depth) m of the gripper described by a data/grasps TOML, or None."""
-    try:
-        from .. import grasp as _grasp
-    except ImportError:
-        return None
-    if not path.exists() or not hasattr(_grasp, "load_grasp"):
-        return None
-    cfg = _grasp.load_grasp(path)
-    w, h = getattr(cfg, "outer_width", None), getattr(cfg, "outer_height", None)
-    if w is None or h is None:
-        return None
-    return (float(w), float(h))
+# --------------------------------------------------------------------------- workspace
+def _chip(w: config.Table) -> Chip:
+    size = w.vec("chip_size_mm", np.array([5.0, 5.0]), length=2, lo=0, lo_open=True)
+    rim = w.float("rim_mm", 0.5, lo=0.0)
+    if 2 * rim >= min(size):
+        w.fail(f"rim {rim:g} mm must be below half the chip size "
+               f"({size[0]:g} × {size[1]:g} mm)", "rim_mm")
+    return Chip(size_x=float(size[0]) * MM, size_y=float(size[1]) * MM,
+                thickness=w.float("chip_thickness_mm", 0.5, lo=0, lo_open=True) * MM,
+                rim=rim * MM, gap=w.float("gap_mm", 0.5, lo=0.0) * MM)
+
+
+def check_wafer_counts(nx, ny, field: str = "wafer_counts", *, file=None, line=None):
+    """(nx, ny) as ints when both are integers in 1 … :data:`MAX_CHIPS_PER_AXIS`, else
+    InputError naming ``field``."""
+    for n in (nx, ny):
+        ok = isinstance(n, (int, np.integer)) and not isinstance(n, bool)
+        if not ok or not 1 <= n <= MAX_CHIPS_PER_AXIS:
+            raise InputError(f"chip counts must be integers from 1 to {MAX_CHIPS_PER_AXIS:,}, "
+                             f"got {nx!r}, {ny!r}", file=file, line=line, field=field)
+    return int(nx), int(ny)
+
+
+def _footprint(g: config.Table, name: str, grasp_dir) -> tuple[tuple, str]:
+    """(footprint (w, d) m, where it came from): the grasp file's ``outer_size_mm`` when the
+    file exists, else the profile's ``footprint_mm``."""
+    gpath = resolve_grasp_path(name, grasp_dir)
+    if gpath.is_file():
+        cfg = load_grasp(gpath)
+        return (float(cfg.outer_width), float(cfg.outer_height)), str(gpath)
+    fp = g.vec("footprint_mm", length=2, lo=0, lo_open=True)
+    return (float(fp[0]) * MM, float(fp[1]) * MM), "profile"
 
 
 def load_workspace(profile_path: str | Path | None = None, *, gripper: str | None = None,
@@ -320,42 +428,40 @@ def load_workspace(profile_path: str | Path | None = None, *, gripper: str | Non
     Parameters
     ----------
     profile_path : the machine profile (default :func:`default_profile_path`).
-    gripper : design name; its footprint is read from ``<grasp_dir>/<gripper>.toml`` when that
-        file gives one (gam.gws), else the profile's ``footprint_mm`` fallback is used.
+    gripper : a gripper name or a grasp ``.toml`` path (:mod:`gam.grippers`); its footprint is
+        the grasp file's ``outer_size_mm`` when the file exists, else the profile's
+        ``footprint_mm`` fallback.
     wafer_origin : (x0, y0) m of chip r0c0's centre, overriding the profile.
     wafer_counts : (nx, ny), overriding the profile.
-    grasp_dir : default ``data/grasps`` beside the profile's ``data/machines``.
+    grasp_dir : where names are looked up; default ``data/grasps`` beside the profile's
+        ``data/machines``.
     """
     path = Path(profile_path) if profile_path is not None else default_profile_path()
-    doc = config.load(path)
-    raw = doc.table(doc.data, "workspace", default={})
-    T = "workspace.wafer"
-    w = doc.table(raw, "wafer", "workspace", default={})
-    size = _vec(doc, w, "chip_size_mm", T, 2, default=(5.0, 5.0))
-    chip = Chip(size_x=size[0] * MM, size_y=size[1] * MM,
-                thickness=doc.get(w, "chip_thickness_mm", "float", T, default=0.5) * MM,
-                rim=doc.get(w, "rim_mm", "float", T, default=0.5) * MM,
-                gap=doc.get(w, "gap_mm", "float", T, default=0.5) * MM)
+    t = _tables(config.load(path).root())
+    w = t["workspace.wafer"]
+    chip = _chip(w)
     # the profile's origin and counts are read (and must be valid) only when not overridden
-    origin = wafer_origin if wafer_origin is not None else tuple(
-        v * MM for v in _vec(doc, w, "origin_mm", T, 2))
-    if wafer_counts is not None:
-        nx, ny = wafer_counts
-        if nx < 1 or ny < 1:
-            raise InputError("wafer chip counts must be positive", field="wafer_counts")
-    else:
-        nx, ny = (doc.get(w, k, "int", T, lo=1) for k in ("nx", "ny"))
-    wafer = Wafer(chip=chip, nx=int(nx), ny=int(ny), origin=(float(origin[0]), float(origin[1])))
-    s = doc.table(raw, "substrate", "workspace", default={})
-    smin = tuple(v * MM for v in _vec(doc, s, "min_mm", "workspace.substrate", 2))
-    smax = tuple(v * MM for v in _vec(doc, s, "max_mm", "workspace.substrate", 2))
-    g = doc.table(raw, "gripper", "workspace", default={})
-    name = gripper or doc.get(g, "design", "str", "workspace.gripper", default="four_point")
+    if wafer_origin is None:
+        wafer_origin = tuple(float(v) * MM for v in w.vec("origin_mm", length=2))
+    if not all(math.isfinite(float(v)) for v in wafer_origin):
+        raise InputError(f"wafer origin {wafer_origin!r} is not finite", field="wafer_origin")
+    if wafer_counts is None:
+        wafer_counts = (w.int("nx", lo=1, hi=MAX_CHIPS_PER_AXIS),
+                        w.int("ny", lo=1, hi=MAX_CHIPS_PER_AXIS))
+    nx, ny = check_wafer_counts(*wafer_counts)
+    wafer = Wafer(chip=chip, nx=nx, ny=ny,
+                  origin=(float(wafer_origin[0]), float(wafer_origin[1])))
+    s = t["workspace.substrate"]
+    smin = tuple(float(v) * MM for v in s.vec("min_mm", length=2))
+    smax = tuple(float(v) * MM for v in s.vec("max_mm", length=2))
+    if any(a >= b for a, b in zip(smin, smax)):
+        s.fail("substrate min_mm must be below max_mm in x and y", "max_mm")
+    g = t["workspace.gripper"]
+    name = gripper if gripper is not None else check_gripper_name(
+        g.str("design", "four_point"), "workspace.gripper.design", file=path,
+        line=g.line("design"))
     gdir = Path(grasp_dir) if grasp_dir is not None else path.parent.parent / "grasps"
-    fp = _grasp_footprint(gdir / f"{name}.toml")
-    source = str(gdir / f"{name}.toml")
-    if fp is None:
-        fp = tuple(v * MM for v in _vec(doc, g, "footprint_mm", "workspace.gripper", 2))
-        source = "profile"
+    fp, source = _footprint(g, name, gdir)
+    label = Path(name).stem if str(name).endswith(".toml") else name
     return Workspace(wafer=wafer, substrate_min=smin, substrate_max=smax, footprint=fp,
-                     gripper=name, footprint_source=source)
+                     gripper=label, footprint_source=source)
