@@ -14,7 +14,7 @@ import sys
 from . import __version__
 from .errors import InputError
 
-COMMANDS = ("gws", "plate", "trials", "emulate", "ledger")
+COMMANDS = ("gws", "plate", "trials", "emulate", "ledger", "gcode")
 
 
 def build_parser() -> argparse.ArgumentParser:
