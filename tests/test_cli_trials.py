@@ -74,3 +74,51 @@ def test_exit_status_through_the_console_entry_point(root):
                        capture_output=True, text=True)
     assert r.returncode == 2
     assert f"{bad}:4: field 'x_error_mm'" in r.stderr and r.stdout == ""
+
+
+def test_compare_json_keys_and_known_p(tmp_path, capsys):
+    # θ: ten squares of 0.25 (candidate) below ten of 4 (other): only the observed split is as
+    # extreme, p = 1/C(20, 10); x identical: every split ties, p = 1; a one-row gripper is
+    # not testable
+    rows = ["gripper,trial,x_error_mm,y_error_mm,theta_error_deg"]
+    for g, th in (("mine", 0.5), ("theirs", 2.0)):
+        rows += [f"{g},{t + 1},{0.1 if t % 2 else -0.1},0.05,{th if t % 2 else -th}" for t in range(10)]
+    rows.append("lonely,1,0.1,0.1,0.1")
+    f = tmp_path / "pl.csv"
+    f.write_text("\n".join(rows) + "\n")
+    assert main(["trials", "placement", str(f), "--compare", "mine", "--json",
+                 "--bootstrap", "0"]) == 0
+    comps = json.loads(capsys.readouterr().out)["comparisons"]
+    assert len(comps) == 6 and all(list(c) == [
+        "axis", "candidate", "other", "n_candidate", "n_other", "rms_candidate", "rms_other",
+        "p_permutation", "p_holm", "significant"] for c in comps)
+    by = {(c["axis"], c["other"]): c for c in comps}
+    assert by[("theta", "theirs")]["p_permutation"] == pytest.approx(1 / 184756)
+    assert by[("theta", "theirs")]["significant"] is True
+    assert by[("x", "theirs")]["p_permutation"] == pytest.approx(1.0)
+    lone = by[("x", "lonely")]
+    assert lone["p_permutation"] is None and lone["p_holm"] is None and lone["significant"] is False
+    assert (lone["n_candidate"], lone["n_other"]) == (10, 1)
+
+
+def test_compare_text_names_untestable_and_bad_name(tmp_path, capsys):
+    f = tmp_path / "pl.csv"
+    f.write_text("gripper,trial,x_error_mm,y_error_mm,theta_error_deg\nmine,1,0.1,0,0\n"
+                 "mine,2,0.2,0,0\n")
+    assert main(["trials", "placement", str(f), "--compare", "mine", "--bootstrap", "0"]) == 0
+    assert "no other gripper" in capsys.readouterr().out
+    # a candidate with no data: every comparison is not testable, none significant
+    assert main(["trials", "placement", str(f), "--compare", "other", "--bootstrap", "0"]) == 0
+    assert "not testable: a group has no data" in capsys.readouterr().out
+    assert main(["trials", "placement", str(f), "--compare", "2bad"]) == 2
+    assert "--compare" in capsys.readouterr().err
+
+
+def test_cli_default_resamples_is_the_notebooks(root):
+    import nbformat
+
+    from gam.trials.stats import DEFAULT_BOOTSTRAP
+    nb = nbformat.read(root / "notebooks" / "05_placement.ipynb", as_version=4)
+    params = next(c.source for c in nb.cells if "parameters" in c.metadata.get("tags", []))
+    # None = gam.trials.stats.DEFAULT_BOOTSTRAP, the CLI's default
+    assert "n_bootstrap = None" in params or f"n_bootstrap = {DEFAULT_BOOTSTRAP}" in params

@@ -23,7 +23,7 @@ CASES = {
     "placement_empty_file.csv": (1, None, "empty"),
     "placement_header_only.csv": (2, None, "no data rows"),
     "placement_duplicate_key.csv": (5, "trial", "first at row 2"),
-    "placement_unknown_gripper.csv": (3, "gripper", "did you mean 'four_point'"),
+    "placement_invalid_gripper.csv": (3, "gripper", "did you mean 'four_point'"),
     "placement_nan.csv": (2, "theta_error_deg", "NaN"),
     "placement_inf.csv": (3, "x_error_mm", "finite"),
     "placement_trial_zero.csv": (2, "trial", "≥ 1"),
@@ -37,7 +37,7 @@ CASES = {
     "pull_missing_column.csv": (1, "displacement_mm", "missing column"),
     "pull_negative_sample.csv": (2, "sample", "≥ 0"),
     "pull_header_only.csv": (2, None, "no data rows"),
-    "pull_unknown_gripper.csv": (2, "gripper", "did you mean 'surface'"),
+    "pull_invalid_gripper.csv": (2, "gripper", "did you mean 'surface'"),
 }
 
 
@@ -82,7 +82,7 @@ def test_good_placement_types_and_tolerated_whitespace(tmp_path):
     p = _write(tmp_path, "trial, gripper ,x_error_mm,y_error_mm,theta_error_deg\r\n"
                " 2 ,four_point, -0.05 ,1e-2,-180\r\n1,surface,0,0,180\r\n\r\n\r\n")
     df = schemas.load_placement(p)
-    assert list(df.columns) == list(schemas.PLACEMENT_COLUMNS)
+    assert list(df.columns) == list(schemas.PLACEMENT_SPEC)
     assert df["trial"].dtype == "int64" and df["x_error_mm"].dtype == "float64"
     assert df.loc[0, "x_error_mm"] == -0.05 and df.loc[0, "y_error_mm"] == 0.01
     assert df.loc[0, "theta_error_deg"] == -180.0            # the bound itself is allowed
@@ -130,6 +130,22 @@ def test_shipped_data_passes(root):
 
 def test_readme_documents_every_column(root):
     text = (root / "data" / "README.md").read_text(encoding="utf-8")
-    for cols in (schemas.PLACEMENT_COLUMNS, schemas.PULL_COLUMNS):
+    for cols in (schemas.PLACEMENT_SPEC, schemas.PULL_SPEC):
         for c in cols:
             assert f"`{c}`" in text
+
+
+def test_any_gripper_name_is_valid(tmp_path):
+    # a gripper is any grasp file: names beyond the thesis' three load, in display order
+    p = _write(tmp_path, H + "my-gripper_2,1,0.1,0,0\nfour_point,1,0,0,0\nAlpha,1,0,0,0\n")
+    df = schemas.load_placement(p)
+    assert set(df["gripper"]) == {"my-gripper_2", "four_point", "Alpha"}
+
+
+@pytest.mark.parametrize("bad", ["2point", "four point", "_x", "x.y", "é"])
+def test_invalid_gripper_identifier_names_row_and_field(tmp_path, bad):
+    p = _write(tmp_path, H + f"surface,1,0,0,0\n{bad},1,0,0,0\n")
+    with pytest.raises(InputError) as ei:
+        schemas.load_placement(p)
+    assert (ei.value.line, ei.value.field) == (3, "gripper")
+    assert "not a gripper name" in str(ei.value) and "\n" not in str(ei.value)

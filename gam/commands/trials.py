@@ -6,9 +6,13 @@ line on stderr and exit status 2.
 
 from __future__ import annotations
 
+import pandas as pd
 
 from ..errors import InputError
-from ..facts import MM, PLACEMENT_REQUIREMENT, PULL_LEVER
+from ..facts import MM, PLACEMENT_REQUIREMENT, PULL_LEVER, Requirement
+from ..grippers import check_gripper_name
+from ..io import to_json
+from ..trials import schemas, stats
 
 
 def register(sub) -> None:
@@ -29,9 +33,13 @@ def register(sub) -> None:
                     help="requirement on |x|, |y|, mm (default: §3.1.2's ±%(default)g)")
     pl.add_argument("--rotation-tol-deg", type=float, default=PLACEMENT_REQUIREMENT.rotation_deg,
                     help="requirement on |θ|, deg (default: §3.1.2's ±%(default)g)")
-    pl.add_argument("--bootstrap", type=int, default=2000, metavar="B",
-                    help="bootstrap resamples for the RMS confidence intervals (0: none)")
+    pl.add_argument("--bootstrap", type=int, default=stats.DEFAULT_BOOTSTRAP, metavar="B",
+                    help="bootstrap resamples for the RMS confidence intervals (0: none; "
+                    "default %(default)d, as in notebook 05)")
     pl.add_argument("--seed", type=int, default=0, help="bootstrap seed")
+    pl.add_argument("--compare", metavar="CANDIDATE", default=None,
+                    help="test whether CANDIDATE's errors are smaller than every other gripper's "
+                    "in the file (one-sided permutation test on squared errors, Holm-corrected)")
     pl.add_argument("--json", action="store_true", help="print JSON instead of tables")
     pl.set_defaults(func=run)
 
@@ -45,51 +53,61 @@ def _records(df):
     return df.to_dict(orient="records")
 
 
+def _pull(args) -> tuple[dict, list]:
+    _positive(args.lever_mm, "--lever-mm")
+    df = schemas.load_pull(args.file)
+    trials = stats.pull_trials(df, lever=args.lever_mm * MM)
+    summary = stats.pull_summary(trials)
+    out = {"file": args.file, "lever_mm": args.lever_mm,
+           "trials": _records(trials), "summary": _records(summary)}
+    text = [f"{args.file}: pull tests, lever {args.lever_mm:g} mm", trials.to_string(index=False),
+            "", summary.to_string(index=False)]
+    return out, text
+
+
+def _placement(args) -> tuple[dict, list]:
+    _positive(args.position_tol_mm, "--position-tol-mm")
+    _positive(args.rotation_tol_deg, "--rotation-tol-deg")
+    if args.bootstrap < 0:
+        raise InputError(f"must be ≥ 0, got {args.bootstrap}", field="--bootstrap")
+    if args.compare is not None:
+        check_gripper_name(args.compare, "--compare")
+    df = schemas.load_placement(args.file)
+    req = Requirement(position=args.position_tol_mm * MM, rotation_deg=args.rotation_tol_deg)
+    summary = stats.placement_summary(df)
+    if args.bootstrap:
+        ci = stats.rms_intervals(df, n_resamples=args.bootstrap, seed=args.seed)
+        summary = summary.merge(ci[["gripper", "axis", "ci_low", "ci_high"]],
+                                on=["gripper", "axis"], how="left")
+    passes = stats.pass_summary(stats.pass_fail(df, req))
+    out = {"file": args.file, "position_tol_mm": args.position_tol_mm,
+           "rotation_tol_deg": args.rotation_tol_deg, "bootstrap": args.bootstrap,
+           "seed": args.seed, "summary": _records(summary), "pass_fail": _records(passes)}
+    text = [f"{args.file}: placement errors (RMS about the target; quartiles linear)",
+            summary.to_string(index=False), "",
+            f"pass/fail: |x|, |y| ≤ {args.position_tol_mm:g} mm and |θ| ≤ "
+            f"{args.rotation_tol_deg:g} deg", passes.to_string(index=False)]
+    if args.compare is not None:
+        tests = stats.compare_grippers(df, args.compare)
+        out["comparisons"] = stats.comparison_records(tests)
+        text += ["", f"is {args.compare} more accurate? one-sided permutation test on squared "
+                 "errors, Holm-corrected", _comparison_text(tests, args.compare)]
+    return out, text
+
+
+def _comparison_text(tests: pd.DataFrame, candidate: str) -> str:
+    if tests.empty:
+        return f"  no other gripper in the file to compare {candidate} with"
+    cols = [*stats.COMPARISON_KEYS, "note"]
+    return tests[cols].to_string(index=False)
+
+
 def run(args) -> int:
-    import pandas as pd
-
-    from ..io import to_json
-    from ..trials import schemas, stats
-
-    if args.trials_command == "pull":
-        _positive(args.lever_mm, "--lever-mm")
-        df = schemas.load_pull(args.file)
-        trials = stats.pull_trials(df, lever=args.lever_mm * MM)
-        summary = stats.pull_summary(trials)
-        out = {"file": args.file, "lever_mm": args.lever_mm,
-               "trials": _records(trials), "summary": _records(summary)}
-    else:
-        _positive(args.position_tol_mm, "--position-tol-mm")
-        _positive(args.rotation_tol_deg, "--rotation-tol-deg")
-        if args.bootstrap < 0:
-            raise InputError(f"must be ≥ 0, got {args.bootstrap}", field="--bootstrap")
-        df = schemas.load_placement(args.file)
-        req = stats.Requirement(position=args.position_tol_mm * MM,
-                                rotation_deg=args.rotation_tol_deg)
-        summary = stats.placement_summary(df)
-        if args.bootstrap:
-            ci = stats.rms_intervals(df, n_resamples=args.bootstrap, seed=args.seed)
-            summary = summary.merge(ci[["gripper", "axis", "ci_low", "ci_high"]],
-                                    on=["gripper", "axis"], how="left")
-        passes = stats.pass_summary(stats.pass_fail(df, req))
-        out = {"file": args.file, "position_tol_mm": args.position_tol_mm,
-               "rotation_tol_deg": args.rotation_tol_deg, "bootstrap": args.bootstrap,
-               "seed": args.seed, "summary": _records(summary), "pass_fail": _records(passes)}
+    out, text = (_pull if args.trials_command == "pull" else _placement)(args)
     if args.json:
         print(to_json(out))
         return 0
     with pd.option_context("display.width", 200, "display.max_columns", 40,
                            "display.float_format", "{:.6g}".format):
-        if args.trials_command == "pull":
-            print(f"{args.file}: pull tests, lever {args.lever_mm:g} mm")
-            print(trials.to_string(index=False))
-            print()
-            print(summary.to_string(index=False))
-        else:
-            print(f"{args.file}: placement errors (RMS about the target; quartiles linear)")
-            print(summary.to_string(index=False))
-            print()
-            print(f"pass/fail: |x|, |y| ≤ {args.position_tol_mm:g} mm and |θ| ≤ "
-                  f"{args.rotation_tol_deg:g} deg")
-            print(passes.to_string(index=False))
+        print("\n".join(text))
     return 0

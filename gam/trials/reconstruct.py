@@ -35,8 +35,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..facts import THESIS_GRIPPERS
 from ..io import write_csv
-from ..facts import THESIS_GRIPPERS as GRIPPERS
+from ..ledger import load_references
 from .schemas import validate_placement, validate_pull
 from .stats import PLACEMENT_AXES, compare_grippers, describe
 
@@ -163,7 +164,7 @@ def fit_sample(a: float, b: float, m: float, rms: float, n: int, rng) -> SampleF
 def placement_targets(refs: pd.DataFrame) -> pd.DataFrame:
     """Reconstruction targets (gripper, axis, n, min, max, median, rms) from the references."""
     rows = []
-    for g in GRIPPERS:
+    for g in THESIS_GRIPPERS:
         n = int(round(refs.loc[f"S4.2.1.n.{g}", "thesis_value"]))
         for axis, (sec, _) in AXES.items():
             row = {"gripper": g, "axis": axis, "n": n}
@@ -276,8 +277,6 @@ def reconstruct_pull(peaks: dict[str, float], assumptions: PullAssumptions = Pul
 
 def reconstruct(data_dir, seed: int = 0) -> dict:
     """Rebuild ``data_dir/trials/{pull,placement}.csv`` from ``data_dir/thesis_values``."""
-    from ..ledger import load_references
-
     data_dir = Path(data_dir)
     refs = load_references(data_dir)
     placement, report = reconstruct_placement(placement_targets(refs), seed=seed)
@@ -288,7 +287,7 @@ def reconstruct(data_dir, seed: int = 0) -> dict:
     return {"placement": placement, "pull": pull, "report": report}
 
 
-def test_sensitivity(targets: pd.DataFrame, seeds, candidate: str = "four_point") -> pd.DataFrame:
+def reconstruction_sensitivity(targets: pd.DataFrame, seeds, candidate: str = "four_point") -> pd.DataFrame:
     """How much the four-point test's p-values depend on the reconstruction: the permutation
     p-value of :func:`gam.trials.stats.compare_grippers` for placement data rebuilt with each
     seed (all of them match the same published summaries). One row per (axis, other)."""

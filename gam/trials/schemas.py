@@ -9,11 +9,12 @@ Validation then runs in two pandera passes:
 
 1. ``TEXT`` schema: the exact set of columns, no empty cells, numbers that parse (integers for
    ``trial`` and ``sample``);
-2. typed schema: allowed gripper names, value ranges, finiteness and unique keys.
+2. typed schema: gripper names (any identifier, :data:`gam.facts.GRIPPER_NAME`), value ranges,
+   finiteness and unique keys.
 
 Column contract (also in ``data/README.md``)
 -------------------------------------------
-placement: gripper (str), trial (int ≥ 1), x_error_mm, y_error_mm (finite float, mm),
+placement: gripper (str, any gripper name), trial (int ≥ 1), x_error_mm, y_error_mm (finite float, mm),
 theta_error_deg (float, |θ| ≤ 180°); key (gripper, trial).
 pull: gripper (str), trial (int ≥ 1), sample (int ≥ 0), displacement_mm (finite float ≥ 0, mm),
 force_N (finite float ≥ 0, N); key (gripper, trial, sample).
@@ -32,22 +33,27 @@ import pandera.pandas as pa
 from pandera.errors import SchemaError, SchemaErrors
 
 from ..errors import InputError
-from ..facts import THESIS_GRIPPERS as GRIPPERS
+from ..facts import GRIPPER_NAME, THESIS_GRIPPERS
 
 _INT = re.compile(r"^[+-]?\d+$")
 _FLOAT = re.compile(r"^[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$|^[+-]?(nan|inf|infinity)$",
                     re.IGNORECASE)
 
-#: column -> (kind, unit, description); kind is "str", "int" or "float".
-PLACEMENT_COLUMNS = {
-    "gripper": ("str", "", "gripper name: " + ", ".join(GRIPPERS)),
+_GRIPPER_DESC = ("gripper name: a letter, then letters, digits, '_' or '-' (the thesis' designs: "
+                 + ", ".join(THESIS_GRIPPERS) + "; any other is data/grasps/<name>.toml)")
+_GRIPPER_ERROR = "not a gripper name (a letter, then letters, digits, '_' or '-')"
+
+#: column -> (kind, unit, description); kind is "str", "int" or "float". (A specification of
+#: the CSV, not a column list: the emulator's ``outcome.PLACEMENT_SPEC`` is that.)
+PLACEMENT_SPEC = {
+    "gripper": ("str", "", _GRIPPER_DESC),
     "trial": ("int", "", "placement number within the gripper, ≥ 1"),
     "x_error_mm": ("float", "mm", "placed minus target chip-centre x"),
     "y_error_mm": ("float", "mm", "placed minus target chip-centre y"),
     "theta_error_deg": ("float", "deg", "placed minus target rotation about z, in [-180, 180]"),
 }
-PULL_COLUMNS = {
-    "gripper": ("str", "", "gripper name: " + ", ".join(GRIPPERS)),
+PULL_SPEC = {
+    "gripper": ("str", "", _GRIPPER_DESC),
     "trial": ("int", "", "pull-test number within the gripper, ≥ 1"),
     "sample": ("int", "", "sample index within the trial, ≥ 0"),
     "displacement_mm": ("float", "mm", "puller displacement, ≥ 0"),
@@ -76,13 +82,17 @@ def _finite(s: pd.Series) -> pd.Series:
     return pd.Series(np.isfinite(s.to_numpy(dtype=float)), index=s.index)
 
 
+def _is_gripper_name(s: pd.Series) -> pd.Series:
+    return s.map(lambda v: isinstance(v, str) and GRIPPER_NAME.fullmatch(v) is not None)
+
+
 def _typed_schema(columns: dict, key: tuple, name: str) -> pa.DataFrameSchema:
     """Pass 2: names, ranges and keys on the converted frame."""
     cols = {}
     for col, (kind, unit, desc) in columns.items():
         if kind == "str":
-            cols[col] = pa.Column(str, pa.Check.isin(GRIPPERS, error="unknown gripper name "
-                                  f"(allowed: {', '.join(GRIPPERS)})"), description=desc)
+            cols[col] = pa.Column(str, pa.Check(_is_gripper_name, error=_GRIPPER_ERROR),
+                                  description=desc)
             continue
         checks = []
         if kind == "int":
@@ -101,10 +111,10 @@ def _typed_schema(columns: dict, key: tuple, name: str) -> pa.DataFrameSchema:
                               name=name)
 
 
-PLACEMENT_TEXT = _text_schema(PLACEMENT_COLUMNS, "placement")
-PULL_TEXT = _text_schema(PULL_COLUMNS, "pull")
-PLACEMENT_SCHEMA = _typed_schema(PLACEMENT_COLUMNS, PLACEMENT_KEY, "placement")
-PULL_SCHEMA = _typed_schema(PULL_COLUMNS, PULL_KEY, "pull")
+PLACEMENT_TEXT = _text_schema(PLACEMENT_SPEC, "placement")
+PULL_TEXT = _text_schema(PULL_SPEC, "pull")
+PLACEMENT_SCHEMA = _typed_schema(PLACEMENT_SPEC, PLACEMENT_KEY, "placement")
+PULL_SCHEMA = _typed_schema(PULL_SPEC, PULL_KEY, "pull")
 
 
 # --------------------------------------------------------------------------------------------
@@ -150,8 +160,8 @@ def _problems(exc: SchemaErrors, df: pd.DataFrame, columns: dict, key: tuple) ->
             row = _row(r.index)
             col = None if r.column is None else str(r.column)
             cell = r.failure_case
-            if col == "gripper" and check.startswith("unknown gripper"):
-                near = difflib.get_close_matches(str(cell), GRIPPERS, n=1, cutoff=0.5)
+            if col == "gripper" and check == _GRIPPER_ERROR:
+                near = difflib.get_close_matches(str(cell), THESIS_GRIPPERS, n=1, cutoff=0.5)
                 if near:
                     check += f"; did you mean '{near[0]}'?"
             if check.startswith("dtype(") or check.startswith("coerce_dtype("):
@@ -238,26 +248,26 @@ def _load(path, columns, text_schema, schema, key, label) -> pd.DataFrame:
 
 def load_placement(path) -> pd.DataFrame:
     """Read and validate a placement CSV (one row per placement; §4.2)."""
-    return _load(path, PLACEMENT_COLUMNS, PLACEMENT_TEXT, PLACEMENT_SCHEMA, PLACEMENT_KEY,
+    return _load(path, PLACEMENT_SPEC, PLACEMENT_TEXT, PLACEMENT_SCHEMA, PLACEMENT_KEY,
                  "placement CSV")
 
 
 def load_pull(path) -> pd.DataFrame:
     """Read and validate a pull-test CSV (one row per force sample; §4.1), sorted by key."""
-    df = _load(path, PULL_COLUMNS, PULL_TEXT, PULL_SCHEMA, PULL_KEY, "pull CSV")
+    df = _load(path, PULL_SPEC, PULL_TEXT, PULL_SCHEMA, PULL_KEY, "pull CSV")
     return df.sort_values(list(PULL_KEY), kind="stable").reset_index(drop=True)
 
 
 def validate_placement(df: pd.DataFrame, source: str = "<data frame>") -> pd.DataFrame:
     """Validate an in-memory placement table (e.g. the emulator's output) with the same schema."""
     df = df.reset_index(drop=True)
-    return _validate(PLACEMENT_SCHEMA, df, PLACEMENT_COLUMNS, PLACEMENT_KEY, source,
+    return _validate(PLACEMENT_SCHEMA, df, PLACEMENT_SPEC, PLACEMENT_KEY, source,
                      "placement table")
 
 
 def validate_pull(df: pd.DataFrame, source: str = "<data frame>") -> pd.DataFrame:
     df = df.reset_index(drop=True)
-    return _validate(PULL_SCHEMA, df, PULL_COLUMNS, PULL_KEY, source, "pull table")
+    return _validate(PULL_SCHEMA, df, PULL_SPEC, PULL_KEY, source, "pull table")
 
 
 def schema_markdown(columns: dict, key: tuple) -> str:

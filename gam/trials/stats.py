@@ -10,24 +10,34 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
+import zlib
 from functools import lru_cache
 
 import numpy as np
 import pandas as pd
 from scipy import stats as sst
 
-from ..facts import PLACEMENT_REQUIREMENT, PULL_LEVER, Requirement
-from ..facts import THESIS_GRIPPERS as GRIPPERS
+from ..facts import PLACEMENT_REQUIREMENT, PULL_LEVER, THESIS_GRIPPERS, Requirement
+from ..grippers import order_grippers
 
 #: axis -> (placement CSV column, unit)
 PLACEMENT_AXES = {"x": ("x_error_mm", "mm"), "y": ("y_error_mm", "mm"),
                   "theta": ("theta_error_deg", "deg")}
+#: Bootstrap resamples per RMS interval: one default for the CLI and the notebooks, so the same
+#: data give the same intervals everywhere.
+DEFAULT_BOOTSTRAP = 9999
+#: Smallest group a comparison of two grippers can test: with one value per group the
+#: permutation distribution has two points and says nothing about spread.
+MIN_GROUP = 2
+#: Keys of one comparison in ``gam trials placement --compare ... --json``.
+COMPARISON_KEYS = ("axis", "candidate", "other", "n_candidate", "n_other", "rms_candidate",
+                   "rms_other", "p_permutation", "p_holm", "significant")
 
 
 def _order(df: pd.DataFrame) -> pd.DataFrame:
-    """Rows in the compendium's gripper order (surface, three_point, four_point)."""
-    key = df["gripper"].map({g: i for i, g in enumerate(GRIPPERS)})
+    """Rows in the display order of :func:`gam.grippers.order_grippers` (stable within one)."""
+    rank = {g: i for i, g in enumerate(order_grippers(df["gripper"].unique()))}
+    key = df["gripper"].map(rank)
     return df.assign(_k=key).sort_values(["_k"], kind="stable").drop(columns="_k").reset_index(drop=True)
 
 
@@ -101,15 +111,28 @@ def implied_epsilon(force: float, pct: float, base: str = "experimental") -> flo
 
 def rms(x, axis=None):
     """Root mean square about zero: a float, or an array along ``axis`` (the vectorised form
-    scipy.stats.bootstrap calls)."""
+    scipy.stats.bootstrap calls). NaN for an empty sample (without a RuntimeWarning).
+
+    >>> rms([3.0, -4.0]) ** 2
+    12.5
+    >>> rms([])
+    nan
+    """
     x = np.asarray(x, float)
+    if axis is None and x.size == 0:
+        return math.nan
     r = np.sqrt(np.mean(x * x, axis=axis))
     return float(r) if axis is None else r
 
 
+_DESCRIBE_KEYS = ("rms", "mean", "sd", "median", "q1", "q3", "min", "max", "max_abs")
+
+
 def describe(x) -> dict:
-    """n, RMS, mean, sd, median, quartiles, range and max |e| of one sample."""
+    """n, RMS, mean, sd, median, quartiles, range and max |e| of one sample (NaN when empty)."""
     x = np.asarray(x, float)
+    if x.size == 0:
+        return {"n": 0, **dict.fromkeys(_DESCRIBE_KEYS, math.nan)}
     q1, med, q3 = np.percentile(x, [25, 50, 75])
     return {"n": int(x.size), "rms": rms(x), "mean": float(x.mean()),
             "sd": float(x.std(ddof=1)) if x.size > 1 else math.nan,
@@ -167,15 +190,18 @@ def min_failures(lo: float, hi: float, median: float, rms_value: float, n: int, 
     return min(k, n)
 
 
-def bootstrap_rms_ci(x, n_resamples: int = 9999, seed: int = 0, level: float = 0.95,
+def bootstrap_rms_ci(x, n_resamples: int = DEFAULT_BOOTSTRAP, seed: int = 0, level: float = 0.95,
                      method: str = "BCa") -> tuple[float, float]:
     """Bootstrap confidence interval for the RMS of ``x`` (scipy.stats.bootstrap, seeded).
 
     BCa by default (it corrects the percentile interval's bias and skew, which matter at N = 10);
-    ``method="percentile"`` is also accepted. A sample of constant |x| gives a zero-width interval.
+    ``method="percentile"`` is also accepted. A sample of constant |x| gives a zero-width interval
+    (every resample has the same RMS; scipy would return NaN there), an empty one (NaN, NaN).
     """
     x = np.asarray(x, float)
     a = np.abs(x)
+    if x.size == 0:
+        return math.nan, math.nan
     if x.size < 2 or np.all(a == a[0]):          # every resample has the same RMS
         r = rms(x)
         return r, r
@@ -185,13 +211,26 @@ def bootstrap_rms_ci(x, n_resamples: int = 9999, seed: int = 0, level: float = 0
     return float(lo), float(hi)
 
 
-def rms_intervals(df: pd.DataFrame, n_resamples: int = 9999, seed: int = 0,
+def gripper_seed_index(name: str) -> int:
+    """The per-gripper part of a bootstrap seed: the thesis grippers' display index, or for any
+    other name a stable number from its CRC-32 (so a gripper's seed depends on its name only,
+    never on which other grippers the file holds or their order).
+
+    >>> gripper_seed_index("surface"), gripper_seed_index("four_point")
+    (0, 2)
+    """
+    if name in THESIS_GRIPPERS:
+        return THESIS_GRIPPERS.index(name)
+    return len(THESIS_GRIPPERS) + zlib.crc32(name.encode()) % 100_003
+
+
+def rms_intervals(df: pd.DataFrame, n_resamples: int = DEFAULT_BOOTSTRAP, seed: int = 0,
                   level: float = 0.95, method: str = "BCa") -> pd.DataFrame:
     """RMS and its bootstrap interval per (gripper, axis); one seed per cell, derived from
-    ``seed`` and the cell's gripper and axis (not from the order of the grippers in the file)."""
+    ``seed`` and the cell's gripper and axis (:func:`gripper_seed_index`)."""
     rows = []
     for g, s in df.groupby("gripper", sort=False):
-        i = GRIPPERS.index(g) if g in GRIPPERS else len(GRIPPERS)
+        i = gripper_seed_index(g)
         for j, (axis, (col, unit)) in enumerate(PLACEMENT_AXES.items()):
             lo, hi = bootstrap_rms_ci(s[col], n_resamples, seed + 10 * i + j, level, method)
             rows.append({"gripper": g, "axis": axis, "unit": unit, "n": len(s),
@@ -205,6 +244,15 @@ def _splits(n_total: int, n_a: int) -> np.ndarray:
     return np.array(list(itertools.combinations(range(n_total), n_a)), dtype=np.intp)
 
 
+def not_testable_reason(n_a: int, n_b: int) -> str:
+    """Why two groups of sizes n_a and n_b cannot be compared ('' if they can)."""
+    if min(n_a, n_b) == 0:
+        return f"not testable: a group has no data (n = {n_a} and {n_b})"
+    if min(n_a, n_b) < MIN_GROUP:
+        return f"not testable: a group has a single value (n = {n_a} and {n_b})"
+    return ""
+
+
 def mse_permutation_test(a, b, max_splits: int = 2_000_000, n_resamples: int = 99_999,
                          seed: int = 0) -> dict:
     """One-sided permutation test of H1: mean(a²) < mean(b²) (a: candidate, b: other).
@@ -212,13 +260,24 @@ def mse_permutation_test(a, b, max_splits: int = 2_000_000, n_resamples: int = 9
     Statistic mean(b²) − mean(a²) = RMS_b² − RMS_a²; under H0 the two grippers' errors are
     exchangeable, so every split of the pooled sample into groups of n_a and n_b is equally
     likely. Up to ``max_splits`` splits (C(20, 10) = 184 756 at N = 10) all are enumerated —
-    exact, no seed, no normality assumption; beyond that ``n_resamples`` seeded random splits
-    (scipy.stats.permutation_test). The p-value counts the observed split.
+    exact, no seed, no normality assumption, the same p as ``scipy.stats.permutation_test`` with
+    ``n_resamples=np.inf``; beyond that ``n_resamples`` seeded random splits (that function).
+    The p-value counts the observed split. A group with fewer than ``MIN_GROUP`` values is not
+    testable: p is NaN and ``reason`` says why.
+
+    >>> mse_permutation_test([0.0, 0.0], [1.0, -1.0])["p_value"]  # 1 of C(4, 2) = 6 splits
+    0.16666666666666666
+    >>> mse_permutation_test([0.1], [0.2, 0.3])["reason"]
+    'not testable: a group has a single value (n = 1 and 2)'
     """
-    a2, b2 = np.asarray(a, float) ** 2, np.asarray(b, float) ** 2
+    a2, b2 = np.asarray(a, float).ravel() ** 2, np.asarray(b, float).ravel() ** 2
     na, nb = a2.size, b2.size
-    observed = float(b2.mean() - a2.mean())
     n_splits = math.comb(na + nb, na)
+    reason = not_testable_reason(na, nb)
+    if reason:
+        return {"statistic": math.nan, "p_value": math.nan, "n_splits": n_splits,
+                "exact": False, "reason": reason}
+    observed = float(b2.mean() - a2.mean())
     if n_splits <= max_splits:
         pooled = np.concatenate([a2, b2])
         sa = pooled[_splits(na + nb, na)].sum(axis=1)
@@ -228,50 +287,79 @@ def mse_permutation_test(a, b, max_splits: int = 2_000_000, n_resamples: int = 9
         p = float(np.mean(stat >= observed - tol))
         exact = True
     else:
-        res = sst.permutation_test((a2, b2), lambda u, v, axis: np.mean(v, axis=axis) - np.mean(u, axis=axis),
-                                   permutation_type="independent", vectorized=True,
-                                   n_resamples=n_resamples, alternative="greater",
+        res = sst.permutation_test((a2, b2), _mean_difference, permutation_type="independent",
+                                   vectorized=True, n_resamples=n_resamples, alternative="greater",
                                    rng=np.random.default_rng(seed))
         p, exact = float(res.pvalue), False
-    return {"statistic": observed, "p_value": p, "n_splits": n_splits, "exact": exact}
+    return {"statistic": observed, "p_value": p, "n_splits": n_splits, "exact": exact,
+            "reason": ""}
+
+
+def _mean_difference(u, v, axis):
+    """mean(v) − mean(u) along ``axis``: the statistic handed to scipy.stats.permutation_test."""
+    return np.mean(v, axis=axis) - np.mean(u, axis=axis)
 
 
 def mann_whitney_abs(a, b) -> float:
-    """One-sided Mann–Whitney U p-value for |a| stochastically smaller than |b| (a check)."""
+    """One-sided Mann–Whitney U p-value for |a| stochastically smaller than |b| (a check);
+    NaN when a group is not testable (:func:`not_testable_reason`)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    if not_testable_reason(a.size, b.size):
+        return math.nan
     return float(sst.mannwhitneyu(np.abs(a), np.abs(b), alternative="less").pvalue)
 
 
 def holm(pvalues) -> np.ndarray:
-    """Holm–Bonferroni adjusted p-values (family-wise error control)."""
+    """Holm–Bonferroni adjusted p-values (family-wise error control).
+
+    NaN entries (comparisons that could not be tested) stay NaN and do not count in the family.
+
+    >>> holm([0.01, float("nan"), 0.04]).round(3).tolist()
+    [0.02, nan, 0.04]
+    """
     p = np.asarray(pvalues, float)
-    order = np.argsort(p, kind="stable")
-    m = p.size
+    out = np.full(p.size, np.nan)
+    ok = np.flatnonzero(~np.isnan(p))
+    m = ok.size
+    if m == 0:
+        return out
+    order = ok[np.argsort(p[ok], kind="stable")]
     adj = np.maximum.accumulate((m - np.arange(m)) * p[order])
-    out = np.empty(m)
     out[order] = np.minimum(adj, 1.0)
     return out
 
 
-def compare_grippers(df: pd.DataFrame, candidate: str = "four_point",
-                     others=("three_point", "surface"), alpha: float = 0.05) -> pd.DataFrame:
+def compare_grippers(df: pd.DataFrame, candidate: str = "four_point", others=None,
+                     alpha: float = 0.05) -> pd.DataFrame:
     """Is ``candidate``'s error smaller than each other's, per axis? (§4.2's conclusion)
 
     One row per (axis, other): the two RMS, the exact permutation p-value on squared errors,
-    its Holm adjustment over all rows (the family of claims tested together), a Mann–Whitney
-    check on |e|, and whether the Holm-adjusted p is below ``alpha``.
+    its Holm adjustment over all testable rows (the family of claims tested together), a
+    Mann–Whitney check on |e|, and whether the Holm-adjusted p is below ``alpha``. ``others``
+    defaults to every other gripper in ``df`` in display order. A comparison with an empty or
+    one-value group is not testable: NaN p-values, ``significant`` False, the reason in ``note``.
     """
+    if others is None:
+        others = [g for g in order_grippers(df["gripper"].unique()) if g != candidate]
     rows = []
     a_all = df[df["gripper"] == candidate]
     for axis, (col, unit) in PLACEMENT_AXES.items():
         for o in others:
-            a, b = a_all[col].to_numpy(), df.loc[df["gripper"] == o, col].to_numpy()
+            a, b = a_all[col].to_numpy(float), df.loc[df["gripper"] == o, col].to_numpy(float)
             t = mse_permutation_test(a, b)
             rows.append({"axis": axis, "unit": unit, "candidate": candidate, "other": o,
                          "n_candidate": a.size, "n_other": b.size,
                          "rms_candidate": rms(a), "rms_other": rms(b),
                          "ms_difference": t["statistic"], "p_permutation": t["p_value"],
-                         "p_mann_whitney": mann_whitney_abs(a, b)})
-    out = pd.DataFrame(rows)
+                         "p_mann_whitney": mann_whitney_abs(a, b), "note": t["reason"]})
+    out = pd.DataFrame(rows, columns=["axis", "unit", "candidate", "other", "n_candidate",
+                                      "n_other", "rms_candidate", "rms_other", "ms_difference",
+                                      "p_permutation", "p_mann_whitney", "note"])
     out["p_holm"] = holm(out["p_permutation"])
-    out["significant"] = out["p_holm"] < alpha
+    out["significant"] = (out["p_holm"] < alpha).astype(bool)
     return out
+
+
+def comparison_records(tests: pd.DataFrame) -> list[dict]:
+    """:func:`compare_grippers` rows as plain dicts with exactly :data:`COMPARISON_KEYS`."""
+    return tests[list(COMPARISON_KEYS)].to_dict(orient="records")
