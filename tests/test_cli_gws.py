@@ -86,3 +86,20 @@ def test_nonexistent_file(tmp_path):
 def test_bad_model_is_a_usage_error():
     r = gam(FOUR, "--model", "L2")
     assert r.returncode == 2 and "Traceback" not in r.stderr
+
+
+def test_name_or_path(tmp_path):
+    by_name = gam("four_point", "--json")
+    assert by_name.returncode == 0, by_name.stderr
+    mine = tmp_path / "mine.toml"
+    mine.write_text(FOUR.read_text().replace('name = "four_point"', 'name = "Mine-1"'))
+    by_path = gam(mine, "--json")
+    assert by_path.returncode == 0, by_path.stderr
+    assert json.loads(by_name.stdout) == json.loads(by_path.stdout)
+
+
+@pytest.mark.parametrize("arg, needle", [("no_such_gripper", "no_such_gripper.toml"),
+                                          ("bad name", "neither a gripper name")])
+def test_unknown_name_is_one_line(arg, needle):
+    line = _one_line_error(gam(arg))
+    assert needle in line

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gam.gws.contacts import (Contact, contact_forces, friction_cone, ray_angles, tangent_frame,
+from gam.gws.contacts import (force_rays, friction_cone, ray_angles, tangent_frame,
                           tilted_normals)
 
 RNG = np.random.default_rng(1)
@@ -87,12 +87,15 @@ def test_per_contact_mu_and_batch_axis():
 
 
 def test_contact_models():
-    c1 = Contact((0, 0, 0), (0, 0, 2.0), mu=0.4, model="PWoF")
-    c2 = Contact((1, 0, 0), (0, 0, 1.0), mu=0.4)
-    f1, f2 = contact_forces([c1, c2], 6, 1.5)
-    assert np.allclose(f1, [[0, 0, 1.5]])                 # eq. 2.1: along the normal only
-    assert f2.shape == (6, 3)
+    n = np.array([[0, 0, 1.0], [0, 0.6, 0.8]])
+    f = force_rays(n, "PWoF", 0.4, 6, 1.5)
+    assert f.shape == (2, 1, 3)
+    assert np.allclose(f[:, 0], 1.5 * n)                    # eq. 2.1: along the normal only
+    g = force_rays(n, "PwF", 0.4, 6, 1.5)
+    assert g.shape == (2, 6, 3)
+    assert np.allclose(np.linalg.norm(g, axis=-1), 1.5)
+    # every ray is atan(0.4) from its normal: on the cone, eq. 2.6
+    cosang = np.einsum("kmi,ki->km", g / 1.5, n)
+    assert np.allclose(cosang, 1 / np.sqrt(1 + 0.4 ** 2))
     with pytest.raises(ValueError):
-        Contact((0, 0, 0), (0, 0, 1), model="soft")
-    with pytest.raises(ValueError):
-        Contact((0, 0, 0), (0, 0, 0))
+        force_rays(n, "soft", 0.4, 6)

@@ -1,4 +1,7 @@
-"""``gam gws CONFIG.toml [--model L1|Linf] [--listing] [--json]``: grasp wrench space quality.
+"""``gam gws NAME|CONFIG.toml [--model L1|Linf] [--listing] [--json]``: grasp wrench space quality.
+
+``NAME`` is a gripper name looked up as ``data/grasps/NAME.toml`` (gam.grippers); a path
+ending in ``.toml`` is used as given.
 
 Prints the corrected ε (signed, torques about the configured reference — the chip's centre of
 mass by default — no jitter) for the subspaces FxFyFz, TxTyTz, FzTyTz, FzTxTy and the full 6-D
@@ -11,6 +14,7 @@ from __future__ import annotations
 
 import math
 
+from ..grippers import resolve_grasp_path
 from ..gws import LISTING_KEYS, SUBSPACES, WRENCH_MODELS, evaluate, listing_values, load_grasp
 from ..io import to_json
 
@@ -21,7 +25,9 @@ def register(sub) -> None:
         description="Grasp wrench space quality of a grasp configuration (data/grasps/*.toml): "
         "the signed ε-metric (N) per subspace and in 6-D, the failure directions, and "
         "optionally the values Listing A.1 prints for the same grasp.")
-    p.add_argument("config", metavar="CONFIG.toml", help="grasp configuration (data/grasps/README.md)")
+    p.add_argument("config", metavar="NAME|CONFIG.toml",
+                   help="gripper name (data/grasps/NAME.toml) or a grasp configuration file "
+                   "(format: data/grasps/README.md)")
     p.add_argument("--model", choices=WRENCH_MODELS, default=None,
                    help="wrench model: L1 (union) or Linf (Minkowski sum); default: the config's")
     p.add_argument("--listing", action="store_true",
@@ -45,13 +51,14 @@ def _fmt_dir(d) -> str:
 
 
 def run(args) -> int:
-    cfg = load_grasp(args.config)
+    path = resolve_grasp_path(args.config, field="NAME|CONFIG.toml")
+    cfg = load_grasp(path)
     doc = result(cfg, model=args.model, listing=args.listing)
     if args.json:
         print(to_json(doc))
         return 0
     model = args.model or cfg.wrench_model
-    print(f"{cfg.name} ({cfg.status}) — {args.config}")
+    print(f"{cfg.name} ({cfg.status}) — {path}")
     print(f"  {cfg.k} contacts, tilt {math.degrees(cfg.tilt):g} deg, mu {cfg.mu:g}, "
           f"{cfg.n_rays} rays, force bound {cfg.force_bound:g} N, {model}, "
           f"torques about the {'centre of mass' if cfg.torque_reference == 'com' else 'centroid'}"

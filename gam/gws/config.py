@@ -19,6 +19,7 @@ and the full 6-D ε.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from dataclasses import dataclass
@@ -205,8 +206,6 @@ def load_grasp(path: str | Path) -> GraspConfig:
 
 def replace(cfg: GraspConfig, **changes) -> GraspConfig:
     """A copy of ``cfg`` with fields changed (e.g. ``tilt``, ``mu``, ``n_rays``, ``positions``)."""
-    import dataclasses
-
     if "positions" in changes:
         changes["positions"] = np.asarray(changes["positions"], dtype=float)
         if "contact_names" not in changes:

@@ -19,8 +19,6 @@ that point down (−ẑ at angle −90°), so its contact forces point up (+ẑ)
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 Z_HAT = np.array([0.0, 0.0, 1.0])
@@ -121,41 +119,41 @@ def friction_cone(normals, mu, n_rays: int, force=1.0, tol: float = 1e-12) -> np
     return _unit(fdir) * np.asarray(force, dtype=float)[..., None, None]
 
 
-@dataclass(frozen=True)
-class Contact:
-    """One contact (§2.3.3).
+def force_rays(normals, model: str, mu, n_rays: int, force=1.0) -> np.ndarray:
+    """Force rays of each contact under a contact model (§2.3.3): the one place that chooses
+    between a frictionless point and a friction cone.
 
-    position : (3,) m. normal : (3,) inward unit normal (normalised on use).
-    mu : friction coefficient (ignored for ``"PWoF"``). model : ``"PwF"`` or ``"PWoF"``.
+    Parameters
+    ----------
+    normals : numpy.ndarray
+        (..., k, 3) unit contact normals.
+    model : str
+        ``"PwF"``: the ``n_rays`` rays of :func:`friction_cone`, eq. (2.6); ``"PWoF"``: one
+        ray along the normal, eq. (2.1), ``f = force · n``.
+    mu : float or numpy.ndarray
+        Friction coefficient, scalar or broadcastable to (..., k); unused for ``"PWoF"``.
+    n_rays : int
+        Rays per friction cone; unused for ``"PWoF"``.
+    force : float
+        Signed force scale, N.
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., k, m, 3) force rays, N, with m = ``n_rays`` (``"PwF"``) or 1 (``"PWoF"``).
+
+    Examples
+    --------
+    >>> n = np.array([[0.0, 0.0, 1.0]])
+    >>> force_rays(n, "PWoF", 0.3, 8, 2.0).tolist()
+    [[[0.0, 0.0, 2.0]]]
+    >>> f = force_rays(n, "PwF", 0.5, 4)
+    >>> f.shape, bool(np.allclose(np.hypot(f[0, :, 0], f[0, :, 1]) / f[0, :, 2], 0.5))
+    ((1, 4, 3), True)
     """
-
-    position: tuple
-    normal: tuple
-    mu: float = 0.0
-    model: str = "PwF"
-
-    def __post_init__(self):
-        if self.model not in CONTACT_MODELS:
-            raise ValueError(f"contact model must be one of {CONTACT_MODELS}, got {self.model!r}")
-        if np.shape(self.position) != (3,) or np.shape(self.normal) != (3,):
-            raise ValueError("position and normal must be 3-vectors")
-        if not np.linalg.norm(self.normal) > 0:
-            raise ValueError("normal must be non-zero")
-        if self.mu < 0:
-            raise ValueError(f"mu must be >= 0, got {self.mu}")
-
-
-def contact_forces(contacts, n_rays: int, force=1.0) -> list[np.ndarray]:
-    """Force rays of each contact: list of (m_i, 3) arrays, N.
-
-    ``"PwF"``: the n_rays cone rays of :func:`friction_cone`; ``"PWoF"``: one ray, eq. (2.1),
-    ``F = force · n``.
-    """
-    out = []
-    for c in contacts:
-        n = _unit(np.asarray(c.normal, dtype=float))
-        if c.model == "PWoF":
-            out.append((n * float(force))[None, :])
-        else:
-            out.append(friction_cone(n[None, :], c.mu, n_rays, force)[0])
-    return out
+    if model not in CONTACT_MODELS:
+        raise ValueError(f"contact model must be one of {CONTACT_MODELS}, got {model!r}")
+    n = np.asarray(normals, dtype=float)
+    if model == "PWoF":
+        return (n * np.asarray(force, dtype=float)[..., None])[..., None, :]
+    return friction_cone(n, mu, n_rays, force)

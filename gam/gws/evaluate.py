@@ -19,7 +19,7 @@ from scipy.spatial import QhullError
 from ..errors import InputError
 from . import wrenches as wr
 from .config import LISTING_KEYS, SUBSPACES, GraspConfig, replace
-from .contacts import friction_cone, tilted_normals
+from .contacts import force_rays, tilted_normals
 from .listing import listing_a1, listing_a1_wrench_set
 from .quality import hull_quality
 from .wrenches import WRENCH_MODELS
@@ -32,10 +32,7 @@ def normals(cfg: GraspConfig) -> np.ndarray:
 
 def forces(cfg: GraspConfig) -> np.ndarray:
     """(k, m, 3) contact force rays, N (signed force −force_bound, as the listing)."""
-    n = normals(cfg)
-    if cfg.contact_model == "PWoF":
-        return (n * cfg.F_norm)[:, None, :]
-    return friction_cone(n, cfg.mu, cfg.n_rays, cfg.F_norm)
+    return force_rays(normals(cfg), cfg.contact_model, cfg.mu, cfg.n_rays, cfg.F_norm)
 
 
 def config_wrench_set(cfg: GraspConfig, model: str | None = None, reference: str | None = None,

@@ -81,7 +81,7 @@ def _listing_primitives(t_pts, angle, mu, F_norm, n_rays):
     t = np.asarray(t_pts, dtype=float)
     cen = t.mean(axis=-2)                                        # line 19
     r = t - cen[..., None, :]                                    # line 26 (see module note)
-    R = np.sqrt((r ** 2).sum(axis=-1)).mean(axis=-1)             # lines 20–21
+    R = torque_scale(t, cen)                                     # lines 20–21
     n1 = tilted_normals(t, cen, angle)                           # lines 27–33
     funit = friction_cone(n1, mu, n_rays, F_norm, tol=0.0)       # lines 34–51
     S = skew(r) / np.asarray(R)[..., None, None, None]           # lines 41–44: S/R first

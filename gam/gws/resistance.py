@@ -45,10 +45,10 @@ import numpy as np
 from scipy.optimize import linprog
 
 from ..facts import PULL_LEVER
-from .contacts import friction_cone
-from .evaluate import listing_values, normals
-from .listing import listing_a1_wrench_set
+from .contacts import force_rays
+from .evaluate import listing_values, listing_wrench_set, normals
 from .quality import epsilon, hull_quality, parse_axes
+from .wrenches import torque_scale
 
 Z = np.array([0.0, 0.0, 1.0])
 
@@ -82,11 +82,7 @@ class PullResistance:
 
 def _rays(cfg) -> np.ndarray:
     """(k, m, 3) unit contact force rays (physical sign: along the inward normal)."""
-
-    n = normals(cfg)
-    if cfg.contact_model == "PWoF":
-        return n[:, None, :]
-    return friction_cone(n, cfg.mu, cfg.n_rays, 1.0)
+    return force_rays(normals(cfg), cfg.contact_model, cfg.mu, cfg.n_rays, 1.0)
 
 
 def max_pull_force(cfg, lever: float = PULL_LEVER, direction=(0.0, 0.0, -1.0), point=None,
@@ -170,12 +166,11 @@ def directional_resistance(cfg, lever: float = PULL_LEVER, direction=(0.0, 0.0, 
     ``angle_deg`` between v̂ and the outward normal of the facet that sets ε, ``direction``
     v̂ and ``failure_direction`` (in ``rows`` order).
     """
-
     idx = list(parse_axes(list(rows)))
     pos = np.asarray(cfg.positions, float)
-    W = listing_a1_wrench_set(pos, cfg.tilt, cfg.mu, cfg.F_norm, cfg.n_rays, cfg.wrench_model)
+    W = listing_wrench_set(cfg)
     cen = pos.mean(axis=0)
-    R = float(np.linalg.norm(pos - cen, axis=1).mean())
+    R = torque_scale(pos, cen)
     w = load_wrench(lever, direction, point, cen)
     v = np.concatenate([w[:3], w[3:] / R])[idx]
     q = hull_quality(W, list(rows))
@@ -196,8 +191,6 @@ def listing_epsilons(cfg, seed: int = 0) -> dict:
     """Table 4.1 candidates from the listing's hull (torques about the contacts' centroid / R):
     ``"listing_FzTxTy"`` — the listing's printed 'FzTxTy' value (rows [Ty, Tz, Fz], as Table 3.2),
     ``"rows_FzTxTy"`` — ε of the rows the label names (Fz, Tx, Ty). N."""
-
-    W = listing_a1_wrench_set(np.asarray(cfg.positions, float), cfg.tilt, cfg.mu, cfg.F_norm,
-                              cfg.n_rays, cfg.wrench_model)
+    W = listing_wrench_set(cfg)
     return {"listing_FzTxTy": listing_values(cfg, seed=seed)["FzTxTy"],
             "rows_FzTxTy": float(epsilon(W, ["Fz", "Tx", "Ty"]))}
