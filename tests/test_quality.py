@@ -83,15 +83,119 @@ def test_thin_but_full_set_is_positive():
     assert epsilon(_w(P, [0, 1, 2]), "FxFyFz") == pytest.approx(1 / math.sqrt(2 + 1e12), rel=1e-9)
 
 
-def test_origin_outside_is_negative_most_violated_facet():
+def test_origin_outside_is_minus_the_distance():
+    # Unchanged meaning: the nearest point of the cube [1,3]×[−1,1]² is inside a facet → −1.
     cube = np.array([[x, y, z] for x in (1, 3) for y in (-1, 1) for z in (-1, 1)], float)
     assert epsilon(_w(cube, [0, 1, 2]), "FxFyFz") == pytest.approx(-1.0, rel=1e-12)
-    # square [1,2]² in 2-D: distance to the origin is √2 (a corner), the most violated
-    # facet offset is 1: the documented value is −1 (a lower bound on the distance).
+    # Changed meaning: ε < 0 is now −dist(0, hull). For the square [1,2]² the nearest point is
+    # the corner (1, 1): ε = −√2 (the old most-violated-facet value was −1), and the failure
+    # direction points from that corner towards the origin.
     sq = np.array([[1, 1], [1, 2], [2, 1], [2, 2]], float)
     q = analyse(_w(sq, [2, 5]), "FzTz")
-    assert q.epsilon == pytest.approx(-1.0, rel=1e-12)
-    assert np.allclose(np.abs(q.failure_direction), [1, 0]) or np.allclose(np.abs(q.failure_direction), [0, 1])
+    assert q.epsilon == pytest.approx(-math.sqrt(2), rel=1e-12)
+    assert np.allclose(q.failure_direction, [-1 / math.sqrt(2), -1 / math.sqrt(2)])
+    assert (sq @ q.failure_direction).max() == pytest.approx(q.epsilon, rel=1e-12)
+
+
+def _brute_force_distance(P):
+    """dist(0, conv P) by projecting the origin on the affine hull of every subset of ≤ d
+    points and keeping projections inside the subset's simplex (independent of qhull/QP)."""
+    from itertools import combinations
+
+    best = np.inf
+    d = P.shape[1]
+    for r in range(1, d + 1):
+        for S in combinations(range(len(P)), r):
+            Q = P[list(S)]
+            K = np.block([[Q @ Q.T, np.ones((r, 1))], [np.ones((1, r)), np.zeros((1, 1))]])
+            try:
+                lam = np.linalg.solve(K, np.r_[np.zeros(r), 1.0])[:r]
+            except np.linalg.LinAlgError:
+                continue
+            if lam.min() >= -1e-12:
+                best = min(best, float(np.linalg.norm(lam @ Q)))
+    return best
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_outside_distance_against_brute_force(seed):
+    rng = np.random.default_rng(seed)
+    d = 2 + seed % 2
+    P = rng.standard_normal((9, d)) + rng.uniform(2.0, 4.0) * rng.standard_normal(d)
+    e = epsilon(_w(P, range(d)), WRENCH_AXES_STR[d])
+    assert e < 0
+    assert -e == pytest.approx(_brute_force_distance(P), rel=1e-9)
+
+
+WRENCH_AXES_STR = {2: "FxFy", 3: "FxFyFz"}
+
+
+def test_outside_distance_of_a_grasp_is_stable_under_noise():
+    """Listing's false-positive grasp (origin outside): 1e-12 noise moves ε by round-off only
+    (the facet-violation value it replaces moved by up to tens of per cent)."""
+    from gam.gws.listing import listing_false_positive_example
+
+    W = listing_false_positive_example("L1")["W"]
+    rng = np.random.default_rng(0)
+    for axes in ("FxFyFz", None):
+        e0 = epsilon(W, axes)
+        assert e0 < 0
+        for _ in range(5):
+            e1 = epsilon(W + 1e-12 * rng.standard_normal(W.shape), axes)
+            assert e1 == pytest.approx(e0, rel=1e-8)
+
+
+def test_min_norm_point_hand_case():
+    from gam.gws.quality import min_norm_point
+
+    # segment from (1, −1) to (1, 3): nearest point (1, 0), weights 3/4, 1/4
+    x, lam = min_norm_point(np.array([[1.0, -1.0], [1.0, 3.0]]))
+    assert np.allclose(x, [1, 0]) and np.allclose(lam, [0.75, 0.25])
+
+
+def test_one_repeated_point_has_dimension_zero():
+    for v in ([0.1, 0.2, 0.3], [1.0, 1.0, 1.0], [1e-7, -3e-7, 2.5e-7]):
+        P = np.tile(v, (7, 1))
+        q = analyse(_w(P, [0, 1, 2]), "FxFyFz")
+        assert q.dim == 0 and q.epsilon == 0.0
+        assert epsilon_batch(_w(P, [0, 1, 2])[None], "FxFyFz")[0] == 0.0
+    two = np.array([[0.1, 0.2, 0.3]] * 3 + [[0.4, 0.2, 0.3]] * 3)
+    assert analyse(_w(two, [0, 1, 2]), "FxFyFz").dim == 1
+
+
+def test_fallback_routes_are_exact_and_certified():
+    """The whitened and joggled routes (used when qhull's direct runs fail) reproduce qhull's
+    ε exactly on ordinary 6-D grasp sets, and the joggled one is a closed surface."""
+    from scipy.spatial import ConvexHull
+
+    from gam.gws.quality import _joggled, _whitened, closed_surface
+
+    p = RNG.uniform(-2.5e-3, 2.5e-3, (4, 4, 3))
+    p[:, :, 2] = 0.25e-3
+    Ws = grasp_wrench_set(p, np.deg2rad(-60), 0.3, 6, -0.75, suction=-0.75)
+    for W in Ws:
+        P = W.T
+        ref = -ConvexHull(P, qhull_options="Qt").equations[:, -1].max()
+        vol = ConvexHull(P, qhull_options="Qt").volume
+        for h in (_whitened(P, "Qt", 1e-9), _joggled(P, 1e-9)):
+            assert -h.equations[:, -1].max() == pytest.approx(ref, rel=1e-9, abs=1e-13)
+            assert h.volume == pytest.approx(vol, rel=1e-9)
+    # a cross-polytope with one facet dropped is not closed
+    h = ConvexHull(np.vstack([np.eye(3), -np.eye(3)]))
+    assert closed_surface(h.simplices) and not closed_surface(h.simplices[1:])
+
+
+def test_uncertifiable_hull_is_a_counted_failure(monkeypatch):
+    from gam.gws import quality
+
+    def never(*a, **k):
+        raise quality.HullError("forced")
+
+    monkeypatch.setattr(quality, "_hull", never)
+    W = np.hstack([np.eye(6), -np.eye(6)])
+    with pytest.raises(quality.HullError):
+        epsilon(W)
+    assert np.isnan(epsilon_batch(W[None], None, failed="nan")[0])
 
 
 def test_origin_on_boundary_is_exactly_zero():
@@ -189,7 +293,10 @@ def test_fast_6d_hull_path_agrees_with_default_qhull():
                           suction=-0.75)
     for W, e in zip(Ws, epsilon_batch(Ws)):
         ref = -ConvexHull(W.T, qhull_options="Qt").equations[:, -1].max()
-        assert e == pytest.approx(ref, abs=1e-12) or (e == 0.0 and abs(ref) < 1e-12)
+        if ref >= 0:
+            assert e == pytest.approx(ref, abs=1e-12) or (e == 0.0 and abs(ref) < 1e-12)
+        else:   # outside: −distance, never above minus the largest facet violation
+            assert e <= ref + 1e-12
 
 
 def test_3d_epsilon_against_brute_force_facets():
@@ -251,3 +358,16 @@ def test_origin_in_hull_lp_agrees_with_signed_epsilon():
                     assert origin_in_hull(W, axes) == (e > 0)
     cross = np.hstack([np.eye(6), -np.eye(6)])
     assert origin_in_hull(cross) and not origin_in_hull(cross + 2.0)
+
+
+def test_hull_vertex_columns_keeps_vertices_in_order():
+    from gam.gws.quality import hull_vertex_columns
+
+    cube = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    inner = RNG.uniform(-0.5, 0.5, (10, 3))
+    P = np.vstack([inner[:5], cube, inner[5:]])
+    W = _w(P, [0, 2, 4])                                   # a 3-D set in 6-D (flat there)
+    V = hull_vertex_columns(W)
+    assert V.shape == (6, 8) and np.array_equal(V, W[:, 5:13])
+    seg = _w(np.outer([0.0, 0.5, 1.0, 0.25], [1.0, 2.0, 3.0]), [0, 1, 2])
+    assert np.array_equal(hull_vertex_columns(seg), seg[:, [0, 2]])

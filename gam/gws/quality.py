@@ -8,12 +8,23 @@ Sign convention of :func:`epsilon` (W is 6×M, rows Fx, Fy, Fz, Tx, Ty, Tz, in N
 * ε = 0.0 exactly — the points are lower-dimensional in the selected axes (affine rank < d:
   flat, collinear, too few points), so no d-ball fits whatever the origin; or the origin lies on
   the boundary (|min_f(−d_f)| below a relative round-off tolerance).
-* ε < 0 — the origin is outside. The value is ``min_f(−d_f) = −max_f d_f``: minus the largest
-  violation of a facet inequality. Its magnitude is a lower bound on the Euclidean distance from
-  the origin to the hull, equal to it when the nearest hull point lies inside that facet.
+* ε < 0 — the origin is outside. The value is −dist(0, conv W[axes]): minus the Euclidean
+  distance from the origin to the hull, from the minimum-norm point of the hull (Wolfe's
+  algorithm, a convex QP on the points, certified by x·p_i ≥ ‖x‖² for every point). It does
+  not depend on which facets qhull reports, so it is stable under round-off noise.
 
 Rank deficiency is detected before qhull (SVD of the centred points, relative tolerance
-``RANK_RTOL``), so qhull is never given a flat set and no jitter is ever added.
+``RANK_RTOL``), so qhull is never given a flat set and no jitter is ever added. One point
+repeated has affine dimension 0.
+
+Exact hulls: qhull is run with a chain of option sets (fast ``Q0``, default merging, wide
+merges ``Q12``, the same in whitened coordinates, and last the joggled ``QJ`` triangulation
+with its planes recomputed through the original points). A result is used only when it is
+*certified*: every point on the inner side of every facet plane and every facet plane touching
+the set; the joggled one must moreover be a closed facet surface (every ridge shared by two
+facets). A certified closed surface of supporting facets is the hull's whole boundary, so ε is
+exact. If nothing certifies, :class:`HullError` (a QhullError) is raised, which a sweep counts
+as a failed candidate.
 """
 
 from __future__ import annotations
@@ -21,6 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
 from ..errors import InputError
@@ -37,6 +49,8 @@ QHULL_OPTIONS = "Qt"
 FAST_OPTIONS_MIN_DIM = 3
 FAST_OPTIONS = "Qt Q0"
 WIDE_MERGE_OPTIONS = "Qt Q12"
+CERTIFY_RTOL = 1e-9    # slack / point-set scale allowed when certifying a rebuilt hull
+ZERO_SPREAD_RTOL = 1e-13  # centred spread / point-set scale below this → one point (rank 0)
 
 
 def parse_axes(axes=None) -> tuple[int, ...]:
@@ -74,7 +88,8 @@ class HullQuality:
     """Result of :func:`hull_quality` in the selected axes' coordinates (order as selected).
 
     epsilon : signed ε, N (see module docstring).
-    failure_direction : (d,) unit vector — outward normal of the facet attaining ε; for a
+    failure_direction : (d,) unit vector — outward normal of the facet attaining ε (origin
+        outside: from the nearest hull point towards the origin); for a
         lower-dimensional set, the unit normal of its affine hull (a direction the set has no
         extent in), oriented away from the set's mean (sign arbitrary when the mean is on it).
     volume : hull volume in those axes (N^d), 0.0 if lower-dimensional.
@@ -106,14 +121,24 @@ def _points(W, axes):
 
 
 def _affine_rank(P):
-    """(rank, null direction or None) of the points P (M, d), relative tolerance."""
+    """(rank, null direction or None) of the points P (M, d), relative tolerance.
+
+    A spread below round-off of the coordinates (one point repeated, centred by a mean that is
+    not exact) is rank 0, not rank 1.
+    """
     C = P - P.mean(axis=0)
     _, s, Vt = np.linalg.svd(C, full_matrices=True)
     d = P.shape[1]
-    if s.size == 0 or s[0] == 0.0:
+    if s.size == 0 or s[0] <= _zero_spread(P):
         return 0, Vt[-1] if d else None
     rank = int(np.count_nonzero(s > RANK_RTOL * s[0]))
     return rank, (Vt[-1] if rank < d else None)
+
+
+def _zero_spread(P):
+    """Largest singular value of the centred points that is still round-off, (…) for P (…, M, d)."""
+    M = P.shape[-2]
+    return ZERO_SPREAD_RTOL * np.sqrt(max(M, 1)) * np.abs(P).max(axis=(-2, -1))
 
 
 def _interval(P):
@@ -121,31 +146,189 @@ def _interval(P):
     return min(hi, -lo), np.array([1.0 if hi <= -lo else -1.0])
 
 
-def _hull(P, scale):
-    """ConvexHull of full-dimensional points P (M, d); fast options in high dimensions."""
+class HullError(QhullError):
+    """No qhull option set gave a certified exact hull (counted as a failed evaluation)."""
+
+
+@dataclass(frozen=True)
+class _Hull:
+    """The parts of a hull that ε needs (qhull's ``ConvexHull`` or a certified rebuild)."""
+
+    equations: np.ndarray
+    simplices: np.ndarray
+    vertices: np.ndarray
+    volume: float
+
+
+def _slack(P, eq):
+    return P @ eq[:, :-1].T + eq[:, -1]                          # (M, F), ≤ 0 inside
+
+
+def _supporting(P, eq, tol):
+    """Every point on the inner side of every plane, and every plane touching the set."""
+    s = _slack(P, eq)
+    return s.max() <= tol and np.abs(s.max(axis=0)).max() <= tol
+
+
+def closed_surface(simplices) -> bool:
+    """Whether simplicial facets (F, d) form a closed surface: every ridge (d−1 of a facet's
+    vertices) belongs to exactly two facets."""
+    F, d = simplices.shape
+    if F == 0:
+        return False
+    keep = ~np.eye(d, dtype=bool)
+    ridges = np.sort(np.stack([simplices[:, k] for k in keep], axis=1), axis=2)
+    _, counts = np.unique(ridges.reshape(-1, d - 1), axis=0, return_counts=True)
+    return bool(np.all(counts == 2))
+
+
+def _planes_through(P, simplices):
+    """Unit outward planes (F, d+1) through each simplex's vertices of the original points."""
+    c = P.mean(axis=0)
+    V = P[simplices]                                             # (F, d, d)
+    E = V[:, 1:] - V[:, :1]                                      # (F, d−1, d)
+    _, _, Vt = np.linalg.svd(E, full_matrices=True)
+    n = Vt[:, -1]                                                # (F, d) null vector
+    off = -np.einsum("fi,fi->f", n, V[:, 0])
+    flip = n @ c + off > 0
+    n[flip], off[flip] = -n[flip], -off[flip]
+    return np.column_stack([n, off])
+
+
+def _simplex_volume(P, simplices):
+    c = P.mean(axis=0)
+    V = P[simplices] - c
+    fact = float(np.prod(np.arange(1, P.shape[1] + 1)))
+    return float(np.abs(np.linalg.det(V)).sum() / fact)
+
+
+def _from_qhull(h):
+    return _Hull(h.equations, h.simplices, h.vertices, float(h.volume))
+
+
+def _whitened(P, options, tol):
+    """Hull of P in coordinates where the set is round (x' = (x − c) A); planes mapped back."""
+    c = P.mean(axis=0)
+    _, s, Vt = np.linalg.svd(P - c, full_matrices=False)
+    A = Vt.T / s
+    h = ConvexHull((P - c) @ A, qhull_options=options)
+    n = h.equations[:, :-1] @ A.T
+    off = h.equations[:, -1] - n @ c
+    norm = np.linalg.norm(n, axis=1)
+    eq = np.column_stack([n / norm[:, None], off / norm])
+    if not _supporting(P, eq, tol):
+        raise HullError("whitened hull not certified")
+    return _Hull(eq, h.simplices, h.vertices, _simplex_volume(P, h.simplices))
+
+
+def _joggled(P, tol):
+    """qhull's joggled triangulation (QJ), its planes recomputed through the original points.
+
+    Simplices that are flat in the original coordinates (coplanar cone rays) have no plane of
+    their own and zero area; they are kept in the closure test and their vertices must lie on
+    a certified plane. Accepted only as a closed surface whose planes all support the set.
+    """
+    h = ConvexHull(P, qhull_options="QJ Pp")
+    V = P[h.simplices]
+    sv = np.linalg.svd(V[:, 1:] - V[:, :1], compute_uv=False)
+    solid = sv[:, -1] > RANK_RTOL * sv[:, 0]
+    eq = _planes_through(P, h.simplices[solid])
+    verts = np.unique(h.simplices)
+    on = (_slack(P[verts], eq) >= -tol).any(axis=1).all() if len(eq) else False
+    if not (closed_surface(h.simplices) and on and _supporting(P, eq, tol)):
+        raise HullError("joggled hull not certified")
+    return _Hull(eq, h.simplices[solid], verts, _simplex_volume(P, h.simplices[solid]))
+
+
+def _hull(P, scale) -> _Hull:
+    """Certified exact hull of full-dimensional points P (M, d); raises :class:`HullError`."""
     if P.shape[1] >= FAST_OPTIONS_MIN_DIM:
         try:
             h = ConvexHull(P, qhull_options=FAST_OPTIONS)
-            eq = h.equations
-            if (P @ eq[:, :-1].T + eq[:, -1]).max() <= BOUNDARY_RTOL * scale:
-                return h
+            if _slack(P, h.equations).max() <= BOUNDARY_RTOL * scale:
+                return _from_qhull(h)
         except QhullError:
             pass
     try:
-        return ConvexHull(P, qhull_options=QHULL_OPTIONS)
+        return _from_qhull(ConvexHull(P, qhull_options=QHULL_OPTIONS))
     except QhullError:
         pass
     # Pyramids (many wrenches sharing one Fz plus the suction apex) make qhull's merged
     # base facet "wide"; allowing wide merges (Q12) is exact here — no joggle — and the
-    # result is accepted only if every point satisfies every facet inequality and every
-    # facet plane touches the set (so no facet lies outside and ε is not overestimated).
-    h = ConvexHull(P, qhull_options=WIDE_MERGE_OPTIONS)
-    s = P @ h.equations[:, :-1].T + h.equations[:, -1]
-    tol = 1e-9 * max(scale, 1e-300)
-    if s.max() > tol or np.abs(s.max(axis=0)).max() > tol:
-        raise QhullError(f"qhull could not build an exact hull of {P.shape[0]} points in "
-                         f"{P.shape[1]}-D, even allowing wide merges")
-    return h
+    # result is accepted only if certified (no facet outside, so ε is not overestimated).
+    tol = CERTIFY_RTOL * max(scale, 1e-300)
+    try:
+        h = ConvexHull(P, qhull_options=WIDE_MERGE_OPTIONS)
+        if _supporting(P, h.equations, tol):
+            return _from_qhull(h)
+    except QhullError:
+        pass
+    for route in (lambda: _whitened(P, QHULL_OPTIONS, tol),
+                  lambda: _whitened(P, WIDE_MERGE_OPTIONS, tol), lambda: _joggled(P, tol)):
+        try:
+            return route()
+        except (QhullError, np.linalg.LinAlgError):
+            continue
+    raise HullError(f"qhull could not build a certified exact hull of {P.shape[0]} points in "
+                    f"{P.shape[1]}-D with any option set")
+
+
+def min_norm_point(P, tol=1e-12, max_iter=None):
+    """Nearest point of conv(P) to the origin, P (M, d): (x (d,), weights λ (M,)).
+
+    Wolfe's algorithm (1976): a convex QP min ‖Σ λ_i p_i‖ over λ ≥ 0, Σλ = 1, solved by
+    affine minimisations on a growing/shrinking corral. The result is certified: x·p_i ≥
+    ‖x‖² − tol·max‖p‖² for every point (x is then the nearest point); otherwise HullError.
+    """
+    P = np.asarray(P, dtype=float)
+    M, _ = P.shape
+    n2 = np.einsum("ij,ij->i", P, P)
+    big = float(n2.max()) if M else 0.0
+    S, w = [int(np.argmin(n2))], np.array([1.0])
+    x = P[S[0]].copy()
+    for _ in range(max_iter or 50 * (M + 5)):
+        g = P @ x
+        j = int(np.argmin(g))
+        if x @ x - g[j] <= tol * big or j in S:
+            break
+        S.append(j)
+        w = np.append(w, 0.0)
+        S, w, x = _minor_cycles(P, S, w)
+    lam = np.zeros(M)
+    lam[S] = w
+    if (P @ x).min() < x @ x - 10 * tol * big:
+        raise HullError("minimum-norm point not certified")
+    return x, lam
+
+
+def _minor_cycles(P, S, w):
+    """Wolfe's minor cycles: move the corral's weights towards its affine minimiser."""
+    while True:
+        Q = P[S]
+        k = len(S)
+        K = np.zeros((k + 1, k + 1))
+        K[:k, :k] = Q @ Q.T
+        K[:k, k] = K[k, :k] = 1.0
+        rhs = np.zeros(k + 1)
+        rhs[k] = 1.0
+        a = np.linalg.lstsq(K, rhs, rcond=None)[0][:k]
+        if np.all(a > 1e-14):
+            return S, a, a @ Q
+        neg = a <= 1e-14
+        theta = np.min(w[neg] / (w[neg] - a[neg]))
+        w = w + theta * (a - w)
+        keep = w > 1e-14
+        S = [s for s, kp in zip(S, keep) if kp]
+        w = w[keep] / w[keep].sum()
+        if len(S) == 1:
+            return S, w, P[S[0]].copy()
+
+
+def _outside_distance(P):
+    """(dist(0, conv P), unit direction from the nearest point towards the origin)."""
+    x, _ = min_norm_point(P)
+    r = float(np.linalg.norm(x))
+    return r, (-x / r if r > 0 else x)
 
 
 def _snap(eps, scale):
@@ -153,7 +336,12 @@ def _snap(eps, scale):
 
 
 def hull_quality(W, axes=None) -> HullQuality:
-    """Hull, signed ε, failure direction and volume of conv(W[axes]) (eq. 2.17–2.18)."""
+    """Hull, signed ε, failure direction and volume of conv(W[axes]) (eq. 2.17–2.18).
+
+    For the origin outside, ε = −dist(0, hull) and the failure direction points from the
+    nearest hull point towards the origin (the hull's support in it is ε). Raises
+    :class:`HullError` when no exact hull can be certified.
+    """
     P = _points(W, axes)
     M, d = P.shape
     empty = np.empty((0, d))
@@ -174,24 +362,35 @@ def hull_quality(W, axes=None) -> HullQuality:
     hull = _hull(P, scale)
     normals, offsets = hull.equations[:, :-1], hull.equations[:, -1]
     f = int(np.argmin(-offsets))
-    return HullQuality(_snap(float(-offsets[f]), scale), normals[f].copy(), float(hull.volume),
-                       d, normals, offsets, hull.vertices, P, hull.simplices)
+    eps, direction = _snap(float(-offsets[f]), scale), normals[f].copy()
+    if eps < 0:
+        dist, direction = _outside_distance(P)
+        eps = _snap(-dist, scale)
+    return HullQuality(eps, direction, hull.volume, d, normals, offsets, hull.vertices, P,
+                       hull.simplices)
 
 
 def epsilon(W, axes=None) -> float:
     """Signed ε-metric of the wrench set W (6×M) in ``axes`` (None = 6-D), N.
 
     > 0 origin strictly inside (largest origin-centred inscribed ball radius); 0.0 for a
-    lower-dimensional set or the origin on the boundary; < 0 origin outside (minus the largest
-    facet-plane violation, see the module docstring).
+    lower-dimensional set or the origin on the boundary; < 0 origin outside: −dist(0, hull)
+    (see the module docstring). Raises :class:`HullError` if no exact hull can be certified.
     """
     return hull_quality(W, axes).epsilon
 
 
-def epsilon_batch(Ws, axes=None) -> np.ndarray:
+def _epsilon_full(P, scale):
+    e = _snap(-_hull(P, scale).equations[:, -1].max(), scale)
+    return _snap(-_outside_distance(P)[0], scale) if e < 0 else e
+
+
+def epsilon_batch(Ws, axes=None, failed=None) -> np.ndarray:
     """:func:`epsilon` for B wrench sets at once, Ws (B, 6, M) → (B,) N.
 
     The rank test runs batched; qhull runs per set (qhull has no batched interface).
+    failed : None (a set without a certified hull raises :class:`HullError`) or ``"nan"``
+        (its ε is NaN, so a sweep counts it as a failed candidate and goes on).
     """
     Ws = np.asarray(Ws, dtype=float)
     if Ws.ndim != 3 or Ws.shape[1] != 6:
@@ -205,14 +404,19 @@ def epsilon_batch(Ws, axes=None) -> np.ndarray:
     if M < d + 1:
         return out
     s = np.linalg.svd(P - P.mean(axis=1, keepdims=True), compute_uv=False)  # (B, d)
-    full = s[:, -1] > RANK_RTOL * s[:, 0]
+    full = (s[:, -1] > RANK_RTOL * s[:, 0]) & (s[:, 0] > _zero_spread(P))
     scale = np.abs(P).max(axis=(1, 2))
     if d == 1:
         lo, hi = P[:, :, 0].min(axis=1), P[:, :, 0].max(axis=1)
         e = np.minimum(hi, -lo)
         return np.where(full & (np.abs(e) > BOUNDARY_RTOL * scale), e, 0.0)
     for i in np.flatnonzero(full):
-        out[i] = _snap(-_hull(P[i], scale[i]).equations[:, -1].max(), scale[i])
+        try:
+            out[i] = _epsilon_full(P[i], scale[i])
+        except HullError:
+            if failed != "nan":
+                raise
+            out[i] = np.nan
     return out
 
 
@@ -222,8 +426,6 @@ def origin_in_hull(W, axes=None) -> bool:
     Feasibility of λ ≥ 0, Σλ = 1, W[axes] λ = 0 — independent of qhull, so it cross-checks
     the sign of :func:`epsilon` (ε < 0 ⇔ not contained; boundary points count as contained).
     """
-    from scipy.optimize import linprog
-
     P = _points(W, axes).T                                   # (d, M)
     d, M = P.shape
     A = np.vstack([P, np.ones((1, M))])
@@ -231,3 +433,37 @@ def origin_in_hull(W, axes=None) -> bool:
     res = linprog(np.zeros(M), A_eq=A, b_eq=b, bounds=(0, None), method="highs")
     return bool(res.status == 0)
 
+
+
+def hull_vertex_columns(W) -> np.ndarray:
+    """The columns of W (d, M) that are vertices of conv(W), in their original order.
+
+    Works in the set's own affine hull (so flat intermediate sets, e.g. one friction cone
+    with the zero force in 6-D, are fine). Used to keep L∞ Minkowski sums small:
+    hull(A ⊕ B) = hull(vert A ⊕ vert B).
+    """
+    W = np.asarray(W, dtype=float)
+    P = W.T
+    M = P.shape[0]
+    if M <= 2:
+        return W
+    c = P.mean(axis=0)
+    _, s, Vt = np.linalg.svd(P - c, full_matrices=False)
+    if s[0] <= _zero_spread(P):
+        return W[:, :1]
+    rank = int(np.count_nonzero(s > RANK_RTOL * s[0]))
+    Q = (P - c) @ Vt[:rank].T
+    if rank == 1:
+        keep = np.unique([int(Q[:, 0].argmin()), int(Q[:, 0].argmax())])
+    elif M <= rank + 1:
+        return W
+    else:
+        keep = np.sort(_vertex_hull(Q).vertices)
+    return W[:, keep]
+
+
+def _vertex_hull(Q):
+    try:
+        return ConvexHull(Q, qhull_options="Qt Q0" if Q.shape[1] >= FAST_OPTIONS_MIN_DIM else "Qt")
+    except QhullError:
+        return ConvexHull(Q, qhull_options="Qt")
