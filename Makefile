@@ -1,5 +1,6 @@
 # gam compendium pipeline. `make help` lists the targets.
-#   make all   — create .venv if needed, execute every notebook with papermill, collate the ledger
+#   make all   — create .venv if needed, execute every notebook with papermill, collate the
+#                ledger, build the HTML book (results/book/index.html)
 #   make test  — create .venv if needed, run pytest (which also executes every notebook)
 SHELL := /bin/bash
 .DEFAULT_GOAL := all
@@ -11,9 +12,22 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.gam-installed
 
 NOTEBOOKS := $(sort $(wildcard notebooks/[0-9][0-9]_*.ipynb))
+STEMS     := $(basename $(notdir $(NOTEBOOKS)))
 EXECUTED  := $(patsubst notebooks/%,results/notebooks/%,$(NOTEBOOKS))
 GAM_SRC   := $(shell find gam -name '*.py' -not -path '*/__pycache__/*')
-DATA      := $(shell find data -type f -not -name '*.md')
+BOOK_SRC  := $(shell find book -type f -not -path '*/__pycache__/*')
+# The READMEs the book's data-format pages include.
+DATA_DOCS := data/README.md data/grasps/README.md data/machines/README.md
+
+# What each notebook reads from data/ (files or directories). A notebook missing from this
+# table depends on all of data/, so a new notebook is always correct, if rerun too often.
+DATA_01_workspace_wrench_matrix := data/grasps data/thesis_values
+DATA_02_grasp_wrench_space      := data/grasps data/thesis_values
+DATA_03_plate_shear             := data/thesis_values
+DATA_04_pull_tests              := data/trials/pull.csv data/grasps data/thesis_values
+DATA_05_placement               := data/trials/placement.csv data/thesis_values
+DATA_06_machine_emulator        := data/gcode data/machines data/grasps data/trials/placement.csv data/thesis_values
+data_files = $(shell find $(or $(DATA_$(1)),data) -type f -not -name '*.md')
 
 # Reproducibility of figures and hashes; no display needed.
 export MPLBACKEND := Agg
@@ -21,13 +35,15 @@ export SOURCE_DATE_EPOCH := 0
 export PYTHONHASHSEED := 0
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
-.PHONY: all test help clean distclean venv benchmarks notebooks ledger
+.PHONY: all test help clean distclean venv benchmarks notebooks ledger book
 
-all: notebooks ledger ## regenerate every figure, table and the ledger
+all: notebooks ledger book ## regenerate every figure, table, the ledger, then the book
 
 notebooks: $(EXECUTED)
 
 ledger: results/ledger.csv
+
+book: results/book/index.html ## build the HTML book from results/notebooks (no re-execution)
 
 help: ## list the targets
 	@grep -E '^[a-z][a-zA-Z_-]*:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 14
@@ -42,25 +58,53 @@ $(STAMP): environment.txt pyproject.toml
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
 	@touch $@
 
+# Each notebook depends on the gam sources it imports (transitively, read from the code by
+# mk/nbdeps.py) — regenerated when a notebook or a gam source changes.
+build/notebook-deps.mk: mk/nbdeps.py $(NOTEBOOKS) $(GAM_SRC)
+	@mkdir -p $(@D)
+	@$(PYTHON) mk/nbdeps.py $(NOTEBOOKS) > $@
+-include build/notebook-deps.mk
+
+# ... and on the data it reads (table above).
+$(foreach s,$(STEMS),$(eval results/notebooks/$(s).ipynb: $(call data_files,$(s))))
+
+# Every run lists the files it wrote in results/notebooks/NN.outputs; an executed notebook
+# depends on them, and a missing one (deleted figure or table) has an empty rule, so the
+# notebook that wrote it reruns.
+outputs_of = $(if $(wildcard results/notebooks/$(1).outputs),$(strip $(file < results/notebooks/$(1).outputs)))
+$(foreach s,$(STEMS),$(eval results/notebooks/$(s).ipynb: $(call outputs_of,$(s))))
+OUTPUTS := $(sort $(foreach s,$(STEMS),$(call outputs_of,$(s))))
+$(if $(OUTPUTS),$(eval $(OUTPUTS): ;))
+
 # One rule for every notebook: papermill runs it top to bottom from notebooks/ with its
 # default parameters; a failing cell stops make, papermill prints the cell's error, and
 # .DELETE_ON_ERROR removes the half-executed output.
-results/notebooks/%.ipynb: notebooks/%.ipynb $(STAMP) $(GAM_SRC) $(DATA)
-	@mkdir -p $(@D)
+results/notebooks/%.ipynb: notebooks/%.ipynb $(STAMP)
+	@mkdir -p $(@D) results/figures results/tables results/ledger
+	@touch results/notebooks/.$*.started
 	@echo "papermill $< -> $@"
 	@$(BIN)/papermill --cwd notebooks --kernel python3 --no-progress-bar --log-level WARNING $< $@
+	@find results/figures results/tables results/ledger -type f -newer results/notebooks/.$*.started \
+	  | sort > results/notebooks/$*.outputs
+	@rm -f results/notebooks/.$*.started
+	@touch $@
 
 results/ledger.csv results/ledger.md &: $(EXECUTED)
 	$(BIN)/python -m gam ledger collate results
 
-test: $(STAMP) ## run the tests (executes every notebook through papermill)
+results/book/index.html: $(EXECUTED) results/ledger.csv $(BOOK_SRC) $(DATA_DOCS) $(STAMP)
+	@echo "book -> results/book/index.html"
+	@$(BIN)/python book/build.py --results results --out results/book --stage build/book-src
+	@touch $@
+
+test: $(STAMP) ## run the tests (executes every notebook through papermill, opens the book in Chromium)
 	$(BIN)/python -m pytest
 
 benchmarks: $(STAMP) ## run the benchmark scripts (figures quoted in README.md)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
 
-clean: ## remove executed notebooks and figures (committed tables and ledger stay)
-	rm -rf results/notebooks results/figures
+clean: ## remove executed notebooks, figures and the book (committed tables and ledger stay)
+	rm -rf results/notebooks results/figures results/book build
 
 distclean: clean ## also remove the virtual environment
 	rm -rf $(VENV) *.egg-info

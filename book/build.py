@@ -1,0 +1,219 @@
+"""Build the compendium's HTML book from executed notebooks, without re-executing them.
+
+    python book/build.py [--results results] [--out results/book] [--stage build/book-src]
+                         [--linkcheck]
+
+The Sphinx source tree is assembled in ``--stage`` (never in ``book/``, so that several builds
+can run at once): the pages of ``book/`` as they are, every executed notebook
+``<results>/notebooks/NN_*.ipynb`` (new notebooks are picked up by the glob toctree), the
+data-format pages as MyST ``include`` directives of the READMEs in ``data/`` (their text is
+read at build time, never copied), and the reproduction ledger page generated from
+``<results>/ledger.csv``. The build runs with ``-W --keep-going``: any Sphinx warning (a
+broken cross-reference, a missing image) fails it. ``--linkcheck`` also runs Sphinx' link
+checker on local links only (nothing is fetched from the network).
+"""
+
+from __future__ import annotations
+
+import argparse
+import html
+import os
+import re
+import shutil
+import sys
+from pathlib import Path
+
+import pandas as pd
+from sphinx.cmd.build import build_main
+
+BOOK = Path(__file__).resolve().parent
+ROOT = BOOK.parent
+NOTEBOOK_GLOB = "[0-9][0-9]_*.ipynb"
+
+#: Data-format pages: page name -> (README, title used in the page list).
+FORMAT_PAGES = {
+    "grasps": ROOT / "data" / "grasps" / "README.md",
+    "data": ROOT / "data" / "README.md",
+    "machines": ROOT / "data" / "machines" / "README.md",
+}
+
+#: Status -> (CSS class, what it means); the order is the legend's.
+STATUSES = {
+    "reproduced": ("ok", "the computed value matches the thesis within the tolerance"),
+    "rounding": ("ok", "matches after the thesis' own rounding or truncation"),
+    "fitted": ("warn", "matched only by fitting parameters the thesis does not publish"),
+    "differs-explained": ("warn", "differs from the thesis; the note says why"),
+    "not-reproducible": ("bad", "cannot be reproduced from what the thesis publishes"),
+    "other-inputs": ("info", "computed on inputs that are not the thesis'; not scored"),
+}
+
+_CHAPTER = re.compile(r"(?<![\w.])(A|\d+)\.\d")
+
+
+def chapter_of(section: str) -> str:
+    """The thesis chapter a ledger section belongs to: "Table 3.2" -> "Chapter 3",
+    "A.2 step 6" -> "Appendix A", anything else -> "other"."""
+    m = _CHAPTER.search(str(section))
+    if not m:
+        return "other"
+    return "Appendix A" if m.group(1) == "A" else f"Chapter {m.group(1)}"
+
+
+def _cell(text) -> str:
+    return "" if pd.isna(text) else html.escape(str(text))
+
+
+def _row(r, notebooks: set[str]) -> str:
+    status = str(r["status"])
+    css = STATUSES.get(status, ("info", ""))[0]
+    src = str(r.get("source", ""))
+    link = (f'<a href="notebooks/{html.escape(src)}.html">{html.escape(src)}</a>'
+            if src in notebooks else _cell(src))
+    cells = [_cell(r["id"]), _cell(r["section"]), _cell(r["quantity"]), _cell(r["unit"]),
+             _cell(r["thesis_value"]), _cell(r["computed_value"]), _cell(r["tolerance"]),
+             f'<span class="status {css}">{html.escape(status)}</span>', _cell(r["note"]), link]
+    return (f'<tr data-chapter="{html.escape(chapter_of(r["section"]))}" '
+            f'data-status="{html.escape(status)}">'
+            + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+
+
+def _options(values) -> str:
+    return "".join(f'<option value="{html.escape(v)}">{html.escape(v)}</option>' for v in values)
+
+
+def ledger_page(ledger: pd.DataFrame, notebooks: set[str]) -> str:
+    """The ledger as a MyST page: a status legend, chapter/status filters (inline JS, no
+    downloads) and one table row per ledger row, linked to the notebook page that wrote it."""
+    if "source" not in ledger:
+        ledger = ledger.assign(source="")
+    chapters = sorted({chapter_of(s) for s in ledger["section"]},
+                      key=lambda c: (c.startswith("Appendix"), c == "other", c))
+    statuses = [s for s in STATUSES if s in set(ledger["status"])]
+    statuses += sorted(set(ledger["status"]) - set(statuses))
+    counts = ledger["status"].value_counts()
+    legend = "".join(f'<li><span class="status {STATUSES.get(s, ("info", ""))[0]}">{s}</span> '
+                     f'({counts[s]}) — {html.escape(STATUSES.get(s, ("", ""))[1])}</li>'
+                     for s in statuses)
+    head = ["id", "section", "quantity", "unit", "thesis", "computed", "tolerance", "status",
+            "note", "notebook"]
+    rows = "\n".join(_row(r, notebooks) for _, r in ledger.iterrows())
+    return LEDGER_TEMPLATE.format(
+        n=len(ledger), legend=legend, chapters=_options(chapters), statuses=_options(statuses),
+        head="".join(f"<th>{h}</th>" for h in head), rows=rows)
+
+
+LEDGER_TEMPLATE = """\
+# Reproduction ledger
+
+One row per numeric claim of the thesis ({n} rows, generated from `results/ledger.csv` when the
+book was built): the thesis value, the value the compendium computes, the tolerance, and a
+status. The thesis' numbers come from `data/thesis_values/*.csv`; each row links to the
+notebook that computed it.
+
+```{{raw}} html
+<ul class="ledger-legend">{legend}</ul>
+<form class="ledger-filter" onsubmit="return false">
+  <label>chapter <select id="ledger-chapter"><option value="">all</option>{chapters}</select></label>
+  <label>status <select id="ledger-status"><option value="">all</option>{statuses}</select></label>
+  <label>search <input id="ledger-text" type="search" placeholder="id, quantity, note"></label>
+  <span id="ledger-count"></span>
+</form>
+<div class="ledger-wrap">
+<table id="ledger" class="ledger">
+<thead><tr>{head}</tr></thead>
+<tbody>
+{rows}
+</tbody>
+</table>
+</div>
+<script>
+(function () {{
+  var rows = Array.prototype.slice.call(document.querySelectorAll("#ledger tbody tr"));
+  var ch = document.getElementById("ledger-chapter"), st = document.getElementById("ledger-status"),
+      tx = document.getElementById("ledger-text"), out = document.getElementById("ledger-count");
+  function apply() {{
+    var q = tx.value.toLowerCase(), shown = 0;
+    rows.forEach(function (r) {{
+      var ok = (!ch.value || r.dataset.chapter === ch.value) &&
+               (!st.value || r.dataset.status === st.value) &&
+               (!q || r.textContent.toLowerCase().indexOf(q) >= 0);
+      r.style.display = ok ? "" : "none";
+      if (ok) shown += 1;
+    }});
+    out.textContent = shown + " of " + rows.length + " rows";
+  }}
+  [ch, st, tx].forEach(function (e) {{ e.addEventListener("input", apply); }});
+  apply();
+}})();
+</script>
+```
+"""
+
+
+def ledger_summary(ledger: pd.DataFrame) -> str:
+    """One sentence counting the ledger's rows per status, linked to the ledger page."""
+    counts = ledger["status"].value_counts()
+    order = [s for s in STATUSES if s in counts] + sorted(set(counts.index) - set(STATUSES))
+    parts = ", ".join(f"{counts[s]} {s}" for s in order)
+    return (f"The [reproduction ledger](ledger.md) has {len(ledger)} rows, one per numeric claim "
+            f"of the thesis: {parts}.\n")
+
+
+def format_page(readme: Path, stage_page: Path) -> str:
+    """A page that includes ``readme`` at build time (its text is never copied)."""
+    rel = os.path.relpath(readme, stage_page.parent)
+    return f"```{{include}} {rel}\n```\n"
+
+
+def stage(results: Path, stage_dir: Path) -> list[Path]:
+    """Assemble the Sphinx source tree in ``stage_dir``; returns the notebooks staged."""
+    if stage_dir.exists():
+        shutil.rmtree(stage_dir)
+    shutil.copytree(BOOK, stage_dir, ignore=shutil.ignore_patterns("build.py", "__pycache__"))
+    nb_dir = stage_dir / "notebooks"
+    nb_dir.mkdir(exist_ok=True)
+    notebooks = sorted((results / "notebooks").glob(NOTEBOOK_GLOB))
+    for nb in notebooks:
+        shutil.copy2(nb, nb_dir / nb.name)
+    for name, readme in FORMAT_PAGES.items():
+        page = stage_dir / "formats" / f"{name}.md"
+        page.parent.mkdir(exist_ok=True)
+        page.write_text(format_page(readme, page), encoding="utf-8")
+    ledger = pd.read_csv(results / "ledger.csv", dtype=str, keep_default_na=False)
+    (stage_dir / "ledger.md").write_text(
+        ledger_page(ledger, {nb.stem for nb in notebooks}), encoding="utf-8")
+    (stage_dir / "_ledger_summary.md").write_text(ledger_summary(ledger), encoding="utf-8")
+    return notebooks
+
+
+def build(results: Path, out: Path, stage_dir: Path, linkcheck: bool = False,
+          quiet: bool = True) -> int:
+    """Stage and build; returns Sphinx' exit status (0 when there was no warning)."""
+    notebooks = stage(results, stage_dir)
+    if not notebooks:
+        print(f"book: no executed notebooks in {results / 'notebooks'}; run `make notebooks`",
+              file=sys.stderr)
+        return 2
+    common = ["-W", "--keep-going", "-j", "1"] + (["-q"] if quiet else [])
+    status = build_main(["-b", "html", "-d", str(stage_dir / ".doctrees"), *common,
+                         str(stage_dir), str(out)])
+    if status == 0 and linkcheck:
+        status = build_main(["-b", "linkcheck", "-d", str(stage_dir / ".doctrees"), *common,
+                             str(stage_dir), str(stage_dir / ".linkcheck")])
+    return status
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--results", type=Path, default=ROOT / "results")
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / "book")
+    ap.add_argument("--stage", type=Path, default=ROOT / "build" / "book-src")
+    ap.add_argument("--linkcheck", action="store_true")
+    ap.add_argument("--verbose", action="store_true")
+    a = ap.parse_args(argv)
+    return build(a.results.resolve(), a.out.resolve(), a.stage.resolve(), a.linkcheck,
+                 quiet=not a.verbose)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
