@@ -78,3 +78,47 @@ def test_bad_arguments_exit_2(capsys, argv):
     err = capsys.readouterr().err
     assert rc == 2
     assert "Traceback" not in err and err.strip()
+
+
+def test_load_gives_units_textbook_values(capsys):
+    # simply supported square, 0.75 N over 5 × 5 mm: q = 0.03 N/mm², q a = 0.15 N/mm;
+    # T&WK Table 8: Qx max = 0.338 q a = 0.0507 N/mm, τ = 3Q/(2t) = 152 kPa at t = 0.5 mm;
+    # w = 0.00406 q a⁴/D
+    for load in (["--q", "0.03"], ["--total-load", "0.75"]):
+        rc, out, _ = run(capsys, "--edges", "SSSS", "--json", *load)
+        assert rc == 0
+        res = json.loads(out)
+        d = res["dimensional"]
+        assert d["load"]["q_N_per_mm2"] == pytest.approx(0.03)
+        assert d["load"]["qa_N_per_mm"] == pytest.approx(0.15)
+        assert d["load"]["total_N"] == pytest.approx(0.75)
+        assert d["Qx_max_N_per_mm"] == pytest.approx(0.338 * 0.15, rel=5e-3)
+        assert d["tau_Qx_max_kPa"] == pytest.approx(1.5 * 0.338 * 0.15 / 0.5 * 1e3, rel=5e-3)
+        D = 169e9 * 0.5e-3 ** 3 / (12 * (1 - 0.3 ** 2))
+        assert d["w_max_um"] == pytest.approx(0.00406 * 0.03e6 * 5e-3 ** 4 / D * 1e6, rel=5e-3)
+        assert res["Qx_max"] == pytest.approx(0.338, rel=5e-3)       # coefficients unchanged
+    rc, out, _ = run(capsys, "--edges", "SSSS", "--total-load", "0.75")
+    assert "N/mm" in out and "kPa" in out and "total 0.75 N" in out
+
+
+def test_round_off_is_zero_and_singular_points_named(capsys):
+    # a clamped-free plate has no corner force (no supported edge ends at a free corner twist):
+    # its round-off of ~1e-16 must print as 0
+    rc, out, _ = run(capsys, "--edges", "CCFF", "--mesh", "8", "--json")
+    res = json.loads(out)
+    assert res["corner_reaction"] == 0.0
+    # Q is singular at the four clamped-free corners
+    pts = sorted(map(tuple, res["singular_points"]["Qy_max"]))
+    assert pts == [(0.0, 0.0), (0.0, 5.0), (5.0, 0.0), (5.0, 5.0)]
+    rc, out, _ = run(capsys, "--edges", "CCFF", "--mesh", "8")
+    assert "singular at (0, 0), (5, 0), (0, 5), (5, 5) mm" in out
+
+
+@pytest.mark.parametrize("argv", [["--q", "0"], ["--total-load", "nan"],
+                                  ["--q", "1", "--total-load", "1"]])
+def test_bad_load_exit_2(capsys, argv):
+    try:
+        rc = main(["plate", *argv])
+    except SystemExit as exc:
+        rc = exc.code
+    assert rc == 2 and "Traceback" not in capsys.readouterr().err

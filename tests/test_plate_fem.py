@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from gam.errors import InputError
-from gam.plate import Plate, analyse, fem, levy, refinement_study
+from gam.plate import Plate, fem, levy, plate_maxima, refinement_study
 from gam.plate.series import edge_reaction_total
 
 SQUARE = dict(a=1.0, b=1.0, t=0.05, E=1e6, q=1.0)
@@ -123,8 +123,8 @@ def test_clamped_free_corner_is_singular_moments_are_not():
     assert set(st.singular_points["Qy"]) == {0, 1, 2, 3}
 
 
-def test_analyse_reports_null_for_singular():
-    res = analyse(Plate(**SQUARE, nu=0.3, edges="FFFF", points=CORNERS), mesh=8)
+def test_plate_maxima_reports_null_for_singular():
+    res = plate_maxima(Plate(**SQUARE, nu=0.3, edges="FFFF", points=CORNERS), mesh=8)
     assert res["Qx_max"] is None and "Qx_max" in res["singular"]
     assert res["w_max"] is not None and res["corner_reaction"] == pytest.approx(0.25)
     assert res["far"]["Qx_max"] > 0
@@ -133,3 +133,27 @@ def test_analyse_reports_null_for_singular():
 def test_bad_mesh():
     with pytest.raises(InputError):
         fem(Plate(**SQUARE), mesh=1)
+
+
+def test_scaled_argyris_equals_stock_element_near_the_origin():
+    # gam.plate.fem.ElementTriArgyris3 carries a modified copy of scikit-fem's private
+    # ElementGlobal._eval_dofs. On a mesh of O(1) elements at the origin the stock global
+    # monomials are accurate too, so the two elements must give the same basis functions and
+    # derivatives up to the third; an upgrade of scikit-fem that changes the DOF functionals,
+    # their order or the power basis fails here.
+    from skfem import Basis, ElementTriArgyris, MeshTri
+
+    from gam.plate.fem import _argyris3
+
+    class Stock3(ElementTriArgyris):
+        derivatives = 3
+
+    m = MeshTri.init_symmetric().refined(1)            # the unit square, 32 triangles
+    ours, stock = Basis(m, _argyris3(), intorder=4), Basis(m, Stock3(), intorder=4)
+    assert ours.N == stock.N
+    for i in range(ours.Nbfun):
+        a, b = ours.basis[i][0], stock.basis[i][0]
+        for name, u, v in (("value", np.asarray(a), np.asarray(b)), ("grad", a.grad, b.grad),
+                           ("hess", a.hess, b.hess), ("grad3", a.grad3, b.grad3)):
+            np.testing.assert_allclose(u, v, rtol=0, atol=1e-7 * max(1.0, np.abs(v).max()),
+                                       err_msg=f"basis {i}, {name}")

@@ -1,23 +1,35 @@
 """``gam plate``: Kirchhoff plate under uniform load, any edges and point supports (§3.4–3.5).
 
     gam plate --size A B --nu NU --edges XXXX [--points corners | x:y,x:y,...]
-              [--method auto|series|fem] [--mesh N] [--thickness T] [--json]
+              [--method auto|series|fem] [--mesh N] [--thickness T]
+              [--q N_PER_MM2 | --total-load N] [--json]
 
 Sizes, thickness and point coordinates are in millimetres, points measured from the corner
 (x, y) = (0, 0); edges are four letters S/C/F for x = 0, x = a, y = 0, y = b. Results are
 dimensionless (a = the side along x): w D/(q a⁴), M/(q a²), Q/(q a), V/(q a), R/(q a²), maxima
 of absolute values over the plate. A quantity that grows without bound under mesh refinement
-(next to a point support, at a clamped–free corner) is null and listed under "singular".
+(next to a point support, at a clamped–free corner) is null and listed under "singular", with
+the points where it is singular under "singular_points" (mm). With a load (``--q`` in N/mm² or
+``--total-load`` in N spread over the plate) the results are also given in units: shear forces in
+N/mm, shear stresses τ = 3Q/(2t) in kPa, moments in N·mm/mm, reactions in N, deflection in µm.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 
 from ..errors import InputError
-from ..io import to_json
-
 from ..facts import MM
+from ..io import to_json
+from ..plate import Plate, dimensional, plate_maxima
+
+#: key -> label of the text output, coefficient and (with a load) unit
+_LABELS = {"w_max": ("w D/(q a^4)", "um"), "Mx_max": ("Mx/(q a^2)", "N mm/mm"),
+           "My_max": ("My/(q a^2)", "N mm/mm"), "Qx_max": ("Qx/(q a)", "N/mm"),
+           "Qy_max": ("Qy/(q a)", "N/mm"), "Vx_max": ("Vx/(q a)", "N/mm"),
+           "Vy_max": ("Vy/(q a)", "N/mm"), "corner_reaction": ("R_corner/(q a^2)", "N")}
+_UNIT_KEY = {"um": "um", "N mm/mm": "N", "N/mm": "N_per_mm", "N": "N"}
 
 
 def _points(text: str | None, a: float, b: float) -> tuple:
@@ -58,39 +70,83 @@ def register(sub) -> None:
                    "there are no points, else finite elements")
     p.add_argument("--mesh", type=int, default=16,
                    help="finite-element mesh density (cells per side); default 16")
+    load = p.add_mutually_exclusive_group()
+    load.add_argument("--q", type=float, default=None, metavar="N_PER_MM2",
+                      help="uniform load, N/mm²: also report N/mm, kPa, N and µm")
+    load.add_argument("--total-load", type=float, default=None, metavar="N",
+                      help="total force spread uniformly over the plate, N (q = N/(a b))")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
-    from ..plate import Plate, analyse
+def _load(args, a: float, b: float) -> float | None:
+    """The uniform load in Pa from --q or --total-load, or None without a load."""
+    for value, name, q in ((args.q, "--q", lambda v: v * 1e6),
+                           (args.total_load, "--total-load", lambda v: v / (a * b))):
+        if value is not None:
+            if not (math.isfinite(value) and value != 0):
+                raise InputError(f"must be a finite non-zero number, got {value}", field=name)
+            return q(value)
+    return None
 
+
+def _points_text(points) -> str:
+    return ", ".join(f"({x:g}, {y:g})" for x, y in points)
+
+
+def _line(key: str, res: dict, dim: dict | None) -> str:
+    label, unit = _LABELS[key]
+    v = res[key]
+    if v is None:
+        far = res["far"][key]
+        where = _points_text(res["singular_points"].get(key, []))
+        text = (f"  max |{label:<17}| singular at {where} mm (max ~ h^-{res['rates'][key]:.2f}); "
+                f"{far:.5g} at >= {res['far_radius_mm']:g} mm from there")
+        if dim is not None:
+            text += f" = {dim['far'][f'{key}_{_UNIT_KEY[unit]}']:.5g} {unit}"
+        return text
+    text = f"  max |{label:<17}| {v:.5g}"
+    if dim is not None:
+        text += f"  = {dim[f'{key}_{_UNIT_KEY[unit]}']:.5g} {unit}"
+        if f"tau_{key}_kPa" in dim:
+            text += f", tau = {dim[f'tau_{key}_kPa']:.5g} kPa"
+    return text
+
+
+def _text(plate: Plate, res: dict, dim: dict | None) -> list[str]:
+    lines = [f"plate {plate.a / MM:g} x {plate.b / MM:g} mm, nu = {plate.nu:g}, edges "
+             f"{plate.edges} (x=0, x=a, y=0, y=b), {len(plate.points)} point support(s), "
+             f"method {res['method']}"]
+    if dim is not None:
+        ld = dim["load"]
+        lines.append(f"  load q = {ld['q_N_per_mm2']:.5g} N/mm^2 = {ld['q_kPa']:.5g} kPa, "
+                     f"q a = {ld['qa_N_per_mm']:.5g} N/mm, total {ld['total_N']:.5g} N")
+    lines += [_line(key, res, dim) for key in _LABELS]
+    mid = f"  edge-midpoint shear Q/(q a)  {res['edge_mid_shear']:.5g}"
+    if dim is not None:
+        mid += (f"  = {dim['edge_mid_shear_N_per_mm']:.5g} N/mm, "
+                f"tau = {dim['tau_edge_mid_shear_kPa']:.5g} kPa")
+    lines.append(mid)
+    if res["point_reactions"]:
+        lines.append("  point reactions R/(q a^2)   "
+                     + " ".join(f"{r:.5g}" for r in res["point_reactions"]))
+    lines.append(f"  sum of reactions / (q a b)   {res['equilibrium']:.6f}")
+    return lines
+
+
+def run(args) -> int:
     a, b = (float(v) * MM for v in args.size)
     if not (a > 0 and b > 0):
         raise InputError(f"--size must be two positive lengths (mm), got {args.size}",
                          field="--size")
+    q = _load(args, a, b)
     plate = Plate(a=a, b=b, t=float(args.thickness) * MM, nu=float(args.nu),
-                  edges=str(args.edges), points=_points(args.points, a, b), q=1.0)
-    res = analyse(plate, method=args.method, mesh=args.mesh)
+                  edges=str(args.edges), points=_points(args.points, a, b),
+                  q=1.0 if q is None else q)
+    res = plate_maxima(plate, method=args.method, mesh=args.mesh)
+    dim = None if q is None else dimensional(res, plate)
     if args.json:
-        print(to_json(res))
+        print(to_json(res if dim is None else {**res, "dimensional": dim}))
         return 0
-    print(f"plate {a / MM:g} x {b / MM:g} mm, nu = {plate.nu:g}, edges {plate.edges} "
-          f"(x=0, x=a, y=0, y=b), {len(plate.points)} point support(s), method {res['method']}")
-    labels = {"w_max": "w D/(q a^4)", "Mx_max": "Mx/(q a^2)", "My_max": "My/(q a^2)",
-              "Qx_max": "Qx/(q a)", "Qy_max": "Qy/(q a)", "Vx_max": "Vx/(q a)",
-              "Vy_max": "Vy/(q a)", "corner_reaction": "R_corner/(q a^2)"}
-    for key, label in labels.items():
-        v = res[key]
-        if v is None:
-            far = res["far"][key]
-            print(f"  max |{label:<17}| singular (max ~ h^-{res['rates'][key]:.2f}); "
-                  f"{far:.5g} at >= {res['far_radius_mm']:g} mm from the singular point(s)")
-        else:
-            print(f"  max |{label:<17}| {v:.5g}")
-    print(f"  edge-midpoint shear Q/(q a)  {res['edge_mid_shear']:.5g}")
-    if res["point_reactions"]:
-        print("  point reactions R/(q a^2)   " +
-              " ".join(f"{r:.5g}" for r in res["point_reactions"]))
-    print(f"  sum of reactions / (q a b)   {res['equilibrium']:.6f}")
+    print("\n".join(_text(plate, res, dim)))
     return 0

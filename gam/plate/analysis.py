@@ -1,61 +1,47 @@
-"""One-call plate analysis (series or FEM, with singularity detection), and the thesis grasps.
+"""One-call plate analysis (series or FEM, with singularity detection) and Table 3.4.
 
-``analyse`` is what the CLI prints: the dimensionless maxima, with singular quantities
-replaced by ``None`` and listed, their growth rates, and finite substitutes.
-
-``grasp_plate`` turns a grasp name and a *reading* of Table 3.3 into a :class:`Plate`.
-Table 3.3 and the text of §3.4 disagree:
-
-=========== ============================================ ===========================================
-grasp       Table 3.3 ("table")                           §3.4 text ("text")
-=========== ============================================ ===========================================
-surface     w = ∂w/∂x = 0 at x = ±a, free at y = ±b: CCFF  "simply supported": SSSS
-three_point same as surface: CCFF                         "clamped along two edges, the remaining
-                                                          edges free": CCFF
-four_point  w = 0 at the corners, free edges: FFFF + 4 pts "simply supported at the corner points": same
-=========== ============================================ ===========================================
-
-(edges in the order x = 0, x = a, y = 0, y = b). The table's ±a is read as the plate's
-half-width in a centred frame; the plate is the whole chip either way.
+:func:`plate_maxima` is what ``gam plate`` prints: the dimensionless maxima, with singular
+quantities replaced by ``None`` and listed with the points where they are singular, their growth
+rates, and finite substitutes; :func:`dimensional` turns them into N/mm, kPa, N and µm for a
+given load. :func:`shear_table` recomputes Table 3.4 for any set of plates (the grasps' plate
+models come from :mod:`gam.plate.grasps`).
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
+import pandas as pd
 
 from ..errors import InputError
-from ..facts import THESIS_GRIPPERS as GRIPPERS
 from .model import Plate, PlateSolution
 from .series import levy
 from .singular import QUANTITIES, RefinementStudy, refinement_study
 
-GRASPS = GRIPPERS
-READINGS = ("table", "text")
-_EDGES = {("surface", "table"): "CCFF", ("surface", "text"): "SSSS",
-          ("three_point", "table"): "CCFF", ("three_point", "text"): "CCFF",
-          ("four_point", "table"): "FFFF", ("four_point", "text"): "FFFF"}
 SUMMARY_KEYS = ("w_max", "Mx_max", "My_max", "Qx_max", "Qy_max", "Vx_max", "Vy_max",
                 "corner_reaction")
-
-
-def grasp_plate(grasp: str, reading: str = "table", **plate_kw) -> Plate:
-    """The plate model of ``grasp`` under ``reading`` ('table' or 'text') of Table 3.3 / §3.4.
-
-    ``plate_kw`` (a, b, t, E, nu, q) default to the thesis chip (see :class:`Plate`).
-    """
-    if grasp not in GRASPS:
-        raise InputError(f"unknown grasp {grasp!r}; expected one of {GRASPS}", field="grasp")
-    if reading not in READINGS:
-        raise InputError(f"unknown reading {reading!r}; expected one of {READINGS}",
-                         field="reading")
-    base = Plate(**{**plate_kw, "edges": "SSSS", "points": ()})
-    points = tuple(map(tuple, base.corners)) if grasp == "four_point" else ()
-    return replace(base, edges=_EDGES[(grasp, reading)], points=points)
+#: A coefficient smaller than this is floating-point round-off of a zero (coefficients of a
+#: loaded plate are 1e-4 … 1), and is reported as 0.
+ROUND_OFF = 1e-10
 
 
 def choose_method(plate: Plate, method: str = "auto") -> str:
+    """The solver for ``plate``: ``"series"`` (Lévy) where it applies, else ``"fem"``.
+
+    Parameters
+    ----------
+    plate : Plate
+    method : str
+        ``"auto"``, ``"series"`` or ``"fem"``; asking for a series the plate has not is an error.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> choose_method(Plate(edges="SSFF")), choose_method(Plate(edges="FFFF", points=((0, 0), (5e-3, 0), (0, 5e-3))))
+    ('series', 'fem')
+    """
     if method not in ("auto", "series", "fem"):
         raise InputError(f"method must be auto, series or fem, got {method!r}", field="method")
     if method == "auto":
@@ -79,9 +65,18 @@ def edge_midpoint_shear(sol: PlateSolution) -> float:
     return float(np.max(np.abs(vals)))
 
 
-def analyse(plate: Plate, method: str = "auto", mesh: int = 16, n_terms: int = 200,
-            radius: float | None = None) -> dict:
-    """Solve ``plate`` and report dimensionless results.
+def round_off(value: float, tol: float = ROUND_OFF) -> float:
+    """``value``, or 0.0 when |value| < ``tol`` (round-off of a zero).
+
+    >>> round_off(6.9e-16), round_off(-0.25)
+    (0.0, -0.25)
+    """
+    return 0.0 if abs(value) < tol else float(value)
+
+
+def plate_maxima(plate: Plate, method: str = "auto", mesh: int = 16, n_terms: int = 200,
+                 radius: float | None = None) -> dict:
+    """Solve ``plate`` and report dimensionless maxima, singular quantities and reactions.
 
     Series (Lévy) solutions are exact and never singular here. FEM solutions are computed on
     meshes ``mesh // 2`` and ``mesh``; a quantity whose maximum grows with refinement near a
@@ -89,9 +84,33 @@ def analyse(plate: Plate, method: str = "auto", mesh: int = 16, n_terms: int = 2
     under ``singular``, with ``rates`` (p in max ∝ h^(−p)) and ``far`` (its maximum at distance ≥
     ``radius``, default t, from the singular points) as finite substitutes.
 
-    Returns a dict with ``SUMMARY_KEYS`` (coefficients w D/(q a⁴), M/(q a²), Q/(q a), R/(q a²)),
-    ``singular``, ``rates``, ``far``, ``edge_mid_shear`` (Q/(q a)), ``point_reactions``
-    (R/(q a²)), ``equilibrium`` (total reaction / (q a b)), ``method`` and ``mesh``/``n_terms``.
+    Parameters
+    ----------
+    plate : Plate
+        The problem (SI); ``q`` must be non-zero (the coefficients divide by it).
+    method : str
+        ``"auto"``, ``"series"`` or ``"fem"`` (:func:`choose_method`).
+    mesh : int
+        FEM mesh density (cells per side), ≥ 4.
+    n_terms : int
+        Lévy series terms.
+    radius : float, optional
+        Exclusion radius around singular points for the finite substitutes, m; default t.
+
+    Returns
+    -------
+    dict
+        ``SUMMARY_KEYS`` (coefficients w D/(q a⁴), M/(q a²), Q/(q a), R/(q a²); round-off of
+        zero reported as 0), ``singular``, ``singular_points`` (per singular key, the points
+        [x, y] in mm), ``rates``, ``far``, ``edge_mid_shear`` (Q/(q a)), ``point_reactions``
+        (R/(q a²)), ``equilibrium`` (total reaction / (q a b)), ``method`` and
+        ``mesh``/``n_terms``.
+
+    Examples
+    --------
+    >>> r = plate_maxima(Plate(edges="SSSS"))          # T&WK Table 8: Qx max = 0.338 q a
+    >>> round(r["Qx_max"], 3), r["singular"], round(r["equilibrium"], 6)
+    (0.338, [], 1.0)
     """
     method = choose_method(plate, method)
     if plate.q == 0:  # every coefficient divides by q
@@ -99,7 +118,8 @@ def analyse(plate: Plate, method: str = "auto", mesh: int = 16, n_terms: int = 2
     if method == "series":
         sol = levy(plate, n_terms=n_terms)
         out = sol.summary()
-        out.update(singular=[], rates={}, far={}, method="series", n_terms=n_terms)
+        out.update(singular=[], singular_points={}, rates={}, far={}, method="series",
+                   n_terms=n_terms)
     else:
         mesh = int(mesh)
         if mesh < 4:
@@ -112,58 +132,77 @@ def analyse(plate: Plate, method: str = "auto", mesh: int = 16, n_terms: int = 2
     out["edge_mid_shear"] = edge_midpoint_shear(sol) / plate.scale("Qx")
     out["point_reactions"] = [float(r) / plate.scale("R") for r in sol.point_reactions]
     out["equilibrium"] = sol.total_reaction / (plate.q * plate.a * plate.b)
+    for key in (*SUMMARY_KEYS, "edge_mid_shear"):
+        if out[key] is not None:
+            out[key] = round_off(out[key])
+    out["point_reactions"] = [round_off(r) for r in out["point_reactions"]]
     return out
 
 
 def _singular_report(study: RefinementStudy) -> dict:
     p = study.plate
-    out = {"singular": [], "rates": {}, "far": {}}
+    out = {"singular": [], "singular_points": {}, "rates": {}, "far": {}}
     for q in QUANTITIES:
         if q in study.singular:
             key = f"{q}_max"
             out[key] = None
             out["singular"].append(key)
+            out["singular_points"][key] = [[float(v) * 1e3 for v in study.candidates[k]]
+                                           for k in study.singular_points[q]]
             out["rates"][key] = study.rates[q]
             out["far"][key] = float(study.far_max[q][-1] / p.scale(q))
     out["far_radius_mm"] = study.radius * 1e3
     return out
 
 
-def shear_table(reading: str = "text", meshes=(8, 16, 32), **plate_kw):
-    """Table 3.4 recomputed for one reading: (DataFrame, {grasp: RefinementStudy}).
+def shear_table(plates: dict, reading: str = "", meshes=(8, 16, 32)):
+    """Table 3.4 recomputed for a set of plates: (DataFrame, {name: RefinementStudy}).
 
-    Q is max(|Qx|, |Qy|). Columns: ``Q_max_coef`` (Q/(q a), NaN when singular), ``singular``,
-    ``rate_p``, ``Q_far_coef`` (max at distance ≥ t from the singular points), ``Q_edge_mid_coef``
-    (largest edge-midpoint normal shear), the same in N/mm for the plate's q, and the shear
-    stress τ = 3Q/(2t) in kPa.
+    Parameters
+    ----------
+    plates : dict
+        {grasp name: Plate}, e.g. from :func:`gam.plate.grasps.plate_for_grasp`.
+    reading : str
+        The reading of Table 3.3 the plates stand for (a label for the ``reading`` column).
+    meshes : sequence of int
+        FEM refinement sequence.
+
+    Returns
+    -------
+    (pandas.DataFrame, dict)
+        One row per plate. Q is max(|Qx|, |Qy|). Columns: ``Q_max_coef`` (Q/(q a), NaN when
+        singular), ``singular``, ``rate_p``, ``Q_far_coef`` (max at distance ≥ t from the
+        singular points), ``Q_edge_mid_coef`` (largest edge-midpoint normal shear), the same in
+        N/mm for the plate's q, and the shear stress τ = 3Q/(2t) in kPa.
     """
     rows, studies = [], {}
-    for grasp in GRASPS:
-        plate = grasp_plate(grasp, reading, **plate_kw)
+    for grasp, plate in plates.items():
         st = refinement_study(plate, meshes=meshes)
         studies[grasp] = st
-        sol = st.finest
-        qa = plate.q * plate.a
-        sing = any(n in st.singular for n in ("Qx", "Qy"))
-        qmax = max(sol.max_abs("Qx"), sol.max_abs("Qy"))
-        far = max(st.far_max["Qx"][-1], st.far_max["Qy"][-1])
-        mid = edge_midpoint_shear(sol)
-        rows.append({
-            "grasp": grasp, "reading": reading, "edges": plate.edges,
-            "point_supports": len(plate.points), "mesh": st.meshes[-1],
-            "Q_max_coef": np.nan if sing else qmax / qa, "singular": sing,
-            "rate_p": max(st.rates["Qx"], st.rates["Qy"]),
-            "Q_mesh_max_coef": qmax / qa,
-            "Q_far_coef": far / qa, "Q_edge_mid_coef": mid / qa,
-            "far_radius_mm": st.radius * 1e3, "qa_N_per_mm": qa * 1e-3,
-            "Q_max_N_per_mm": np.nan if sing else qmax * 1e-3,
-            "Q_far_N_per_mm": far * 1e-3, "Q_edge_mid_N_per_mm": mid * 1e-3,
-            "tau_far_kPa": 1.5 * far / plate.t * 1e-3,
-            "tau_edge_mid_kPa": 1.5 * mid / plate.t * 1e-3,
-        })
-    import pandas as pd
-
+        rows.append(_shear_row(grasp, reading, plate, st))
     return pd.DataFrame(rows), studies
+
+
+def _shear_row(grasp: str, reading: str, plate: Plate, st: RefinementStudy) -> dict:
+    sol = st.finest
+    qa = plate.q * plate.a
+    sing = any(n in st.singular for n in ("Qx", "Qy"))
+    qmax = max(sol.max_abs("Qx"), sol.max_abs("Qy"))
+    far = max(st.far_max["Qx"][-1], st.far_max["Qy"][-1])
+    mid = edge_midpoint_shear(sol)
+    return {
+        "grasp": grasp, "reading": reading, "edges": plate.edges,
+        "point_supports": len(plate.points), "mesh": st.meshes[-1],
+        "Q_max_coef": np.nan if sing else qmax / qa, "singular": sing,
+        "rate_p": max(st.rates["Qx"], st.rates["Qy"]),
+        "Q_mesh_max_coef": qmax / qa,
+        "Q_far_coef": far / qa, "Q_edge_mid_coef": mid / qa,
+        "far_radius_mm": st.radius * 1e3, "qa_N_per_mm": qa * 1e-3,
+        "Q_max_N_per_mm": np.nan if sing else qmax * 1e-3,
+        "Q_far_N_per_mm": far * 1e-3, "Q_edge_mid_N_per_mm": mid * 1e-3,
+        "tau_far_kPa": 1.5 * far / plate.t * 1e-3,
+        "tau_edge_mid_kPa": 1.5 * mid / plate.t * 1e-3,
+    }
 
 
 def mesh_size_for(study: RefinementStudy, target_coef: float, name: str = "Q") -> float:
@@ -186,3 +225,55 @@ def mesh_size_for(study: RefinementStudy, target_coef: float, name: str = "Q") -
     i = 0 if lt < lv[0] else len(lv) - 2
     slope = (lh[i + 1] - lh[i]) / (lv[i + 1] - lv[i])
     return float(np.exp(lh[i] + slope * (lt - lv[i])))
+
+
+#: Dimensional unit of each reported coefficient: (name suffix, SI field scale, factor to unit).
+_UNITS = {"w_max": ("um", "w", 1e6), "Mx_max": ("N", "Mx", 1.0), "My_max": ("N", "My", 1.0),
+          "Qx_max": ("N_per_mm", "Qx", 1e-3), "Qy_max": ("N_per_mm", "Qy", 1e-3),
+          "Vx_max": ("N_per_mm", "Vx", 1e-3), "Vy_max": ("N_per_mm", "Vy", 1e-3),
+          "edge_mid_shear": ("N_per_mm", "Qx", 1e-3), "corner_reaction": ("N", "R", 1.0)}
+_SHEAR = ("Qx_max", "Qy_max", "edge_mid_shear")
+
+
+def _scaled(coef, plate: Plate, key: str):
+    unit, field, factor = _UNITS[key]
+    return None if coef is None else round_off(coef) * plate.scale(field) * factor
+
+
+def dimensional(res: dict, plate: Plate) -> dict:
+    """:func:`plate_maxima`'s coefficients in units, for the plate's load q.
+
+    Parameters
+    ----------
+    res : dict
+        The result of :func:`plate_maxima` for ``plate``.
+    plate : Plate
+        The plate, with its load ``q`` (Pa).
+
+    Returns
+    -------
+    dict
+        ``load`` (q in N/mm² and kPa, q·a in N/mm, the total force in N); each coefficient in its
+        unit (``w_max_um``; moments per unit length in N (N·mm/mm); ``Qx_max_N_per_mm`` …;
+        ``corner_reaction_N``); the transverse shear stress τ = 3Q/(2t) in kPa for the shear
+        forces (``tau_Qx_max_kPa`` …); ``far`` (finite substitutes of singular quantities) in N/mm
+        or its unit; ``point_reactions_N``. Singular maxima stay ``None``.
+
+    Examples
+    --------
+    >>> p = Plate(q=0.03e6)                       # 0.03 N/mm² on the 5 × 5 mm chip: 0.75 N
+    >>> d = dimensional(plate_maxima(p), p)
+    >>> round(d["load"]["total_N"], 6), round(d["Qx_max_N_per_mm"], 4), round(d["tau_Qx_max_kPa"])
+    (0.75, 0.0506, 152)
+    """
+    q = plate.q
+    out = {"load": {"q_N_per_mm2": q * 1e-6, "q_kPa": q * 1e-3, "qa_N_per_mm": q * plate.a * 1e-3,
+                    "total_N": q * plate.a * plate.b}}
+    for key, (unit, _, _) in _UNITS.items():
+        out[f"{key}_{unit}"] = _scaled(res[key], plate, key)
+    for key in _SHEAR:
+        v = out[f"{key}_N_per_mm"]
+        out[f"tau_{key}_kPa"] = None if v is None else 1.5 * v * 1e3 / plate.t * 1e-3
+    out["far"] = {f"{k}_{_UNITS[k][0]}": _scaled(v, plate, k) for k, v in res["far"].items()}
+    out["point_reactions_N"] = [round_off(r) * plate.scale("R") for r in res["point_reactions"]]
+    return out

@@ -24,16 +24,24 @@ gets a symmetric mesh.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
+from scipy.sparse import diags
+from skfem import (Basis, BilinearForm, ElementTriArgyris, LinearForm, MeshTri, asm, condense,
+                   solve)
+from skfem.assembly import FacetBasis
+from skfem.element import DiscreteField
+from skfem.helpers import dd, ddot, trace
 
 from ..errors import InputError
-from .model import FIELDS, Plate, PlateSolution, stress_resultants
+from .model import FIELDS, Plate, PlateSolution, corner_forces_from_twist, stress_resultants
 
 GRADING = 0.6  # end spacing = (1 − GRADING) × mean spacing within each segment
 _LATTICE = 4   # sample points per element: the order-4 lattice (15 points, vertices included)
 
 
-def _argyris3():
+class ElementTriArgyris3(ElementTriArgyris):
     """Argyris element with third derivatives, in element-local scaled coordinates.
 
     scikit-fem's ``ElementGlobal`` builds each element's basis from monomials x^i y^j
@@ -41,107 +49,108 @@ def _argyris3():
     nearly linearly dependent and the inverted Vandermonde matrix loses most digits (third
     derivatives of a 1/32-size element at x ≈ a come out wrong by 100 %). Here the monomials
     are taken in ((x, y) − centroid)/size of each element, which keeps the matrix O(1), and
-    every k-th derivative is rescaled by size^(−k). A fresh instance is returned because the
-    element caches per-mesh data.
+    every k-th derivative is rescaled by size^(−k).
+
+    ``_eval_dofs`` is a modified copy of scikit-fem 12's private ``ElementGlobal._eval_dofs``:
+    ``pyproject.toml`` pins the scikit-fem range it is verified against, and
+    ``tests/test_plate_fem.py`` compares the element with the stock one on a mesh near the
+    origin, where both are accurate, so that an upgrade that breaks it fails loudly.
     """
-    import itertools
 
-    from skfem import ElementTriArgyris
-    from skfem.element import DiscreteField
+    derivatives = 3
 
-    class ElementTriArgyris3(ElementTriArgyris):
-        derivatives = 3
+    def _local(self, mesh):
+        v = mesh.p[:, mesh.t]  # (2, 3, nel)
+        self._c = v.mean(axis=1)
+        e = np.diff(v[:, [0, 1, 2, 0]], axis=1)
+        self._h = np.max(np.hypot(e[0], e[1]), axis=0)
 
-        def _local(self, mesh):
-            v = mesh.p[:, mesh.t]  # (2, 3, nel)
-            self._c = v.mean(axis=1)
-            e = np.diff(v[:, [0, 1, 2, 0]], axis=1)
-            self._h = np.max(np.hypot(e[0], e[1]), axis=0)
+    def _eval_dofs(self, mesh, tind=None):
+        # as ElementGlobal._eval_dofs (skfem 12), with vertices and edge midpoints in the
+        # element's scaled coordinates and each derivative functional rescaled by h^(−k)
+        self._local(mesh)
+        if tind is None:
+            tind = np.arange(mesh.t.shape[1])
+        N = len(self._pbasis[()])
+        V = np.zeros((len(tind), N, N))
+        c, h = self._c[:, tind], self._h[tind]
+        vg = np.array([mesh.p[:, mesh.t[k, tind]] for k in range(3)])
+        w = {"v": (vg - c[None]) / h[None, None]}
+        eg = np.array([.5 * (vg[k] + vg[(k + 1) % 3]) for k in range(3)])
+        w["e"] = (eg - c[None]) / h[None, None]
+        n = np.array([vg[k] - vg[(k + 1) % 3] for k in range(3)])
+        n[2] = -n[2]
+        for k in range(3):
+            n[k] = np.array([n[k, 1, :], -n[k, 0, :]])
+            n[k] /= np.linalg.norm(n[k], axis=0)
+        fb = FacetBasis(mesh, mesh.elem(), intorder=0)
+        ix = np.isin(mesh.t2f, mesh.boundary_facets())
+        sortix = np.argsort(mesh.t2f[ix])
+        norms1 = np.vstack((n[:, 0, :][ix][sortix], n[:, 1, :][ix][sortix]))
+        signs = np.sum(norms1 * fb.normals[:, :, 0], axis=0)
+        signs1 = signs.copy()
+        signs1[sortix] = signs
+        n[:, 0, :][ix] *= signs1
+        n[:, 1, :][ix] *= signs1
+        w["n"] = n
+        for itr in range(N):
+            F = {key: (lambda *x, f=self._pbasis[key][itr], s=h ** (-len(key)): f(*x) * s)
+                 for key in self._pbasis}
+            for jtr in range(N):
+                V[:, jtr, itr] = self.gdof(F, w, jtr)
+        return V
 
-        def _eval_dofs(self, mesh, tind=None):
-            # as ElementGlobal._eval_dofs (skfem 12), with vertices and edge midpoints in the
-            # element's scaled coordinates and each derivative functional rescaled by h^(−k)
-            from skfem.assembly import FacetBasis
+    def _monomials(self, mapping, X, tind):
+        """Derivatives (dx, dy), dx + dy ≤ 3, of the 21 scaled monomials at the points:
+        {(dx, dy): (21, nel, nqp)}, cached because gbasis is called once per basis function."""
+        key = (X.tobytes(), tind.tobytes())
+        if getattr(self, "_mkey", None) == key:
+            return self._mono
+        h = self._h[tind][:, None]
+        x = (mapping.F(X, tind=tind) - self._c[:, tind][:, :, None]) / h[None]
+        xp = [np.ones_like(x[0])]
+        yp = [np.ones_like(x[1])]
+        for _ in range(self.maxdeg):
+            xp.append(xp[-1] * x[0])
+            yp.append(yp[-1] * x[1])
+        exps = [(i, j) for i in range(self.maxdeg + 1) for j in range(self.maxdeg + 1)
+                if i + j <= self.maxdeg]  # the order of ElementGlobal._pbasis_init
+        mono = {}
+        for dx in range(4):
+            for dy in range(4 - dx):
+                vals = []
+                for i, j in exps:
+                    if i < dx or j < dy:
+                        vals.append(np.zeros_like(x[0]))
+                        continue
+                    cx = np.prod(np.arange(i - dx + 1, i + 1)) if dx else 1
+                    cy = np.prod(np.arange(j - dy + 1, j + 1)) if dy else 1
+                    vals.append(cx * cy * xp[i - dx] * yp[j - dy] / h ** (dx + dy))
+                mono[(dx, dy)] = np.array(vals)
+        self._mkey, self._mono = key, mono
+        return mono
 
-            self._local(mesh)
-            if tind is None:
-                tind = np.arange(mesh.t.shape[1])
-            N = len(self._pbasis[()])
-            V = np.zeros((len(tind), N, N))
-            c, h = self._c[:, tind], self._h[tind]
-            vg = np.array([mesh.p[:, mesh.t[k, tind]] for k in range(3)])
-            w = {"v": (vg - c[None]) / h[None, None]}
-            eg = np.array([.5 * (vg[k] + vg[(k + 1) % 3]) for k in range(3)])
-            w["e"] = (eg - c[None]) / h[None, None]
-            n = np.array([vg[k] - vg[(k + 1) % 3] for k in range(3)])
-            n[2] = -n[2]
-            for k in range(3):
-                n[k] = np.array([n[k, 1, :], -n[k, 0, :]])
-                n[k] /= np.linalg.norm(n[k], axis=0)
-            fb = FacetBasis(mesh, mesh.elem(), intorder=0)
-            ix = np.isin(mesh.t2f, mesh.boundary_facets())
-            sortix = np.argsort(mesh.t2f[ix])
-            norms1 = np.vstack((n[:, 0, :][ix][sortix], n[:, 1, :][ix][sortix]))
-            signs = np.sum(norms1 * fb.normals[:, :, 0], axis=0)
-            signs1 = signs.copy()
-            signs1[sortix] = signs
-            n[:, 0, :][ix] *= signs1
-            n[:, 1, :][ix] *= signs1
-            w["n"] = n
-            for itr in range(N):
-                F = {key: (lambda *x, f=self._pbasis[key][itr], s=h ** (-len(key)): f(*x) * s)
-                     for key in self._pbasis}
-                for jtr in range(N):
-                    V[:, jtr, itr] = self.gdof(F, w, jtr)
-            return V
+    def gbasis(self, mapping, X, i, tind=None):
+        if tind is None:
+            tind = np.arange(mapping.mesh.t.shape[1])
+        if self.V is None:
+            self._pbasis_init(self.maxdeg, self.dim, self.derivatives, self.tensorial_basis)
+            self.V = np.linalg.inv(self._eval_dofs(mapping.mesh))
+        Vi = self.V[tind][:, :, i]  # (nel, 21): coefficients of basis function i
+        mono = self._monomials(mapping, X, np.asarray(tind))
+        cache = {d: np.einsum("en,nep->ep", Vi, m) for d, m in mono.items()}
+        U = []
+        for k in range(self.derivatives + 1):
+            arr = np.zeros((self.dim,) * k + cache[(0, 0)].shape)
+            for diff in itertools.product(range(self.dim), repeat=k):
+                arr[diff] = cache[(diff.count(0), diff.count(1))]
+            U.append(arr)
+        return (DiscreteField(value=U[0], grad=U[1], hess=U[2], grad3=U[3]),)
 
-        def _monomials(self, mapping, X, tind):
-            """Derivatives (dx, dy), dx + dy ≤ 3, of the 21 scaled monomials at the points:
-            {(dx, dy): (21, nel, nqp)}, cached because gbasis is called once per basis function."""
-            key = (X.tobytes(), tind.tobytes())
-            if getattr(self, "_mkey", None) == key:
-                return self._mono
-            h = self._h[tind][:, None]
-            x = (mapping.F(X, tind=tind) - self._c[:, tind][:, :, None]) / h[None]
-            xp = [np.ones_like(x[0])]
-            yp = [np.ones_like(x[1])]
-            for _ in range(self.maxdeg):
-                xp.append(xp[-1] * x[0])
-                yp.append(yp[-1] * x[1])
-            exps = [(i, j) for i in range(self.maxdeg + 1) for j in range(self.maxdeg + 1)
-                    if i + j <= self.maxdeg]  # the order of ElementGlobal._pbasis_init
-            mono = {}
-            for dx in range(4):
-                for dy in range(4 - dx):
-                    vals = []
-                    for i, j in exps:
-                        if i < dx or j < dy:
-                            vals.append(np.zeros_like(x[0]))
-                            continue
-                        cx = np.prod(np.arange(i - dx + 1, i + 1)) if dx else 1
-                        cy = np.prod(np.arange(j - dy + 1, j + 1)) if dy else 1
-                        vals.append(cx * cy * xp[i - dx] * yp[j - dy] / h ** (dx + dy))
-                    mono[(dx, dy)] = np.array(vals)
-            self._mkey, self._mono = key, mono
-            return mono
 
-        def gbasis(self, mapping, X, i, tind=None):
-            if tind is None:
-                tind = np.arange(mapping.mesh.t.shape[1])
-            if self.V is None:
-                self._pbasis_init(self.maxdeg, self.dim, self.derivatives, self.tensorial_basis)
-                self.V = np.linalg.inv(self._eval_dofs(mapping.mesh))
-            Vi = self.V[tind][:, :, i]  # (nel, 21): coefficients of basis function i
-            mono = self._monomials(mapping, X, np.asarray(tind))
-            cache = {d: np.einsum("en,nep->ep", Vi, m) for d, m in mono.items()}
-            U = []
-            for k in range(self.derivatives + 1):
-                arr = np.zeros((self.dim,) * k + cache[(0, 0)].shape)
-                for diff in itertools.product(range(self.dim), repeat=k):
-                    arr[diff] = cache[(diff.count(0), diff.count(1))]
-                U.append(arr)
-            return (DiscreteField(value=U[0], grad=U[1], hess=U[2], grad3=U[3]),)
 
+def _argyris3() -> ElementTriArgyris3:
+    """A fresh :class:`ElementTriArgyris3` (the element caches per-mesh data)."""
     return ElementTriArgyris3()
 
 
@@ -165,8 +174,6 @@ def node_lines(length: float, breaks, n: int, grading: float = GRADING) -> np.nd
 
 def structured_mesh(plate: Plate, n: int, grading: float = GRADING):
     """A MeshTri of about n × n cells (× 2 triangles), nodes on every point support."""
-    from skfem import MeshTri
-
     if n < 2:
         raise InputError(f"mesh density must be ≥ 2, got {n}", field="mesh")
     px = [p[0] for p in plate.points]
@@ -242,10 +249,6 @@ def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution
     so maxima include boundary and corner values. Reactions come from the residual K u − f at
     the constrained u DOFs (point supports) and from 2|Mxy| at supported corners.
     """
-    from skfem import Basis, BilinearForm, LinearForm, asm, condense, solve
-    from scipy.sparse import diags
-    from skfem.helpers import dd, ddot, trace
-
     m = structured_mesh(plate, mesh, grading)
     elem = _argyris3()
     basis = Basis(m, elem, intorder=8)
@@ -288,9 +291,6 @@ def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution
     tri = (sub[None, :, :] + P * np.arange(nel)[:, None, None]).reshape(-1, 3)
     fields = {k: np.asarray(fields[k]).ravel() for k in FIELDS}
     x, y = xy[0].ravel(), xy[1].ravel()
-
-    from .series import corner_forces_from_twist
-
     corners = corner_forces_from_twist(plate, x, y, fields["Mxy"])
     for (px, py), r in zip(plate.points, point_reactions):
         for i, (cx, cy) in enumerate(plate.corners):

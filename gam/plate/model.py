@@ -43,6 +43,8 @@ _SCALE_POWER = {"w": 4, "Mx": 2, "My": 2, "Mxy": 2, "Qx": 1, "Qy": 1, "Vx": 1, "
 # Which edge (by index into ``edges``) bounds each plate corner (x, y): corner order
 # (0,0), (a,0), (0,b), (a,b).
 CORNER_EDGES = ((0, 2), (1, 2), (0, 3), (1, 3))
+# corner force = s_c · 2 Mxy at the corners in that order (see corner_forces_from_twist)
+_SIGN_CORNER = np.array([1.0, -1.0, -1.0, 1.0])
 
 
 @dataclass(frozen=True)
@@ -106,7 +108,11 @@ class Plate:
 
     @property
     def D(self) -> float:
-        """Flexural rigidity D = E t³ / (12 (1 − ν²)) (N·m)."""
+        """Flexural rigidity D = E t³ / (12 (1 − ν²)) (N·m).
+
+        >>> round(Plate(t=0.5e-3, E=169e9, nu=0.3).D, 4)       # the thesis chip, silicon <110>
+        1.9345
+        """
         return self.E * self.t ** 3 / (12.0 * (1.0 - self.nu ** 2))
 
     @property
@@ -136,7 +142,21 @@ class Plate:
         return not self.points and (self.edges[:2] == "SS" or self.edges[2:] == "SS")
 
     def scale(self, name: str) -> float:
-        """Factor turning field ``name`` (SI) into its coefficient: divide by this."""
+        """Factor turning field ``name`` (SI) into its coefficient: divide by this.
+
+        Parameters
+        ----------
+        name : str
+            A field of :data:`FIELDS`, or ``"R"`` / ``"reaction"`` for a concentrated force.
+
+        Returns
+        -------
+        float
+            q a⁴/D for w (m), q a² for moments (N·m/m) and forces (N), q a for Q and V (N/m).
+
+        >>> Plate(a=2.0, b=1.0, t=0.1, q=3.0).scale("Qx")
+        6.0
+        """
         if name == "w":
             return self.q * self.a ** 4 / self.D
         if name in ("R", "reaction"):
@@ -166,10 +186,6 @@ class PlateSolution:
     total_reaction: float
     triangles: np.ndarray | None = None
     info: dict = field(default_factory=dict)
-
-    def coefficient(self, name: str) -> np.ndarray:
-        """Field ``name`` as its dimensionless coefficient (w D/(q a⁴), M/(q a²), Q/(q a))."""
-        return self.fields[name] / self.plate.scale(name)
 
     def max_abs(self, name: str) -> float:
         """max |field| over the sample points (SI)."""
@@ -218,3 +234,21 @@ def stress_resultants(D, nu, w, wxx, wyy, wxy, wxxx, wxyy, wxxy, wyyy) -> dict:
         "Vx": -D * (wxxx + (2 - nu) * wxyy),
         "Vy": -D * (wyyy + (2 - nu) * wxxy),
     }
+
+
+def corner_forces_from_twist(plate: Plate, x, y, Mxy) -> np.ndarray:
+    """Concentrated corner forces (N, positive resisting the load) R = ±2 Mxy at corners where
+    w = 0 is imposed by an adjacent supported edge; zero at a corner between two free edges.
+
+    The sign follows from ∮ ∂M_nt/∂s ds around the rectangle: R = 2Mxy at (0,0) and (a,b),
+    −2Mxy at (a,0) and (0,b).
+    """
+    out = np.zeros(4)
+    for i, (cx, cy) in enumerate(plate.corners):
+        e1, e2 = CORNER_EDGES[i]
+        if plate.edges[e1] == "F" and plate.edges[e2] == "F":
+            continue
+        d = np.hypot(x - cx, y - cy)
+        near = d <= d.min() + 1e-9 * plate.a
+        out[i] = _SIGN_CORNER[i] * 2.0 * float(np.mean(Mxy[near]))
+    return out

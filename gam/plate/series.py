@@ -22,12 +22,10 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+from scipy.integrate import simpson
 
 from ..errors import InputError
-from .model import CORNER_EDGES, FIELDS, Plate, PlateSolution, stress_resultants
-
-_SIGN_CORNER = np.array([1.0, -1.0, -1.0, 1.0])  # corner force = s_c · 2 Mxy (see corner_forces_from_twist)
-
+from .model import FIELDS, Plate, PlateSolution, corner_forces_from_twist, stress_resultants
 
 def _edge_rows(kind: str, nu: float) -> list[np.ndarray]:
     """Boundary condition rows r (over derivative orders 0..3, in units of α^k) with
@@ -146,8 +144,6 @@ def levy_grid(plate: Plate, x: np.ndarray, y: np.ndarray, n_terms: int = 200) ->
 
 def levy_edge_reaction(plate: Plate, n_terms: int = 200, n_points: int = 2001) -> float:
     """∫ (−V_n) ds over the supported edges (N) by Simpson's rule on ``n_points`` per edge."""
-    from scipy.integrate import simpson
-
     total = 0.0
     xs = np.linspace(0.0, plate.a, n_points)
     ys = np.linspace(0.0, plate.b, n_points)
@@ -160,24 +156,6 @@ def levy_edge_reaction(plate: Plate, n_terms: int = 200, n_points: int = 2001) -
         v = levy_grid(plate, xv, yv, n_terms)[name].ravel()
         total += float(simpson(-sign * v, x=ys if k < 2 else xs))
     return total
-
-
-def corner_forces_from_twist(plate: Plate, x, y, Mxy) -> np.ndarray:
-    """Concentrated corner forces (N, positive resisting the load) R = ±2 Mxy at corners where
-    w = 0 is imposed by an adjacent supported edge; zero at a corner between two free edges.
-
-    The sign follows from ∮ ∂M_nt/∂s ds around the rectangle: R = 2Mxy at (0,0) and (a,b),
-    −2Mxy at (a,0) and (0,b).
-    """
-    out = np.zeros(4)
-    for i, (cx, cy) in enumerate(plate.corners):
-        e1, e2 = CORNER_EDGES[i]
-        if plate.edges[e1] == "F" and plate.edges[e2] == "F":
-            continue
-        d = np.hypot(x - cx, y - cy)
-        near = d <= d.min() + 1e-9 * plate.a
-        out[i] = _SIGN_CORNER[i] * 2.0 * float(np.mean(Mxy[near]))
-    return out
 
 
 def edge_reaction_total(sol: PlateSolution) -> float:

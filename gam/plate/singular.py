@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import pandas as pd
 
 from ..errors import InputError
 from .fem import fem
@@ -65,8 +66,6 @@ class RefinementStudy:
     def table(self):
         """Long table: mesh, h_min_mm, quantity, coefficient of the global maximum, and of the
         maximum at distance ≥ radius from singular points."""
-        import pandas as pd
-
         rows = []
         p = self.plate
         for i, n in enumerate(self.meshes):

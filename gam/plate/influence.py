@@ -1,0 +1,236 @@
+"""Plate-shear surrogate for design sweeps: influence functions of unit point supports.
+
+A candidate grasp holds the chip (a free Kirchhoff plate under uniform load q, §3.4) at k point
+supports chosen among N admissible sites. One finite-element model with a node at every site
+is built once; three sites are pinned (a statically determinate reference structure), and the
+responses Z_0 to the load and Z_i to a unit point force at each site are solved once with one
+factorisation (:func:`influence_chunk` solves any subset of them, so the precompute can be
+spread over Dask workers). For a candidate with supports S the reactions R and a rigid motion
+c make w vanish at S and balance the load:
+
+    Σ_i R_i G_ji − c·(1, x_j, y_j) = W0_j  (j ∈ S),   Σ_i R_i (1, x_i, y_i) = q a b (1, x̄, ȳ),
+
+a (k + 3) × (k + 3) solve (G_ji = Z_i at site j). By superposition the shear field is
+Q = Q_0 − Σ R_i Q_i (a rigid motion has none), the same finite-element solution as solving the
+candidate directly on this mesh. The reported value is the plate chapter's finite substitute:
+the largest max(|Qx|, |Qy|) at distance ≥ ``radius`` (default t) from the supports and the
+plate corners, as the coefficient Q/(q a).
+
+Coordinates: plate frame, origin at the corner (0, 0) (gam.plate.Plate), SI.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import diags
+from scipy.sparse.linalg import splu
+
+from .fem import _argyris3, _constrained_dofs, _lattice, structured_mesh
+from .model import Plate
+
+_PINS = 3
+
+
+@dataclass(frozen=True)
+class InfluenceParams:
+    """What the precompute depends on: plate size (m), thickness, ν, sites (N, 2) plate frame,
+    mesh density, and the three pinned site indices."""
+
+    a: float
+    b: float
+    t: float
+    nu: float
+    sites: np.ndarray
+    mesh: int
+    pins: tuple
+
+    def plate(self) -> Plate:
+        return Plate(a=self.a, b=self.b, t=self.t, nu=self.nu, q=1.0, edges="FFFF",
+                     points=tuple(map(tuple, self.sites)))
+
+
+def choose_pins(sites: np.ndarray) -> tuple:
+    """Three sites spanning the largest triangle (first site, farthest from it, farthest from
+    their line) — a well-conditioned determinate reference support."""
+    s = np.asarray(sites, float)
+    i = 0
+    j = int(np.argmax(np.hypot(*(s - s[i]).T)))
+    d = s[j] - s[i]
+    k = int(np.argmax(np.abs(d[0] * (s[:, 1] - s[i, 1]) - d[1] * (s[:, 0] - s[i, 0]))))
+    return (i, j, k)
+
+
+def _model(p: InfluenceParams):
+    """Mesh, basis, stiffness, load vector, site u-DOFs of the all-sites free plate."""
+    from skfem import Basis, BilinearForm, LinearForm, asm
+    from skfem.helpers import dd, ddot, trace
+
+    plate = p.plate()
+    m = structured_mesh(plate, p.mesh)
+    elem = _argyris3()
+    basis = Basis(m, elem, intorder=8)
+    D, nu = plate.D, plate.nu
+
+    @BilinearForm
+    def bending(u, v, _):
+        return D * ((1 - nu) * ddot(dd(u), dd(v)) + nu * trace(dd(u)) * trace(dd(v)))
+
+    @LinearForm
+    def load(v, _):
+        return 1.0 * v
+
+    K = asm(bending, basis)
+    f = asm(load, basis)
+    _, site_dofs = _constrained_dofs(basis, m, plate)
+    return m, elem, basis, K, f, site_dofs
+
+
+def _sampler(m, elem):
+    """Sample points (P, 2) and a function u → (Qx, Qy) at them (per unit D)."""
+    from skfem import Basis
+
+    Xr, _ = _lattice(4)
+    sb = Basis(m, elem, quadrature=(Xr, np.ones(Xr.shape[1])))
+    xy = np.array(sb.global_coordinates()).reshape(2, -1).T
+
+    def shear(u):
+        G3 = sb.interpolate(u).grad3
+        qx = -(G3[0, 0, 0] + G3[0, 1, 1])
+        qy = -(G3[0, 0, 1] + G3[1, 1, 1])
+        return np.asarray(qx).ravel(), np.asarray(qy).ravel()
+
+    return xy, shear
+
+
+def influence_chunk(p: InfluenceParams, columns) -> dict:
+    """Solve the pinned reference plate for the load (column −1) and unit point forces at the
+    sites ``columns`` (indices into ``p.sites``). Returns {"columns", "w" (len, N) deflection
+    at every site, "Qx", "Qy" (len, P) shear at the sample points, "xy" (P, 2)}."""
+    m, elem, basis, K, f, site_dofs = _model(p)
+    pins = site_dofs[list(p.pins)]
+    free = np.setdiff1d(np.arange(K.shape[0]), pins)
+    scale = 1.0 / np.sqrt(np.abs(K.diagonal()))
+    S = diags(scale)
+    Kc = (S @ K @ S).tocsr()[free][:, free].tocsc()
+    lu = splu(Kc)
+    cols = list(columns)
+    F = np.zeros((K.shape[0], len(cols)))
+    for c, s in enumerate(cols):
+        if s < 0:
+            F[:, c] = f
+        else:
+            F[site_dofs[s], c] = 1.0
+    U = np.zeros_like(F)
+    U[free] = scale[free, None] * lu.solve(scale[free, None] * F[free])
+    xy, shear = _sampler(m, elem)
+    D = p.plate().D
+    qs = [shear(U[:, c]) for c in range(len(cols))]
+    return {"columns": np.array(cols), "w": U[site_dofs].T.copy(),
+            "Qx": D * np.array([q[0] for q in qs]), "Qy": D * np.array([q[1] for q in qs]),
+            "xy": xy}
+
+
+@dataclass(frozen=True)
+class ShearSurrogate:
+    """Precomputed influence data; :meth:`shear` evaluates a candidate (see module docstring).
+
+    Attributes: params; W0 (N,) load deflection at the sites; G (N, N) site-to-site influence;
+    Q0 (2, P) load shear; Qi (N, 2, P) unit-force shear; xy (P, 2) sample points;
+    near (N, P) sample points within ``radius`` of each site; far_corners (P,) at distance
+    ≥ radius from every plate corner; radius (m).
+    """
+
+    params: InfluenceParams
+    W0: np.ndarray
+    G: np.ndarray
+    Q0: np.ndarray
+    Qi: np.ndarray
+    xy: np.ndarray
+    near: np.ndarray
+    far_corners: np.ndarray
+    radius: float
+
+    def reactions(self, idx) -> np.ndarray | None:
+        """(k,) support reactions, N per unit q, for sites ``idx``; None if the supports
+        cannot hold the plate (collinear)."""
+        p = self.params
+        idx = np.asarray(idx, dtype=int)
+        k = len(idx)
+        s = p.sites[idx]
+        A = np.c_[np.ones(k), s]
+        M = np.zeros((k + 3, k + 3))
+        M[:k, :k] = self.G[np.ix_(idx, idx)]
+        M[:k, k:] = -A
+        M[k:, :k] = A.T
+        rhs = np.r_[self.W0[idx], p.a * p.b * np.array([1.0, p.a / 2, p.b / 2])]
+        if k < 3 or np.linalg.matrix_rank(A, tol=1e-9) < 3:
+            return None
+        return np.linalg.solve(M, rhs)[:k]
+
+    def field(self, idx) -> np.ndarray | None:
+        """(2, P) Qx, Qy (N/m per unit q) for supports at sites ``idx``."""
+        R = self.reactions(idx)
+        if R is None:
+            return None
+        return self.Q0 - np.tensordot(R, self.Qi[np.asarray(idx, dtype=int)], axes=1)
+
+    def shear(self, idx) -> float:
+        """Finite-substitute shear coefficient Q/(q a) of supports at sites ``idx`` (NaN if the
+        supports cannot hold the plate)."""
+        Q = self.field(idx)
+        if Q is None:
+            return float("nan")
+        keep = self.far_corners & ~self.near[np.asarray(idx, dtype=int)].any(axis=0)
+        q = np.maximum(np.abs(Q[0, keep]), np.abs(Q[1, keep]))
+        return float(q.max() / self.params.a) if q.size else float("nan")
+
+
+def assemble(p: InfluenceParams, chunks, radius: float | None = None) -> ShearSurrogate:
+    """Combine :func:`influence_chunk` results (any split of columns −1, 0..N−1)."""
+    N = len(p.sites)
+    parts = {int(c): (ch["w"][i], ch["Qx"][i], ch["Qy"][i])
+             for ch in chunks for i, c in enumerate(ch["columns"])}
+    missing = [c for c in range(-1, N) if c not in parts]
+    if missing:
+        raise ValueError(f"influence columns missing: {missing[:5]}")
+    xy = chunks[0]["xy"]
+    W0 = parts[-1][0]
+    G = np.array([parts[i][0] for i in range(N)]).T        # G[j, i] = w at site j from force i
+    G = 0.5 * (G + G.T)                                    # Maxwell–Betti: symmetric
+    Q0 = np.array(parts[-1][1:])
+    Qi = np.array([parts[i][1:] for i in range(N)])
+    r = p.t if radius is None else float(radius)
+    near = np.hypot(xy[None, :, 0] - p.sites[:, None, 0], xy[None, :, 1] - p.sites[:, None, 1]) < r
+    corners = np.array([[0, 0], [p.a, 0], [0, p.b], [p.a, p.b]], float)
+    far_c = np.all(np.hypot(xy[:, None, 0] - corners[:, 0], xy[:, None, 1] - corners[:, 1]) >= r,
+                   axis=1)
+    return ShearSurrogate(p, W0, G, Q0, Qi, xy, near, far_c, r)
+
+
+def build_surrogate(p: InfluenceParams, radius: float | None = None, client=None,
+                    n_chunks: int | None = None) -> ShearSurrogate:
+    """Precompute the surrogate, on a Dask ``client`` (chunks of columns) or in-process."""
+    cols = np.arange(-1, len(p.sites))
+    if client is None:
+        return assemble(p, [influence_chunk(p, cols)], radius)
+    n = n_chunks or max(1, len(client.scheduler_info()["workers"]))
+    futures = client.map(influence_chunk, [p] * n, [c.tolist() for c in np.array_split(cols, n)],
+                         pure=False)
+    return assemble(p, client.gather(futures), radius)
+
+
+def direct_shear(p: InfluenceParams, idx, mesh: int | None = None,
+                 radius: float | None = None) -> float:
+    """The same finite substitute from a direct FEM solve of the candidate alone
+    (gam.plate.fem on its own mesh) — the reference the surrogate is checked against."""
+    from .fem import fem
+
+    s = p.sites[np.asarray(idx, dtype=int)]
+    plate = Plate(a=p.a, b=p.b, t=p.t, nu=p.nu, q=1.0, edges="FFFF", points=tuple(map(tuple, s)))
+    sol = fem(plate, mesh=mesh or p.mesh)
+    r = p.t if radius is None else float(radius)
+    pts = np.vstack([plate.corners, s])
+    keep = np.all(np.hypot(sol.x[:, None] - pts[:, 0], sol.y[:, None] - pts[:, 1]) >= r, axis=1)
+    return float(sol.shear_force()[keep].max() / p.a)
