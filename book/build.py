@@ -67,8 +67,8 @@ def _row(r, notebooks: set[str]) -> str:
     status = str(r["status"])
     css = STATUSES.get(status, ("info", ""))[0]
     src = str(r.get("source", ""))
-    link = (f'<a href="notebooks/{html.escape(src)}.html">{html.escape(src)}</a>'
-            if src in notebooks else _cell(src))
+    link = (f'<a href="notebooks/{html.escape(src)}.html" title="{html.escape(src)}">'
+            f'{html.escape(src.split("_")[0])}</a>' if src in notebooks else _cell(src))
     cells = [_cell(r["id"]), _cell(r["section"]), _cell(r["quantity"]), _cell(r["unit"]),
              _cell(r["thesis_value"]), _cell(r["computed_value"]), _cell(r["tolerance"]),
              f'<span class="status {css}">{html.escape(status)}</span>', _cell(r["note"]), link]

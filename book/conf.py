@@ -25,6 +25,7 @@ html_theme_options = {
     "sidebar_width": "250px",
     "fixed_sidebar": False,
     "show_relbars": True,
+    "show_powered_by": False,
     "description": "A reproducible research compendium for C. R. Chintakindi's MSc thesis "
                    "(TU Delft, 2025)",
 }
@@ -32,6 +33,7 @@ html_sidebars = {"**": ["about.html", "navigation.html", "relations.html", "sear
 html_static_path = ["_static"]
 html_css_files = ["gam.css"]
 html_show_sourcelink = False
+html_show_sphinx = False
 html_copy_source = False
 html_last_updated_fmt = None
 html_title = "gam — Minimal Contact Gripper, reproduced"
