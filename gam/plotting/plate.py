@@ -7,7 +7,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.tri import Triangulation
 
-_EDGE_STYLE = {"S": dict(color="tab:blue", lw=2.5, ls="--"),
+from ..plate.analysis import mesh_size_for
+from . import OKABE_ITO
+
+_EDGE_STYLE = {"S": dict(color=OKABE_ITO[0], lw=2.5, ls="--"),
                "C": dict(color="black", lw=4.0, ls="-"),
                "F": dict(color="0.6", lw=1.0, ls=":")}
 _EDGE_NAME = {"S": "simply supported", "C": "clamped", "F": "free"}
@@ -37,7 +40,7 @@ def draw_plate(ax, plate, title: str = "") -> None:
                 ax.plot([q[0], e[0]], [q[1], e[1]], color="black", lw=0.8)
     if plate.points:
         pts = np.array(plate.points) * 1e3
-        ax.plot(pts[:, 0], pts[:, 1], "^", color="tab:red", ms=11, label="point support",
+        ax.plot(pts[:, 0], pts[:, 1], "^", color=OKABE_ITO[3], ms=11, label="point support",
                 zorder=5)
     ax.set_xlim(-0.15 * a, 1.15 * a)
     ax.set_ylim(-0.15 * b, 1.15 * b)
@@ -62,12 +65,11 @@ def plot_supports(panels, ncols: int = 3):
     return fig
 
 
-def _map(ax, sol, values, vmax, label, cmap="viridis"):
+def _map(ax, sol, values, vmax, cmap):
     x, y = sol.x * 1e3, sol.y * 1e3
     if sol.triangles is not None:
-        tri = Triangulation(x, y, sol.triangles)
-        im = ax.tripcolor(tri, np.minimum(values, vmax), shading="gouraud", cmap=cmap,
-                          vmin=0, vmax=vmax)
+        im = ax.tripcolor(Triangulation(x, y, sol.triangles), np.minimum(values, vmax),
+                          shading="gouraud", cmap=cmap, vmin=0, vmax=vmax)
     else:
         ny, nx = sol.info["grid_shape"]
         im = ax.pcolormesh(x.reshape(ny, nx), y.reshape(ny, nx),
@@ -77,53 +79,98 @@ def _map(ax, sol, values, vmax, label, cmap="viridis"):
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     ax.grid(False)
-    cb = ax.figure.colorbar(im, ax=ax, shrink=0.8, extend="max")
-    cb.set_label(label)
+    return im
+
+
+def _load_text(plate) -> str:
+    q = plate.q
+    return (f"uniform load q = {q * 1e-6:.3g} N/mm² (q·a = {q * plate.a * 1e-3:.3g} N/mm), "
+            f"plate {plate.a * 1e3:g} × {plate.b * 1e3:g} × {plate.t * 1e3:g} mm")
 
 
 def plot_shear_maps(solutions: dict, clip: dict | None = None):
-    """Row 1: Q = max(|Qx|, |Qy|) in N/mm; row 2: τ = 3Q/(2t) in kPa, for each named solution.
+    """Row 1: transverse shear force Q = max(|Qx|, |Qy|) in N/mm; row 2: the shear stress
+    τ = 3Q/(2t) in kPa; one column per named solution, one colour scale per row, so the grasps
+    compare at a glance.
 
     ``clip[name]`` (N/mm) caps the colour scale so that a singular peak does not wash out the
-    map (values above it are shown saturated).
+    map: the shared scale ends at the largest of them (values above show saturated).
     """
     names = list(solutions)
-    fig, axes = plt.subplots(2, len(names), figsize=(4.2 * len(names), 7.0), squeeze=False)
+    Q = {n: solutions[n].shear_force() * 1e-3 for n in names}            # N/mm
+    vmax = max((clip or {}).get(n, float(Q[n].max())) for n in names)
+    t_max = max(solutions[n].plate.t for n in names)
+    fig, axes = plt.subplots(2, len(names), figsize=(3.9 * len(names) + 1.2, 7.4),
+                             squeeze=False)
     for j, name in enumerate(names):
         sol = solutions[name]
-        Q = sol.shear_force() * 1e-3  # N/mm
-        vmax = (clip or {}).get(name, float(Q.max()))
-        _map(axes[0, j], sol, Q, vmax, "Q (N/mm)")
-        axes[0, j].set_title(f"{name}: {sol.plate.edges}"
-                             + (f" + {len(sol.plate.points)} points" if sol.plate.points else ""),
-                             fontsize=9)
-        tau = sol.shear_stress() * 1e-3  # kPa
-        _map(axes[1, j], sol, tau, 1.5 * vmax / sol.plate.t,
-             "τ = 3Q/(2t) (kPa)", cmap="magma")
-    fig.tight_layout()
+        im_q = _map(axes[0, j], sol, Q[name], vmax, "viridis")
+        pts = f" + {len(sol.plate.points)} point supports" if sol.plate.points else ""
+        axes[0, j].set_title(f"{name.replace('_', '-')}: edges {sol.plate.edges}{pts}")
+        im_t = _map(axes[1, j], sol, sol.shear_stress() * 1e-3, 1.5 * vmax / sol.plate.t, "magma")
+    for row, im, label in ((0, im_q, "Q = max(|Qx|, |Qy|) (N/mm)"),
+                           (1, im_t, "τ = 3Q / (2t) (kPa)")):
+        cb = fig.colorbar(im, ax=list(axes[row]), shrink=0.85, extend="max", pad=0.02)
+        cb.set_label(label)
+    axes[0, 0].annotate("transverse shear force Q", xy=(0, 0.5), xycoords="axes fraction",
+                        xytext=(-58, 0), textcoords="offset points", rotation=90,
+                        ha="center", va="center", fontsize=11, weight="bold")
+    axes[1, 0].annotate(f"shear stress τ (t = {t_max * 1e3:g} mm)", xy=(0, 0.5),
+                        xycoords="axes fraction", xytext=(-58, 0), textcoords="offset points",
+                        rotation=90, ha="center", va="center", fontsize=11, weight="bold")
+    fig.suptitle(_load_text(solutions[names[0]].plate) + "\none colour scale per row, "
+                 f"saturated above {vmax:.3g} N/mm (singular peaks)", fontsize=10)
     return fig
 
 
+def _crossing(ax, st, coef, name: str, color) -> None:
+    """Mark where the growing (singular) maximum of ``name`` reaches ``coef``, a thesis value;
+    hollow and labelled "extrapolated" when that is outside the meshes computed."""
+    if st.rates[name] < 0.1:        # converged maximum: no mesh size "reaches" a value
+        return
+    h = mesh_size_for(st, coef, name)
+    lo, hi = st.h_min.min(), st.h_min.max()
+    if not (np.isfinite(h) and 0.5 * lo <= h <= 2 * hi):
+        return
+    inside = lo <= h <= hi
+    ax.plot(h * 1e3, coef, marker="*", ms=14, color=color if inside else "white", mec="k",
+            zorder=5)
+    ax.annotate(f"thesis value reached\nat h ≈ {h * 1e3:.2g} mm"
+                + ("" if inside else " (extrapolated)"), (h * 1e3, coef),
+                textcoords="offset points", xytext=(8, -20), fontsize=7, color="k")
+
+
 def plot_refinement(studies: dict, thesis: dict | None = None, qa_N_per_mm: float | None = None):
-    """max(|Qx|, |Qy|)/(q a) against the smallest element h_min (mm), log–log, with the finite
-    substitute (max at distance ≥ radius from singular points) dashed and thesis values (as
-    coefficients, ``thesis[name]`` in N/mm divided by ``qa_N_per_mm``) dotted."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.6))
-    for k, (name, st) in enumerate(studies.items()):
-        c = f"C{k}"
-        qa = st.plate.q * st.plate.a
-        gm = np.maximum(st.global_max["Qx"], st.global_max["Qy"]) / qa
-        far = np.maximum(st.far_max["Qx"], st.far_max["Qy"]) / qa
-        rate = max(st.rates["Qx"], st.rates["Qy"])
-        ax.loglog(st.h_min * 1e3, gm, "o-", color=c, label=f"{name}: max, p = {rate:.2f}")
-        ax.loglog(st.h_min * 1e3, far, "s--", color=c, mfc="none",
-                  label=f"{name}: max at ≥ {st.radius * 1e3:g} mm from singular points")
-        if thesis and name in thesis and qa_N_per_mm:
-            ax.axhline(thesis[name] / qa_N_per_mm, color=c, ls=":", lw=1.2,
-                       label=f"{name}: thesis / (q a)")
-    ax.set_xlabel("smallest element h_min (mm)")
-    ax.set_ylabel("max Q / (q a)")
-    ax.invert_xaxis()
-    ax.legend(fontsize=7)
-    fig.tight_layout()
+    """max |Qx| / (q a) (left) and max |Qy| / (q a) (right) against the smallest element h_min
+    (mm), log–log, each with its own fitted growth rate p (max ∝ h_min^−p), the finite
+    substitute (max at distance ≥ radius from the singular points) dashed, and thesis values
+    (``thesis[name]`` in N/mm divided by ``qa_N_per_mm``) dotted, with a star where a growing
+    maximum reaches it. The legend sits below the panels, off the data."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True)
+    for ax, comp in zip(axes, ("Qx", "Qy")):
+        for k, (name, st) in enumerate(studies.items()):
+            c = f"C{k}"
+            label = name.replace("_", "-")
+            scale = st.plate.q * st.plate.a
+            ax.loglog(st.h_min * 1e3, st.global_max[comp] / scale, "o-", color=c,
+                      label=f"{label}: maximum over the plate" if comp == "Qx" else None)
+            ax.loglog(st.h_min * 1e3, st.far_max[comp] / scale, "s--", color=c, mfc="none",
+                      label=(f"{label}: max at ≥ {st.radius * 1e3:g} mm from singular points"
+                             if comp == "Qx" else None))
+            rate = st.rates[comp]
+            ax.annotate(f"p = {rate:.2f}", (st.h_min[-1] * 1e3, st.global_max[comp][-1] / scale),
+                        textcoords="offset points", xytext=(6, 0), va="center", fontsize=8,
+                        color=c)
+            if thesis and name in thesis and qa_N_per_mm:
+                coef = thesis[name] / qa_N_per_mm
+                ax.axhline(coef, color=c, ls=":", lw=1.2,
+                           label=f"{label}: thesis Table 3.4 / (q a)" if comp == "Qx" else None)
+                _crossing(ax, st, coef, comp, c)
+        ax.set_xlabel("smallest element h_min (mm)")
+        ax.set_title(f"max |{comp}| under mesh refinement (p: fitted growth rate)")
+        ax.margins(x=0.15)
+        ax.invert_xaxis()
+    axes[0].set_ylabel("max |Q| / (q a)")
+    fig.legend(loc="lower center", ncol=3, frameon=False, fontsize=8)
+    fig.tight_layout(rect=(0, 0.16, 1, 1))
     return fig
