@@ -1,0 +1,129 @@
+"""``gam serve``: a virtual pick-and-place machine that host software streams G-code to.
+
+    gam serve --link PATH [--tcp 127.0.0.1:PORT] [--machine PROFILE] [--wafer X0,Y0[,NX,NY]]
+              [--gripper NAME|FILE.toml] [--report REPORT.json] [--max-seconds S]
+              [--time-scale K] [--lenient]
+
+Opens a pseudo-terminal, makes ``PATH`` a symlink to it (connect a host to ``PATH`` at any
+baud rate), optionally listens on a loopback TCP port, and answers as RepRap/Marlin firmware
+(:mod:`gam.emulator.serve`). When the host sends ``M2``/``M30``, closes the port, or
+``--max-seconds`` pass, it writes the ``gam emulate --json`` report of what was streamed to
+``--report`` (or stdout). Exit status as ``gam emulate``: 2 when the report has an error-level
+finding or an input is bad, else 0.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import sys
+from pathlib import Path
+
+from ..emulator.machine import default_profile_path, load_profile, load_workspace
+from ..emulator.runner import Emulator
+from ..emulator.serve import Session, open_pty, open_tcp, parse_tcp, run as serve_loop
+from ..errors import InputError
+from ..io import to_json, write_text
+from .emulate import _wafer
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "serve", help="act as the machine's firmware on a pseudo-terminal (and TCP) for host "
+        "software", description="Emulate the pick-and-place machine behind a serial line: "
+        "host software (Printrun, …) connects to the --link path and streams G-code; the "
+        "report is gam emulate's.")
+    p.add_argument("--link", metavar="PATH", help="symlink to create, pointing at the pty")
+    p.add_argument("--tcp", metavar="127.0.0.1:PORT",
+                   help="also listen on this loopback TCP port (port 0: any free port)")
+    p.add_argument("--machine", metavar="PROFILE.toml", help="machine profile (default: "
+                   "data/machines/hyrel.toml)")
+    p.add_argument("--wafer", metavar="X0,Y0[,NX,NY]", help="wafer map, as gam emulate")
+    p.add_argument("--gripper", metavar="NAME|FILE.toml", help="gripper design, as gam emulate")
+    p.add_argument("--report", metavar="REPORT.json",
+                   help="write the JSON report here (default: stdout)")
+    p.add_argument("--max-seconds", metavar="S", type=str, default=None,
+                   help="stop (and report) after S seconds of wall time")
+    p.add_argument("--time-scale", metavar="K", type=str, default="0",
+                   help="M400 waits K wall seconds per emulated second (default 0: no waiting)")
+    p.add_argument("--lenient", action="store_true",
+                   help="unknown commands and words are warnings, not errors")
+    p.set_defaults(func=run)
+
+
+def _seconds(text: str | None, option: str, allow_zero: bool):
+    if text is None:
+        return None
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        raise InputError(f"{text!r} must be a {'non-negative' if allow_zero else 'positive'} "
+                         "number of seconds", field=option)
+    return v
+
+
+class _Terminated(Exception):
+    pass
+
+
+def _terminate(signum, frame):
+    raise _Terminated
+
+
+def run(args) -> int:
+    if not args.link and not args.tcp:
+        raise InputError("give --link PATH (a pseudo-terminal) and/or --tcp 127.0.0.1:PORT",
+                         field="--link")
+    max_s = _seconds(args.max_seconds, "--max-seconds", allow_zero=False)
+    scale = _seconds(args.time_scale, "--time-scale", allow_zero=True)
+    tcp = parse_tcp(args.tcp) if args.tcp else None
+    machine = Path(args.machine) if args.machine else default_profile_path()
+    if not machine.is_file():
+        raise InputError("no such machine profile", file=machine)
+    origin, counts = _wafer(args.wafer) if args.wafer else (None, None)
+    profile = load_profile(machine)
+    ws = load_workspace(machine, gripper=args.gripper, wafer_origin=origin, wafer_counts=counts)
+    session = Session(Emulator(profile, ws, lenient=args.lenient), machine=profile.name,
+                      time_scale=scale)
+    channels, listener, link = [], None, None
+    try:
+        if tcp:
+            listener = open_tcp(*tcp)
+            host, port = listener.getsockname()[:2]
+            print(f"gam serve: listening on {host}:{port}", flush=True)
+        if args.link:
+            ch, name = open_pty(args.link)
+            channels.append(ch)
+            link = Path(args.link)
+            print(f"gam serve: {link} -> {name}", flush=True)
+        old = signal.signal(signal.SIGTERM, _terminate)
+        try:
+            reason = serve_loop(session, channels, listener, max_s)
+        except (_Terminated, KeyboardInterrupt):
+            reason = "terminated"
+        finally:
+            signal.signal(signal.SIGTERM, old)
+    finally:
+        for ch in channels:
+            ch.close()
+        if listener is not None:
+            listener.close()
+        if link is not None and link.is_symlink():
+            link.unlink()
+    result = session.emulator.finish()
+    report = to_json(result.summary())
+    if args.report:
+        write_text(args.report, report + "\n")
+        print(f"gam serve: stopped ({reason}) after {session.n_lines} program lines; "
+              f"report in {args.report}", flush=True)
+    else:
+        print(report, flush=True)
+    errors = result.errors
+    if errors:
+        e = errors[0]
+        print(f"gam serve: error: line {e.line}: [{e.code}] {e.message} ({len(errors)} "
+              f"error{'s' if len(errors) > 1 else ''} in total)", file=sys.stderr)
+        return 2
+    return 0

@@ -1,0 +1,312 @@
+"""``gam serve``: the host protocol (pure functions, against Printrun's own framing), the
+session replies, and the real host client — Printrun's ``printcore`` — streaming Appendix A.3
+over the pseudo-terminal and over TCP. Every wait is bounded; the server stops by itself
+(``--max-seconds``)."""
+
+from __future__ import annotations
+
+import json
+import os
+import select
+import subprocess
+import sys
+import time
+from functools import reduce
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gam.emulator import run_program
+from gam.emulator.serve import (TEMPERATURE_REPLY, HostProtocol, Session, checksum,
+                                command_of, parse_tcp, position_reply, split_frame)
+from gam.errors import InputError
+
+ROOT = Path(__file__).resolve().parents[1]
+A3 = ROOT / "data" / "gcode" / "appendix_a3.gcode"
+GAM = [sys.executable, "-m", "gam"]
+#: Bounds on every wait, s: the CLI takes several seconds to import on a loaded machine.
+STARTUP = 60
+MAX_SECONDS = 90
+
+printcore_mod = pytest.importorskip("printrun.printcore")
+gcoder = pytest.importorskip("printrun.gcoder")
+
+
+def host_line(n: int, command: str) -> str:
+    """A line framed exactly as printcore frames it (its own _send code path)."""
+    prefix = f"N{n} {command}"
+    return f"{prefix}*{printcore_mod.printcore._checksum(None, prefix)}"
+
+
+# --------------------------------------------------------------------------------------------
+# protocol, pure
+
+@settings(max_examples=200, derandomize=True)
+@given(st.text(alphabet=st.characters(min_codepoint=32, max_codepoint=126), max_size=60))
+def test_checksum_equals_printcores(text):
+    assert checksum(text) == reduce(lambda x, y: x ^ y, map(ord, text), 0)
+
+
+@settings(max_examples=100, derandomize=True)
+@given(n=st.integers(-1, 10 ** 6),
+       cmd=st.text(alphabet="GMXYZ0123456789. -", min_size=1, max_size=30).map(str.strip)
+       .filter(lambda s: s and "*" not in s))
+def test_split_frame_inverts_printcores_framing(n, cmd):
+    f = split_frame(host_line(n, cmd))
+    assert (f.number, f.body) == (n, cmd) and f.given == f.computed
+
+
+def test_command_of_normalises():
+    assert command_of("m0105") == "M105" and command_of(" G1 X2") == "G1"
+    assert command_of("M1100") == "M1100" and command_of("G1.5") is None
+    assert command_of("") is None and command_of("X5") is None
+
+
+def accept_all(proto, lines):
+    return [proto.accept(s) for s in lines]
+
+
+def test_printcore_stream_numbers_program_lines_from_one():
+    p = HostProtocol()
+    out = accept_all(p, [host_line(-1, "M110 N-1"), host_line(0, "G28"), host_line(1, "T6")])
+    assert out == [("M110 N-1", None, []), ("G28", 1, []), ("T6", 2, [])]
+
+
+def test_checksum_mismatch_asks_for_the_same_line_again():
+    p = HostProtocol()
+    p.accept(host_line(-1, "M110 N-1"))
+    p.accept(host_line(0, "G28"))
+    good = host_line(1, "G0 X5")
+    bad = good[:-1] + str((int(good[-1]) + 1) % 10)
+    assert p.accept(bad) == (None, None, ["Error:checksum mismatch, Last Line: 0",
+                                          "Resend: 1", "ok"])
+    assert p.accept(good) == ("G0 X5", 2, [])
+
+
+@pytest.mark.parametrize("line, reason", [
+    ("N5 G28*1", "Line Number is not Last Line Number+1"),     # skipped lines 1-4
+    ("N1 G28", "No Checksum with line number"),
+    ("G28*3", "No Line Number with checksum"),
+    ("N1 G28*x", "checksum mismatch"),
+])
+def test_protocol_errors_request_a_resend(line, reason):
+    p = HostProtocol()
+    assert p.accept(line) == (None, None, [f"Error:{reason}, Last Line: 0", "Resend: 1", "ok"])
+
+
+def test_m110_sets_the_line_number_and_unnumbered_lines_count_on():
+    p = HostProtocol()
+    assert p.accept(host_line(7, "M110 N40"))[1] is None
+    assert p.accept(host_line(41, "G28")) == ("G28", 1, [])
+    assert p.accept("G0 Z5") == ("G0 Z5", 2, [])
+    assert p.accept("") == (None, None, [])
+    assert p.accept(host_line(40, "G0 Z1"))[2][1] == "Resend: 42"
+
+
+def test_parse_tcp_is_loopback_only():
+    assert parse_tcp("127.0.0.1:8080") == ("127.0.0.1", 8080)
+    for bad in ("0.0.0.0:80", "192.168.1.2:80", "127.0.0.1", "127.0.0.1:x", "localhost:70000"):
+        with pytest.raises(InputError):
+            parse_tcp(bad)
+
+
+class FakeEmulator:
+    """Records what it is fed; moves 10 mm in X and takes 2 s per line."""
+
+    def __init__(self):
+        self.fed, self.time_s, self.done = [], 0.0, False
+        self.position = np.zeros(3)
+
+    def feed_line(self, text, line_no):
+        self.fed.append((line_no, text))
+        self.time_s += 2.0
+        self.position = self.position + [10e-3, 0.0, 0.0]
+        self.done = text.strip() in ("M2", "M30")
+
+
+def test_session_answers_queries_without_emulating_them():
+    fake = FakeEmulator()
+    s = Session(fake, machine="hyrel")
+    assert s.handle(host_line(-1, "M110 N-1")) == ["ok"]
+    assert s.handle("M105") == [TEMPERATURE_REPLY]
+    assert s.handle(host_line(0, "G0 X10")) == ["ok"]
+    assert s.handle("M114") == [position_reply([10e-3, 0, 0]), "ok"]
+    assert position_reply([10e-3, 0.25, 1e-3]).startswith("X:10.00 Y:250.00 Z:1.00 E:0.00")
+    assert s.handle("M115")[0].startswith("FIRMWARE_NAME:gam serve")
+    assert fake.fed == [(1, "G0 X10")]
+
+
+def test_m400_waits_for_the_emulated_time_scaled():
+    now = [100.0]
+    slept = []
+
+    def sleep(dt):
+        slept.append(dt)
+        now[0] += dt
+
+    fake = FakeEmulator()
+    s = Session(fake, time_scale=0.5, clock=lambda: now[0], sleep=sleep)
+    s.handle("G0 X1")            # emulated 2 s
+    s.handle("M400")             # emulated 4 s → wall 2 s after start
+    assert now[0] == pytest.approx(102.0) and max(slept) <= 0.1 + 1e-12
+
+
+def test_after_program_end_lines_are_acknowledged_not_run():
+    fake = FakeEmulator()
+    s = Session(fake)
+    s.handle("M2")
+    assert s.done and s.handle("G0 X5") == ["ok"] and fake.fed == [(1, "M2")]
+
+
+# --------------------------------------------------------------------------------------------
+# the real server and the real host client
+
+def wait_for(pred, timeout: float, what: str):
+    t = time.monotonic()
+    while not pred():
+        if time.monotonic() - t > timeout:
+            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+        time.sleep(0.02)
+
+
+def start_server(tmp_path, *args, max_seconds=MAX_SECONDS):
+    report = tmp_path / "report.json"
+    proc = subprocess.Popen(GAM + ["serve", *args, "--report", str(report),
+                                   "--max-seconds", str(max_seconds)],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return proc, report
+
+
+def finish(proc, timeout=MAX_SECONDS + 10):
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise
+    return proc.returncode, out, err
+
+
+def read_line(proc, timeout=None) -> str:
+    timeout = STARTUP if timeout is None else timeout
+    r, _, _ = select.select([proc.stdout], [], [], timeout)
+    assert r, "server printed nothing"
+    return proc.stdout.readline()
+
+
+def sent_program(path: Path) -> list:
+    """The lines printcore sends for a file: comments stripped, empty lines skipped."""
+    lines = [gcoder.gcode_strip_comment_exp.sub("", s).strip()
+             for s in path.read_text().splitlines()]
+    return [s for s in lines if s]
+
+
+def expected_report(path: Path) -> dict:
+    return run_program("\n".join(sent_program(path))).summary()
+
+
+def stream(port: str, path: Path):
+    p = printcore_mod.printcore(port, 115200)
+    try:
+        wait_for(lambda: p.online, 10, "the host to come online")
+        p.startprint(gcoder.LightGCode(path.read_text().splitlines()))
+        wait_for(lambda: not p.printing, 20, "the print to finish")
+        time.sleep(0.2)           # the trailing M110 N-1 printcore sends after the last line
+    finally:
+        p.disconnect()
+
+
+def test_printcore_streams_a3_over_the_pty_and_the_report_is_gam_emulates(tmp_path):
+    link = tmp_path / "hyrel"
+    proc, report = start_server(tmp_path, "--link", str(link))
+    try:
+        wait_for(link.is_symlink, STARTUP, "the link")
+        stream(str(link), A3)
+    finally:
+        rc, out, err = finish(proc)
+    got = json.loads(report.read_text())
+    assert got == expected_report(A3)
+    # the same as the file's report once the file's lines are numbered as the host sent them
+    file_report = run_program(A3).summary()
+    kept = [i + 1 for i, s in enumerate(A3.read_text().splitlines())
+            if gcoder.gcode_strip_comment_exp.sub("", s).strip()]
+    assert {k: got[k] for k in ("picks", "places", "cycle_time_s")} == \
+        {k: file_report[k] for k in ("picks", "places", "cycle_time_s")}
+    assert [(kept[f["line"] - 1], f["code"]) for f in got["errors"]] == \
+        [(f["line"], f["code"]) for f in file_report["errors"]]
+    assert rc == 2 and "offset-unset" in err and not link.exists()
+    assert "host closed" in out
+
+
+def test_tcp_listener_serves_printcore_too(tmp_path):
+    proc, report = start_server(tmp_path, "--tcp", "127.0.0.1:0")
+    try:
+        line = read_line(proc)
+        assert line.startswith("gam serve: listening on 127.0.0.1:")
+        stream(line.rsplit(" ", 1)[1].strip(), A3)
+    finally:
+        finish(proc)
+    assert json.loads(report.read_text()) == expected_report(A3)
+
+
+def raw_exchange(fd, data: bytes, n_lines: int, timeout=20.0) -> list:
+    os.write(fd, data)
+    buf, t = b"", time.monotonic()
+    while buf.count(b"\n") < n_lines and time.monotonic() - t < timeout:
+        r, _, _ = select.select([fd], [], [], 0.1)
+        if r:
+            buf += os.read(fd, 4096)
+    return buf.decode().splitlines()
+
+
+def test_corrupted_checksum_gets_error_and_resend_over_the_pty(tmp_path):
+    link = tmp_path / "hyrel"
+    proc, report = start_server(tmp_path, "--link", str(link))
+    try:
+        wait_for(link.is_symlink, STARTUP, "the link")
+        fd = os.open(link, os.O_RDWR | os.O_NOCTTY)
+        try:
+            assert raw_exchange(fd, b"", 1) == ["start"]
+            assert raw_exchange(fd, (host_line(-1, "M110 N-1") + "\n").encode(), 1) == ["ok"]
+            good = host_line(0, "G28")
+            bad = good.rsplit("*", 1)[0] + f"*{(checksum('N0 G28') + 1) % 256}"
+            assert raw_exchange(fd, (bad + "\n").encode(), 3) == [
+                "Error:checksum mismatch, Last Line: -1", "Resend: 0", "ok"]
+            assert raw_exchange(fd, (good + "\n").encode(), 1) == ["ok"]
+            assert raw_exchange(fd, b"M114\n", 2)[0].startswith("X:0.00 Y:0.00 Z:0.00")
+            assert raw_exchange(fd, b"M105\n", 1) == [TEMPERATURE_REPLY]
+            assert raw_exchange(fd, (host_line(1, "M2") + "\n").encode(), 1) == ["ok"]
+        finally:
+            os.close(fd)
+    finally:
+        rc, out, err = finish(proc)
+    assert rc == 0 and "program end" in out
+    assert json.loads(report.read_text())["errors"] == []
+
+
+def test_no_host_stops_at_max_seconds_with_a_report(tmp_path):
+    link = tmp_path / "hyrel"
+    t = time.monotonic()
+    proc, report = start_server(tmp_path, "--link", str(link), max_seconds=1)
+    rc, out, err = finish(proc, timeout=STARTUP)
+    assert rc == 0 and "time limit" in out and time.monotonic() - t < STARTUP
+    assert json.loads(report.read_text())["picks"] == 0 and not link.exists()
+
+
+@pytest.mark.parametrize("args, what", [
+    (["--tcp", "0.0.0.0:5555"], "--tcp"),
+    ([], "--link"),
+    (["--link", "{tmp}/file"], "--link"),
+    (["--link", "{tmp}/no/such/dir/link"], "--link"),
+    (["--link", "{tmp}/l", "--max-seconds", "nan"], "--max-seconds"),
+])
+def test_bad_arguments_exit_2_with_one_line(tmp_path, args, what):
+    (tmp_path / "file").write_text("x")
+    args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    proc = subprocess.run(GAM + ["serve", *args, "--max-seconds", "2"] if "--max-seconds"
+                          not in args else GAM + ["serve", *args], cwd=ROOT,
+                          capture_output=True, text=True, timeout=STARTUP)
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and what in proc.stderr
+    assert (tmp_path / "file").read_text() == "x"
