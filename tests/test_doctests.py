@@ -5,8 +5,12 @@ import doctest
 import pytest
 
 import gam.grippers
+import gam.gws.contacts
+import gam.gws.report
+import gam.gws.wrenches
+import gam.workspace
 
-MODULES = [gam.grippers]
+MODULES = [gam.grippers, gam.gws.contacts, gam.gws.report, gam.gws.wrenches, gam.workspace]
 
 
 @pytest.mark.parametrize("module", MODULES, ids=lambda m: m.__name__)

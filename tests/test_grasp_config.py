@@ -5,6 +5,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gam.gws import listing
 from gam.errors import InputError
@@ -189,3 +191,24 @@ def test_toml_syntax_error_gives_line():
 def test_nonexistent_file():
     with pytest.raises(InputError, match="no such file"):
         load_grasp(GRASPS / "does_not_exist.toml")
+
+
+_VALUES = ["0", "-1", "1e400", "nan", "inf", "true", '"x"', "[]", "[1, 2]", "[1, 2, 3]",
+           "[1, 2, 3, 4]", '["a"]', "{}", "2.5", "-90", "1.0e-320", '"mean"', '"L1"']
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(st.lists(st.tuples(st.integers(0, 60), st.sampled_from(_VALUES)), min_size=1, max_size=3))
+def test_fuzzed_values_give_input_error_or_a_valid_config(edits):
+    """Any value of any key replaced by anything: a config, or one InputError naming a field."""
+    lines = GOOD.splitlines()
+    keyed = [i for i, l in enumerate(lines) if " = " in l]
+    for i, v in edits:
+        j = keyed[i % len(keyed)]
+        lines[j] = lines[j].split(" = ")[0] + " = " + v
+    try:
+        cfg = parse_grasp("\n".join(lines) + "\n", "fuzz.toml")
+    except InputError as e:
+        assert str(e).startswith("fuzz.toml") and "\n" not in str(e)
+    else:
+        assert np.all(np.isfinite(cfg.positions)) and cfg.force_bound > 0 and cfg.n_rays >= 1

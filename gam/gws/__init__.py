@@ -10,7 +10,11 @@ One module per job:
 - :mod:`~gam.gws.listing` — faithful ports of Listing A.1 and Appendix A.2;
 - :mod:`~gam.gws.recover` — inversion of Table 3.2's unpublished parameters;
 - :mod:`~gam.gws.tables` — Chapter 3 tables built from the above;
-- :mod:`~gam.gws.resistance` — resistance of a grasp to the §4.1 pull (linear program).
+- :mod:`~gam.gws.resistance` — resistance of a grasp to the §4.1 pull (linear program);
+- :mod:`~gam.gws.report` — what notebooks 01/02 say, built from their results (imported on its
+  own: it draws figures).
+
+Gripper names and grasp files are resolved by :mod:`gam.grippers`.
 
 All SI (m, N). Wrench sets are (6, M) arrays with rows Fx, Fy, Fz, Tx, Ty, Tz; torque rows are
 divided by the torque scale R, so they are in N as well.
@@ -18,7 +22,7 @@ divided by the torque scale R, so they are in N as well.
 
 from .config import (GRASP_STATUSES, LISTING_KEYS, SUBSPACES, GraspConfig, load_grasp,
                      parse_grasp, replace)
-from .contacts import CONTACT_MODELS, friction_cone, tangent_frame, tilted_normals
+from .contacts import CONTACT_MODELS, force_rays, friction_cone, tangent_frame, tilted_normals
 from .evaluate import (config_wrench_set, contacts_table, evaluate, forces, listing_values,
                        listing_wrench_set, normals)
 from .listing import appendix_a2, listing_a1, listing_a1_batch, listing_false_positive_example
@@ -31,7 +35,7 @@ __all__ = [
     "CONTACT_MODELS", "GRASP_STATUSES", "LISTING_KEYS", "REFERENCES", "SUBSPACES",
     "WRENCH_AXES", "WRENCH_MODELS", "GraspConfig", "HullQuality", "appendix_a2",
     "config_wrench_set", "contact_wrenches", "contacts_table", "directional_resistance",
-    "epsilon", "epsilon_batch", "evaluate", "forces", "friction_cone", "grasp_matrix",
+    "epsilon", "epsilon_batch", "evaluate", "force_rays", "forces", "friction_cone", "grasp_matrix",
     "grasp_wrench_set", "hull_quality", "listing_a1", "listing_a1_batch",
     "listing_false_positive_example", "listing_values", "listing_wrench_set", "load_grasp",
     "max_pull_force", "normals", "origin_in_hull", "parse_grasp", "replace", "tangent_frame",

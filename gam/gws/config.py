@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,7 +28,7 @@ import numpy as np
 
 from .. import config
 from ..errors import InputError
-from ..facts import GRIPPER_NAME
+from ..facts import GRIPPER_NAME, MM
 from ..workspace import Chip, check_contacts
 from .contacts import CONTACT_MODELS
 from .wrenches import REFERENCES, WRENCH_MODELS
@@ -99,7 +98,7 @@ class GraspConfig:
 
 
 # --------------------------------------------------------------------------------------------
-# TOML loading and validation (gam.config does the typed access and the error locations)
+# TOML loading and validation (gam.config's typed tables do the access and the error locations)
 
 # Allowed keys per table: {key: required}.
 _TOP = {"name": True, "status": True, "source": True, "description": False, "chip": True,
@@ -114,82 +113,75 @@ _GRIPPER = {"outer_size_mm": True, "stopper_clearance_mm": True, "note": False}
 
 def parse_grasp(text: str, path: str | Path = "<string>") -> GraspConfig:
     """Parse and validate a grasp configuration from TOML ``text`` (see :func:`load_grasp`)."""
-    doc = config.parse(text, path)
-    return _from_document(doc)
+    return _from_document(config.parse(text, path))
+
+
+def _chip(t: config.Table) -> Chip:
+    """The ``[chip]`` table, SI."""
+    c = t.table("chip").keys(_CHIP)
+    size = c.vec("size_mm", length=2, lo=0, lo_open=True)
+    thick = c.float("thickness_mm", lo=0, lo_open=True)
+    rim = c.float("rim_mm", lo=0)
+    gap = c.float("gap_mm", lo=0)
+    if 2 * rim >= min(size):
+        c.fail(f"rim {rim} mm leaves no no-go zone on a {size[0]:g}×{size[1]:g} mm chip", "rim_mm")
+    return Chip(size_x=size[0] * MM, size_y=size[1] * MM, thickness=thick * MM, rim=rim * MM,
+                gap=gap * MM)
+
+
+def _torque_scale(g: config.Table):
+    """``"mean"`` or a length in m: the one field whose type decides its meaning."""
+    if isinstance(g.data.get("torque_scale_mm"), str):
+        g.str("torque_scale_mm", choices=("mean",))
+        return "mean"
+    return g.float("torque_scale_mm", lo=0.0, lo_open=True) * MM
+
+
+def _grasp(t: config.Table) -> dict:
+    """The ``[grasp]`` table as GraspConfig fields, SI."""
+    g = t.table("grasp").keys(_GRASP)
+    return dict(tilt=math.radians(g.float("tilt_deg", lo=-90.0, hi=90.0)),
+                mu=g.float("mu", lo=0.0), n_rays=g.int("n_rays", lo=1),
+                force_bound=g.float("force_bound_N", lo=0.0, lo_open=True),
+                torque_reference=g.str("torque_reference", choices=REFERENCES),
+                torque_scale=_torque_scale(g), suction=g.bool("suction"),
+                wrench_model=g.str("wrench_model", choices=WRENCH_MODELS),
+                contact_model=g.str("contact_model", "PwF", choices=CONTACT_MODELS))
+
+
+def _contacts(t: config.Table, chip: Chip) -> tuple[np.ndarray, tuple]:
+    """The ``[[contacts]]`` tables: (k, 3) positions, m, and their names; each contact is
+    checked against the chip's zones (gam.workspace.check_contacts) at its own line."""
+    views = [c.keys(_CONTACT) for c in t.tables("contacts")]
+    positions = np.array([c.vec("position_mm", length=3) * MM for c in views])
+    names = tuple(c.str("name", f"contacts[{i}]") for i, c in enumerate(views))
+    for c, p in zip(views, positions):
+        try:
+            check_contacts(chip, p[None, :], names=[c.name], file=t.doc.path)
+        except InputError as exc:
+            raise InputError(exc.message, file=t.doc.path, line=c.line("position_mm"),
+                             field=exc.field) from None
+    return positions, names
 
 
 def _from_document(doc: config.Document) -> GraspConfig:
-    d, path = doc.data, doc.path
-    doc.check_keys(d, _TOP)
-    name = doc.get(d, "name", "str")
+    t = doc.root().keys(_TOP)
+    name = t.str("name")
     if not GRIPPER_NAME.fullmatch(name):
-        doc.fail(f"gripper name {name!r} must be a letter followed by letters, digits, '_' or "
-                 "'-'", None, "name")
-    status = doc.get(d, "status", "str", choices=GRASP_STATUSES)
-    source = doc.get(d, "source", "str")
-
-    c = doc.table(d, "chip")
-    doc.check_keys(c, _CHIP, "chip")
-    size = doc.get(c, "size_mm", "vec", "chip", length=2, lo=0, lo_open=True)
-    thick = doc.get(c, "thickness_mm", "float", "chip", lo=0, lo_open=True)
-    rim = doc.get(c, "rim_mm", "float", "chip", lo=0)
-    gap = doc.get(c, "gap_mm", "float", "chip", lo=0)
-    if 2 * rim >= min(size):
-        doc.fail(f"rim {rim} mm leaves no no-go zone on a {size[0]:g}×{size[1]:g} mm chip",
-                 "chip", "rim_mm")
-    chip = Chip(size_x=size[0] * 1e-3, size_y=size[1] * 1e-3, thickness=thick * 1e-3,
-                rim=rim * 1e-3, gap=gap * 1e-3)
-
-    g = doc.table(d, "grasp")
-    doc.check_keys(g, _GRASP, "grasp")
-    tilt = doc.get(g, "tilt_deg", "float", "grasp", lo=-90.0, hi=90.0)
-    mu = doc.get(g, "mu", "float", "grasp", lo=0.0)
-    n_rays = doc.get(g, "n_rays", "int", "grasp", lo=1)
-    fb = doc.get(g, "force_bound_N", "float", "grasp", lo=0.0, lo_open=True)
-    tref = doc.get(g, "torque_reference", "str", "grasp", choices=REFERENCES)
-    ts = g["torque_scale_mm"]
-    # "mean" or a length: the one field whose type decides its meaning
-    if isinstance(ts, str):
-        if ts != "mean":
-            doc.fail(f"expected \"mean\" or a length in mm, got {ts!r}", "grasp",
-                     "torque_scale_mm")
-        tscale = "mean"
-    else:
-        tscale = doc.get(g, "torque_scale_mm", "float", "grasp", lo=0.0, lo_open=True) * 1e-3
-    suction = doc.get(g, "suction", "bool", "grasp")
-    model = doc.get(g, "wrench_model", "str", "grasp", choices=WRENCH_MODELS)
-    cmodel = doc.get(g, "contact_model", "str", "grasp", choices=CONTACT_MODELS, default="PwF")
-
-    cl = d["contacts"]
-    if not isinstance(cl, list) or not cl or not all(isinstance(e, dict) for e in cl):
-        doc.fail("expected one or more [[contacts]] tables", "contacts", field="contacts")
-    positions, names = [], []
-    for i, e in enumerate(cl):
-        doc.check_keys(e, _CONTACT, "contacts", i)
-        p = doc.get(e, "position_mm", "vec", "contacts", i, length=3)
-        positions.append(p * 1e-3)
-        names.append(doc.get(e, "name", "str", "contacts", i, default=f"contacts[{i}]"))
-    positions = np.array(positions)
-    # The no-go / reach check names the contact; find its line for the message.
-    try:
-        check_contacts(chip, positions, names=[f"contacts[{i}]" for i in range(len(positions))],
-                       file=path)
-    except InputError as exc:
-        idx = int(re.search(r"contacts\[(\d+)\]", exc.field).group(1))
-        raise InputError(exc.message, file=path, line=doc.line_of("contacts", "position_mm", idx),
-                         field=exc.field) from None
-
-    gr = doc.table(d, "gripper")
-    doc.check_keys(gr, _GRIPPER, "gripper")
-    outer = doc.get(gr, "outer_size_mm", "vec", "gripper", length=2, lo=0, lo_open=True)
-    clear = doc.get(gr, "stopper_clearance_mm", "float", "gripper", lo=0.0)
-
-    return GraspConfig(
-        name=name, status=status, source=source, chip=chip, positions=positions,
-        contact_names=tuple(names), tilt=math.radians(tilt), mu=mu, n_rays=int(n_rays),
-        force_bound=fb, torque_reference=tref, torque_scale=tscale, suction=suction,
-        wrench_model=model, contact_model=cmodel, outer_width=outer[0] * 1e-3,
-        outer_height=outer[1] * 1e-3, stopper_clearance=clear * 1e-3, path=str(path))
+        t.fail(f"gripper name {name!r} must be a letter followed by letters, digits, '_' or "
+               "'-'", "name")
+    status = t.str("status", choices=GRASP_STATUSES)
+    source = t.str("source")
+    chip = _chip(t)
+    grasp = _grasp(t)
+    positions, names = _contacts(t, chip)
+    gr = t.table("gripper").keys(_GRIPPER)
+    outer = gr.vec("outer_size_mm", length=2, lo=0, lo_open=True)
+    clear = gr.float("stopper_clearance_mm", lo=0.0)
+    return GraspConfig(name=name, status=status, source=source, chip=chip, positions=positions,
+                       contact_names=names, outer_width=outer[0] * MM,
+                       outer_height=outer[1] * MM, stopper_clearance=clear * MM,
+                       path=str(doc.path), **grasp)
 
 
 def load_grasp(path: str | Path) -> GraspConfig:

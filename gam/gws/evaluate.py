@@ -17,6 +17,7 @@ import pandas as pd
 from scipy.spatial import QhullError
 
 from ..errors import InputError
+from ..facts import MM
 from . import wrenches as wr
 from .config import LISTING_KEYS, SUBSPACES, GraspConfig, replace
 from .contacts import force_rays, tilted_normals
@@ -102,11 +103,25 @@ def listing_wrench_set(cfg: GraspConfig, model: str | None = None, n_rays: int |
 
 
 def contacts_table(cfgs) -> pd.DataFrame:
-    """One row per contact of each config: grasp, status, contact, x_mm, y_mm, z_mm, zone."""
+    """One row per contact of each config.
+
+    Parameters
+    ----------
+    cfgs : iterable of GraspConfig
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns grasp, status, contact, x_mm, y_mm, z_mm, zone (of the position in the plane,
+        gam.workspace.ZONES; the chip's edge counts as rim) and side_face (whether the contact
+        touches a side face of the chip, gam.workspace.Chip.on_side_face).
+    """
     rows = []
     for cfg in cfgs:
-        zones = cfg.chip.zone_of(cfg.positions[:, :2])
-        for name, p, z in zip(cfg.contact_names, cfg.positions, np.atleast_1d(zones)):
+        zones = np.atleast_1d(cfg.chip.zone_of(cfg.positions[:, :2]))
+        side = np.atleast_1d(cfg.chip.on_side_face(cfg.positions[:, :2]))
+        for name, p, z, f in zip(cfg.contact_names, cfg.positions, zones, side):
             rows.append(dict(grasp=cfg.name, status=cfg.status, contact=name,
-                             x_mm=1e3 * p[0], y_mm=1e3 * p[1], z_mm=1e3 * p[2], zone=str(z)))
+                             x_mm=p[0] / MM, y_mm=p[1] / MM, z_mm=p[2] / MM, zone=str(z),
+                             side_face=bool(f)))
     return pd.DataFrame(rows)

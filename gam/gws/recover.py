@@ -345,3 +345,115 @@ def corrected_vs_listing(cfgs) -> pd.DataFrame:
                          **{f"com_{k}_N": v for k, v in ev.items()},
                          **{f"centroid_{k}_N": v for k, v in ec.items()}))
     return pd.DataFrame(rows)
+
+
+# --------------------------------------------------------------------------------------------
+# The inversion's result, used: each design's tilt at the run's μ and rays
+
+#: The listing value Table 3.2 reports (its third, printed 'FzTxTy', rows Ty, Tz, Fz).
+TABLE32_KEY = "FzTxTy"
+#: Columns of :func:`tilt_solutions_table`.
+SOLUTION_COLUMNS = ["grasp", "target_N", "subspace", "kind", "tilt_deg", "tilt_lo_deg",
+                    "tilt_hi_deg", "epsilon_N", "admissible"]
+
+
+def tilt_solutions_table(cfgs: dict, targets: dict, step_deg: float = 0.25,
+                         tol: float = ROUNDING_TOL) -> pd.DataFrame:
+    """:func:`tilt_solutions` over [−90°, 90°] for every design that has a target.
+
+    Parameters
+    ----------
+    cfgs : dict of str to GraspConfig
+        The designs, by name; each is scanned with its own μ, rays, force and model.
+    targets : dict of str to float
+        Target listing value per design name, N; designs without one are skipped.
+    step_deg : float
+        Scan step, deg.
+    tol : float
+        How close counts as reproducing the target, N.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns :data:`SOLUTION_COLUMNS`, one row per solution (none for a design with no
+        solution).
+    """
+    frames = [tilt_solutions(cfg.positions, targets[name], step_deg=step_deg, tol=tol,
+                             **listing_kwargs(cfg)).assign(grasp=name, target_N=targets[name])
+              for name, cfg in cfgs.items() if name in targets]
+    frames = [f for f in frames if len(f)]
+    if not frames:
+        return pd.DataFrame(columns=SOLUTION_COLUMNS)
+    return pd.concat(frames, ignore_index=True)[SOLUTION_COLUMNS]
+
+
+def choose_tilts(cfgs: dict, targets: dict, solutions: pd.DataFrame, key: str = TABLE32_KEY,
+                 tol: float = ROUNDING_TOL) -> pd.DataFrame:
+    """The tilt each design is evaluated with, chosen from the inversion's solutions.
+
+    A design keeps its file's tilt when it has no target or when that tilt already reproduces
+    the target in the listing value ``key``; otherwise it takes the admissible solution in
+    ``key`` nearest to the file's tilt; with no such solution it keeps the file's tilt.
+
+    Parameters
+    ----------
+    cfgs : dict of str to GraspConfig
+        The designs (with the run's μ and rays).
+    targets : dict of str to float
+        Target listing value per design, N.
+    solutions : pandas.DataFrame
+        :func:`tilt_solutions_table` of the same designs and targets.
+    key : str
+        The listing value compared with the target.
+    tol : float
+        How close counts as reproducing, N.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per design: grasp, file_tilt_deg, tilt_deg, target_N (NaN without a target),
+        epsilon_N (the listing value ``key`` at tilt_deg), choice (``"no target"``,
+        ``"file tilt reproduces"``, ``"recovered"``, ``"no solution"``).
+    """
+    rows = []
+    for name, cfg in cfgs.items():
+        file_tilt = math.degrees(cfg.tilt)
+        value = listing_values(cfg)[key]
+        target = targets.get(name, math.nan)
+        cand = solutions[(solutions["grasp"] == name) & (solutions["subspace"] == key)
+                         & solutions["admissible"].astype(bool)]
+        if name not in targets:
+            choice, tilt = "no target", file_tilt
+        elif abs(value - target) <= tol:
+            choice, tilt = "file tilt reproduces", file_tilt
+        elif len(cand):
+            choice = "recovered"
+            tilt = float(cand["tilt_deg"].iloc[int(np.argmin(np.abs(cand["tilt_deg"] - file_tilt)))])
+            value = listing_values(replace(cfg, tilt=math.radians(tilt)))[key]
+        else:
+            choice, tilt = "no solution", file_tilt
+        rows.append(dict(grasp=name, file_tilt_deg=file_tilt, tilt_deg=tilt, target_N=target,
+                         epsilon_N=value, choice=choice))
+    return pd.DataFrame(rows, columns=["grasp", "file_tilt_deg", "tilt_deg", "target_N",
+                                       "epsilon_N", "choice"])
+
+
+def apply_tilts(cfgs: dict, choice: pd.DataFrame) -> dict:
+    """The designs with the tilts of :func:`choose_tilts` (``{name: GraspConfig}``, same order)."""
+    tilt = dict(zip(choice["grasp"], choice["tilt_deg"]))
+    return {name: cfg if tilt[name] == math.degrees(cfg.tilt)
+            else replace(cfg, tilt=math.radians(tilt[name])) for name, cfg in cfgs.items()}
+
+
+def three_point_layout_solutions(targets: dict, name: str = "three_point", **kw) -> pd.DataFrame:
+    """:func:`three_point_solutions` for ``targets[name]``; an empty table when there is no such
+    target (the run does not include the thesis' three-point design). ``kw`` as for
+    :func:`three_point_solutions` (step_deg, tol, mu, F_norm, n_rays, norm)."""
+    if name not in targets:
+        return pd.DataFrame(columns=["layout", "subspace", "kind", "tilt_deg", "admissible"])
+    return three_point_solutions(targets[name], **kw)
+
+
+def ray_convergence_table(cfgs: dict, rays=(4, 6, 8, 12, 16, 24, 32, 48, 64)) -> pd.DataFrame:
+    """:func:`ray_convergence` for every design of ``cfgs`` ({name: GraspConfig}), one table."""
+    return pd.concat([ray_convergence(cfg, rays) for cfg in cfgs.values()], ignore_index=True)

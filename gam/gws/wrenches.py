@@ -20,8 +20,28 @@ WRENCH_MODELS = ("L1", "Linf")
 
 
 def reference_point(positions, reference="com", com=(0.0, 0.0, 0.0)) -> np.ndarray:
-    """Torque reference, m: ``"com"`` → ``com`` (chip centre of mass, midplane origin by
-    default), ``"centroid"`` → mean of the contacts (the listing), or an explicit (…, 3) point."""
+    """The point torques are taken about.
+
+    Parameters
+    ----------
+    positions : array_like
+        (..., k, 3) contact positions, m.
+    reference : str or array_like
+        ``"com"``: ``com`` (the chip's centre of mass, §3.3); ``"centroid"``: the mean of the
+        contacts (Listing A.1); or an explicit (..., 3) point, m.
+    com : array_like
+        (3,) centre of mass, m (default the chip frame's origin, on the midplane).
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., 3) reference point, m.
+
+    Examples
+    --------
+    >>> reference_point([[1.0, 0.0, 0.0], [3.0, 2.0, 0.0]], "centroid").tolist()
+    [2.0, 1.0, 0.0]
+    """
     p = np.asarray(positions, dtype=float)
     if isinstance(reference, str):
         if reference == "centroid":
@@ -33,9 +53,24 @@ def reference_point(positions, reference="com", com=(0.0, 0.0, 0.0)) -> np.ndarr
 
 
 def torque_scale(positions, reference) -> np.ndarray | float:
-    """Torque scale R = mean_i ‖p_i − reference‖, m (A.2 step 2; Listing A.1 lines 19–21).
+    """Torque scale R = mean_i ‖p_i − reference‖ (A.2 step 2; Listing A.1 lines 19–21).
 
-    positions (..., k, 3), reference (..., 3). Returns a float or an (...,) array.
+    Parameters
+    ----------
+    positions : array_like
+        (..., k, 3) contact positions, m.
+    reference : array_like
+        (..., 3) torque reference, m.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        R, m: a float for one grasp, an (...,) array for a batch.
+
+    Examples
+    --------
+    >>> torque_scale([[1.0, 0.0, 0.0], [0.0, 2.0, 0.0]], [0.0, 0.0, 0.0])
+    1.5
     """
     p = np.asarray(positions, dtype=float)
     ref = np.asarray(reference, dtype=float)
@@ -44,7 +79,23 @@ def torque_scale(positions, reference) -> np.ndarray | float:
 
 
 def skew(r) -> np.ndarray:
-    """S(r), (..., 3, 3), with S(r) f = r × f."""
+    """The cross-product matrix.
+
+    Parameters
+    ----------
+    r : array_like
+        (..., 3) vectors.
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., 3, 3) matrices S(r) with S(r) f = r × f.
+
+    Examples
+    --------
+    >>> (skew([1.0, 0.0, 0.0]) @ [0.0, 1.0, 0.0]).tolist()
+    [0.0, 0.0, 1.0]
+    """
     r = np.asarray(r, dtype=float)
     S = np.zeros(r.shape[:-1] + (3, 3))
     S[..., 0, 1], S[..., 0, 2] = -r[..., 2], r[..., 1]

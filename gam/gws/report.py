@@ -1,0 +1,322 @@
+"""What notebooks 01 and 02 say, computed from the run: the designs they were given, whether the
+inputs are the thesis', ledger rows and the sentences that state numbers or findings.
+
+Every sentence here is built from the tables the notebook computed, so it follows the
+parameters (``grasp_files``, ``mu``, ``n_rays``); text that only holds for the thesis' inputs
+goes through :func:`thesis_only`.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from .. import ledger
+from ..errors import InputError
+from ..facts import THESIS_GRIPPERS
+from ..grippers import order_grippers, resolve_grasp_path
+from ..plotting import save_figure
+from ..plotting import gws as gplt
+from .config import GraspConfig, load_grasp, replace
+from .evaluate import listing_wrench_set
+from .listing import LISTING_MU, LISTING_N_RAYS
+from .recover import TABLE32_KEY, single_parameter_changes
+
+#: Figure numbers (hulls, projections) of the thesis designs, Figs. 3.6–3.11.
+THESIS_FIGURES = {"surface": (6, 7), "three_point": (8, 9), "four_point": (10, 11)}
+#: 2-D projections of each thesis design's figures (the thesis' captions); others get DEFAULT_PANELS.
+THESIS_PANELS = {"surface": (("FxFyFz", ("Fx", "Fz")), ("FzTyTz", ("Tz", "Fz")))}
+DEFAULT_PANELS = (("FxFyFz", ("Fy", "Fz")), ("FzTyTz", ("Ty", "Fz")))
+
+
+#: What the thesis' inputs give, in words: shown only on a run with those inputs
+#: (:func:`thesis_only`), because every number in it is specific to them.
+THESIS_TEXT = {
+    'four_point': (
+        "**Four-point:** in the listing's third subspace two admissible tilts reproduce the "
+        'value, α ≈ −12.00° and α ≈ −16.73°; the value also appears in FxFyFz (α ≈ −77.9°) '
+        'and TxTyTz (α ≈ −2.2°). The inversion is not unique. We keep α = −12° — the round '
+        'number among the solutions, in the subspace Table 4.1 names — as the default in '
+        '`data/grasps/four_point.toml`.'
+    ),
+    'surface': (
+        '**Surface:** a surface grasp makes contact over a portion of a face (§3.2). Modelled '
+        'as the L1 union of point contacts over a patch with normals perpendicular to the '
+        'face (α = −90°), the listing *as printed* gives the Table 3.2 value: the printed '
+        'listing is the surface grasp. Any square patch sampled at its four corners gives the '
+        'same value, because torques are divided by R; sampling the patch more finely (grid '
+        'or ring) lowers R relative to the lever arms and changes the value — a dependence on '
+        'discretisation that a physical metric should not have. Tilts from −90° to about '
+        '−87.8° reproduce the value too.'
+    ),
+    'three_point': (
+        '**Three-point:** the layout is not published either. On the eight rim sites at the '
+        "listing's 2.2 mm inset (corners and edge midpoints), every non-collinear layout — "
+        'one per mirror-symmetry class — is scanned over the admissible tilts. Several '
+        "(layout, tilt) pairs reproduce the value in the listing's third subspace (table "
+        'above; other subspaces in `ch3_three_point_layouts.csv`), so the answer is not '
+        'unique. We keep the layout with contacts on the two opposite edges x = ±2.2 mm — two '
+        'at the corners of one edge, one mid opposite edge — because Table 3.3 models the '
+        'three-point grasp as a plate clamped along x = ±a; its tilt root is α ≈ −62.52°, '
+        'stored as −62.5°. Rotating that layout by 90° changes the answer (no solution), '
+        "because the listing's third subspace contains Ty but not Tx."
+    ),
+    'table41': (
+        '**Finding.** With *no* parameter change, the recovered four-point grasp gives Table '
+        "4.1's value in the subspace whose rows really are Fz, Tx, Ty (the listing's own "
+        'wrench set: centroid torques, α = −12°, 8 rays) — that value does not even depend on '
+        "the number of rays. Table 3.2's value is the listing's third value, rows [Ty, Tz, "
+        'Fz] under the label "FzTxTy". So the two tables most likely differ in which rows '
+        'were taken for "FzTxTy", i.e. in the subspace index, not in the grasp. Other single '
+        "changes that also give Table 4.1's value (less economical, see the table): ≥ 64 rays "
+        "in the listing's third subspace (its circular-cone limit coincides with the Fz, Tx, "
+        'Ty value), one of two other tilts at 8 rays, a slightly higher μ, or a scaled force '
+        'bound. Neither the other two listing values, nor L∞, nor the centre-of-mass '
+        "reference gives it. For the three-point grasp Table 4.1 repeats Table 3.2's number; "
+        'with the recovered layout the rows Fz, Tx, Ty give a different value (see '
+        '`ch3_corrected_vs_listing`, column `centroid_FzTxTy_N`), and none of the 2.2 mm-grid '
+        "layouts gives Table 3.2's three-point value in both at once — Table 4.1's "
+        'three-point value was presumably copied from Table 3.2.'
+    ),
+}
+
+
+def grasp_paths(grasp_files, data_dir) -> list[Path]:
+    """The grasp files of a run, resolved.
+
+    Parameters
+    ----------
+    grasp_files : list of str or Path
+        Paths ending in ``.toml``, or gripper names looked up in ``<data_dir>/grasps``.
+    data_dir : str or Path
+        The compendium's ``data`` directory.
+
+    Returns
+    -------
+    list of Path
+    """
+    if isinstance(grasp_files, (str, Path)) or not len(grasp_files):
+        raise InputError("expected a non-empty list of grasp files", field="grasp_files")
+    return [resolve_grasp_path(g, Path(data_dir) / "grasps", field="grasp_files")
+            for g in grasp_files]
+
+
+def load_designs(grasp_files, data_dir, mu: float | None = None,
+                 n_rays: int | None = None) -> dict[str, GraspConfig]:
+    """Load the designs of a run, in display order (gam.grippers.order_grippers).
+
+    Parameters
+    ----------
+    grasp_files : list of str or Path
+        See :func:`grasp_paths`.
+    data_dir : str or Path
+        The compendium's ``data`` directory.
+    mu : float, optional
+        Friction coefficient for every design (default: each file's).
+    n_rays : int, optional
+        Rays per friction cone for every design (default: each file's).
+
+    Returns
+    -------
+    dict of str to GraspConfig
+
+    Raises
+    ------
+    InputError
+        A bad file, or two files with the same gripper name.
+    """
+    cfgs = [load_grasp(p) for p in grasp_paths(grasp_files, data_dir)]
+    over = {k: v for k, v in (("mu", mu), ("n_rays", None if n_rays is None else int(n_rays)))
+            if v is not None}
+    by_name = {}
+    for cfg in cfgs:
+        if cfg.name in by_name:
+            raise InputError(f"gripper {cfg.name!r} is also defined in {by_name[cfg.name].path}",
+                             file=cfg.path, line=1, field="name")
+        by_name[cfg.name] = replace(cfg, **over) if over else cfg
+    return {n: by_name[n] for n in order_grippers(by_name)}
+
+
+def is_thesis_run(grasp_files, data_dir, mu: float = LISTING_MU,
+                  n_rays: int = LISTING_N_RAYS) -> bool:
+    """Whether a run's inputs are the thesis': the three thesis grasp files of ``data_dir``, in
+    any order, with Listing A.1's μ and number of rays.
+
+    >>> is_thesis_run(["surface", "three_point", "four_point"], "data", mu=0.5)
+    False
+    """
+    thesis = {(Path(data_dir) / "grasps" / f"{g}.toml").resolve() for g in THESIS_GRIPPERS}
+    given = [p.resolve() for p in grasp_paths(grasp_files, data_dir)]
+    return (len(given) == len(thesis) and set(given) == thesis and mu == LISTING_MU
+            and int(n_rays) == LISTING_N_RAYS)
+
+
+def thesis_only(text: str, thesis: bool) -> str:
+    """``text`` when the run's inputs are the thesis', else an empty string: for sentences
+    about the thesis' designs that a run on other inputs must not print."""
+    return text if thesis else ""
+
+
+def targets(refs: pd.DataFrame, names, prefix: str = "T3.2") -> dict[str, float]:
+    """Thesis values ``<prefix>.<name>`` (N) for the designs that have one."""
+    return {n: float(refs.loc[f"{prefix}.{n}", "thesis_value"]) for n in names
+            if f"{prefix}.{n}" in refs.index}
+
+
+def _fmt_tilts(df: pd.DataFrame) -> str:
+    return ", ".join(f"{t:.2f}°" for t in df["tilt_deg"])
+
+
+def solutions_text(solutions: pd.DataFrame, mu: float) -> str:
+    """One sentence per design on where the inversion found its Table 3.2 value."""
+    if not len(solutions):
+        return "No design of this run has a Table 3.2 value, so there is nothing to invert."
+    out = []
+    for name, g in solutions.groupby("grasp", sort=False):
+        adm = g[g["admissible"].astype(bool)]
+        third = adm[adm["subspace"] == TABLE32_KEY]
+        other = adm[adm["subspace"] != TABLE32_KEY]
+        s = (f"**{name}** (μ = {mu:g}): {len(third)} admissible tilt(s) reproduce "
+             f"{g['target_N'].iloc[0]:g} N in the listing's third value"
+             + (f" (α ≈ {_fmt_tilts(third)})" if len(third) else ""))
+        s += "".join(f"; {len(o)} in {k} (α ≈ {_fmt_tilts(o)})"
+                     for k, o in other.groupby("subspace", sort=True))
+        out.append(s + ".")
+    return "\n\n".join(out)
+
+
+def tilt_choice_text(choice: pd.DataFrame, mu: float) -> str:
+    """What tilt each design is evaluated with, and why (from gam.gws.recover.choose_tilts)."""
+    say = {
+        "no target": "has no Table 3.2 value; evaluated with its file's tilt {file:g}°",
+        "file tilt reproduces": "its file's tilt {file:g}° reproduces Table 3.2 ({eps:.4f} N)",
+        "recovered": "its file's tilt {file:g}° does not reproduce Table 3.2 at μ = {mu:g}; "
+                     "evaluated with the recovered tilt {tilt:.2f}° ({eps:.4f} N)",
+        "no solution": "no admissible tilt reproduces Table 3.2 at μ = {mu:g}; evaluated with its "
+                       "file's tilt {file:g}° ({eps:.4f} N)",
+    }
+    return "\n".join(f"* **{r.grasp}**: " + say[r.choice].format(
+        file=r.file_tilt_deg, tilt=r.tilt_deg, eps=r.epsilon_N, mu=mu)
+        for r in choice.itertuples())
+
+
+#: Ledger notes of the Table 3.2 rows: how each value was matched.
+TABLE32_NOTES = {
+    "surface": "Listing A.1 as printed (four corner contacts, angle -90 deg: normals perpendicular "
+               "to the face); the surface contact model is recovered, not published",
+    "three_point": "recovered layout (pair on edge x=+2.2 mm, one contact mid opposite edge) and "
+                   "recovered tilt; neither is published and the inversion is not unique",
+    "four_point": "the listing's corner contacts with the recovered tilt (not published; the "
+                  "inversion also finds other tilts)",
+}
+
+
+def fitted_entry(refs: pd.DataFrame, ref_id: str, value: float, tolerance: float, note: str,
+                 thesis: bool) -> dict:
+    """A ledger row for a value matched by fitting unpublished parameters: ``fitted`` within the
+    tolerance, ``differs-explained`` outside it, ``other-inputs`` when ``thesis`` is False."""
+    within = abs(value - float(refs.loc[ref_id, "thesis_value"])) <= tolerance
+    return ledger.entry(refs, ref_id, value, tolerance, note=note,
+                        status="fitted" if within else None, thesis_inputs=thesis)
+
+
+def table32_rows(refs: pd.DataFrame, table32: pd.DataFrame, tolerance: float,
+                 thesis: bool) -> list[dict]:
+    """Ledger rows ``T3.2.<grasp>`` for the designs of ``table32`` that have one (see
+    :func:`fitted_entry`: Table 3.2 is matched only with tilts and a layout recovered by
+    inversion)."""
+    col = f"listing_{TABLE32_KEY}_N"
+    return [fitted_entry(refs, f"T3.2.{r.grasp}", getattr(r, col), tolerance,
+                         f"{TABLE32_NOTES.get(r.grasp, 'recovered tilt')}; value in the "
+                         f"listing's 'FzTxTy' (rows Ty,Tz,Fz) at tilt {r.tilt_deg:g} deg, "
+                         f"mu {r.mu:g}, {r.n_rays} rays", thesis)
+            for r in table32.itertuples() if f"T3.2.{r.grasp}" in refs.index]
+
+
+def table41_note(changes: pd.DataFrame, cfg: GraspConfig) -> str:
+    """Ledger note of ``T4.1.four_point.epsilon`` from gam.gws.recover.single_parameter_changes."""
+    fine = changes[(changes["change"] == "rays") & changes["reproduces"]]
+    tilt = changes[(changes["change"] == "tilt") & changes["reproduces"]]
+    mu = changes[changes["change"] == "friction"]
+    return (f"same four-point grasp (tilt {math.degrees(cfg.tilt):g} deg, {cfg.n_rays} rays, "
+            f"mu {cfg.mu:g}, centroid torques) in the subspace that really holds rows Fz,Tx,Ty - "
+            "Table 4.1's label taken at its word; Table 3.2's value is the listing's third value, "
+            "rows Ty,Tz,Fz, printed 'FzTxTy'. Other single changes that also give it: "
+            + (", ".join(f"{int(r.setting)} rays" for r in fine.itertuples()) or "no ray count")
+            + "; tilt " + (" / ".join(f"{r.setting:.2f} deg" for r in tilt.itertuples()) or "none")
+            + (f"; mu {mu['setting'].iloc[0]:.4f}" if len(mu) else ""))
+
+
+#: Columns of :func:`table41_changes` (gam.gws.recover.single_parameter_changes).
+CHANGE_COLUMNS = ["change", "parameter", "setting", "epsilon_N", "reproduces"]
+
+
+def table41_changes(cfgs: dict, refs: pd.DataFrame, tol: float,
+                    name: str = "four_point") -> pd.DataFrame:
+    """gam.gws.recover.single_parameter_changes towards Table 4.1's value of ``name``; an empty
+    table when the run has no such design."""
+    if name not in cfgs:
+        return pd.DataFrame(columns=CHANGE_COLUMNS)
+    target = float(refs.loc[f"T4.1.{name}.epsilon", "thesis_value"])
+    return single_parameter_changes(cfgs[name], target, tol=tol)
+
+
+def table41_rows(refs: pd.DataFrame, changes: pd.DataFrame, cfgs: dict, tolerance: float,
+                 thesis: bool, name: str = "four_point") -> list[dict]:
+    """The ledger row ``T4.1.<name>.epsilon`` (none when the run has no such design): the
+    listing's wrench set of the recovered grasp in the rows Fz, Tx, Ty (:func:`fitted_entry`)."""
+    label = changes[changes["change"] == "subspace label"]
+    return [fitted_entry(refs, f"T4.1.{name}.epsilon", float(v), tolerance,
+                         table41_note(changes, cfgs[name]), thesis) for v in label["epsilon_N"]]
+
+
+def ranking(values: pd.Series) -> list[str]:
+    """Names ordered from the lowest to the highest value (ties keep their order)."""
+    return list(values.sort_values(kind="stable").index)
+
+
+def reversals(a: pd.Series, b: pd.Series) -> list[tuple[str, str]]:
+    """Pairs (x, y) with a[x] < a[y] but b[x] > b[y]: the order of ``a`` that ``b`` reverses."""
+    names = list(a.index)
+    return [(x, y) for x in names for y in names if a[x] < a[y] and b[x] > b[y]]
+
+
+def ranking_text(table: pd.DataFrame, reference: str = f"listing_{TABLE32_KEY}_N",
+                 other: str = "com_all_N") -> str:
+    """The designs ranked by the listing's Table 3.2 value and by the corrected 6-D ε, and every
+    pair whose order the corrected ε reverses (from gam.gws.recover.corrected_vs_listing)."""
+    t = table.set_index("grasp")
+    a, b = t[reference], t[other]
+    s = (f"Ranked by the listing's 'FzTxTy' value (Table 3.2's quantity), lowest first: "
+         f"{' < '.join(ranking(a))}. Ranked by the corrected 6-D ε: {' < '.join(ranking(b))}.")
+    rev = reversals(a, b)
+    if not rev:
+        return s + " The corrected 6-D ε keeps the listing's order."
+    return s + " The corrected 6-D ε reverses the listing's order: " + "; ".join(
+        f"{y} ranks below {x} ({b[y]:.4f} N < {b[x]:.4f} N, while the listing gives "
+        f"{a[y]:.4f} N > {a[x]:.4f} N)" for x, y in rev) + "."
+
+
+def save_hull_figures(cfgs: dict, results_dir) -> list[str]:
+    """Figs. 3.6–3.11 for every design: the listing's hulls (3-D) and projections (2-D).
+
+    Thesis designs keep their figure numbers (``ch3_fig3_<n>_<name>_hulls``); others are
+    ``ch3_<name>_hulls`` and ``ch3_<name>_projections``. Returns the figure names.
+    """
+    names = []
+    for name, cfg in cfgs.items():
+        W = listing_wrench_set(cfg)
+        a, b = (f"ch3_fig3_{n}_{name}" for n in THESIS_FIGURES[name]) \
+            if name in THESIS_FIGURES else (f"ch3_{name}", f"ch3_{name}")
+        save_figure(gplt.grasp_hulls_figure(W, name), results_dir, f"{a}_hulls")
+        save_figure(gplt.grasp_projections_figure(W, name, THESIS_PANELS.get(name, DEFAULT_PANELS)),
+                    results_dir, f"{b}_projections")
+        names += [f"{a}_hulls", f"{b}_projections"]
+    return names
+
+
+def status_table(rows: list[dict]) -> pd.DataFrame:
+    """The ledger rows of a run as a short table (id, thesis, computed, status)."""
+    return pd.DataFrame(rows, columns=["id", "thesis_value", "computed_value", "status"])

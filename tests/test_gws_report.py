@@ -1,0 +1,93 @@
+"""What notebooks 01/02 say (gam.gws.report) and the inversion's choice of tilts
+(gam.gws.recover.choose_tilts), on hand-made cases."""
+
+import math
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from gam.errors import InputError
+from gam.gws import listing_values, load_grasp, recover, replace, report
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "data"
+THESIS = ["surface", "three_point", "four_point"]
+
+
+def test_is_thesis_run():
+    files = [str(DATA / "grasps" / f"{g}.toml") for g in reversed(THESIS)]
+    assert report.is_thesis_run(files, DATA)
+    assert report.is_thesis_run(THESIS, DATA)                       # names resolve in data_dir
+    assert not report.is_thesis_run(files, DATA, mu=0.5)
+    assert not report.is_thesis_run(files, DATA, n_rays=16)
+    assert not report.is_thesis_run(files[:2], DATA)
+    assert not report.is_thesis_run(files[:2] + files[:1], DATA)
+
+
+def test_load_designs_order_and_duplicates(tmp_path):
+    mine = tmp_path / "zz.toml"
+    mine.write_text((DATA / "grasps" / "four_point.toml").read_text()
+                    .replace('name = "four_point"', 'name = "Zz"'))
+    d = report.load_designs([mine, "four_point", "surface"], DATA, mu=0.5, n_rays=4)
+    assert list(d) == ["surface", "four_point", "Zz"]
+    assert {c.mu for c in d.values()} == {0.5} and {c.n_rays for c in d.values()} == {4}
+    with pytest.raises(InputError, match="also defined"):
+        report.load_designs(["four_point", DATA / "grasps" / "four_point.toml"], DATA)
+    with pytest.raises(InputError, match="grasp_files"):
+        report.load_designs("four_point", DATA)
+
+
+def test_ranking_and_reversals():
+    t = pd.DataFrame({"grasp": ["a", "b", "c"], "listing_FzTxTy_N": [1.0, 2.0, 3.0],
+                      "com_all_N": [2.0, 1.0, 3.0]})
+    assert report.reversals(t.set_index("grasp")["listing_FzTxTy_N"],
+                            t.set_index("grasp")["com_all_N"]) == [("a", "b")]
+    text = report.ranking_text(t)
+    assert "a < b < c" in text and "b < a < c" in text and "b ranks below a" in text
+    same = t.assign(com_all_N=[0.1, 0.2, 0.3])
+    assert "keeps the listing's order" in report.ranking_text(same)
+
+
+def test_thesis_only():
+    assert report.thesis_only("x", True) == "x" and report.thesis_only("x", False) == ""
+
+
+@pytest.fixture(scope="module")
+def four():
+    return load_grasp(DATA / "grasps" / "four_point.toml")
+
+
+def test_choose_tilts(four):
+    value = listing_values(four)["FzTxTy"]
+    off = replace(four, tilt=math.radians(-20.0))
+    cfgs = {"four_point": off, "other": replace(four, name="other")}
+    targets = {"four_point": value}
+    sols = recover.tilt_solutions_table(cfgs, targets, step_deg=1.0)
+    assert set(sols["grasp"]) == {"four_point"}
+    ch = recover.choose_tilts(cfgs, targets, sols).set_index("grasp")
+    assert ch.loc["other", "choice"] == "no target" and ch.loc["other", "tilt_deg"] == pytest.approx(-12)
+    r = ch.loc["four_point"]
+    # the nearest admissible root of the file's -12 deg value, seen from -20 deg
+    assert r.choice == "recovered" and r.file_tilt_deg == pytest.approx(-20)
+    assert abs(r.epsilon_N - value) <= recover.ROUNDING_TOL
+    used = recover.apply_tilts(cfgs, ch.reset_index())
+    assert math.degrees(used["four_point"].tilt) == pytest.approx(r.tilt_deg)
+    assert used["other"] is cfgs["other"]
+    # the file's tilt is kept when it reproduces, and when nothing does
+    keep = recover.choose_tilts({"four_point": four}, targets, sols)
+    assert keep["choice"].iloc[0] == "file tilt reproduces" and keep["tilt_deg"].iloc[0] == pytest.approx(-12)
+    none = recover.choose_tilts({"four_point": off}, {"four_point": 10.0},
+                                recover.tilt_solutions_table({"four_point": off}, {"four_point": 10.0}, step_deg=2.0))
+    assert none["choice"].iloc[0] == "no solution" and none["tilt_deg"].iloc[0] == pytest.approx(-20)
+    assert "no admissible tilt" in report.tilt_choice_text(none, 0.3)
+
+
+def test_fitted_entry_and_empty_inversion():
+    refs = pd.DataFrame({"id": ["T3.2.x"], "section": "T", "quantity": "q", "unit": "N",
+                         "thesis_value": [0.1]}).set_index("id")
+    assert report.fitted_entry(refs, "T3.2.x", 0.10004, 5e-5, "n", True)["status"] == "fitted"
+    assert report.fitted_entry(refs, "T3.2.x", 0.2, 5e-5, "n", True)["status"] == "differs-explained"
+    assert report.fitted_entry(refs, "T3.2.x", 0.1, 5e-5, "n", False)["status"] == "other-inputs"
+    assert "nothing to invert" in report.solutions_text(recover.tilt_solutions_table({}, {}), 0.3)
+    assert report.table41_rows(refs, report.table41_changes({}, refs, 5e-5), {}, 5e-5, True) == []
