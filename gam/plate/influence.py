@@ -88,18 +88,26 @@ def _model(p: InfluenceParams):
 
 
 def _sampler(m, elem):
-    """Sample points (P, 2) and a function u → (Qx, Qy) at them (per unit D)."""
+    """Sample points (P, 2) and a function U (ndofs, c) → (Qx, Qy), each (c, P), per unit D.
+
+    The third derivatives of every local basis function at the order-4 lattice of every
+    element are evaluated once, so any number of solutions is sampled by one contraction.
+    """
     from skfem import Basis
 
     Xr, _ = _lattice(4)
     sb = Basis(m, elem, quadrature=(Xr, np.ones(Xr.shape[1])))
     xy = np.array(sb.global_coordinates()).reshape(2, -1).T
+    g3 = [sb.basis[i][0].grad3 for i in range(sb.Nbfun)]
+    Bx = -np.array([g[0, 0, 0] + g[0, 1, 1] for g in g3])      # (Nb, nel, P)
+    By = -np.array([g[0, 0, 1] + g[1, 1, 1] for g in g3])
+    dofs = sb.element_dofs                                     # (Nb, nel)
 
-    def shear(u):
-        G3 = sb.interpolate(u).grad3
-        qx = -(G3[0, 0, 0] + G3[0, 1, 1])
-        qy = -(G3[0, 0, 1] + G3[1, 1, 1])
-        return np.asarray(qx).ravel(), np.asarray(qy).ravel()
+    def shear(U):
+        Ue = np.asarray(U)[dofs]                               # (Nb, nel, c)
+        qx = np.einsum("ien,iec->cen", Bx, Ue)
+        qy = np.einsum("ien,iec->cen", By, Ue)
+        return qx.reshape(qx.shape[0], -1), qy.reshape(qy.shape[0], -1)
 
     return xy, shear
 
@@ -126,9 +134,8 @@ def influence_chunk(p: InfluenceParams, columns) -> dict:
     U[free] = scale[free, None] * lu.solve(scale[free, None] * F[free])
     xy, shear = _sampler(m, elem)
     D = p.plate().D
-    qs = [shear(U[:, c]) for c in range(len(cols))]
-    return {"columns": np.array(cols), "w": U[site_dofs].T.copy(),
-            "Qx": D * np.array([q[0] for q in qs]), "Qy": D * np.array([q[1] for q in qs]),
+    qx, qy = shear(U)
+    return {"columns": np.array(cols), "w": U[site_dofs].T.copy(), "Qx": D * qx, "Qy": D * qy,
             "xy": xy}
 
 
@@ -174,7 +181,9 @@ class ShearSurrogate:
         R = self.reactions(idx)
         if R is None:
             return None
-        return self.Q0 - np.tensordot(R, self.Qi[np.asarray(idx, dtype=int)], axes=1)
+        P = self.xy.shape[0]
+        Qi = self.Qi.reshape(self.Qi.shape[0], 2 * P)
+        return (self.Q0.reshape(-1) - R @ Qi[np.asarray(idx, dtype=int)]).reshape(2, P)
 
     def shear(self, idx) -> float:
         """Finite-substitute shear coefficient Q/(q a) of supports at sites ``idx`` (NaN if the
@@ -182,9 +191,10 @@ class ShearSurrogate:
         Q = self.field(idx)
         if Q is None:
             return float("nan")
-        keep = self.far_corners & ~self.near[np.asarray(idx, dtype=int)].any(axis=0)
-        q = np.maximum(np.abs(Q[0, keep]), np.abs(Q[1, keep]))
-        return float(q.max() / self.params.a) if q.size else float("nan")
+        keep = self.far_corners & ~np.logical_or.reduce(self.near[np.asarray(idx, dtype=int)])
+        if not keep.any():
+            return float("nan")
+        return float(max(np.abs(Q[0, keep]).max(), np.abs(Q[1, keep]).max()) / self.params.a)
 
 
 def assemble(p: InfluenceParams, chunks, radius: float | None = None) -> ShearSurrogate:
@@ -234,3 +244,23 @@ def direct_shear(p: InfluenceParams, idx, mesh: int | None = None,
     pts = np.vstack([plate.corners, s])
     keep = np.all(np.hypot(sol.x[:, None] - pts[:, 0], sol.y[:, None] - pts[:, 1]) >= r, axis=1)
     return float(sol.shear_force()[keep].max() / p.a)
+
+
+def same_mesh_shear(p: InfluenceParams, idx, radius: float | None = None) -> float:
+    """The finite substitute from a direct constrained solve of the candidate on the
+    surrogate's own mesh (w = 0 at its supports, no pins, no superposition): checks the
+    influence algebra independently of discretisation."""
+    from skfem import condense, solve
+
+    m, elem, basis, K, f, site_dofs = _model(p)
+    fixed = site_dofs[np.asarray(idx, dtype=int)]
+    scale = 1.0 / np.sqrt(np.abs(K.diagonal()))
+    S = diags(scale)
+    u = scale * solve(*condense(S @ K @ S, scale * f, D=fixed))
+    xy, shear = _sampler(m, elem)
+    D = p.plate().D
+    qx, qy = (q[0] for q in shear(u[:, None]))
+    r = p.t if radius is None else float(radius)
+    pts = np.vstack([[0, 0], [p.a, 0], [0, p.b], [p.a, p.b], p.sites[np.asarray(idx, dtype=int)]])
+    keep = np.all(np.hypot(xy[:, None, 0] - pts[:, 0], xy[:, None, 1] - pts[:, 1]) >= r, axis=1)
+    return float(D * np.maximum(np.abs(qx), np.abs(qy))[keep].max() / p.a)

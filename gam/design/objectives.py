@@ -1,0 +1,127 @@
+"""Objectives and constraints of design candidates, evaluated in batches.
+
+All from gam's own verified methods:
+
+* ε — signed ε-metric (corrected method, torques about the centre of mass, §2.3.4/§3.3) in
+  each subspace the design space names, from the same wrench sets ``gam gws`` builds
+  (:func:`gam.gws.grasp_wrench_set`, batched; :func:`gam.gws.epsilon_batch`). A hull that
+  cannot be certified is a counted failure (NaN), never a crash.
+* shear — the plate chapter's finite substitute (largest max(|Qx|, |Qy|) at distance ≥ t from
+  the supports and corners, coefficient Q/(q a)) for a free plate on the candidate's contacts,
+  from the influence surrogate :mod:`gam.plate.influence`.
+* placement — the outcome model's closed-form RMS translation and rotation for the candidate's
+  stopper clearance (:func:`gam.emulator.outcome.predicted_rms`), against the §3.1.2
+  requirement (``gam.facts.PLACEMENT_REQUIREMENT``).
+* footprint — the gripper (chip + 2 (clearance + wall)) must fit the gaps to the neighbours.
+* spacing — contacts at least ``min_spacing`` apart; ε ≥ ``epsilon_min`` in every subspace.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..emulator.outcome import OutcomeModel, load_models, predicted_rms
+from ..facts import MM
+from ..gws.quality import epsilon_batch
+from ..gws.wrenches import grasp_wrench_set
+from .candidates import Candidates
+from .space import DesignSpace
+
+
+def objective_columns(space: DesignSpace) -> list:
+    """Result columns that are minimised (−ε per subspace, then shear)."""
+    return [f"eps_{k}_N" for k in space.epsilon] + (["shear_coef"] if space.shear else [])
+
+
+def placement_base(space: DesignSpace) -> OutcomeModel:
+    """The outcome model every candidate shares except for its play (the clearance)."""
+    if space.placement_model is not None:
+        base = load_models(space.placement_model)[space.placement_gripper]
+    else:
+        base = OutcomeModel(gripper=space.placement_gripper, play=0.0)
+    return base.with_(chip_size=min(space.chip.size_x, space.chip.size_y), rotation_pocket=True)
+
+
+def _epsilons(space: DesignSpace, cand: Candidates) -> dict:
+    """{key: (B,) ε, N}: wrench sets built per contact count, batched."""
+    out = {key: np.full(len(cand), np.nan) for key in space.epsilon}
+    frictionless = space.contact_model == "PWoF"
+    for k in np.unique(cand.k):
+        rows = np.flatnonzero(cand.k == k)
+        p = cand.positions[rows, :k]
+        mu = 0.0 if frictionless else cand.mu[rows, None]
+        Ws = grasp_wrench_set(p, cand.tilt[rows, None], mu, 1 if frictionless else space.n_rays,
+                              -space.force_bound, reference="com", R="mean",
+                              suction=-space.force_bound if space.suction else None,
+                              model=space.wrench_model)
+        for key in space.epsilon:
+            out[key][rows] = epsilon_batch(Ws, None if key == "all" else key, failed="nan")
+    return out
+
+
+def _spacing(cand: Candidates) -> np.ndarray:
+    p = cand.positions[:, :, :2]
+    d = np.linalg.norm(p[:, :, None] - p[:, None, :], axis=-1)
+    d[:, np.arange(d.shape[1]), np.arange(d.shape[1])] = np.inf
+    return np.nanmin(np.where(np.isnan(d), np.inf, d), axis=(1, 2))
+
+
+def _placement(space, cand, base):
+    rms = [predicted_rms(base.with_(play=float(c))) for c in cand.clearance]
+    return (np.array([r["x_mm"] for r in rms]), np.array([r["theta_deg"] for r in rms]))
+
+
+def evaluate_batch(space: DesignSpace, cand: Candidates, surrogate=None, base=None) -> dict:
+    """Columns of result rows for the candidates (dict of (B,) arrays, fixed column order).
+
+    ``surrogate`` : :class:`gam.plate.influence.ShearSurrogate` (required when the space
+    minimises shear). ``base`` : outcome model (default :func:`placement_base`).
+    """
+    B = len(cand)
+    cols = {"index": np.asarray(cand.index, dtype=np.int64), "k": cand.k.astype(np.int64)}
+    for i in range(space.k_max):
+        cols[f"site{i}"] = cand.sites[:, i]
+    cols.update(tilt_deg=np.degrees(cand.tilt), mu=cand.mu.copy(),
+                clearance_mm=cand.clearance / MM)
+    for key, e in _epsilons(space, cand).items():
+        cols[f"eps_{key}_N"] = e
+    failed = np.zeros(B, dtype=bool)
+    for key in space.epsilon:
+        failed |= np.isnan(cols[f"eps_{key}_N"])
+    feasible = np.ones(B, dtype=bool)
+    if space.shear:
+        sh = np.array([surrogate.shear(cand.sites[b, :cand.k[b]]) for b in range(B)])
+        cols["shear_coef"] = sh
+        feasible &= np.isfinite(sh)                 # NaN: supports on one line hold nothing
+    rx, rt = _placement(space, cand, base or placement_base(space))
+    cols.update(rms_x_mm=rx, rms_theta_deg=rt)
+    req = space.requirement
+    cols["placement_ok"] = (rx <= req.position_mm) & (rt <= req.rotation_deg)
+    cols["footprint_ok"] = cand.clearance + space.wall <= space.chip.gap * (1 + 1e-12)
+    cols["min_spacing_mm"] = _spacing(cand) / MM
+    spacing_ok = cols["min_spacing_mm"] * MM >= space.min_spacing * (1 - 1e-12)
+    eps_ok = np.ones(B, dtype=bool)
+    for key in space.epsilon:
+        eps_ok &= np.nan_to_num(cols[f"eps_{key}_N"], nan=-math.inf) > space.epsilon_min
+    if space.placement:
+        feasible &= cols["placement_ok"]
+    if space.footprint:
+        feasible &= cols["footprint_ok"]
+    cols["feasible"] = feasible & spacing_ok & eps_ok & ~failed
+    cols["failed"] = failed
+    return cols
+
+
+def objectives_matrix(space: DesignSpace, cols: dict) -> np.ndarray:
+    """(B, m) minimised objectives: −ε per subspace, then shear."""
+    F = [-cols[f"eps_{k}_N"] for k in space.epsilon]
+    if space.shear:
+        F.append(cols["shear_coef"])
+    return np.column_stack(F)
+
+
+def constraints_matrix(space: DesignSpace, cols: dict) -> np.ndarray:
+    """(B, 1) constraint value g ≤ 0 ⇔ feasible (pymoo's convention): 0 or 1."""
+    return np.where(cols["feasible"], 0.0, 1.0)[:, None]

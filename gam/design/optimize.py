@@ -1,0 +1,76 @@
+"""Multi-objective design optimisation: NSGA-II (pymoo) with evaluations on Dask.
+
+NSGA-II was chosen over optuna's multi-objective sampler because it evaluates a whole
+population per generation — one batch of Dask tasks, like a sweep — where optuna's
+ask/tell loop hands out trials one at a time; pymoo also takes constraints (g ≤ 0) directly
+and is seeded end to end. Variables are the design space's unit cube (:mod:`gam.design.
+candidates`); objectives are −ε per named subspace and the shear coefficient; the one
+constraint is feasibility (placement, footprint, spacing, ε_min, no failure).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..errors import InputError
+from ..io import atomic_path
+from .objectives import constraints_matrix, objectives_matrix
+from .search import ResultSink, _progress, _summary, metadata, points_batch, surrogate_for
+from .space import DesignSpace
+
+
+def _problem(space, client, sur, sink, tmp, bar, batch):
+    from pymoo.core.problem import Problem
+
+    state = {"count": 0, "generation": 0}
+
+    class DesignProblem(Problem):
+        def __init__(self):
+            super().__init__(n_var=space.dim, n_obj=len(space.epsilon) + int(space.shear),
+                             n_ieq_constr=1, xl=0.0, xu=1.0)
+
+        def _evaluate(self, X, out, *args, **kwargs):
+            starts = list(range(0, len(X), batch))
+            futs = [client.submit(points_batch, space, sur, X[s:s + batch], state["count"] + s,
+                                  pure=False) for s in starts]
+            parts = client.gather(futs)
+            cols = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+            cols["generation"] = np.full(len(X), state["generation"], dtype=np.int64)
+            sink.add(cols, tmp)
+            bar.update(len(X))
+            state["count"] += len(X)
+            state["generation"] += 1
+            out["F"] = np.nan_to_num(objectives_matrix(space, cols), nan=1e9)
+            out["G"] = constraints_matrix(space, cols)
+
+    return DesignProblem()
+
+
+def optimize(space: DesignSpace, out, generations: int = 20, population: int = 64,
+             seed: int = 0, client=None, batch: int = 64, progress: bool = False,
+             command: str = "gam design optimize") -> dict:
+    """Run NSGA-II for ``generations`` × ``population`` evaluations; every evaluated row goes
+    to Parquet ``out`` (column ``generation``). Returns the sweep summary plus ``front``
+    (the final feasible Pareto rows, a dict of arrays)."""
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.optimize import minimize
+
+    if generations < 1 or population < 4:
+        raise InputError("need --generations ≥ 1 and --population ≥ 4", field="--population")
+    t0 = time.perf_counter()
+    surrogate = surrogate_for(space, client)
+    sur = client.scatter(surrogate, broadcast=True) if surrogate is not None else None
+    sink = ResultSink(space, out, metadata(space, seed, command))
+    n = generations * population
+    with atomic_path(out, field="--out") as tmp, _progress(n, progress) as bar:
+        try:
+            problem = _problem(space, client, sur, sink, tmp, bar, batch)
+            minimize(problem, NSGA2(pop_size=population), ("n_gen", generations), seed=seed,
+                     verbose=False)
+        finally:
+            sink.close()
+    summary = _summary(sink, sink.evaluated, t0)
+    summary["front"] = sink.front
+    return summary

@@ -1,0 +1,235 @@
+"""Design-space files: which grasps a search may try and what it scores (format:
+``data/design/README.md``).
+
+A design space fixes the chip (§3.1.1 workspace by default, any rectangle allowed), the
+admissible contact sites (points on a contact line at ``inset_mm`` from the chip edge, inside
+the rim, ``sites_per_side`` per side), the contact count range, the tilt, μ and stopper
+clearance ranges, the grasp model (rays, force bound, suction, wrench and contact model), the
+objectives (signed ε in named subspaces, plate shear) and the constraints (placement
+requirement, footprint in the gaps, minimum ε, contact spacing). Every error names the file,
+the line and the field (:mod:`gam.config`). The dataclass is SI (m, rad, N).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import config
+from ..gws.config import SUBSPACES
+from ..gws.contacts import CONTACT_MODELS
+from ..gws.quality import axes_key
+from ..gws.wrenches import WRENCH_MODELS
+from ..workspace import Chip
+from ..facts import MM, PLACEMENT_REQUIREMENT, Requirement
+
+_TOP = {"name": True, "description": False, "chip": True, "contacts": True, "grasp": True,
+        "gripper": True, "objectives": True, "constraints": False, "plate": False}
+_CHIP = {"size_mm": True, "thickness_mm": True, "rim_mm": True, "gap_mm": True}
+_CONTACTS = {"count": True, "inset_mm": True, "sites_per_side": True, "height_mm": True,
+             "min_spacing_mm": False}
+_GRASP = {"tilt_deg": True, "mu": True, "n_rays": True, "force_bound_N": True, "suction": True,
+          "wrench_model": True, "contact_model": False}
+_GRIPPER = {"stopper_clearance_mm": True, "wall_mm": True, "placement_model": False,
+            "placement_gripper": False}
+_OBJECTIVES = {"epsilon": True, "shear": True}
+_CONSTRAINTS = {"placement": False, "footprint": False, "epsilon_min_N": False}
+_PLATE = {"nu": False, "mesh": False, "far_radius_mm": False}
+
+
+@dataclass(frozen=True)
+class DesignSpace:
+    """One design space (SI).
+
+    Attributes
+    ----------
+    name, description : labels. chip : the chip (gam.workspace.Chip).
+    count : (min, max) number of contacts. inset : contact line distance from the chip edge, m.
+    sites_per_side : sites per side of the contact line (corners shared). height : contact z, m.
+    min_spacing : smallest allowed distance between two contacts, m.
+    tilt : (lo, hi) rad. mu : (lo, hi). clearance : (lo, hi) stopper clearance, m.
+    wall : stopper wall thickness, m (footprint = chip + 2 (clearance + wall)).
+    n_rays, force_bound (N), suction, wrench_model, contact_model : the grasp model.
+    epsilon : subspace keys to maximise (``gam.gws.SUBSPACES`` names, "all" = 6-D).
+    shear : minimise the plate shear coefficient Q/(q a).
+    placement, footprint : apply those constraints. epsilon_min : ε > this in every subspace, N.
+    placement_model, placement_gripper : outcome-model file and the table whose release
+        parameters every candidate shares (None → the model's built-in defaults).
+    nu, mesh, far_radius : plate model (Poisson's ratio, FEM mesh density, exclusion radius m).
+    requirement : the placement requirement (§3.1.2). path : the file.
+    """
+
+    name: str
+    description: str
+    chip: Chip
+    count: tuple
+    inset: float
+    sites_per_side: int
+    height: float
+    min_spacing: float
+    tilt: tuple
+    mu: tuple
+    clearance: tuple
+    wall: float
+    n_rays: int
+    force_bound: float
+    suction: bool
+    wrench_model: str
+    contact_model: str
+    epsilon: tuple
+    shear: bool
+    placement: bool = True
+    footprint: bool = True
+    epsilon_min: float = 0.0
+    placement_model: str | None = None
+    placement_gripper: str = "four_point"
+    nu: float = 0.3
+    mesh: int = 12
+    far_radius: float | None = None
+    requirement: Requirement = PLACEMENT_REQUIREMENT
+    path: str | None = None
+
+    @property
+    def k_max(self) -> int:
+        return int(self.count[1])
+
+    @property
+    def dim(self) -> int:
+        """Unit-cube dimension of a candidate: count, tilt, μ, clearance, one per contact."""
+        return 4 + self.k_max
+
+    def sites(self) -> np.ndarray:
+        """(N, 2) admissible contact sites, m, chip frame, counter-clockwise from (+hx, −hy)."""
+        hx = self.chip.size_x / 2 - self.inset
+        hy = self.chip.size_y / 2 - self.inset
+        n = self.sites_per_side
+        t = np.linspace(0.0, 1.0, n)[:-1]
+        sides = [np.c_[np.full(n - 1, hx), -hy + 2 * hy * t],
+                 np.c_[hx - 2 * hx * t, np.full(n - 1, hy)],
+                 np.c_[np.full(n - 1, -hx), hy - 2 * hy * t],
+                 np.c_[-hx + 2 * hx * t, np.full(n - 1, -hy)]]
+        return np.vstack(sides)
+
+    def to_dict(self) -> dict:
+        """The space as plain numbers (mm, deg) for file metadata."""
+        return {"name": self.name, "chip_mm": [self.chip.size_x / MM, self.chip.size_y / MM,
+                                              self.chip.thickness / MM],
+                "rim_mm": self.chip.rim / MM, "gap_mm": self.chip.gap / MM,
+                "count": list(self.count), "inset_mm": self.inset / MM,
+                "sites_per_side": self.sites_per_side, "height_mm": self.height / MM,
+                "min_spacing_mm": self.min_spacing / MM,
+                "tilt_deg": [math.degrees(v) for v in self.tilt], "mu": list(self.mu),
+                "clearance_mm": [v / MM for v in self.clearance], "wall_mm": self.wall / MM,
+                "n_rays": self.n_rays, "force_bound_N": self.force_bound,
+                "suction": self.suction, "wrench_model": self.wrench_model,
+                "contact_model": self.contact_model, "epsilon": list(self.epsilon),
+                "shear": self.shear, "placement": self.placement, "footprint": self.footprint,
+                "epsilon_min_N": self.epsilon_min, "nu": self.nu, "mesh": self.mesh,
+                "path": self.path}
+
+
+def _range(t, key, lo=None, hi=None, scale=1.0):
+    """A number (fixed) or [lo, hi] (lo ≤ hi), as a (lo, hi) tuple scaled to SI."""
+    v = t.data.get(key)
+    if isinstance(v, list):
+        r = t.vec(key, length=2, lo=lo, hi=hi)
+        if r[0] > r[1]:
+            t.fail(f"range [{r[0]:g}, {r[1]:g}] is reversed: give [low, high]", key)
+        return (float(r[0]) * scale, float(r[1]) * scale)
+    x = t.float(key, lo=lo, hi=hi) * scale
+    return (x, x)
+
+
+def _chip(t) -> Chip:
+    t.keys(_CHIP)
+    size = t.vec("size_mm", length=2, lo=0, lo_open=True)
+    thick = t.float("thickness_mm", lo=0, lo_open=True)
+    rim = t.float("rim_mm", lo=0)
+    gap = t.float("gap_mm", lo=0)
+    if 2 * rim >= min(size):
+        t.fail(f"rim {rim:g} mm leaves no no-go zone on a {size[0]:g}×{size[1]:g} mm chip",
+               "rim_mm")
+    return Chip(size_x=size[0] * MM, size_y=size[1] * MM, thickness=thick * MM,
+                rim=rim * MM, gap=gap * MM)
+
+
+def _contacts(t, chip: Chip) -> dict:
+    t.keys(_CONTACTS)
+    count = t.vec("count", length=2, lo=1, hi=12)
+    if count[0] > count[1] or np.any(count != np.round(count)):
+        t.fail(f"expected [min, max] whole numbers with min ≤ max, got {list(count)}", "count")
+    inset = t.float("inset_mm", lo=0, lo_open=True) * MM
+    if inset > chip.rim:
+        t.fail(f"inset {inset / MM:g} mm puts the contacts in the no-go zone (rim "
+               f"{chip.rim / MM:g} mm)", "inset_mm")
+    n = t.int("sites_per_side", lo=2, hi=101)
+    if 4 * (n - 1) < count[1]:
+        t.fail(f"{4 * (n - 1)} sites cannot hold {int(count[1])} distinct contacts", "sites_per_side")
+    return dict(count=(int(count[0]), int(count[1])), inset=inset, sites_per_side=n,
+                height=t.float("height_mm") * MM,
+                min_spacing=t.float("min_spacing_mm", 0.0, lo=0) * MM)
+
+
+def _grasp(t) -> dict:
+    t.keys(_GRASP)
+    return dict(tilt=_range(t, "tilt_deg", -90.0, 90.0, math.pi / 180), mu=_range(t, "mu", 0.0),
+                n_rays=t.int("n_rays", lo=1, hi=256),
+                force_bound=t.float("force_bound_N", lo=0, lo_open=True),
+                suction=t.bool("suction"), wrench_model=t.str("wrench_model", choices=WRENCH_MODELS),
+                contact_model=t.str("contact_model", "PwF", choices=CONTACT_MODELS))
+
+
+def _gripper(t, doc_dir: Path) -> dict:
+    t.keys(_GRIPPER)
+    pm = t.str("placement_model", None)
+    if pm is not None:
+        pm = str((doc_dir / pm).resolve()) if not Path(pm).is_absolute() else pm
+        if not Path(pm).is_file():
+            t.fail(f"no such file {pm}", "placement_model")
+    return dict(clearance=_range(t, "stopper_clearance_mm", 0.0, None, MM),
+                wall=t.float("wall_mm", lo=0) * MM, placement_model=pm,
+                placement_gripper=t.str("placement_gripper", "four_point"))
+
+
+def _objectives(t) -> dict:
+    t.keys(_OBJECTIVES)
+    eps = t.strs("epsilon")
+    keys = []
+    for s in eps:
+        if s not in SUBSPACES:
+            t.fail(f"unknown subspace {s!r}; use one of {', '.join(SUBSPACES)}", "epsilon")
+        keys.append(axes_key(None if s == "all" else s))
+    if len(set(keys)) != len(keys):
+        t.fail("a subspace is named twice", "epsilon")
+    return dict(epsilon=tuple(keys), shear=t.bool("shear"))
+
+
+def parse_space(text: str, path: str | Path = "<string>") -> DesignSpace:
+    """Parse and validate a design space from TOML ``text`` (see :func:`load_space`)."""
+    return _from_document(config.parse(text, path))
+
+
+def load_space(path: str | Path) -> DesignSpace:
+    """Load and validate a design-space file; InputError names file, line and field."""
+    return _from_document(config.load(path))
+
+
+def _from_document(doc) -> DesignSpace:
+    root = doc.root().keys(_TOP)
+    chip = _chip(root.table("chip"))
+    cons = root.table("constraints", None).keys(_CONSTRAINTS)
+    plate = root.table("plate", None).keys(_PLATE)
+    far = plate.float("far_radius_mm", None, lo=0)
+    return DesignSpace(
+        name=root.str("name"), description=root.str("description", ""), chip=chip,
+        **_contacts(root.table("contacts"), chip), **_grasp(root.table("grasp")),
+        **_gripper(root.table("gripper"), Path(doc.path).parent),
+        **_objectives(root.table("objectives")),
+        placement=cons.bool("placement", True), footprint=cons.bool("footprint", True),
+        epsilon_min=cons.float("epsilon_min_N", 0.0), nu=plate.float("nu", 0.3, lo=-1, hi=0.5,
+                                                                      lo_open=True, hi_open=True),
+        mesh=plate.int("mesh", 12, lo=4, hi=64), far_radius=None if far is None else far * MM,
+        path=str(doc.path))
