@@ -50,7 +50,7 @@ def test_blank_and_comment_lines(text):
     ("G0 (a (b) c) X1", "nested"),
     ("G X1", "without a number"),
     ("G0 X1 X2", "twice"),
-    ("G1 X1 *57", "malformed"),            # checksums are not supported
+    ("G1 X1 *57", "malformed"),            # wrong checksum (the XOR of "G1 X1 " is 31)
     ("G-1", "negative"),
     ("G0 X=1", "malformed"),
 ])

@@ -1,9 +1,11 @@
-"""A pick-and-place machine emulator for the thesis' G-code (Appendix A.3, issue 5).
+"""A pick-and-place machine emulator for the thesis' G-code (Appendix A.3).
 
 Run a program with no hardware: parse it (:mod:`.gcode`), execute it on a machine profile
-over the workspace (:mod:`.machine`, :mod:`.runner`), check it (:mod:`.checks`), time it
-(trapezoidal motion), record pick and place events, and turn placements into trial data with
-a per-gripper outcome model (:mod:`.outcome`).
+over the workspace (:mod:`.machine`, :mod:`.runner`, :mod:`.tracker`), check it
+(:mod:`.checks`), time it (trapezoidal motion), record pick and place events, and turn
+placements into trial data with a per-gripper outcome model (:mod:`.outcome`). Programs are
+streamed line by line (:class:`Emulator`), so memory does not grow with their length when the
+moves table is not kept.
 
 >>> from gam.emulator import run_program
 >>> res = run_program(Path("data/gcode/appendix_a3.gcode"))      # doctest: +SKIP
@@ -14,25 +16,27 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..errors import InputError
 from .checks import ERROR, WARNING, Finding
-from .gcode import Block, parse, parse_line, read_program
+from .gcode import (Block, check_program_path, parse, parse_line, read_lines, read_program,
+                    split_lines)
 from .machine import (MachineProfile, Workspace, default_profile_path, find_data_dir,
                       load_profile, load_workspace, trapezoid_position, trapezoid_time,
                       trapezoid_time_at)
 from .program import pick_and_place_program
-from .runner import MOVE_COLUMNS, EmulationResult, Event, emulate
+from .runner import MOVE_COLUMNS, EmulationResult, Emulator, Event, emulate
 
 __all__ = ["run_program", "parse", "parse_line", "Block", "load_profile", "load_workspace",
            "default_profile_path", "find_data_dir", "MachineProfile", "Workspace",
            "EmulationResult", "Event", "Finding", "ERROR", "WARNING", "emulate",
            "trapezoid_time", "trapezoid_position", "trapezoid_time_at", "MOVE_COLUMNS",
-           "pick_and_place_program", "read_program"]
+           "pick_and_place_program", "read_program", "read_lines", "split_lines", "Emulator"]
 
 
 def run_program(program, profile=None, workspace=None, *, lenient: bool = False,
-                gripper: str | None = None, wafer_origin=None, wafer_counts=None
-                ) -> EmulationResult:
-    """Parse and emulate a G-code program.
+                gripper: str | None = None, wafer_origin=None, wafer_counts=None,
+                record_moves: bool = True) -> EmulationResult:
+    """Parse and emulate a G-code program, streaming it line by line.
 
     Parameters
     ----------
@@ -43,29 +47,34 @@ def run_program(program, profile=None, workspace=None, *, lenient: bool = False,
     workspace : a Workspace; default: the profile file's ``[workspace]`` section with the
         overrides below (needs ``profile`` to be a path or None).
     lenient : unknown commands and words become warnings instead of errors.
-    gripper, wafer_origin (m), wafer_counts (nx, ny) : workspace overrides.
+    gripper : a gripper name or grasp ``.toml`` path (its footprint); wafer_origin (m),
+        wafer_counts (nx, ny) : workspace overrides.
+    record_moves : keep the moves table (False: summary only, for very long programs).
 
     Returns
     -------
-    EmulationResult. Malformed lines become ``malformed`` findings (the parser's
-    InputError message, with the line); a bad profile raises InputError.
+    EmulationResult. Malformed lines (invalid UTF-8 included) become ``malformed`` findings
+    with their line; a bad profile or a missing file raises InputError.
     """
-    file = None
-    if isinstance(program, Path):
-        file = str(program)
-        text = read_program(program)
-    elif isinstance(program, str):
-        text = program
-    else:
-        text = "\n".join(program)
     if isinstance(profile, MachineProfile):
-        prof = profile
-        prof_path = profile.source
+        prof, prof_path = profile, profile.source
     else:
         prof_path = profile if profile is not None else default_profile_path()
         prof = load_profile(prof_path)
     if workspace is None:
         workspace = load_workspace(prof_path, gripper=gripper, wafer_origin=wafer_origin,
                                    wafer_counts=wafer_counts)
-    blocks, problems = parse(text, file=file, errors="collect")
-    return emulate(blocks, prof, workspace, lenient=lenient, problems=problems, file=file)
+    file = str(program) if isinstance(program, Path) else None
+    if isinstance(program, Path):
+        check_program_path(program)
+        lines = read_lines(program)
+    else:
+        lines = enumerate(split_lines(program) if isinstance(program, str) else program, 1)
+    emu = Emulator(prof, workspace, lenient=lenient, file=file, record_moves=record_moves)
+    feed_line, problem = emu.feed_line, emu.problem
+    for n, text in lines:
+        if isinstance(text, InputError):
+            problem(n, text.message)
+        else:
+            feed_line(text, n)
+    return emu.finish()

@@ -15,10 +15,12 @@ offset-unset           error     a head moves before its tool offset is set (onc
 unknown-head           error     T<n> or M660 H<n> beyond the machine's heads
 no-feed                error     G1 with no feed rate programmed yet
 low-travel             error     XY travel below the safe height with the gripper over a chip
+mode-switch            warning   a vacuum command after dwells already counted as picks/places
 combined-descent       warning   an XY move that ends below the safe height (safe only if Z
                                  arrives after XY: relies on the axis rates)
 pick-no-chip           error     a pick with no chip within the capture range
 place-empty            error     a release over the substrate with no chip held
+place-on-chip          error     a chip released onto a wafer chip never picked (a collision)
 place-overlap          error     a placed chip overlaps one placed before
 place-off-substrate    warning   a chip released outside the substrate area
 release-height         warning   vacuum off while holding, away from the place height
@@ -54,17 +56,8 @@ class Finding:
         return {"line": self.line, "code": self.code, "message": self.message}
 
 
-def rect_overlap(cx, cy, hx, hy, ox, oy, gx, gy):
-    """Overlap extents (m) of axis-aligned rectangles centred (cx, cy) with half-sizes (hx, hy)
-    and (ox, oy) arrays with half-sizes (gx, gy): (wx, wy), both > 0 where they overlap
-    (touching edges do not count)."""
-    wx = hx + gx - np.abs(np.asarray(ox) - cx)
-    wy = hy + gy - np.abs(np.asarray(oy) - cy)
-    return wx, wy
-
-
-def low_travel(p0, p1, v, a, safe_z, half_fp, centres, half_chip, step=0.1e-3):
-    """First point where XY travel of one move passes below ``safe_z`` over a chip.
+def low_samples(p0, p1, v, a, safe_z, step=0.1e-3):
+    """Sampled positions of one move while XY is still moving below ``safe_z``.
 
     Parameters
     ----------
@@ -72,21 +65,16 @@ def low_travel(p0, p1, v, a, safe_z, half_fp, centres, half_chip, step=0.1e-3):
     v, a : (3,) per-axis speed and acceleration of this move (G0: each axis its own limits;
         G1: the path's values times |direction component|, so all axes end together).
     safe_z : safe travel height, m.
-    half_fp : (2,) gripper half-footprint, m.
-    centres : (n, 2) centres of the chips present (on the wafer and already placed), m.
-    half_chip : (2,) chip half-size, m.
-    step : XY sampling step along the low part of the path, m.
+    step : XY sampling step along the low part of the path, m (8 … 4096 samples).
 
     Returns
     -------
-    None, or (x, y, z) m of the first sampled point whose footprint overlaps a chip while XY
-    is still moving and z < safe_z.
+    None (no XY travel below ``safe_z``), or (x, y, z) arrays of the samples in time order, m.
     """
     d = [abs(p1[i] - p0[i]) for i in range(3)]
-    if d[0] + d[1] <= TOL or min(p0[2], p1[2]) >= safe_z - TOL or len(centres) == 0:
+    if d[0] + d[1] <= TOL or min(p0[2], p1[2]) >= safe_z - TOL:
         return None
-    T = [trapezoid_time_at(d[i], v[i], a[i], d[i]) for i in range(3)]
-    t_xy = max(T[0], T[1])
+    t_xy = max(trapezoid_time_at(d[i], v[i], a[i], d[i]) for i in range(2))
     # z(t) is monotone: find the time interval where z < safe_z
     if p0[2] < safe_z - TOL and p1[2] < safe_z - TOL:
         lo, hi = 0.0, t_xy
@@ -97,15 +85,7 @@ def low_travel(p0, p1, v, a, safe_z, half_fp, centres, half_chip, step=0.1e-3):
         return None
     n = int(min(max(math.hypot(d[0], d[1]) / step, 8), 4096)) + 1
     t = np.linspace(lo, hi, n)
-    sgn = [math.copysign(1.0, p1[i] - p0[i]) for i in range(3)]
-    x = p0[0] + sgn[0] * trapezoid_position(d[0], v[0], a[0], t)
-    y = p0[1] + sgn[1] * trapezoid_position(d[1], v[1], a[1], t)
-    z = p0[2] + sgn[2] * trapezoid_position(d[2], v[2], a[2], t)
-    c = np.asarray(centres)
-    wx, wy = rect_overlap(x[:, None], y[:, None], half_fp[0], half_fp[1], c[None, :, 0],
-                          c[None, :, 1], half_chip[0], half_chip[1])
-    hit = ((wx > TOL) & (wy > TOL)).any(axis=1) & (z < safe_z - TOL)
-    if not hit.any():
-        return None
-    k = int(np.argmax(hit))
-    return float(x[k]), float(y[k]), float(z[k])
+    x, y, z = (p0[i] + math.copysign(1.0, p1[i] - p0[i]) * trapezoid_position(d[i], v[i], a[i], t)
+               for i in range(3))
+    low = z < safe_z - TOL
+    return x[low], y[low], z[low]

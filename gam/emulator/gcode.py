@@ -1,23 +1,35 @@
-"""A small G-code tokenizer and parser for the Hyrel-style dialect of thesis Appendix A.3.
+"""A linear-time G-code tokenizer and parser for the Hyrel-style dialect of thesis Appendix A.3.
 
 One :class:`Block` per non-empty line: its 1-based line number, its command words
-(``G0``, ``G4``, ``M660``, ``T6`` …, normalised: ``G00`` → ``G0``, ``G1.0`` → ``G1``) and its
+(``G0``, ``G4``, ``M660``, ``T6`` …, normalised: ``G00`` → ``G0``, ``G1.0`` → ``G1``), its
 parameter words as a dict letter → value in G-code units (mm, mm/min, ms or s; ``None`` for a
-bare letter such as the ``X`` of ``G28 X``). Meaning is given by :mod:`gam.emulator.machine`.
+bare letter such as the ``X`` of ``G28 X``) and, for a string command, its text. Meaning is
+given by :mod:`gam.emulator.runner`.
 
 Syntax accepted
 ---------------
-- words: a letter followed by a number (``X-2.5``, ``F1200``, ``Y.5``); spaces between the letter
-  and the number and between words are optional; letters are case-insensitive.
+- lines end at ``\\n``, ``\\r\\n`` or ``\\r`` — nothing else (a form feed or U+2028 inside a
+  line is not a line end, and is malformed outside a comment); a UTF-8 byte-order mark at the
+  start of a file is skipped; invalid UTF-8 is an error naming the line and byte offset.
+- words: a letter followed by a number (``X-2.5``, ``F1200``, ``Y.5``); spaces or tabs between
+  the letter and the number and between words are optional; letters are case-insensitive. A
+  number is digits with at most one point, no exponent (``1e3`` is the word ``1`` and the word
+  ``E3``); it must be finite and, when not zero, normal: 400 digits (which overflow to
+  infinity) or a subnormal such as ``0.000…1`` are errors on their line.
 - comments: ``;`` to the end of the line, and ``( … )`` anywhere (not nested).
-- ``N<n>`` line numbers are dropped; a line holding only ``%`` (tape delimiter) is ignored.
+- RepRap host protocol: a leading ``N<n>`` line number is dropped (``N10`` alone is an empty
+  line); ``*<checksum>`` ends the line and must equal the XOR of every character before the
+  ``*`` (as Printrun's ``printcore`` computes it); a wrong checksum is an error on its line.
+- string commands (``M117 Hello``; the set is the profile's ``dialect.string_commands``) take
+  the rest of the line, up to a ``;`` comment or a ``*`` checksum, as text.
+- a line holding only ``%`` (tape delimiter) is ignored.
 - ``T<n>`` is a command (tool select) unless the line also has an ``M`` word, in which case
   it is that M-code's parameter (Hyrel's "T variables").
 
-A line that is not a sequence of words — a number with no letter, an unclosed ``(``, a
-command letter with no number, a repeated parameter, ``*`` checksums — is malformed:
-:func:`parse_line` raises :class:`gam.errors.InputError` with the line number; :func:`parse`
-either raises on the first such line or collects them (``errors="collect"``).
+Every step is linear in the line's length: comments are found with ``str.find``, words with one
+regular expression whose every match consumes at least one character and never backtracks
+across words (the old whole-line pattern took exponential time on a bad character after ten
+words).
 
 Why not a library: ``pygcode`` is unmaintained since 2017; ``gcodeparser`` splits the whole text
 with one regular expression, silently skips text it cannot match (so a malformed line is not
@@ -27,100 +39,285 @@ reported) and does not know ``( … )`` comments. The dialect needed here is a f
 from __future__ import annotations
 
 import re
+import sys
 from pathlib import Path
 from typing import NamedTuple
 
 from ..errors import InputError
 
 COMMAND_LETTERS = frozenset("GMT")
+#: Commands whose argument is the rest of the line when no profile says otherwise.
+STRING_COMMANDS = ("M117", "M118")
+#: Longest line read from a file (bytes); a longer one is an error and is skipped.
+MAX_LINE_BYTES = 16 << 20
+BOM = "\ufeff"
 
-# One word: letter, optional spaces, optional signed number.
-_WORD = re.compile(r"([A-Za-z])\s*([-+]?(?:\d+\.?\d*|\.\d+))?\s*")
-# The whole (comment-free) line must be a run of words.
-_LINE = re.compile(r"\s*(?:[A-Za-z]\s*(?:[-+]?(?:\d+\.?\d*|\.\d+))?\s*)*")
-_PAREN = re.compile(r"\([^()]*\)")
+# One token: optional blanks, then a word (letter, optional blanks, optional signed number) or
+# any other single character (which makes the line malformed). Lines are stripped first, so a
+# match never ends on blanks alone and every match consumes at least one character.
+_TOKEN = re.compile(r"[ \t]*(?:([A-Za-z])[ \t]*([-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+))?|(.))",
+                    re.DOTALL)
+_SPECIAL = re.compile(r"[();*]")
+_LINE_NUMBER = re.compile(r"[ \t]*[Nn][ \t]*([-+]?[0-9]+)(?![0-9.])")
+_STRING_HEAD = re.compile(r"[ \t]*(?:[Nn][ \t]*[-+]?[0-9]+[ \t]*)?[Mm][ \t]*([0-9]+)(?![0-9.])")
+_EOL = re.compile(r"\r\n|\r|\n")
+_EOL_BYTES = re.compile(rb"(\r\n|\r|\n)")
+_TINY = sys.float_info.min
+_INF = float("inf")
+_CACHE: dict = {}
+_NAMES: dict = {}
+_CACHE_SIZE = 1 << 16
 
 
 class Block(NamedTuple):
-    """One parsed line. ``words`` values are in G-code units (mm, mm/min, ms/s)."""
+    """One parsed line. ``words`` values are in G-code units (mm, mm/min, ms/s); ``text`` is the
+    argument of a string command (else None). Blocks of identical lines share ``words``: treat
+    it as read-only."""
 
     line: int
     commands: tuple
     words: dict
+    text: str | None = None
 
 
-def _strip_comments(text: str, line: int, file) -> str:
-    if "(" not in text and ")" not in text:
-        return text.split(";", 1)[0]
-    # a ';' inside '( … )' belongs to that comment, so remove parentheses first, left to right
-    out, i, n = [], 0, len(text)
-    while i < n:
-        c = text[i]
+def checksum(text: str) -> int:
+    """The RepRap host protocol checksum of ``text``: the XOR of its characters' codes, as
+    Printrun's ``printcore`` sends it after ``*`` (``N3 G28*<checksum>``)."""
+    c = 0
+    for b in text.encode("utf-8", "surrogateescape"):
+        c ^= b
+    return c
+
+
+def _fail(message: str, line, file, field=None):
+    raise InputError(message, file=file, line=line, field=field)
+
+
+def _check_checksum(raw: str, star: int, line, file) -> None:
+    tail = raw[star + 1:]
+    semi = tail.find(";")
+    digits = (tail if semi < 0 else tail[:semi]).strip(" \t")
+    if not digits.isascii() or not digits.isdigit() or len(digits) > 3:
+        _fail(f"malformed checksum '*{digits[:20]}' (a number 0 … 255)", line, file, "*")
+    want = checksum(raw[:star])
+    if int(digits) != want:
+        _fail(f"malformed checksum: the line says *{int(digits)}, its characters give *{want}",
+              line, file, "*")
+
+
+def _strip_comments(raw: str, line, file) -> str:
+    """The line without ``;`` and ``( … )`` comments, checksum verified and removed."""
+    if "(" not in raw and ")" not in raw and "*" not in raw:
+        return raw.split(";", 1)[0]
+    out, i = [], 0
+    while True:
+        m = _SPECIAL.search(raw, i)
+        if m is None:
+            out.append(raw[i:])
+            break
+        c, p = m.group(), m.start()
+        out.append(raw[i:p])
         if c == ";":
             break
-        if c == "(":
-            j = text.find(")", i + 1)
-            k = text.find("(", i + 1)
-            if j < 0:
-                raise InputError("unclosed '(' comment", file=file, line=line)
-            if 0 <= k < j:
-                raise InputError("nested '(' in a comment", file=file, line=line)
-            out.append(" ")
-            i = j + 1
-            continue
+        if c == "*":
+            _check_checksum(raw, p, line, file)
+            break
         if c == ")":
-            raise InputError("')' without '('", file=file, line=line)
-        out.append(c)
-        i += 1
+            _fail("')' without '('", line, file)
+        j = raw.find(")", p + 1)
+        if j < 0:
+            _fail("unclosed '(' comment", line, file)
+        if raw.find("(", p + 1, j) >= 0:
+            _fail("nested '(' in a comment", line, file)
+        out.append(" ")
+        i = j + 1
     return "".join(out)
 
 
-def _command_name(letter: str, value: str, line: int, file) -> str:
+def _number(letter: str, value: str, line, file) -> float:
+    x = float(value)
+    if x in (_INF, -_INF):
+        _fail(f"number {letter}{value[:12]}… overflows (not finite)", line, file, letter)
+    if x and -_TINY < x < _TINY:
+        _fail(f"number {letter}{value[:12]}… is subnormal (too close to zero to compute with)",
+              line, file, letter)
+    return x
+
+
+def _command_name(letter: str, value: str, line, file) -> str:
+    name = _NAMES.get((letter, value))
+    if name is not None:
+        return name
     if not value:
-        raise InputError(f"command letter '{letter}' without a number", file=file, line=line,
-                         field=letter)
-    v = float(value)
+        _fail(f"command letter '{letter}' without a number", line, file, letter)
+    v = _number(letter, value, line, file)
     if v < 0:
-        raise InputError(f"negative command number '{letter}{value}'", file=file, line=line,
-                         field=letter)
-    return f"{letter}{int(v)}" if v == int(v) else f"{letter}{v:g}"
+        _fail(f"negative command number '{letter}{value}'", line, file, letter)
+    name = f"{letter}{int(v)}" if v == int(v) else f"{letter}{v:g}"
+    if len(_NAMES) < _CACHE_SIZE:
+        _NAMES[(letter, value)] = name
+    return name
 
 
-def parse_line(text: str, line: int = 1, file=None) -> Block | None:
-    """Parse one line; ``None`` for a blank or comment-only line.
+def _malformed(s: str, line, file):
+    for m in _TOKEN.finditer(s):
+        if m.group(3) is not None:
+            bad = s[m.start(3):]
+            _fail(f"malformed G-code near {bad[:20]!r}", line, file)
+    _fail("malformed G-code", line, file)  # pragma: no cover - a token was bad
+
+
+def _string_block(raw: str, m, line, file) -> tuple:
+    rest = raw[m.end():]
+    semi, star = rest.find(";"), rest.find("*")
+    if 0 <= star and (semi < 0 or star < semi):
+        _check_checksum(raw, m.end() + star, line, file)
+        rest = rest[:star]
+    elif semi >= 0:
+        rest = rest[:semi]
+    return (f"M{int(m.group(1))}",), {}, rest.strip(" \t")
+
+
+def _words(s: str, line, file) -> tuple:
+    tokens = _TOKEN.findall(s)
+    # s is only words now, so any 'M' is an M word's letter
+    has_m = "M" in s or "m" in s
+    commands, words = [], {}
+    for letter, value, bad in tokens:
+        if bad:
+            _malformed(s, line, file)
+        letter = letter.upper()
+        if letter in "GM" or (letter == "T" and not has_m):
+            commands.append(_command_name(letter, value, line, file))
+        elif letter in words:
+            _fail(f"word '{letter}' given twice", line, file, letter)
+        elif value:
+            x = float(value)
+            if x in (_INF, -_INF) or (x and -_TINY < x < _TINY):
+                _number(letter, value, line, file)
+            words[letter] = x
+        else:
+            words[letter] = None
+    return tuple(commands), words, None
+
+
+def _parse(raw: str, line, file, strings) -> tuple | None:
+    m = _STRING_HEAD.match(raw) if strings and ("M" in raw or "m" in raw) else None
+    if m is not None and f"M{int(m.group(1))}" in strings:
+        return _string_block(raw, m, line, file)
+    s = _strip_comments(raw, line, file).strip(" \t")
+    if s[:1] in ("N", "n"):
+        n = _LINE_NUMBER.match(s)
+        if n is None:
+            _fail("line number N must be an integer", line, file, "N")
+        s = s[n.end():].lstrip(" \t")
+    if not s or s == "%":
+        return None
+    return _words(s, line, file)
+
+
+def parse_fields(text: str, line: int = 1, file=None, strings=STRING_COMMANDS):
+    """``(commands, words, text)`` of one line as :func:`parse_line` gives them in a Block
+    (None for a blank line); identical lines share one cached result — treat it as read-only."""
+    key = (text, strings)
+    hit = _CACHE.get(key)
+    if hit is None:
+        hit = _parse(text, line, file, strings)
+        if hit is None:
+            return None
+        if len(_CACHE) >= _CACHE_SIZE:
+            _CACHE.clear()
+        _CACHE[key] = hit
+    return hit
+
+
+def parse_line(text: str, line: int = 1, file=None, strings=STRING_COMMANDS) -> Block | None:
+    """Parse one line; ``None`` for a blank, comment-only or ``N<n>``-only line.
+
+    Parameters
+    ----------
+    text : the line, without its line end.
+    line : its 1-based number (for the Block and messages).
+    file : the program's path, for messages.
+    strings : commands whose argument is the rest of the line (the profile's
+        ``string_commands``).
 
     Raises
     ------
     InputError (with ``line``) when the line is malformed.
     """
-    s = _strip_comments(text, line, file).strip()
-    if not s or s == "%":
-        return None
-    if _LINE.fullmatch(s) is None:
-        bad = s
-        m = _LINE.match(s)
-        if m is not None:
-            bad = s[m.end():]
-        raise InputError(f"malformed G-code near {bad[:20]!r}", file=file, line=line)
-    pairs = _WORD.findall(s)
-    # s is now only words (letters, numbers, spaces), so any 'M' is an M word's letter
-    has_m = "M" in s or "m" in s
-    commands = []
-    words = {}
-    for letter, value in pairs:
-        letter = letter.upper()
-        if letter == "N" and not commands and not words:
-            continue  # line number
-        if letter in "GM" or (letter == "T" and not has_m):
-            commands.append(_command_name(letter, value, line, file))
-            continue
-        if letter in words:
-            raise InputError(f"word '{letter}' given twice", file=file, line=line, field=letter)
-        words[letter] = float(value) if value else None
-    return Block(line, tuple(commands), words)
+    hit = parse_fields(text, line, file, strings)
+    return None if hit is None else Block(line, *hit)
 
 
-def parse(text: str, file=None, errors: str = "raise"):
+def split_lines(text: str):
+    """The lines of ``text``: split at ``\\n``, ``\\r\\n`` and ``\\r`` only (not at the other
+    characters ``str.splitlines`` treats as line ends); a leading BOM is dropped."""
+    if text.startswith(BOM):
+        text = text[1:]
+    lines = _EOL.split(text)
+    if lines and lines[-1] == "":
+        lines.pop()
+    return lines
+
+
+def _decode(raw: bytes, line: int, offset: int, file):
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        return InputError(f"invalid UTF-8 at byte {offset + exc.start} of the file (byte "
+                          f"{exc.start + 1} of the line): {exc.reason}", file=file, line=line)
+
+
+def _chunks(fh, size: int = 1 << 20):
+    """Complete lines of a binary file as (body, terminator) pairs; the last may lack one."""
+    carry, skipping = b"", False
+    while True:
+        data = fh.read(size)
+        if not data:
+            if carry or skipping:
+                yield carry, b"", skipping
+            return
+        parts = _EOL_BYTES.split(carry + data)
+        carry = parts.pop()
+        if carry == b"" and parts and parts[-1] == b"\r":
+            # a '\r' at the end of a chunk may be the first half of '\r\n'
+            parts.pop()
+            carry = parts.pop() + b"\r"
+        for k in range(0, len(parts), 2):
+            yield parts[k], parts[k + 1], skipping
+            skipping = False
+        if len(carry) > MAX_LINE_BYTES:
+            skipping, carry = True, b""
+
+
+def read_lines(path: str | Path):
+    """Stream the lines of a G-code file: yields ``(line_no, text)``, or ``(line_no,
+    InputError)`` for a line that is not UTF-8 or longer than :data:`MAX_LINE_BYTES`.
+
+    Lines end at ``\\n``, ``\\r\\n`` or ``\\r`` only; a leading UTF-8 BOM is skipped; memory
+    stays bounded by one chunk and one line.
+    """
+    path = Path(path)
+    offset, line = 0, 0
+    try:
+        fh = open(path, "rb")
+    except OSError as exc:
+        raise InputError(f"cannot read the G-code file ({exc.strerror})", file=path) from None
+    with fh:
+        for body, end, skipped in _chunks(fh):
+            line += 1
+            if line == 1 and body.startswith(b"\xef\xbb\xbf"):
+                body, offset = body[3:], 3
+            if skipped:
+                yield line, InputError(f"line longer than {MAX_LINE_BYTES} bytes",
+                                       file=path, line=line)
+            else:
+                yield line, _decode(body, line, offset, path)
+            offset += len(body) + len(end)
+
+
+def parse(text: str, file=None, errors: str = "raise", strings=STRING_COMMANDS):
     """Parse a whole program.
 
     Parameters
@@ -129,6 +326,7 @@ def parse(text: str, file=None, errors: str = "raise"):
     file : its path, for messages.
     errors : "raise" — raise InputError on the first malformed line; "collect" — skip malformed
         lines and return them too.
+    strings : string commands (see :func:`parse_line`).
 
     Returns
     -------
@@ -140,9 +338,9 @@ def parse(text: str, file=None, errors: str = "raise"):
     blocks: list[Block] = []
     problems: list[tuple[int, str]] = []
     append = blocks.append
-    for i, raw in enumerate(text.splitlines(), start=1):
+    for i, raw in enumerate(split_lines(text), start=1):
         try:
-            b = parse_line(raw, i, file)
+            b = parse_line(raw, i, file, strings)
         except InputError as exc:
             if errors == "raise":
                 raise
@@ -154,14 +352,21 @@ def parse(text: str, file=None, errors: str = "raise"):
 
 
 def read_program(path: str | Path) -> str:
-    """Read a G-code file as text (UTF-8). A missing file, a directory and undecodable bytes
-    are InputErrors."""
+    """Read a G-code file as text (UTF-8, BOM dropped). A missing file, a directory and
+    undecodable bytes are InputErrors (naming the line and byte offset)."""
+    path = Path(path)
+    check_program_path(path)
+    lines = []
+    for _, text in read_lines(path):
+        if isinstance(text, InputError):
+            raise text
+        lines.append(text)
+    return "\n".join(lines) + ("\n" if lines else "")
+
+
+def check_program_path(path: str | Path) -> Path:
+    """``path`` if it is a readable regular file, else InputError."""
     path = Path(path)
     if not path.is_file():
-        raise InputError("no such G-code file" if not path.exists() else "not a file", file=path)
-    try:
-        return path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise InputError(f"not a UTF-8 text file ({exc.reason})", file=path) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the G-code file ({exc.strerror})", file=path) from None
+        _fail("no such G-code file" if not path.exists() else "not a file", None, path)
+    return path

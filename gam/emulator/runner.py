@@ -1,43 +1,49 @@
-"""The emulation loop: execute parsed blocks on a machine profile over a workspace.
+"""The emulation engine: a machine state, a table of small command handlers and a pick/place
+tracker (:class:`gam.emulator.tracker.ChipTracker`), fed one block at a time.
 
-State is kept in plain local variables and moves are recorded as tuples, so that a
-100,000-line program runs in well under a second per 100k moves (benchmarks/bench_emulator.py).
 Positions are machine coordinates in metres; ``G92`` offsets map program to machine
 coordinates. Tool offsets are bookkept (the offset check) but not added to positions: once
 a head's offset is set, programmed coordinates are that head's tool-point coordinates.
 
-Pick and place events (issue 5)
--------------------------------
-Vacuum mode (the program uses one of the profile's vacuum commands anywhere): a pick is
-attempted when the vacuum is switched on at pick height, or when a move ends at pick height
-with the vacuum on and nothing held; a release happens when the vacuum is switched off while
-holding a chip. Dwell mode (no vacuum command in the program, ``dwell_is_pick``): a dwell of at
-least ``pick_dwell_min`` at pick/place height is the pick when nothing is held and the head is
-not over the substrate, the release when a chip is held, and an empty release (an error) when
-nothing is held over the substrate — Appendix A.3 works this way.
+Pick and place events
+---------------------
+Vacuum mode (from the first of the profile's vacuum commands on): a pick is attempted when the
+vacuum is switched on at pick height, or when a move ends at pick height with the vacuum on and
+nothing held; a release happens when the vacuum is switched off while holding a chip. Dwell
+mode (before any vacuum command, with ``dwell_is_pick``): a dwell of at least
+``pick_dwell_min`` at pick/place height is the pick when nothing is held and the head is not
+over the substrate, the release when a chip is held, and an empty release (an error) when
+nothing is held over the substrate — Appendix A.3 works this way. The mode is decided as the
+program streams (no look-ahead), so a vacuum command after dwell-counted events is a
+``mode-switch`` warning.
 """
 
 from __future__ import annotations
 
 import math
+from array import array
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
 
-from .checks import ERROR, WARNING, Finding, low_travel
-from .machine import MM, MachineProfile, Workspace, trapezoid_position
+from ..errors import InputError
+from .checks import ERROR, WARNING, Finding, low_samples
+from .gcode import Block, parse_fields
+from .machine import MM, MachineProfile, Workspace, axes_time, path_motion, trapezoid_position
+from .tracker import ChipTracker
 
-_AXIS_INDEX = {"X": 0, "Y": 1, "Z": 2}
+_AXES = (("X", 0), ("Y", 1), ("Z", 2))
 _MOVE_WORDS = frozenset("XYZF")
-_ALLOWED = {"G0": _MOVE_WORDS, "G1": _MOVE_WORDS, "G4": frozenset("PS"),
-            "G28": frozenset("XYZ"), "G92": frozenset("XYZ"), "G90": frozenset(),
-            "G91": frozenset(), "G21": frozenset(), "M400": frozenset(),
-            "M660": frozenset("HZD"), "M2": frozenset(), "M30": frozenset()}
+#: Words each command with parameters takes.
+ALLOWED = {"G0": _MOVE_WORDS, "G1": _MOVE_WORDS, "G4": frozenset("PS"),
+           "G28": frozenset("XYZ"), "G92": frozenset("XYZ"), "M660": frozenset("HZD")}
 MOVE_COLUMNS = ["line", "kind", "t0_s", "duration_s", "x0_m", "y0_m", "z0_m", "x1_m", "y1_m",
                 "z1_m", "vx_m_s", "vy_m_s", "vz_m_s", "ax_m_s2", "ay_m_s2", "az_m_s2"]
 KINDS = ("G0", "G1", "dwell")
+_NO_WORDS: dict = {}
+_ZERO3 = (0.0, 0.0, 0.0)
 
 
 class Event(NamedTuple):
@@ -54,16 +60,20 @@ class Event(NamedTuple):
 
 @dataclass(frozen=True)
 class EmulationResult:
-    """What :func:`gam.emulator.run_program` returns.
+    """What :meth:`Emulator.finish` (and :func:`gam.emulator.run_program`) returns.
 
     Attributes
     ----------
     findings : tuple of Finding, in line order.
     events : tuple of Event (picks and places) in time order.
-    moves : (n, 16) array, one row per timed segment, columns :data:`MOVE_COLUMNS` (SI).
+    moves : (n, 16) array, one row per timed segment, columns :data:`MOVE_COLUMNS` (SI);
+        empty when the emulator ran with ``record_moves=False``.
     cycle_time_s : program duration, s (the first G28 counts ``profile.homing_time``).
     profile, workspace : what was emulated on.
     file : program path, if any.
+    mode : "vacuum", "dwell" or "none" (how picks and places were recognised).
+    n_lines : blocks executed.
+    segments : {kind: (count, seconds)} of the timed segments (kept with or without moves).
     """
 
     findings: tuple
@@ -75,7 +85,7 @@ class EmulationResult:
     file: str | None = None
     mode: str = "dwell"
     n_lines: int = 0
-    extra: dict = field(default_factory=dict)
+    segments: dict = field(default_factory=dict)
 
     @property
     def picks(self) -> list:
@@ -92,10 +102,6 @@ class EmulationResult:
     @property
     def warnings(self) -> list:
         return [f for f in self.findings if f.severity == WARNING]
-
-    @property
-    def ok(self) -> bool:
-        return not self.errors
 
     @property
     def time_per_chip_s(self) -> float:
@@ -138,447 +144,568 @@ class EmulationResult:
         out = {"t_s": t.ravel()}
         for i, c in enumerate("xyz"):
             p0, p1 = m[:, 4 + i:5 + i], m[:, 7 + i:8 + i]
-            d = np.abs(p1 - p0)
-            s = trapezoid_position(d, m[:, 10 + i:11 + i], m[:, 13 + i:14 + i],
+            s = trapezoid_position(np.abs(p1 - p0), m[:, 10 + i:11 + i], m[:, 13 + i:14 + i],
                                    t - m[:, 2:3])
             out[f"{c}_mm"] = ((p0 + np.sign(p1 - p0) * s) / MM).ravel()
         out["line"] = np.repeat(m[:, 0].astype(int), samples)
         return pd.DataFrame(out)
 
 
-class _Placed:
-    """Placed chips with a spatial hash (cell = chip size) for O(1) overlap queries."""
+@dataclass
+class MachineState:
+    """What the machine is doing between two blocks (SI).
 
-    def __init__(self, half):
-        self.half = half
-        self.cell = (2 * half[0], 2 * half[1])
-        self.items: list[tuple[float, float, str, int]] = []
-        self.grid: dict[tuple[int, int], list[int]] = {}
+    Attributes
+    ----------
+    pos : (3,) machine position, m.
+    off : (3,) G92 offsets (machine = program + offset), m.
+    absolute : G90 (True) or G91.
+    motion : the modal motion command ("G0", "G1" or None).
+    feed : the modal feed rate, m/s (None: none programmed).
+    homed : per axis, whether G28 has homed it.
+    head, head_line : the selected head and the line that selected it (0: the default).
+    offsets : {head: tool offset m} known so far.
+    vacuum : whether the vacuum is on.
+    t : time, s.
+    line : the last line executed.
+    done : after M2 / M30.
+    """
 
-    def _key(self, x, y):
-        return (math.floor(x / self.cell[0]), math.floor(y / self.cell[1]))
-
-    def overlaps(self, x, y):
-        """[(index, wx, wy)] of placed chips a chip centred at (x, y) would overlap."""
-        kx, ky = self._key(x, y)
-        hx, hy = self.half
-        out = []
-        for i in range(kx - 1, kx + 2):
-            for j in range(ky - 1, ky + 2):
-                for k in self.grid.get((i, j), ()):
-                    px, py = self.items[k][0], self.items[k][1]
-                    wx, wy = 2 * hx - abs(px - x), 2 * hy - abs(py - y)
-                    if wx > 1e-9 and wy > 1e-9:
-                        out.append((k, wx, wy))
-        return out
-
-    def add(self, x, y, chip, line):
-        self.items.append((x, y, chip, line))
-        self.grid.setdefault(self._key(x, y), []).append(len(self.items) - 1)
-
-    def centres(self):
-        return np.array([(p[0], p[1]) for p in self.items]).reshape(-1, 2)
+    pos: list
+    head: int
+    offsets: dict
+    off: list = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    absolute: bool = True
+    motion: str | None = None
+    feed: float | None = None
+    homed: list = field(default_factory=lambda: [False, False, False])
+    head_line: int = 0
+    vacuum: bool = False
+    t: float = 0.0
+    line: int = 0
+    done: bool = False
 
 
 def _fmt(v_m: float) -> str:
     return f"{v_m / MM:.6g}"
 
 
-def _axes_time(d0: float, d1: float, d2: float, v, a) -> float:
-    """Duration (s) of a move whose axes run independently (G0, a G28 leg): the slowest
-    axis's rest-to-rest trapezoid (:func:`gam.emulator.machine.trapezoid_time` for scalars).
-    d in m; v, a per-axis limits (m/s, m/s²)."""
-    T = 0.0
-    for di, vi, ai in ((d0, v[0], a[0]), (d1, v[1], a[1]), (d2, v[2], a[2])):
-        if di > 0.0:
-            Ti = 2.0 * math.sqrt(di / ai) if di * ai < vi * vi else di / vi + vi / ai
-            if Ti > T:
-                T = Ti
-    return T
+class Emulator:
+    """A streaming emulator: feed it blocks (or lines) one at a time, then :meth:`finish`.
+
+    Parameters
+    ----------
+    profile : the machine.
+    workspace : the wafer, the substrate and the gripper footprint.
+    lenient : unknown commands and words are warnings instead of errors.
+    file : the program's path, for messages and the result.
+    record_moves : keep the (n, 16) moves table (False: only per-kind counts and times, for
+        programs of millions of lines).
+
+    API (stable; ``gam serve`` is built on it)
+    ------------------------------------------
+    ``feed(block)`` executes one :class:`gam.emulator.gcode.Block`; ``feed_line(text,
+    line_no)`` parses one line with the profile's dialect and executes it (a malformed line
+    becomes a ``malformed`` finding); ``problem(line, message)`` records a malformed line found
+    elsewhere (e.g. invalid UTF-8). Properties: ``position`` (machine coordinates, m, (3,)),
+    ``time_s`` (emulated time so far), ``done`` (after M2/M30: later blocks are ignored,
+    later lines still parsed). ``finish()`` returns the :class:`EmulationResult` (idempotent).
+
+    Raises
+    ------
+    InputError : a capture range of half the wafer pitch or more (a pick would be ambiguous).
+    """
+
+    def __init__(self, profile: MachineProfile, workspace: Workspace, *, lenient: bool = False,
+                 file=None, record_moves: bool = True):
+        pf = self.profile = profile
+        self.workspace, self.file, self.record_moves = workspace, file, record_moves
+        if pf.capture_range >= 0.5 * min(workspace.wafer.pitch):
+            raise InputError(f"capture range {_fmt(pf.capture_range)} mm must be below half the "
+                             f"wafer pitch ({_fmt(min(workspace.wafer.pitch))} mm)",
+                             file=pf.source, field="events.capture_range_mm")
+        self.unknown_severity = WARNING if lenient or pf.unknown_commands == "warning" else ERROR
+        self.state = MachineState(pos=list(pf.home), head=pf.default_head,
+                                  offsets=dict(pf.preset_offsets))
+        self.chips = ChipTracker(workspace)
+        self.findings: list[Finding] = []
+        self.events: list[Event] = []
+        self._moves = array("d")
+        self._seg_n, self._seg_t = [0, 0, 0], [0.0, 0.0, 0.0]
+        self.vacuum_mode, self.dwell_mode = False, pf.dwell_is_pick
+        self._m660: dict[int, int] = {}      # head -> first M660 line
+        self._unset: list = []               # (finding index, head, line, selection)
+        # not-homed is reported once, at the first move: after it nothing is checked
+        self._homed_or_reported = False
+        self._unset_heads: set[int] = set()
+        self._takers: dict = {}
+        self._lo = tuple(lo - 1e-9 for lo, _ in pf.limits)
+        self._hi = tuple(hi + 1e-9 for _, hi in pf.limits)
+        self.n_lines = 0
+        self._result = None
+        self._handlers = self._handler_table()
+
+    def _handler_table(self) -> dict:
+        h = {"G0": self._move, "G1": self._move, "G4": self._dwell, "G28": self._home,
+             "G90": self._distance_mode, "G91": self._distance_mode, "G92": self._set_position,
+             "M660": self._tool_offset, "M400": self._nothing, "G21": self._nothing,
+             "M2": self._end, "M30": self._end}
+        h.update(dict.fromkeys(self.profile.string_commands, self._nothing))
+        h.update(dict.fromkeys(self.profile.vacuum_on, self._vacuum))
+        h.update(dict.fromkeys(self.profile.vacuum_off, self._vacuum))
+        return h
+
+    # ------------------------------------------------------------------------ API
+    @property
+    def position(self) -> np.ndarray:
+        return np.array(self.state.pos)
+
+    @property
+    def time_s(self) -> float:
+        return self.state.t
+
+    @property
+    def done(self) -> bool:
+        return self.state.done
+
+    def add(self, line: int, code: str, severity: str, message: str) -> None:
+        self.findings.append(Finding(line, code, severity, message))
+
+    def problem(self, line: int, message: str) -> None:
+        """Record a malformed line (its text could not be parsed)."""
+        self.add(line, "malformed", ERROR, message)
+
+    def feed_line(self, text: str, line_no: int) -> None:
+        """Parse one line with the profile's dialect and execute it."""
+        try:
+            fields = parse_fields(text, line_no, self.file, self.profile.string_commands)
+        except InputError as exc:
+            self.problem(line_no, exc.message)
+            return
+        if fields is not None:
+            self._execute(line_no, fields[0], fields[1])
+
+    def feed(self, block: Block) -> None:
+        """Execute one block (ignored after M2/M30)."""
+        self._execute(block[0], block[1], block[2])
+
+    def _execute(self, line: int, cmds: tuple, words: dict) -> None:
+        st = self.state
+        if st.done:
+            return
+        self.n_lines += 1
+        st.line = line
+        if not cmds:
+            cmds = self._modal(line, words)
+            if not cmds:
+                return
+        taker = self._taker(line, cmds, words) if words else None
+        get = self._handlers.get
+        for c in cmds:
+            h = get(c) or (self._select_head if c[0] == "T" else self._unknown)
+            h(c, line, words if c == taker else _NO_WORDS)
+            if st.done:
+                return
+
+    # ------------------------------------------------------------------------ words
+    def _modal(self, line, words) -> tuple:
+        """The commands of a line with words but no command: the modal motion, or a bare F."""
+        if "X" in words or "Y" in words or "Z" in words:
+            if self.state.motion is None:
+                self.problem(line, "axis words without a motion command (no G0/G1 before)")
+                return ()
+            return (self.state.motion,)
+        if words.keys() == {"F"} and words["F"] is not None:
+            if words["F"] <= 0:     # as for F on a G0/G1 line: F0 would divide by zero
+                self.problem(line, "F must be a positive number (mm/min)")
+            else:
+                self.state.feed = words["F"] / 60000.0
+            return ()
+        self.add(line, "unknown-word", self.unknown_severity,
+                 f"words {''.join(sorted(words))} with no command")
+        return ()
+
+    def _taker(self, line, cmds, words):
+        """The one command of the line that takes its words (the last that takes any)."""
+        taker = self._takers.get(cmds, False)
+        if taker is False:
+            taker = None
+            for c in cmds:
+                if c in ALLOWED:
+                    taker = c
+            if len(self._takers) < 4096:
+                self._takers[cmds] = taker
+        # the usual case — every word is one the taker takes — costs one set test
+        if taker is None or not ALLOWED[taker].issuperset(words):
+            known = all(c in self._handlers or c[0] == "T" for c in cmds)
+            extra = sorted(k for k in words if taker is None or k not in ALLOWED[taker])
+            if extra and known:
+                self.add(line, "unknown-word", self.unknown_severity,
+                         f"{taker or cmds[-1]} does not take word(s) {''.join(extra)}")
+        return taker
+
+    # ------------------------------------------------------------------------ time
+    def _segment(self, line, kind, T, p0, p1, v, a) -> bool:
+        """Charge one timed segment; False (and a finding) when its time overflows."""
+        st = self.state
+        if not math.isfinite(st.t + T):
+            self.problem(line, f"the move's time overflows ({T:.3g} s): coordinates or feed "
+                         "out of any physical range")
+            return False
+        if self.record_moves:
+            self._moves.extend((line, kind, st.t, T, *p0, *p1, *v, *a))
+        self._seg_n[kind] += 1
+        self._seg_t[kind] += T
+        st.t += T
+        return True
+
+    # ------------------------------------------------------------------------ motion
+    def _target(self, line, w):
+        """The machine position a G0/G1 line's axis words ask for (None: a bad word)."""
+        st = self.state
+        tgt = st.pos[:]
+        for k, i in _AXES:
+            if k in w:
+                val = w[k]
+                if val is None:
+                    self.problem(line, f"axis word {k} without a value")
+                    return None
+                tgt[i] = val * MM + st.off[i] if st.absolute else st.pos[i] + val * MM
+        return tgt
+
+    def _speed_cap(self, c, line, w):
+        """(speed cap m/s of this move, ok). G1: the modal feed (inf with a ``no-feed`` error
+        when none); G0: per the profile's ``g0_feed``."""
+        st, mode = self.state, self.profile.g0_feed
+        fw = w.get("F", False)
+        if fw is None or (fw is not False and fw <= 0):
+            self.problem(line, "F must be a positive number (mm/min)")
+            return 0.0, False
+        if fw is not False and (c == "G1" or mode == "shared"):
+            st.feed = fw / 60000.0
+        if c == "G0":
+            if mode == "one-shot":
+                return (fw / 60000.0 if fw else math.inf), True
+            return (st.feed if mode == "shared" and st.feed else math.inf), True
+        if st.feed is None:
+            self.add(line, "no-feed", ERROR,
+                     "G1 with no feed rate F programmed; timed at the axis limits")
+            return math.inf, True
+        return st.feed, True
+
+    def _move(self, c, line, w):
+        st, pf = self.state, self.profile
+        st.motion = c
+        tgt = self._target(line, w)
+        if tgt is None:
+            return
+        cap = math.inf
+        if "F" in w or c == "G1" or pf.g0_feed == "shared":
+            cap, ok = self._speed_cap(c, line, w)
+            if not ok:
+                return
+        self._move_checks(c, line, tgt)
+        p0 = st.pos
+        d = (abs(tgt[0] - p0[0]), abs(tgt[1] - p0[1]), abs(tgt[2] - p0[2]))
+        if c == "G1":
+            T, v, a = path_motion(d, cap, pf.max_feed, pf.max_accel)
+        else:
+            v = pf.max_feed if cap == math.inf else tuple(min(u, cap) for u in pf.max_feed)
+            a = pf.max_accel
+            T = axes_time(d, v, a)
+        if not math.isfinite(T):
+            self.problem(line, "the move's time overflows: coordinates out of any physical range")
+            return
+        if d[0] + d[1] > 1e-9 and min(p0[2], tgt[2]) < pf.safe_height - 1e-9:
+            self._travel(line, p0, tgt, v, a)
+        if not self._segment(line, 0 if c == "G0" else 1, T, p0, tgt, v, a):
+            return
+        st.pos = tgt
+        if (self.vacuum_mode and st.vacuum and self.chips.holding is None and d[2] > 0
+                and self._at(tgt[2], pf.pick_height)):
+            self._pick(line)
+
+    def _move_checks(self, c, line, tgt):
+        """not-homed (once), offset-unset (once per head) and the travel limits."""
+        st = self.state
+        if not self._homed_or_reported:
+            self._homed_or_reported = True
+            if not all(st.homed):
+                self.add(line, "not-homed", ERROR,
+                         f"{c} before homing (no G28 yet): the machine position is unknown")
+        if st.head not in st.offsets and st.head not in self._unset_heads:
+            sel = (f"selected by T{st.head} at line {st.head_line}" if st.head_line
+                   else "the default head")
+            self._unset_heads.add(st.head)
+            self._unset.append((len(self.findings), st.head, line, sel))
+            self.add(line, "offset-unset", ERROR, "")
+        lo, hi = self._lo, self._hi
+        if not (lo[0] <= tgt[0] <= hi[0] and lo[1] <= tgt[1] <= hi[1]
+                and lo[2] <= tgt[2] <= hi[2]):
+            lim = self.profile.limits
+            for i in range(3):
+                if not lo[i] <= tgt[i] <= hi[i]:
+                    self.add(line, "out-of-limits", ERROR,
+                             f"{'XYZ'[i]} {_fmt(tgt[i])} mm outside the travel limits "
+                             f"[{_fmt(lim[i][0])}, {_fmt(lim[i][1])}] mm")
+
+    def _travel(self, line, p0, p1, v, a):
+        """combined-descent and low-travel checks of one move."""
+        safe = self.profile.safe_height
+        if abs(p1[0] - p0[0]) + abs(p1[1] - p0[1]) <= 1e-9 or min(p0[2], p1[2]) >= safe - 1e-9:
+            return
+        if p1[2] < safe - 1e-9 <= p0[2]:
+            self.add(line, "combined-descent", WARNING,
+                     f"XY travel descending from Z {_fmt(p0[2])} to {_fmt(p1[2])} mm, below "
+                     f"the {_fmt(safe)} mm safe height: clear of the neighbouring chips only "
+                     "if Z arrives after XY")
+        low = low_samples(p0, p1, v, a, safe)
+        if low is None or not len(low[0]):
+            return
+        k = self.chips.first_strike(low[0], low[1])
+        if k is not None:
+            x, y, z = (float(u[k]) for u in low)
+            self.add(line, "low-travel", ERROR,
+                     f"XY travel at Z {_fmt(z)} mm (below the {_fmt(safe)} mm safe height) "
+                     f"over a chip at ({_fmt(x)}, {_fmt(y)}) mm: the gripper would strike it")
+
+    def _home(self, c, line, w):
+        """G28, Marlin-style: lift to the safe height if below it, then the XY axes, then Z,
+        each a rapid segment — so homing never drags the gripper over chips. The first homing
+        of an axis charges ``homing_time`` (the position before it is unknown)."""
+        st, pf = self.state, self.profile
+        axes = [i for k, i in _AXES if k in w] or [0, 1, 2]
+        if all(st.homed[i] for i in axes):
+            p0 = st.pos
+            for p1 in self._home_legs(axes):
+                T = axes_time([abs(p1[i] - p0[i]) for i in range(3)], pf.max_feed, pf.max_accel)
+                self._travel(line, p0, p1, pf.max_feed, pf.max_accel)
+                self._segment(line, 0, T, p0, p1, pf.max_feed, pf.max_accel)
+                p0 = p1
+        else:
+            tgt = [pf.home[i] if i in axes else st.pos[i] for i in range(3)]
+            self._segment(line, 0, pf.homing_time, st.pos, tgt, _ZERO3, _ZERO3)
+        st.pos = st.pos[:]
+        for i in axes:
+            st.pos[i], st.off[i], st.homed[i] = pf.home[i], 0.0, True
+
+    def _home_legs(self, axes) -> list:
+        cur, home, safe = self.state.pos[:], self.profile.home, self.profile.safe_height
+        legs = []
+        if 2 in axes and cur[2] < safe and any(i < 2 for i in axes):
+            cur = [cur[0], cur[1], safe]
+            legs.append(cur)
+        xy = [home[i] if i in axes else cur[i] for i in range(2)]
+        if xy != cur[:2]:
+            cur = [xy[0], xy[1], cur[2]]
+            legs.append(cur)
+        if 2 in axes:
+            legs.append([cur[0], cur[1], home[2]])
+        return legs
+
+    # ------------------------------------------------------------------------ other commands
+    def _dwell(self, c, line, w):
+        p, s = w.get("P", False), w.get("S", False)
+        if p is not False and s is not False:
+            self.problem(line, "G4 with both P (ms) and S (s)")
+            return
+        val = p if p is not False else s
+        if val is None or (val is not False and val < 0):
+            self.problem(line, "G4 needs P<ms> or S<s> ≥ 0")
+            return
+        dwell = 0.0 if val is False else (val / 1000.0 if p is not False else val)
+        pos = self.state.pos
+        if not self._segment(line, 2, dwell, pos, pos, _ZERO3, _ZERO3):
+            return
+        if self.dwell_mode and dwell >= self.profile.pick_dwell_min - 1e-12:
+            self._dwell_event(line)
+
+    def _dwell_event(self, line):
+        pf, (x, y, z) = self.profile, self.state.pos
+        if self.chips.holding is not None:
+            if self._at(z, pf.place_height):
+                self._place(line)
+        elif self._at(z, pf.place_height) and self.workspace.on_substrate(x, y):
+            self._place_empty(line)
+        elif self._at(z, pf.pick_height):
+            self._pick(line)
+
+    def _select_head(self, c, line, w):
+        try:
+            n = float(c[1:])
+        except ValueError:
+            n = -1.0
+        if n != int(n) or not 0 <= n < self.profile.heads:
+            self.add(line, "unknown-head", ERROR,
+                     f"{c}: the machine has heads T0 … T{self.profile.heads - 1}")
+            return
+        self.state.head, self.state.head_line = int(n), line
+
+    def _tool_offset(self, c, line, w):
+        h, z = w.get("H"), w.get("Z")
+        if h is not None and h == int(h):
+            self._m660.setdefault(int(h), line)
+        if h is None or z is None or h != int(h):
+            self.problem(line, "M660 needs H<head> (integer) and Z<offset mm>")
+            return
+        if not 0 <= h < self.profile.heads:
+            self.add(line, "unknown-head", ERROR,
+                     f"M660 H{int(h)}: the machine has heads 0 … {self.profile.heads - 1}")
+            return
+        self.state.offsets[int(h)] = z * MM
+
+    def _distance_mode(self, c, line, w):
+        self.state.absolute = c == "G90"
+
+    def _set_position(self, c, line, w):
+        st = self.state
+        if not w:
+            st.off = st.pos[:]
+        for k, i in _AXES:
+            if k in w:
+                if w[k] is None:
+                    self.problem(line, f"G92 {k} without a value")
+                    continue
+                st.off[i] = st.pos[i] - w[k] * MM
+
+    def _vacuum(self, c, line, w):
+        st, pf = self.state, self.profile
+        if not self.vacuum_mode:
+            self.vacuum_mode, self.dwell_mode = True, False
+            if self.events:
+                self.add(line, "mode-switch", WARNING,
+                         f"{c} switches to vacuum mode after {len(self.events)} pick/place "
+                         "event(s) counted from dwells; those events are kept")
+        if c in pf.vacuum_on:
+            st.vacuum = True
+            if self.chips.holding is None and self._at(st.pos[2], pf.pick_height):
+                self._pick(line)
+            return
+        st.vacuum = False
+        if self.chips.holding is not None:
+            if not self._at(st.pos[2], pf.place_height):
+                self.add(line, "release-height", WARNING,
+                         f"vacuum off at Z {_fmt(st.pos[2])} mm, not at the place "
+                         f"height {_fmt(pf.place_height)} mm: the chip drops")
+            self._place(line)
+
+    def _nothing(self, c, line, w):
+        """Commands that change nothing emulated (G21 mm units, M400, string commands)."""
+
+    def _end(self, c, line, w):
+        self.state.done = True
+
+    def _unknown(self, c, line, w):
+        why = " (inch units are not supported)" if c == "G20" else ""
+        self.add(line, "unknown-command", self.unknown_severity, f"unknown command {c}{why}")
+
+    def _at(self, z, h) -> bool:
+        return abs(z - h) <= self.profile.height_tol + 1e-12
+
+    # ------------------------------------------------------------------------ picks, places
+    def _event(self, kind, chip, line):
+        x, y, z = self.state.pos
+        self.events.append(Event(kind, chip, self.state.t, line, x, y, z))
+
+    def _pick(self, line):
+        ch, pf = self.chips, self.profile
+        x, y = self.state.pos[0], self.state.pos[1]
+        k, dist = ch.nearest(x, y)
+        if k not in ch.picked and dist <= pf.capture_range + 1e-9:
+            ch.picked[k] = line
+            ch.holding = (ch.chip_id(k), line)
+            self._event("pick", ch.holding[0], line)
+            return
+        why = (f"was already picked at line {ch.picked[k]}" if k in ch.picked
+               else f"is {_fmt(dist)} mm away")
+        self.add(line, "pick-no-chip", ERROR,
+                 f"pick at ({_fmt(x)}, {_fmt(y)}) mm finds no chip within the "
+                 f"{_fmt(pf.capture_range)} mm capture range: the nearest chip {ch.chip_id(k)} "
+                 f"(centre {_fmt(dist)} mm away) {why}; chips are {_fmt(ch.pitch[0])} mm apart")
+
+    def _overlap_text(self, x, y):
+        hits = self.chips.placed.overlaps(x, y)
+        if not hits:
+            return None
+        k, wx, wy = hits[0]
+        px, py, chip, ln = self.chips.placed.items[k]
+        return (f"overlaps chip {chip} placed at line {ln} by {_fmt(wx)} × {_fmt(wy)} mm "
+                f"(sites {_fmt(math.hypot(px - x, py - y))} mm apart, chips "
+                f"{_fmt(2 * self.chips.half[0])} mm wide)")
+
+    def _place(self, line):
+        ch = self.chips
+        chip = ch.holding[0]
+        x, y = self.state.pos[0], self.state.pos[1]
+        where = f"chip {chip} released at ({_fmt(x)}, {_fmt(y)}) mm"
+        ov = self._overlap_text(x, y)
+        if ov:
+            self.add(line, "place-overlap", ERROR, f"{where} {ov}")
+        hit = ch.wafer_overlap(x, y)
+        if hit is not None:
+            k, wx, wy = hit
+            self.add(line, "place-on-chip", ERROR,
+                     f"{where} lands on wafer chip {ch.chip_id(k)}, never picked, overlapping "
+                     f"it by {_fmt(wx)} × {_fmt(wy)} mm: a collision")
+        elif not self.workspace.on_substrate(x, y):
+            self.add(line, "place-off-substrate", WARNING, f"{where}, outside the substrate")
+        ch.placed.add(x, y, chip, line)
+        self._event("place", chip, line)
+        ch.holding = None
+
+    def _place_empty(self, line):
+        x, y = self.state.pos[0], self.state.pos[1]
+        ov = self._overlap_text(x, y)
+        extra = f"; the site {ov}" if ov else ""
+        self.add(line, "place-empty", ERROR,
+                 f"release at ({_fmt(x)}, {_fmt(y)}) mm with no chip held{extra}")
+
+    # ------------------------------------------------------------------------ the end
+    def _offset_message(self, head, sel) -> str:
+        """offset-unset's message, written at the end: it names the M660 lines of the whole
+        program, including those after the move."""
+        others = {h: ln for h, ln in self._m660.items() if h != head}
+        note = ""
+        if others:
+            note = "; the program sets " + ", ".join(
+                f"head {h}'s (M660 H{h}, line {ln})" for h, ln in sorted(others.items()))
+            note += " offset instead" if head not in self._m660 else " offset too"
+        if head in self._m660:
+            note += f"; M660 H{head} comes only at line {self._m660[head]}"
+        return f"head {head} ({sel}) moves before its tool offset is set{note}"
+
+    def finish(self) -> EmulationResult:
+        """End the program: the still-holding check, the findings in line order, the result."""
+        if self._result is not None:
+            return self._result
+        for i, head, line, sel in self._unset:
+            self.findings[i] = Finding(line, "offset-unset", ERROR, self._offset_message(head, sel))
+        if self.chips.holding is not None:       # the last line run (M2/M30 ends early)
+            chip, ln = self.chips.holding
+            self.add(self.state.line, "still-holding", WARNING,
+                     f"the program ends holding chip {chip} (picked at line {ln})")
+        self.findings.sort(key=lambda f: f.line)
+        moves = np.frombuffer(self._moves, dtype=float).reshape(-1, len(MOVE_COLUMNS))
+        mode = "vacuum" if self.vacuum_mode else ("dwell" if self.dwell_mode else "none")
+        self._result = EmulationResult(
+            findings=tuple(self.findings), events=tuple(self.events), moves=moves,
+            cycle_time_s=self.state.t, profile=self.profile, workspace=self.workspace,
+            file=self.file, mode=mode, n_lines=self.n_lines,
+            segments={k: (self._seg_n[i], self._seg_t[i]) for i, k in enumerate(KINDS)})
+        return self._result
 
 
 def emulate(blocks, profile: MachineProfile, workspace: Workspace, *, lenient: bool = False,
-            problems=(), file=None) -> EmulationResult:
+            problems=(), file=None, record_moves: bool = True) -> EmulationResult:
     """Run parsed ``blocks`` (gam.emulator.gcode.parse) and return an EmulationResult.
 
     ``problems`` are (line, message) pairs of malformed lines found by the parser; they become
     ``malformed`` findings. ``lenient`` turns unknown commands and words into warnings.
     """
-    pf = profile
-    findings: list[Finding] = [Finding(ln, "malformed", ERROR, msg) for ln, msg in problems]
-    add = findings.append
-    unknown_sev = WARNING if (lenient or pf.unknown_commands == "warning") else ERROR
-    vac_on_words, vac_off_words = set(pf.vacuum_on), set(pf.vacuum_off)
-    vac_words = vac_on_words | vac_off_words
-    vacuum_mode = any(c in vac_words for b in blocks for c in b.commands)
-    dwell_mode = (not vacuum_mode) and pf.dwell_is_pick
-    # M660 entries of the whole program, for the offset-unset message
-    m660_lines: dict[int, int] = {}
+    emu = Emulator(profile, workspace, lenient=lenient, file=file, record_moves=record_moves)
+    for line, message in problems:
+        emu.problem(line, message)
+    feed = emu.feed
     for b in blocks:
-        if "M660" in b.commands and isinstance(b.words.get("H"), float):
-            m660_lines.setdefault(int(b.words["H"]), b.line)
-
-    lim = pf.limits
-    vmax, amax = pf.max_feed, pf.max_accel
-    safe, tolh = pf.safe_height, pf.height_tol
-    pick_h, place_h = pf.pick_height, pf.place_height
-    ws = workspace
-    wafer = ws.wafer
-    centres = wafer.centres()
-    ids = wafer.chip_ids()
-    present = np.ones(len(ids), dtype=bool)
-    picked_line: dict[int, int] = {}
-    chip_half = wafer.chip.half
-    half_fp = (ws.footprint[0] / 2, ws.footprint[1] / 2)
-    pitch = wafer.pitch
-    grid_lookup = pf.capture_range < 0.5 * min(pitch)
-    placed = _Placed(chip_half)
-    id_index = {c: i for i, c in enumerate(ids)}
-
-    pos = list(pf.home)
-    off = [0.0, 0.0, 0.0]
-    absolute = True
-    motion = None
-    feed = None
-    homed_axes = [False, False, False]
-    homed = False
-    head = pf.default_head
-    head_line = 0
-    offsets = dict(pf.preset_offsets)
-    reported_unset: set[int] = set()
-    reported_not_homed = False
-    vac = False
-    holding = None  # (chip id, pick line)
-    t = 0.0
-    moves: list[tuple] = []
-    events: list[Event] = []
-    present_cache = None
-    n_lines = 0
-
-    def present_centres():
-        nonlocal present_cache
-        if present_cache is None:
-            present_cache = np.vstack([centres[present], placed.centres()])
-        return present_cache
-
-    def pick(line, x, y, z):
-        nonlocal holding, present_cache
-        if grid_lookup:
-            col = min(max(round((x - wafer.origin[0]) / pitch[0]), 0), wafer.nx - 1)
-            row = min(max(round((y - wafer.origin[1]) / pitch[1]), 0), wafer.ny - 1)
-            k = row * wafer.nx + col
-        else:
-            dd = np.hypot(centres[:, 0] - x, centres[:, 1] - y)
-            dd[~present] = np.inf
-            k = int(np.argmin(dd)) if present.any() else 0
-        dist = math.hypot(centres[k, 0] - x, centres[k, 1] - y)
-        if present[k] and dist <= pf.capture_range + 1e-9:
-            present[k] = False
-            picked_line[k] = line
-            present_cache = None
-            holding = (ids[k], line)
-            events.append(Event("pick", ids[k], t, line, x, y, z))
-            return
-        why = (f"was already picked at line {picked_line[k]}" if not present[k]
-               else f"is {_fmt(dist)} mm away")
-        add(Finding(line, "pick-no-chip", ERROR,
-                    f"pick at ({_fmt(x)}, {_fmt(y)}) mm finds no chip within the "
-                    f"{_fmt(pf.capture_range)} mm capture range: the nearest chip {ids[k]} "
-                    f"(centre {_fmt(dist)} mm away) {why}; chips are "
-                    f"{_fmt(pitch[0])} mm apart"))
-
-    def overlap_text(x, y):
-        hits = placed.overlaps(x, y)
-        if not hits:
-            return None
-        k, wx, wy = hits[0]
-        px, py, chip, ln = placed.items[k]
-        return (f"overlaps chip {chip} placed at line {ln} by {_fmt(wx)} × {_fmt(wy)} mm "
-                f"(sites {_fmt(math.hypot(px - x, py - y))} mm apart, chips "
-                f"{_fmt(2 * chip_half[0])} mm wide)")
-
-    def place(line, x, y, z):
-        nonlocal holding, present_cache
-        chip, _ = holding
-        ov = overlap_text(x, y)
-        if ov:
-            add(Finding(line, "place-overlap", ERROR, f"chip {chip} released at ({_fmt(x)}, "
-                        f"{_fmt(y)}) mm {ov}"))
-        if not ws.on_substrate(x, y):
-            add(Finding(line, "place-off-substrate", WARNING,
-                        f"chip {chip} released at ({_fmt(x)}, {_fmt(y)}) mm, outside the "
-                        "substrate"))
-        placed.add(x, y, chip, line)
-        present_cache = None
-        events.append(Event("place", chip, t, line, x, y, z))
-        holding = None
-
-    def place_empty(line, x, y):
-        ov = overlap_text(x, y)
-        extra = f"; the site {ov}" if ov else ""
-        add(Finding(line, "place-empty", ERROR,
-                    f"release at ({_fmt(x)}, {_fmt(y)}) mm with no chip held{extra}"))
-
-    def travel_checks(line, p0, p1, v, a):
-        if abs(p1[0] - p0[0]) + abs(p1[1] - p0[1]) <= 1e-9 or min(p0[2], p1[2]) >= safe - 1e-9:
-            return
-        if p1[2] < safe - 1e-9 <= p0[2]:
-            add(Finding(line, "combined-descent", WARNING,
-                        f"XY travel descending from Z {_fmt(p0[2])} to {_fmt(p1[2])} mm, below "
-                        f"the {_fmt(safe)} mm safe height: clear of the neighbouring chips only "
-                        "if Z arrives after XY"))
-        cen = present_centres()
-        if not len(cen):
-            return
-        # only chips near this move's XY box can be struck
-        rx, ry = half_fp[0] + chip_half[0], half_fp[1] + chip_half[1]
-        near = ((cen[:, 0] > min(p0[0], p1[0]) - rx) & (cen[:, 0] < max(p0[0], p1[0]) + rx) &
-                (cen[:, 1] > min(p0[1], p1[1]) - ry) & (cen[:, 1] < max(p0[1], p1[1]) + ry))
-        hit = low_travel(p0, p1, v, a, safe, half_fp, cen[near], chip_half)
-        if hit is not None:
-            add(Finding(line, "low-travel", ERROR,
-                        f"XY travel at Z {_fmt(hit[2])} mm (below the {_fmt(safe)} mm safe "
-                        f"height) over a chip at ({_fmt(hit[0])}, {_fmt(hit[1])}) mm: the "
-                        "gripper would strike it"))
-
-    def at(z, h):
-        return abs(z - h) <= tolh + 1e-12
-
-    for line, cmds, words in blocks:
-        n_lines += 1
-        if not cmds:
-            if any(k in words for k in "XYZ"):
-                if motion is None:
-                    add(Finding(line, "malformed", ERROR,
-                                "axis words without a motion command (no G0/G1 before)"))
-                    continue
-                cmds = (motion,)
-            elif words.keys() == {"F"} and words["F"] is not None:
-                if words["F"] <= 0:     # as for F on a G0/G1 line: F0 would divide by zero
-                    add(Finding(line, "malformed", ERROR, "F must be a positive number (mm/min)"))
-                else:
-                    feed = words["F"] / 60000.0
-                continue
-            else:
-                add(Finding(line, "unknown-word", unknown_sev,
-                            f"words {''.join(sorted(words))} with no command"))
-                continue
-        # the words belong to the one command that takes parameters (G0, G1, G4, G28, G92, M660)
-        taker = None
-        if words:
-            for c in cmds:
-                if _ALLOWED.get(c):
-                    taker = c
-            # the usual case — every word is one the taker takes — costs one set test
-            if taker is None or not _ALLOWED[taker].issuperset(words):
-                known = all(c in _ALLOWED or c in vac_words or c[0] == "T" for c in cmds)
-                extra = sorted(k for k in words if taker is None or k not in _ALLOWED[taker])
-                if extra and known:
-                    add(Finding(line, "unknown-word", unknown_sev,
-                                f"{taker or cmds[-1]} does not take word(s) {''.join(extra)}"))
-        for c in cmds:
-            w = words if c == taker else {}
-            if c == "G0" or c == "G1":
-                motion = c
-                bad = False
-                tgt = pos[:]
-                for k, i in _AXIS_INDEX.items():
-                    if k in w:
-                        val = w[k]
-                        if val is None:
-                            add(Finding(line, "malformed", ERROR, f"axis word {k} without a value"))
-                            bad = True
-                            break
-                        tgt[i] = val * MM + off[i] if absolute else pos[i] + val * MM
-                if bad:
-                    continue
-                fw = w.get("F", False)
-                if fw is None or (fw is not False and fw <= 0):
-                    add(Finding(line, "malformed", ERROR, "F must be a positive number (mm/min)"))
-                    continue
-                if not homed and not reported_not_homed:
-                    reported_not_homed = True
-                    add(Finding(line, "not-homed", ERROR,
-                                f"{c} before homing (no G28 yet): the machine position is unknown"))
-                if head not in offsets and head not in reported_unset:
-                    reported_unset.add(head)
-                    sel = f"selected by T{head} at line {head_line}" if head_line else "the default head"
-                    others = {h: ln for h, ln in m660_lines.items() if h != head}
-                    note = ""
-                    if others:
-                        note = "; the program sets " + ", ".join(
-                            f"head {h}'s (M660 H{h}, line {ln})" for h, ln in sorted(others.items()))
-                        note += " offset instead" if head not in m660_lines else " offset too"
-                    if head in m660_lines:
-                        note += f"; M660 H{head} comes only at line {m660_lines[head]}"
-                    add(Finding(line, "offset-unset", ERROR,
-                                f"head {head} ({sel}) moves before its tool offset is set{note}"))
-                for i in range(3):
-                    if tgt[i] < lim[i][0] - 1e-9 or tgt[i] > lim[i][1] + 1e-9:
-                        add(Finding(line, "out-of-limits", ERROR,
-                                    f"{'XYZ'[i]} {_fmt(tgt[i])} mm outside the travel limits "
-                                    f"[{_fmt(lim[i][0])}, {_fmt(lim[i][1])}] mm"))
-                d0, d1, d2 = abs(tgt[0] - pos[0]), abs(tgt[1] - pos[1]), abs(tgt[2] - pos[2])
-                if c == "G0":
-                    cap = fw / 60000.0 if fw else math.inf
-                    v = (min(vmax[0], cap), min(vmax[1], cap), min(vmax[2], cap))
-                    a = amax
-                    T = _axes_time(d0, d1, d2, v, a)
-                else:
-                    if fw:
-                        feed = fw / 60000.0
-                    L = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-                    f_use = feed
-                    if feed is None:
-                        add(Finding(line, "no-feed", ERROR,
-                                    "G1 with no feed rate F programmed; timed at the axis limits"))
-                        f_use = math.inf
-                    if L > 0.0:
-                        u = (d0 / L, d1 / L, d2 / L)
-                        vp, ap = f_use, math.inf
-                        for i in range(3):
-                            if u[i] > 0.0:
-                                vp = min(vp, vmax[i] / u[i])
-                                ap = min(ap, amax[i] / u[i])
-                        T = 2.0 * math.sqrt(L / ap) if L * ap < vp * vp else L / vp + vp / ap
-                        v = (vp * u[0], vp * u[1], vp * u[2])
-                        a = (ap * u[0], ap * u[1], ap * u[2])
-                    else:
-                        T, v, a = 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-                travel_checks(line, pos, tgt, v, a)
-                moves.append((line, 0 if c == "G0" else 1, t, T, pos[0], pos[1], pos[2],
-                               tgt[0], tgt[1], tgt[2], v[0], v[1], v[2], a[0], a[1], a[2]))
-                t += T
-                pos = tgt
-                if vacuum_mode and vac and holding is None and d2 > 0 and at(pos[2], pick_h):
-                    pick(line, pos[0], pos[1], pos[2])
-            elif c == "G4":
-                p, s = w.get("P", False), w.get("S", False)
-                if p is not False and s is not False:
-                    add(Finding(line, "malformed", ERROR, "G4 with both P (ms) and S (s)"))
-                    continue
-                val = p if p is not False else s
-                if val is None or (val is not False and val < 0):
-                    add(Finding(line, "malformed", ERROR, "G4 needs P<ms> or S<s> ≥ 0"))
-                    continue
-                dwell = 0.0 if val is False else (val / 1000.0 if p is not False else val)
-                moves.append((line, 2, t, dwell, pos[0], pos[1], pos[2], pos[0], pos[1], pos[2],
-                              0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
-                t += dwell
-                if dwell_mode and dwell >= pf.pick_dwell_min - 1e-12:
-                    x, y, z = pos
-                    if holding is not None:
-                        if at(z, place_h):
-                            place(line, x, y, z)
-                    elif at(z, place_h) and ws.on_substrate(x, y):
-                        place_empty(line, x, y)
-                    elif at(z, pick_h):
-                        pick(line, x, y, z)
-            elif c.startswith("T"):
-                try:
-                    n = float(c[1:])
-                except ValueError:
-                    n = -1.0
-                if n != int(n) or not 0 <= n < pf.heads:
-                    add(Finding(line, "unknown-head", ERROR,
-                                f"{c}: the machine has heads T0 … T{pf.heads - 1}"))
-                    continue
-                head, head_line = int(n), line
-            elif c == "M660":
-                h, z = w.get("H"), w.get("Z")
-                if h is None or z is None or h != int(h):
-                    add(Finding(line, "malformed", ERROR,
-                                "M660 needs H<head> (integer) and Z<offset mm>"))
-                    continue
-                if not 0 <= h < pf.heads:
-                    add(Finding(line, "unknown-head", ERROR,
-                                f"M660 H{int(h)}: the machine has heads 0 … {pf.heads - 1}"))
-                    continue
-                offsets[int(h)] = z * MM
-            elif c == "G28":
-                # Homing, Marlin-style: lift to the safe height if below it, then the XY axes,
-                # then Z, each a rapid segment — so homing never drags the gripper over chips.
-                axes = [i for k, i in _AXIS_INDEX.items() if k in w] or [0, 1, 2]
-                if all(homed_axes[i] for i in axes):
-                    legs = []
-                    cur = pos[:]
-                    if 2 in axes and cur[2] < safe and any(i < 2 for i in axes):
-                        legs.append([cur[0], cur[1], safe])
-                        cur = legs[-1]
-                    xy = [pf.home[i] if i in axes and i < 2 else cur[i] for i in range(2)]
-                    if xy != cur[:2]:
-                        legs.append([xy[0], xy[1], cur[2]])
-                        cur = legs[-1]
-                    if 2 in axes:
-                        legs.append([cur[0], cur[1], pf.home[2]])
-                    p0 = pos
-                    for p1 in legs:
-                        T = _axes_time(abs(p1[0] - p0[0]), abs(p1[1] - p0[1]),
-                                       abs(p1[2] - p0[2]), vmax, amax)
-                        travel_checks(line, p0, p1, vmax, amax)
-                        moves.append((line, 0, t, T, p0[0], p0[1], p0[2], p1[0], p1[1], p1[2],
-                                      vmax[0], vmax[1], vmax[2], amax[0], amax[1], amax[2]))
-                        t += T
-                        p0 = p1
-                else:
-                    # first homing: the position before it is unknown; charge homing_time
-                    T = pf.homing_time
-                    tgt = pos[:]
-                    for i in axes:
-                        tgt[i] = pf.home[i]
-                    moves.append((line, 0, t, T, pos[0], pos[1], pos[2], tgt[0], tgt[1],
-                                  tgt[2], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
-                    t += T
-                pos = pos[:]
-                for i in axes:
-                    pos[i] = pf.home[i]
-                    off[i] = 0.0
-                    homed_axes[i] = True
-                homed = all(homed_axes)
-            elif c == "G90":
-                absolute = True
-            elif c == "G91":
-                absolute = False
-            elif c == "G92":
-                if not w:
-                    off = pos[:]
-                for k, i in _AXIS_INDEX.items():
-                    if k in w:
-                        if w[k] is None:
-                            add(Finding(line, "malformed", ERROR, f"G92 {k} without a value"))
-                            continue
-                        off[i] = pos[i] - w[k] * MM
-            elif c in vac_words:
-                if c in vac_on_words:
-                    vac = True
-                    if holding is None and at(pos[2], pick_h):
-                        pick(line, pos[0], pos[1], pos[2])
-                else:
-                    vac = False
-                    if holding is not None:
-                        if not at(pos[2], place_h):
-                            add(Finding(line, "release-height", WARNING,
-                                        f"vacuum off at Z {_fmt(pos[2])} mm, not at the place "
-                                        f"height {_fmt(place_h)} mm: the chip drops"))
-                        place(line, pos[0], pos[1], pos[2])
-            elif c in ("G21", "M400"):
-                pass
-            elif c in ("M2", "M30"):
-                break
-            else:
-                why = " (inch units are not supported)" if c == "G20" else ""
-                add(Finding(line, "unknown-command", unknown_sev, f"unknown command {c}{why}"))
-                continue
-        else:
-            continue
-        break  # M2 / M30: end of program
-
-    if holding is not None:              # ``line``: the last line run (M2/M30 ends early)
-        add(Finding(line, "still-holding", WARNING,
-                    f"the program ends holding chip {holding[0]} (picked at line {holding[1]})"))
-    findings.sort(key=lambda f: f.line)
-    mv = np.array(moves, dtype=float).reshape(-1, len(MOVE_COLUMNS))
-    return EmulationResult(findings=tuple(findings), events=tuple(events), moves=mv,
-                           cycle_time_s=t, profile=pf, workspace=ws, file=file,
-                           mode="vacuum" if vacuum_mode else ("dwell" if dwell_mode else "none"),
-                           n_lines=n_lines)
+        feed(b)
+    return emu.finish()

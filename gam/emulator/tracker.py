@@ -1,0 +1,189 @@
+"""Where the chips are while a program runs: the wafer (looked up arithmetically from its
+pitch, so a wafer of any size costs nothing), the chips already picked, the chips placed (a
+spatial hash) and the chip held.
+
+All lengths in metres, machine frame. Chip ``r{row}c{col}`` of the wafer (index
+``row · nx + col``) is centred at ``origin + (col · pitch_x, row · pitch_y)``. Overlaps are
+strict: rectangles that only touch (within :data:`gam.emulator.checks.TOL`) do not overlap.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .checks import TOL
+from .machine import Workspace
+
+#: Largest boolean work array of one vectorised footprint test (elements).
+_CHUNK = 1 << 20
+
+
+def _axis_candidates(u, reach: float, pitch: float, n: int, origin: float):
+    """Per sample, the wafer columns (or rows) whose chip centre lies strictly within ``reach``
+    of coordinate ``u`` (n,): ``(index (n, K), valid (n, K))``."""
+    lo = np.clip(np.floor((u - reach - origin) / pitch), -1, n)
+    hi = np.clip(np.ceil((u + reach - origin) / pitch), -1, n)
+    k = int((hi - lo).max()) + 1
+    idx = lo.astype(np.int64)[:, None] + np.arange(k)[None, :]
+    centre = origin + idx * pitch
+    valid = (idx >= 0) & (idx < n) & (np.abs(centre - u[:, None]) < reach - TOL)
+    return idx, valid
+
+
+class Placed:
+    """Chips placed so far, hashed by cell (cell = chip size) for O(1) overlap queries.
+
+    Parameters
+    ----------
+    half : (2,) chip half-size, m.
+    """
+
+    def __init__(self, half):
+        self.half = half
+        self.cell = (2 * half[0], 2 * half[1])
+        self.items: list[tuple[float, float, str, int]] = []
+        self.grid: dict[tuple[int, int], list[int]] = {}
+        self._bounds = None          # (min i, max i, min j, max j) of the occupied cells
+
+    def _key(self, x, y):
+        return (math.floor(x / self.cell[0]), math.floor(y / self.cell[1]))
+
+    def overlaps(self, x, y):
+        """[(index, wx, wy)] of placed chips a chip centred at (x, y) would overlap."""
+        kx, ky = self._key(x, y)
+        hx, hy = self.half
+        out = []
+        for i in range(kx - 1, kx + 2):
+            for j in range(ky - 1, ky + 2):
+                for k in self.grid.get((i, j), ()):
+                    px, py = self.items[k][0], self.items[k][1]
+                    wx, wy = 2 * hx - abs(px - x), 2 * hy - abs(py - y)
+                    if wx > TOL and wy > TOL:
+                        out.append((k, wx, wy))
+        return out
+
+    def add(self, x, y, chip, line):
+        self.items.append((x, y, chip, line))
+        key = self._key(x, y)
+        self.grid.setdefault(key, []).append(len(self.items) - 1)
+        b = self._bounds or (key[0], key[0], key[1], key[1])
+        self._bounds = (min(b[0], key[0]), max(b[1], key[0]), min(b[2], key[1]),
+                        max(b[3], key[1]))
+
+    def near(self, x, y, rx: float, ry: float) -> np.ndarray:
+        """(m, 2) centres of placed chips in the cells any sample's (±rx, ±ry) box touches."""
+        if not self.items:
+            return np.empty((0, 2))
+        b = self._bounds
+        lo_i = np.clip(np.floor((x - rx) / self.cell[0]), b[0] - 1, b[1] + 1).astype(np.int64)
+        hi_i = np.clip(np.floor((x + rx) / self.cell[0]), b[0] - 1, b[1] + 1).astype(np.int64)
+        lo_j = np.clip(np.floor((y - ry) / self.cell[1]), b[2] - 1, b[3] + 1).astype(np.int64)
+        hi_j = np.clip(np.floor((y + ry) / self.cell[1]), b[2] - 1, b[3] + 1).astype(np.int64)
+        cells = set()
+        for a, b_, c, d in set(zip(lo_i.tolist(), hi_i.tolist(), lo_j.tolist(), hi_j.tolist())):
+            cells.update((i, j) for i in range(a, b_ + 1) for j in range(c, d + 1))
+        ks = [k for cell in cells for k in self.grid.get(cell, ())]
+        return np.array([self.items[k][:2] for k in ks], dtype=float).reshape(-1, 2)
+
+
+class ChipTracker:
+    """The chips of one emulation run.
+
+    Parameters
+    ----------
+    workspace : the wafer, the substrate and the gripper footprint.
+
+    Attributes
+    ----------
+    picked : {wafer chip index: line of its pick}.
+    placed : :class:`Placed`.
+    holding : (chip id, pick line) of the chip held, or None.
+    """
+
+    def __init__(self, workspace: Workspace):
+        w = workspace.wafer
+        self.origin = (float(w.origin[0]), float(w.origin[1]))
+        self.pitch = (float(w.pitch[0]), float(w.pitch[1]))
+        self.n = (int(w.nx), int(w.ny))
+        self.half = (float(w.chip.half[0]), float(w.chip.half[1]))
+        self.half_fp = (float(workspace.footprint[0]) / 2, float(workspace.footprint[1]) / 2)
+        self.picked: dict[int, int] = {}
+        self.placed = Placed(self.half)
+        self.holding: tuple[str, int] | None = None
+
+    def chip_id(self, k: int) -> str:
+        row, col = divmod(k, self.n[0])
+        return f"r{row}c{col}"
+
+    def centre(self, k: int) -> tuple[float, float]:
+        row, col = divmod(k, self.n[0])
+        return self.origin[0] + col * self.pitch[0], self.origin[1] + row * self.pitch[1]
+
+    def nearest(self, x: float, y: float) -> tuple[int, float]:
+        """(index, distance m) of the wafer chip whose centre is nearest to (x, y)."""
+        col = min(max(round((x - self.origin[0]) / self.pitch[0]), 0), self.n[0] - 1)
+        row = min(max(round((y - self.origin[1]) / self.pitch[1]), 0), self.n[1] - 1)
+        k = row * self.n[0] + col
+        cx, cy = self.centre(k)
+        return k, math.hypot(cx - x, cy - y)
+
+    def _pair(self, u: float, axis: int):
+        """The (at most two) wafer columns (axis 0) or rows (axis 1) whose chips a chip centred
+        at coordinate ``u`` can overlap: those either side of it (chips are one pitch apart and
+        at most a pitch wide)."""
+        n = self.n[axis]
+        f = min(max((u - self.origin[axis]) / self.pitch[axis], -2.0), float(n + 1))
+        i = math.floor(f)
+        return [j for j in (i, i + 1) if 0 <= j < n]
+
+    def wafer_overlap(self, x: float, y: float):
+        """(index, wx, wy) of a wafer chip still there that a chip released at (x, y) would
+        overlap by wx × wy, or None."""
+        rx, ry = 2 * self.half[0], 2 * self.half[1]
+        for row in self._pair(y, 1):
+            for col in self._pair(x, 0):
+                k = row * self.n[0] + col
+                cx, cy = self.centre(k)
+                wx, wy = rx - abs(cx - x), ry - abs(cy - y)
+                if wx > TOL and wy > TOL and k not in self.picked:
+                    return k, wx, wy
+        return None
+
+    def first_strike(self, x, y) -> int | None:
+        """Index of the first sample (x, y arrays, m) at which the gripper footprint overlaps a
+        chip still on the wafer or one placed, or None."""
+        rx, ry = self.half_fp[0] + self.half[0], self.half_fp[1] + self.half[1]
+        hits = [k for k in (self._wafer_strike(x, y, rx, ry), self._placed_strike(x, y, rx, ry))
+                if k is not None]
+        return min(hits) if hits else None
+
+    def _wafer_strike(self, x, y, rx, ry):
+        ix, okx = _axis_candidates(x, rx, self.pitch[0], self.n[0], self.origin[0])
+        iy, oky = _axis_candidates(y, ry, self.pitch[1], self.n[1], self.origin[1])
+        step = max(_CHUNK // (ix.shape[1] * iy.shape[1]), 1)
+        for s0 in range(0, len(x), step):
+            sl = slice(s0, s0 + step)
+            both = okx[sl, :, None] & oky[sl, None, :]
+            if not both.any():
+                continue
+            if not self.picked:
+                return s0 + int(np.argmax(both.any(axis=(1, 2))))
+            for s, a, b in zip(*np.nonzero(both)):
+                if int(iy[s0 + s, b]) * self.n[0] + int(ix[s0 + s, a]) not in self.picked:
+                    return s0 + int(s)
+        return None
+
+    def _placed_strike(self, x, y, rx, ry):
+        c = self.placed.near(x, y, rx, ry)
+        if not len(c):
+            return None
+        step = max(_CHUNK // len(c), 1)
+        for s0 in range(0, len(x), step):
+            xs, ys = x[s0:s0 + step, None], y[s0:s0 + step, None]
+            hit = ((rx - np.abs(c[None, :, 0] - xs) > TOL)
+                   & (ry - np.abs(c[None, :, 1] - ys) > TOL)).any(axis=1)
+            if hit.any():
+                return s0 + int(np.argmax(hit))
+        return None
