@@ -269,8 +269,8 @@ def test_predicted_rms_matches_monte_carlo():
     for m in models.values():
         e = outcome.draw(m, 200_000, np.random.default_rng(1))
         r = outcome.predicted_rms(m)
-        assert np.sqrt(np.mean(e[:, 0] ** 2)) * 1e3 == pytest.approx(r["x_mm"], rel=0.01)
-        assert math.degrees(np.sqrt(np.mean(e[:, 2] ** 2))) == pytest.approx(r["theta_deg"],
+        assert np.sqrt(np.mean(e[:, 0] ** 2)) * 1e3 == pytest.approx(r["x"], rel=0.01)
+        assert math.degrees(np.sqrt(np.mean(e[:, 2] ** 2))) == pytest.approx(r["theta"],
                                                                             rel=0.01)
         assert np.abs(e[:, 0] - m.bias[0]).max() <= m.play + 6 * m.sigma_drop
 
@@ -279,7 +279,7 @@ def test_release_scatter_from_fall_time():
     m = outcome.OutcomeModel("four_point", play=0.0, release_velocity=5e-3, release_height=0.5e-3)
     assert m.fall_time == pytest.approx(math.sqrt(2 * 0.5e-3 / 9.81))
     assert m.sigma_drop == pytest.approx(5e-3 * m.fall_time)
-    assert outcome.predicted_rms(m.with_(release_height=0.0))["x_mm"] == 0.0
+    assert outcome.predicted_rms(m.with_(release_height=0.0))["x"] == 0.0
 
 
 def test_play_comes_from_the_grasp_files():
@@ -311,7 +311,7 @@ def test_clearance_sweep_grows_with_play():
     assert sw["rms_theta_deg"].is_monotonic_increasing
     # with play dominating, RMS → p/√3
     big = outcome.predicted_rms(m.with_(play=10e-3, release_velocity=0.0))
-    assert big["x_mm"] == pytest.approx(10 / math.sqrt(3))
+    assert big["x"] == pytest.approx(10 / math.sqrt(3))
 
 
 def test_calibrate_recovers_release_scatter():

@@ -19,9 +19,11 @@ Per placement and gripper design (parameters in ``data/machines/placement_model.
 - ``b`` — systematic offsets (0 unless a mechanism is known).
 
 Closed forms: RMS_x² = b_x² + p²/3 + σ_d², RMS_θ² = b_θ² + θ_p²/3 + σ_θ²
-(:func:`predicted_rms`). Draws are seeded (``numpy.random.default_rng([seed, gripper
-index])``), so a campaign is reproducible and each gripper's stream is independent of the
-others'. Output is placement CSV in the contract's schema
+(:func:`predicted_rms`, keyed ``x``, ``y``, ``theta`` like the Chapter 4 statistics). Draws are
+seeded (``numpy.random.default_rng([seed, gripper_seed_index(gripper)])``, the per-gripper rule
+the trial statistics' bootstrap uses too), so a campaign is reproducible and each gripper's
+stream depends on its name only, not on the other grippers. Any gripper name is a design
+(:mod:`gam.grippers`). Output is placement CSV in the Chapter 4 schema
 (gripper, trial, x_error_mm, y_error_mm, theta_error_deg).
 """
 
@@ -37,9 +39,15 @@ import pandas as pd
 from .. import config
 from ..errors import InputError
 from ..facts import MM, PLACEMENT_REQUIREMENT, Requirement
-from ..facts import THESIS_GRIPPERS as GRIPPERS
+from ..grippers import check_gripper_name, order_grippers, resolve_grasp_path
+from ..gws.config import load_grasp
+from ..io import write_csv
+from ..trials.schemas import PLACEMENT_SPEC
+from ..trials.stats import gripper_seed_index, rms
 
-PLACEMENT_COLUMNS = ["gripper", "trial", "x_error_mm", "y_error_mm", "theta_error_deg"]
+#: Columns of placement CSV, in order (the Chapter 4 schema's).
+PLACEMENT_COLUMNS = list(PLACEMENT_SPEC)
+#: Gravitational acceleration, m/s² (the release fall).
 G = 9.81
 
 
@@ -105,70 +113,74 @@ def pocket_rotation(size: float, play: float) -> float:
     return math.pi / 4 if r >= 1.0 else max(math.asin(r) - math.pi / 4, 0.0)
 
 
-_MODEL_KEYS = ("play_mm", "rotation_pocket", "release_velocity_mm_s", "release_rate_deg_s",
-               "bias_mm", "bias_deg")
+_MODEL_KEYS = dict.fromkeys(("play_mm", "rotation_pocket", "release_velocity_mm_s",
+                              "release_rate_deg_s", "bias_mm", "bias_deg"), False)
+_TOP = "release_height_mm", "defaults"
+
+
+def _model(name: str, own, defaults, h: float, chip_size: float, grasp_dir, path) -> OutcomeModel:
+    """One gripper's model: its own table overrides ``[defaults]``; a value is read where it
+    is written, so that an error names that table and line."""
+
+    def at(key):
+        return own if key in own else defaults
+
+    if "play_mm" in own or "play_mm" in defaults:
+        play, src = at("play_mm").float("play_mm", lo=0.0) * MM, str(path)
+    else:
+        gpath = resolve_grasp_path(name, grasp_dir, field=f"{name}.play_mm")
+        if not gpath.exists():
+            own.fail(f"no play_mm, and the grasp file {gpath} does not exist", None)
+        play, src = float(load_grasp(gpath).stopper_clearance), str(gpath)
+    bias = at("bias_mm").vec("bias_mm", (0.0, 0.0), length=2)
+    return OutcomeModel(
+        gripper=name, play=play, rotation_pocket=at("rotation_pocket").bool("rotation_pocket", True),
+        release_velocity=at("release_velocity_mm_s").float("release_velocity_mm_s", 5.0, lo=0.0) * MM,
+        release_rate=math.radians(at("release_rate_deg_s").float("release_rate_deg_s", 50.0, lo=0.0)),
+        bias=(float(bias[0]) * MM, float(bias[1]) * MM),
+        bias_theta=math.radians(at("bias_deg").float("bias_deg", 0.0)),
+        release_height=h, chip_size=chip_size, play_source=src)
 
 
 def load_models(path: str | Path, grasp_dir: str | Path | None = None,
                 chip_size: float = 5e-3) -> dict:
-    """{gripper: OutcomeModel} from a placement-model TOML.
+    """{gripper: OutcomeModel} from a placement-model TOML, in display order.
 
-    ``play_mm`` missing for a gripper → its ``stopper_clearance`` from
-    ``<grasp_dir>/<gripper>.toml`` (gam.gws; default ``data/grasps`` beside the TOML's folder).
-    Bad values raise InputError naming the file, line and field (``four_point.play_mm``).
+    Every top-level table other than ``[defaults]`` is a gripper design (any name matching
+    :data:`gam.facts.GRIPPER_NAME`). ``play_mm`` missing for a gripper → the
+    ``stopper_clearance`` of its grasp file (:func:`gam.grippers.resolve_grasp_path`; default
+    directory ``data/grasps`` beside the TOML's folder). Bad values raise InputError naming the
+    file, line and field (``four_point.play_mm``).
     """
     doc = config.load(path)
-    path, raw = doc.path, doc.data
-    # a misspelt key would silently fall back to its default: reject unknown keys
-    doc.check_keys(raw, dict.fromkeys(("release_height_mm", "defaults") + tuple(GRIPPERS), False))
-    for tbl in ("defaults",) + tuple(GRIPPERS):
-        if isinstance(raw.get(tbl), dict):
-            doc.check_keys(raw[tbl], dict.fromkeys(_MODEL_KEYS, False), tbl)
-    h = doc.get(raw, "release_height_mm", "float", default=0.5, lo=0.0) * MM
-    defaults = doc.table(raw, "defaults", default={})
-    gdir = Path(grasp_dir) if grasp_dir is not None else path.parent.parent / "grasps"
+    root = doc.root()
+    h = root.float("release_height_mm", 0.5, lo=0.0) * MM
+    defaults = root.table("defaults", None).keys(_MODEL_KEYS)
+    gdir = Path(grasp_dir) if grasp_dir is not None else doc.path.parent.parent / "grasps"
+    names = [k for k in root if k not in _TOP]
+    for k in names:
+        if not isinstance(root.data[k], dict):
+            root.fail(f"unknown key {k!r} (allowed: {', '.join(_TOP)}, and one [table] per "
+                      "gripper design)", k)
+        check_gripper_name(k, k, file=doc.path, line=root.table(k).line())
     models = {}
-    for g in GRIPPERS:
-        if g not in raw:
-            continue
-        own = doc.table(raw, g)
-
-        def get(key, kind, default, **kw):
-            # a gripper's own table overrides [defaults]; read the value where it is written
-            # so that the error names that table and line
-            tbl, d = (g, own) if key in own else ("defaults", defaults)
-            return doc.get(d, key, kind, tbl, default=default, **kw)
-
-        if "play_mm" in own or "play_mm" in defaults:
-            play, src = get("play_mm", "float", 0.0, lo=0.0) * MM, str(path)
-        else:
-            gpath = gdir / f"{g}.toml"
-            if not gpath.exists():
-                raise InputError(f"[{g}] has no play_mm and {gpath} does not exist", file=path,
-                                 line=doc.line_of(g), field=f"{g}.play_mm")
-            from ..gws.config import load_grasp
-            play, src = float(load_grasp(gpath).stopper_clearance), str(gpath)
-        bias = get("bias_mm", "vec", (0.0, 0.0), length=2)
-        models[g] = OutcomeModel(
-            gripper=g, play=play, rotation_pocket=get("rotation_pocket", "bool", True),
-            release_velocity=get("release_velocity_mm_s", "float", 5.0, lo=0.0) * MM,
-            release_rate=math.radians(get("release_rate_deg_s", "float", 50.0, lo=0.0)),
-            bias=(float(bias[0]) * MM, float(bias[1]) * MM),
-            bias_theta=math.radians(get("bias_deg", "float", 0.0)),
-            release_height=h, chip_size=chip_size, play_source=src)
+    for g in order_grippers(names):
+        own = root.table(g).keys(_MODEL_KEYS)
+        models[g] = _model(g, own, defaults, h, chip_size, gdir, doc.path)
     if not models:
-        raise InputError(f"no gripper tables ({', '.join(GRIPPERS)})", file=path)
+        raise InputError("no gripper tables (e.g. [four_point])", file=doc.path)
     return models
 
 
 def predicted_rms(model: OutcomeModel) -> dict:
-    """Closed-form RMS about zero: x_mm, y_mm, theta_deg."""
+    """Closed-form RMS about zero, keyed like the Chapter 4 statistics' axes:
+    ``x``, ``y`` (mm) and ``theta`` (deg)."""
     p2 = model.play ** 2 / 3.0
     sd2 = model.sigma_drop ** 2
     th2 = model.bias_theta ** 2 + model.theta_play ** 2 / 3.0 + model.sigma_theta ** 2
-    return {"x_mm": math.sqrt(model.bias[0] ** 2 + p2 + sd2) / MM,
-            "y_mm": math.sqrt(model.bias[1] ** 2 + p2 + sd2) / MM,
-            "theta_deg": math.degrees(math.sqrt(th2))}
+    return {"x": math.sqrt(model.bias[0] ** 2 + p2 + sd2) / MM,
+            "y": math.sqrt(model.bias[1] ** 2 + p2 + sd2) / MM,
+            "theta": math.degrees(math.sqrt(th2))}
 
 
 def draw(model: OutcomeModel, n: int, rng) -> np.ndarray:
@@ -185,8 +197,7 @@ def draw(model: OutcomeModel, n: int, rng) -> np.ndarray:
 
 
 def _rng(seed: int, gripper: str):
-    idx = GRIPPERS.index(gripper) if gripper in GRIPPERS else len(GRIPPERS)
-    return np.random.default_rng([int(seed), idx])
+    return np.random.default_rng([int(seed), gripper_seed_index(gripper)])
 
 
 def simulate(model: OutcomeModel, n: int, seed: int = 0, first_trial: int = 1) -> pd.DataFrame:
@@ -200,11 +211,8 @@ def simulate(model: OutcomeModel, n: int, seed: int = 0, first_trial: int = 1) -
 
 def campaign(models: dict, n: int | dict, seed: int = 0) -> pd.DataFrame:
     """A placement campaign: ``n`` placements per gripper (int, or {gripper: n})."""
-    frames = []
-    for g in GRIPPERS:
-        if g in models:
-            k = n[g] if isinstance(n, dict) else n
-            frames.append(simulate(models[g], int(k), seed))
+    frames = [simulate(models[g], int(n[g] if isinstance(n, dict) else n), seed)
+              for g in order_grippers(models)]
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=PLACEMENT_COLUMNS)
 
 
@@ -215,7 +223,6 @@ def from_result(result, model: OutcomeModel, seed: int = 0) -> pd.DataFrame:
 
 def write_placement_csv(df: pd.DataFrame, path: str | Path) -> Path:
     """Write placement rows exactly as data/trials/placement.csv is laid out (atomic)."""
-    from ..io import write_csv
     return write_csv(df[PLACEMENT_COLUMNS], path)
 
 
@@ -228,14 +235,14 @@ def clearance_sweep(model: OutcomeModel, plays, n: int = 0, seed: int = 0,
         m = model.with_(play=float(p))
         r = predicted_rms(m)
         row = {"gripper": model.gripper, "play_mm": p / MM, "theta_play_deg":
-               math.degrees(m.theta_play), "rms_x_mm": r["x_mm"], "rms_theta_deg": r["theta_deg"]}
+               math.degrees(m.theta_play), "rms_x_mm": r["x"], "rms_theta_deg": r["theta"]}
         if n > 0:
             e = draw(m, n, _rng(seed, model.gripper))
             tol = requirement.position
             ok = ((np.abs(e[:, 0]) <= tol) & (np.abs(e[:, 1]) <= tol)
                   & (np.abs(np.degrees(e[:, 2])) <= requirement.rotation_deg))
-            row.update({"mc_rms_x_mm": float(np.sqrt(np.mean(e[:, 0] ** 2))) / MM,
-                        "mc_rms_theta_deg": float(np.degrees(np.sqrt(np.mean(e[:, 2] ** 2)))),
+            row.update({"mc_rms_x_mm": rms(e[:, 0]) / MM,
+                        "mc_rms_theta_deg": math.degrees(rms(e[:, 2])),
                         "pass_rate": float(ok.mean())})
         rows.append(row)
     return pd.DataFrame(rows)
@@ -258,8 +265,8 @@ def calibrate(model: OutcomeModel, measured: pd.DataFrame) -> dict:
     x = measured["x_error_mm"].to_numpy() * MM
     y = measured["y_error_mm"].to_numpy() * MM
     th = np.radians(measured["theta_error_deg"].to_numpy())
-    ms_xy = 0.5 * (np.mean(x ** 2) + np.mean(y ** 2))
-    ms_th = float(np.mean(th ** 2))
+    ms_xy = 0.5 * (rms(x) ** 2 + rms(y) ** 2)
+    ms_th = rms(th) ** 2
     play_ms, rot_ms = model.play ** 2 / 3.0, model.theta_play ** 2 / 3.0
     sd = math.sqrt(max(ms_xy - play_ms, 0.0))
     st = math.sqrt(max(ms_th - rot_ms, 0.0))
@@ -283,7 +290,7 @@ def parameter_table(models: dict) -> pd.DataFrame:
                      "fall_time_ms": 1e3 * m.fall_time,
                      "sigma_drop_mm": m.sigma_drop / MM,
                      "sigma_theta_deg": math.degrees(m.sigma_theta),
-                     "rms_x_mm": r["x_mm"], "rms_y_mm": r["y_mm"], "rms_theta_deg": r["theta_deg"],
+                     "rms_x_mm": r["x"], "rms_y_mm": r["y"], "rms_theta_deg": r["theta"],
                      "play_source": Path(m.play_source).name})
     return pd.DataFrame(rows)
 
