@@ -70,7 +70,7 @@ def _spacing(cand: Candidates) -> np.ndarray:
 
 def _placement(space, cand, base):
     rms = [predicted_rms(base.with_(play=float(c))) for c in cand.clearance]
-    return (np.array([r["x_mm"] for r in rms]), np.array([r["theta_deg"] for r in rms]))
+    return (np.array([r["x"] for r in rms]), np.array([r["theta"] for r in rms]))
 
 
 def evaluate_batch(space: DesignSpace, cand: Candidates, surrogate=None, base=None) -> dict:
