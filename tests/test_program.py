@@ -82,6 +82,13 @@ def test_generated_programs_emulate_clean_and_move_every_chip(nx, ny, x0, y0, tn
     np.testing.assert_allclose(dwell_s, dwell / 1e3)
 
 
+def test_first_n_chips_only(capsys):
+    rc, out, _ = run_cli(capsys, "--from", "250,250,5,5", "--to", "180,180,3,1,6", "--chips", "3")
+    res = run_program(out, PROFILE, load_workspace(PROFILE_PATH))
+    assert rc == 0 and res.findings == ()
+    assert [e.chip for e in res.picks] == ["r0c0", "r0c1", "r0c2"]
+
+
 def test_touching_sites_at_the_minimum_pitch_do_not_overlap():
     # pitch = (chip + footprint)/2 exactly, 5 columns: round-off must not create an overlap
     ws, grid, text = generate(5, 1, 250, 250, 5, 190.0, 190.0, 5.5, 0, 500.0)
@@ -122,6 +129,8 @@ def test_cli_writes_stdout_and_file(tmp_path, capsys):
     (("--from", "250,250,2,2", "--to", "180,180,2,2,6", "--dwell-ms", "nan"), "--dwell-ms"),
     (("--from", "250,250,2,2", "--to", "180,180,2,2,6", "--travel-z", "1"), "--travel-z"),
     (("--from", "250,250,1000,1000", "--to", "180,180,5,5,6"), "--from"),  # too many chips
+    (("--from", "250,250,2,2", "--to", "180,180,2,2,6", "--chips", "5"), "--chips"),
+    (("--from", "250,250,2,2", "--to", "180,180,2,2,6", "--chips", "0"), "--chips"),
 ])
 def test_bad_arguments_exit_2_with_one_line_and_no_file(tmp_path, capsys, args, field):
     f = tmp_path / "out.gcode"

@@ -1,7 +1,7 @@
 """``gam gcode``: write G-code programs that are right by construction.
 
     gam gcode pick-place --from X0,Y0,NX,NY --to X0,Y0,NX,NY,PITCH [--machine PROFILE]
-                         [--head N] [--dwell-ms MS] [--travel-z MM] [-o FILE]
+                         [--head N] [--dwell-ms MS] [--travel-z MM] [--chips N] [-o FILE]
 
 ``--from`` is the wafer map (centre of chip r0c0 in mm and the chip counts; the pitch is the
 profile's chip size plus gap), ``--to`` the target grid (site (0, 0) in mm, counts, pitch in
@@ -52,6 +52,7 @@ def register(sub) -> None:
                    help="dwell at each pick and place site, ms (default 500, as A.3)")
     q.add_argument("--travel-z", metavar="MM",
                    help="travel height, mm (default: the profile's safe travel height)")
+    q.add_argument("--chips", metavar="N", help="move only the first N chips (row by row)")
     q.add_argument("-o", "--output", metavar="FILE", help="write here (default: stdout)")
     q.set_defaults(func=run)
 
@@ -99,12 +100,18 @@ def run(args) -> int:
             head = int(args.head)
         except ValueError:
             raise InputError(f"{args.head!r} is not a head number", field="--head") from None
+    chips = None
+    if args.chips is not None:
+        try:
+            chips = int(args.chips)
+        except ValueError:
+            raise InputError(f"{args.chips!r} is not a number of chips", field="--chips") from None
     dwell = _float(args.dwell_ms, "--dwell-ms")
     travel = _float(args.travel_z, "--travel-z")
     profile = load_profile(machine)
     ws = load_workspace(machine, wafer_origin=(x0 * MM, y0 * MM), wafer_counts=(nx, ny))
     text = pick_place_grid(profile, ws, TargetGrid((tx * MM, ty * MM), tnx, tny, pitch * MM),
-                           head=head, dwell_ms=dwell,
+                           head=head, dwell_ms=dwell, n_chips=chips,
                            travel_z=None if travel is None else travel * MM)
     if args.output:
         write_text(args.output, text)

@@ -138,8 +138,12 @@ def _inside(box, limits) -> bool:
             and box[2] >= limits[1][0] - 1e-12 and box[3] <= limits[1][1] + 1e-12)
 
 
-def _check_counts(wafer: Wafer, target: TargetGrid) -> int:
+def _check_counts(wafer: Wafer, target: TargetGrid, n_chips: int | None) -> int:
     n = wafer.nx * wafer.ny
+    if n_chips is not None:
+        if not 1 <= n_chips <= n:
+            raise InputError(f"{n_chips} chips asked of a wafer of {n}", field="--chips")
+        n = n_chips
     if n > MAX_CHIPS:
         raise InputError(f"{wafer.nx} x {wafer.ny} = {n} chips; one program moves at most "
                          f"{MAX_CHIPS}", field="--from")
@@ -182,9 +186,11 @@ def _check_geometry(profile: MachineProfile, ws: Workspace, target: TargetGrid,
 
 def pick_place_grid(profile: MachineProfile, workspace: Workspace, target: TargetGrid, *,
                     head: int | None = None, dwell_ms: float = 500.0,
-                    travel_z: float | None = None, end: str = "M2") -> str:
-    """A program that moves every chip of ``workspace.wafer`` onto ``target``, in row-major
-    order, and emulates with no finding on ``profile`` over ``workspace``.
+                    travel_z: float | None = None, end: str = "M2",
+                    n_chips: int | None = None) -> str:
+    """A program that moves every chip of ``workspace.wafer`` (or its first ``n_chips``)
+    onto ``target``, in row-major order, and emulates with no finding on ``profile`` over
+    ``workspace``.
 
     Parameters
     ----------
@@ -195,6 +201,7 @@ def pick_place_grid(profile: MachineProfile, workspace: Workspace, target: Targe
     dwell_ms : dwell at each site, ms; at least the profile's shortest pick dwell.
     travel_z : travel height, m (default: the profile's safe travel height).
     end : program-end word written last.
+    n_chips : move only the first ``n_chips`` chips (row-major).
 
     Returns
     -------
@@ -228,12 +235,12 @@ def pick_place_grid(profile: MachineProfile, workspace: Workspace, target: Targe
             raise InputError("the profile neither picks by dwell nor names vacuum words",
                              field="--machine")
         vacuum = (pf.vacuum_on[0], pf.vacuum_off[0])
-    n = _check_counts(wafer, target)
-    picks, places = wafer.centres(), target.sites(n)
+    n = _check_counts(wafer, target, n_chips)
+    picks, places = wafer.centres()[:n], target.sites(n)
     _check_geometry(pf, workspace, target, picks, places)
     o = wafer.origin
     head_lines = (
-        f"; gam gcode pick-place: {n} chips of a {wafer.nx} x {wafer.ny} wafer (chip r0c0 at "
+        f"; gam gcode pick-place: {n} chip{'s' if n > 1 else ''} of a {wafer.nx} x {wafer.ny} wafer (chip r0c0 at "
         f"X{_mm(o[0])} Y{_mm(o[1])}, pitch {_mm(wafer.pitch[0])} x {_mm(wafer.pitch[1])} mm)\n"
         f"; onto a {target.nx} x {target.ny} grid from X{_mm(target.origin[0])} "
         f"Y{_mm(target.origin[1])}, pitch {_mm(target.pitch)} mm; machine {pf.name}, head {head}\n"
