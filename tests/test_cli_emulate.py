@@ -73,7 +73,8 @@ def test_log_and_placements_files(tmp_path, capsys):
                "--gripper", "three_point", "--seed", "7"])
     assert rc == 0
     ev = log.read_text().splitlines()
-    assert ev[0] == "kind,chip,t_s,line,x_mm,y_mm,z_mm" and len(ev) == 7
+    assert ev[0] == "kind,chip,t_s,line,x_mm,y_mm,z_mm,status" and len(ev) == 7
+    assert all(row.endswith(",ok") for row in ev[1:])
     df = load_placement(pl)
     assert df["gripper"].tolist() == ["three_point"] * 3 and df["trial"].tolist() == [1, 2, 3]
 

@@ -1,21 +1,26 @@
-"""``gam emulate``: run a pick-and-place G-code program on an emulated machine (issue 5).
+"""``gam emulate``: run a pick-and-place G-code program on an emulated machine.
 
 Exit status: 0 when the emulation finds no error-level problem (warnings allowed); 2 when it
 finds any error-level finding (malformed or unknown command, a check such as out-of-limits,
 pick-no-chip, place-overlap, offset-unset …) or when an input is bad (missing program, invalid
-profile TOML, bad option). The first error is printed on stderr as one line
-``gam emulate: error: PROGRAM:LINE: [code] message (N errors in total)``; the report on stdout
-(text, or JSON with ``--json``) lists every finding, and ``--log``/``--placements`` files are
-still written, so a failing program can be inspected.
+profile TOML, bad option, an output path that is a directory or a special file). The first
+error is printed on stderr as one line ``gam emulate: error: PROGRAM:LINE: [code] message
+(N errors in total)``; the report on stdout (text, or JSON with ``--json``) lists every finding,
+and ``--log``/``--placements`` files are still written, so a failing program can be inspected.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
+from ..emulator import default_profile_path, outcome, run_program
+from ..emulator.machine import MAX_CHIPS_PER_AXIS
 from ..errors import InputError
-from ..facts import THESIS_GRIPPERS as GRIPPERS
+from ..facts import MM
+from ..grippers import resolve_grasp_path
+from ..io import output_path, to_json, write_csv
 
 
 def register(sub) -> None:
@@ -31,10 +36,13 @@ def register(sub) -> None:
     p.add_argument("--wafer", metavar="X0,Y0[,NX,NY]",
                    help="wafer map: centre of chip r0c0 in mm and chip counts (default: the "
                    "profile's [workspace.wafer])")
-    p.add_argument("--gripper", choices=GRIPPERS,
-                   help="gripper design whose footprint data/grasps/<name>.toml gives")
+    p.add_argument("--gripper", metavar="NAME|PATH.toml",
+                   help="gripper whose footprint its grasp file gives: a name found as "
+                   "data/grasps/<NAME>.toml, or a grasp file")
     p.add_argument("--json", action="store_true", help="print the JSON report")
-    p.add_argument("--log", metavar="EVENTS.csv", help="write the pick/place events as CSV")
+    p.add_argument("--log", metavar="EVENTS.csv",
+                   help="write every pick and place attempt as CSV, with a status column "
+                   "(ok, or the error code of a failed or colliding attempt)")
     p.add_argument("--placements", metavar="PLACEMENT.csv",
                    help="write emulated placement errors (placement CSV schema) for the "
                    "program's places, drawn from the outcome model")
@@ -47,39 +55,48 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _wafer(text: str):
+def _count(text: str) -> int:
+    n = int(text) if text.isascii() and text.isdigit() and len(text) <= 10 else 0
+    if not 1 <= n <= MAX_CHIPS_PER_AXIS:
+        raise ValueError
+    return n
+
+
+def parse_wafer(text: str):
+    """``X0,Y0[,NX,NY]`` (mm, mm, count, count) → ((x0, y0) m, (nx, ny) or None)."""
     parts = [s.strip() for s in text.split(",")]
     if len(parts) not in (2, 4):
         raise InputError("--wafer takes X0,Y0 or X0,Y0,NX,NY (mm, mm, count, count)",
                          field="--wafer")
     try:
-        x0, y0 = float(parts[0]) * 1e-3, float(parts[1]) * 1e-3
-        counts = None
-        if len(parts) == 4:
-            nx, ny = int(parts[2]), int(parts[3])
-            if nx < 1 or ny < 1:
-                raise ValueError
-            counts = (nx, ny)
+        x0, y0 = float(parts[0]), float(parts[1])
+        if not (math.isfinite(x0) and math.isfinite(y0) and abs(x0) < 1e9 and abs(y0) < 1e9):
+            raise ValueError
+        counts = (_count(parts[2]), _count(parts[3])) if len(parts) == 4 else None
     except ValueError:
-        raise InputError(f"--wafer {text!r}: X0,Y0 must be numbers (mm) and NX,NY positive "
-                         "integers", field="--wafer") from None
-    return (x0, y0), counts
+        raise InputError(f"--wafer {text[:80]!r}: X0,Y0 must be finite numbers (mm) and NX,NY "
+                         f"integers from 1 to {MAX_CHIPS_PER_AXIS:,}", field="--wafer") from None
+    return (x0 * MM, y0 * MM), counts
 
 
-def run(args) -> int:
-    from ..emulator import default_profile_path, run_program
-    from ..emulator import outcome
-    from ..io import to_json, write_csv
+#: The name ``gam serve`` imports.
+_wafer = parse_wafer
 
-    program = Path(args.program)                 # read_program reports a missing file
-    machine = Path(args.machine) if args.machine else default_profile_path()
-    if not machine.is_file():
-        raise InputError("no such machine profile", file=machine)
-    origin, counts = _wafer(args.wafer) if args.wafer else (None, None)
-    res = run_program(program, machine, lenient=args.lenient, gripper=args.gripper,
-                      wafer_origin=origin, wafer_counts=counts)
+
+def _gripper(name: str | None, machine: Path) -> str | None:
+    """The ``--gripper`` value as load_workspace takes it; a named grasp file must exist."""
+    if name is None:
+        return None
+    path = resolve_grasp_path(name, machine.parent.parent / "grasps", field="--gripper")
+    if not path.is_file():
+        raise InputError("no such grasp file (a gripper name is found as "
+                         "data/grasps/<NAME>.toml)", file=path, field="--gripper")
+    return str(path) if name.endswith(".toml") else name
+
+
+def _write_outputs(args, res, machine: Path) -> None:
     if args.log:
-        write_csv(res.events_frame(), args.log)
+        write_csv(res.log_frame(), args.log)
     if args.placements:
         model_path = Path(args.model) if args.model else machine.parent / "placement_model.toml"
         models = outcome.load_models(model_path)
@@ -88,15 +105,38 @@ def run(args) -> int:
             raise InputError(f"no outcome model for gripper {g!r}", file=model_path, field=g)
         outcome.write_placement_csv(outcome.from_result(res, models[g], args.seed),
                                     args.placements)
+
+
+def _report(program, res, as_json: bool) -> None:
     summary = res.summary()
-    if args.json:
+    if as_json:
         print(to_json(summary))
-    else:
-        tpc = res.time_per_chip_s
-        print(f"{program}: {summary['picks']} picks, {summary['places']} places, cycle time "
-              f"{res.cycle_time_s:.3f} s" + (f", {tpc:.3f} s per chip" if tpc == tpc else ""))
-        for f in res.findings:
-            print(f"{program}:{f.line}: {f.severity}: [{f.code}] {f.message}")
+        return
+    tpc = res.time_per_chip_s
+    print(f"{program}: {summary['picks']} picks, {summary['places']} places, cycle time "
+          f"{res.cycle_time_s:.3f} s" + (f", {tpc:.3f} s per chip" if tpc == tpc else ""))
+    for f in res.findings:
+        print(f"{program}:{f.line}: {f.severity}: [{f.code}] {f.message}")
+
+
+def run(args) -> int:
+    program = Path(args.program)                 # read_program reports a missing file
+    machine = Path(args.machine) if args.machine else default_profile_path()
+    if not machine.is_file():
+        raise InputError("no such machine profile", file=machine)
+    # refuse a bad output path before the work, not after it
+    for opt, path in (("--log", args.log), ("--placements", args.placements)):
+        if path:
+            output_path(path, opt)
+    origin, counts = parse_wafer(args.wafer) if args.wafer else (None, None)
+    res = run_program(program, machine, lenient=args.lenient,
+                      gripper=_gripper(args.gripper, machine), wafer_origin=origin,
+                      wafer_counts=counts, record_moves=False)
+    try:
+        _write_outputs(args, res, machine)
+    except OSError as exc:
+        raise InputError(f"cannot write: {exc.strerror or exc}", file=exc.filename) from None
+    _report(program, res, args.json)
     errors = res.errors
     if errors:
         e = errors[0]

@@ -47,7 +47,8 @@ _ZERO3 = (0.0, 0.0, 0.0)
 
 
 class Event(NamedTuple):
-    """A pick or a place: chip id, time (s), G-code line, head position (m)."""
+    """A pick or a place: chip id, time (s), G-code line, head position (m), status ("ok", or
+    the error code of a colliding or failed attempt; a failed one has no chip)."""
 
     kind: str
     chip: str
@@ -56,6 +57,11 @@ class Event(NamedTuple):
     x: float
     y: float
     z: float
+    status: str = "ok"
+
+
+#: Columns of :meth:`EmulationResult.events_frame`.
+EVENT_COLUMNS = ["kind", "chip", "t_s", "line", "x_mm", "y_mm", "z_mm"]
 
 
 @dataclass(frozen=True)
@@ -66,6 +72,8 @@ class EmulationResult:
     ----------
     findings : tuple of Finding, in line order.
     events : tuple of Event (picks and places) in time order.
+    failures : tuple of Event: attempts that picked or released nothing (pick-no-chip,
+        place-empty), in time order.
     moves : (n, 16) array, one row per timed segment, columns :data:`MOVE_COLUMNS` (SI);
         empty when the emulator ran with ``record_moves=False``.
     cycle_time_s : program duration, s (the first G28 counts ``profile.homing_time``).
@@ -86,6 +94,7 @@ class EmulationResult:
     mode: str = "dwell"
     n_lines: int = 0
     segments: dict = field(default_factory=dict)
+    failures: tuple = ()
 
     @property
     def picks(self) -> list:
@@ -118,10 +127,17 @@ class EmulationResult:
 
     def events_frame(self) -> pd.DataFrame:
         """Events with columns kind, chip, t_s, line, x_mm, y_mm, z_mm."""
-        df = pd.DataFrame(list(self.events), columns=list(Event._fields))
+        return self.log_frame(failed=False)[EVENT_COLUMNS]
+
+    def log_frame(self, failed: bool = True) -> pd.DataFrame:
+        """Every pick and place attempt (with ``failed``, also those that picked or released
+        nothing) in time order: the :data:`EVENT_COLUMNS` and ``status``."""
+        rows = list(self.events) + (list(self.failures) if failed else [])
+        rows.sort(key=lambda e: (e.t_s, e.line))
+        df = pd.DataFrame(rows, columns=list(Event._fields))
         for c in "xyz":
             df[f"{c}_mm"] = df.pop(c) / MM
-        return df
+        return df[EVENT_COLUMNS + ["status"]]
 
     def findings_frame(self) -> pd.DataFrame:
         return pd.DataFrame([(f.line, f.severity, f.code, f.message) for f in self.findings],
@@ -230,6 +246,7 @@ class Emulator:
         self.chips = ChipTracker(workspace)
         self.findings: list[Finding] = []
         self.events: list[Event] = []
+        self.failures: list[Event] = []
         self._moves = array("d")
         self._seg_n, self._seg_t = [0, 0, 0], [0.0, 0.0, 0.0]
         self.vacuum_mode, self.dwell_mode = False, pf.dwell_is_pick
@@ -603,9 +620,10 @@ class Emulator:
         return abs(z - h) <= self.profile.height_tol + 1e-12
 
     # ------------------------------------------------------------------------ picks, places
-    def _event(self, kind, chip, line):
+    def _event(self, kind, chip, line, status="ok", failed=False):
         x, y, z = self.state.pos
-        self.events.append(Event(kind, chip, self.state.t, line, x, y, z))
+        e = Event(kind, chip, self.state.t, line, x, y, z, status)
+        (self.failures if failed else self.events).append(e)
 
     def _pick(self, line):
         ch, pf = self.chips, self.profile
@@ -616,6 +634,7 @@ class Emulator:
             ch.holding = (ch.chip_id(k), line)
             self._event("pick", ch.holding[0], line)
             return
+        self._event("pick", "", line, "pick-no-chip", failed=True)
         why = (f"was already picked at line {ch.picked[k]}" if k in ch.picked
                else f"is {_fmt(dist)} mm away")
         self.add(line, "pick-no-chip", ERROR,
@@ -638,11 +657,13 @@ class Emulator:
         chip = ch.holding[0]
         x, y = self.state.pos[0], self.state.pos[1]
         where = f"chip {chip} released at ({_fmt(x)}, {_fmt(y)}) mm"
-        ov = self._overlap_text(x, y)
+        ov, status = self._overlap_text(x, y), "ok"
         if ov:
             self.add(line, "place-overlap", ERROR, f"{where} {ov}")
+            status = "place-overlap"
         hit = ch.wafer_overlap(x, y)
         if hit is not None:
+            status = "place-on-chip"
             k, wx, wy = hit
             self.add(line, "place-on-chip", ERROR,
                      f"{where} lands on wafer chip {ch.chip_id(k)}, never picked, overlapping "
@@ -650,13 +671,14 @@ class Emulator:
         elif not self.workspace.on_substrate(x, y):
             self.add(line, "place-off-substrate", WARNING, f"{where}, outside the substrate")
         ch.placed.add(x, y, chip, line)
-        self._event("place", chip, line)
+        self._event("place", chip, line, status)
         ch.holding = None
 
     def _place_empty(self, line):
         x, y = self.state.pos[0], self.state.pos[1]
         ov = self._overlap_text(x, y)
         extra = f"; the site {ov}" if ov else ""
+        self._event("place", "", line, "place-empty", failed=True)
         self.add(line, "place-empty", ERROR,
                  f"release at ({_fmt(x)}, {_fmt(y)}) mm with no chip held{extra}")
 
@@ -688,7 +710,8 @@ class Emulator:
         moves = np.frombuffer(self._moves, dtype=float).reshape(-1, len(MOVE_COLUMNS))
         mode = "vacuum" if self.vacuum_mode else ("dwell" if self.dwell_mode else "none")
         self._result = EmulationResult(
-            findings=tuple(self.findings), events=tuple(self.events), moves=moves,
+            findings=tuple(self.findings), events=tuple(self.events),
+            failures=tuple(self.failures), moves=moves,
             cycle_time_s=self.state.t, profile=self.profile, workspace=self.workspace,
             file=self.file, mode=mode, n_lines=self.n_lines,
             segments={k: (self._seg_n[i], self._seg_t[i]) for i, k in enumerate(KINDS)})
