@@ -3,10 +3,15 @@ and the committed tables and ledger equal to what they regenerate."""
 
 from __future__ import annotations
 
+import ast
+import io
 import json
+import tokenize
 from pathlib import Path
 
+import papermill
 import pytest
+from IPython.core.inputtransformer2 import TransformerManager
 
 from conftest import NOTEBOOKS, ROOT
 
@@ -37,15 +42,93 @@ def test_notebook_has_parameters_cell(nb):
     assert "results_dir" in src and "data_dir" in src, f"{nb.name}: parameters need results_dir, data_dir"
 
 
+#: Statements a notebook may not contain: control flow and definitions belong in gam, where
+#: they are tested (comprehensions and conditional expressions are expressions, and allowed).
+FORBIDDEN = {ast.For: "for", ast.AsyncFor: "async for", ast.While: "while", ast.If: "if",
+             ast.Try: "try", ast.TryStar: "try", ast.With: "with", ast.AsyncWith: "async with",
+             ast.FunctionDef: "def", ast.AsyncFunctionDef: "async def", ast.ClassDef: "class",
+             ast.Match: "match"}
+#: Notebooks of other owners that do not pass the guard yet: {name: reason}.
+GUARD_XFAIL: dict[str, str] = {}
+
+
+def _code_cells(nb: Path):
+    return [("".join(c["source"]), c) for c in _cells(nb) if c["cell_type"] == "code"]
+
+
+def _python(src: str) -> str:
+    """Cell source as plain Python (IPython magics turned into calls)."""
+    return TransformerManager().transform_cell(src)
+
+
+def _guard(nb: Path):
+    if nb.name in GUARD_XFAIL:
+        pytest.xfail(GUARD_XFAIL[nb.name])
+
+
+def forbidden_statements(src: str) -> list[str]:
+    """'<keyword> at line <n>' for every forbidden statement in a cell."""
+    tree = ast.parse(_python(src))
+    return [f"{FORBIDDEN[type(n)]} at line {n.lineno}" for n in ast.walk(tree)
+            if type(n) in FORBIDDEN]
+
+
+def parameter_problems(src: str) -> list[str]:
+    """What keeps papermill from seeing every parameter of a parameters cell: anything but one
+    ``name = value`` per line, tuple assignments, '=' inside a comment."""
+    problems = []
+    tree = ast.parse(src)
+    lines = [n.lineno for n in tree.body]
+    for n in tree.body:
+        if not (isinstance(n, ast.Assign) and len(n.targets) == 1
+                and isinstance(n.targets[0], ast.Name)):
+            problems.append(f"line {n.lineno}: not a single 'name = value' assignment")
+    problems += [f"line {n}: more than one statement" for n in sorted(set(lines))
+                 if lines.count(n) > 1]
+    for tok in tokenize.generate_tokens(io.StringIO(src).readline):
+        if tok.type == tokenize.COMMENT and "=" in tok.string:
+            problems.append(f"line {tok.start[0]}: '=' in a comment hides the parameter")
+    return problems
+
+
+def _parameters(nb: Path) -> str:
+    return next("".join(c["source"]) for c in _cells(nb)
+                if "parameters" in c.get("metadata", {}).get("tags", []))
+
+
+def test_guard_rejects_control_flow_and_accepts_expressions():
+    assert forbidden_statements("x = [i for i in range(3) if i]\ny = 1 if x else 2") == []
+    for src, word in (("for i in x:\n    pass", "for"), ("if x:\n    y = 1", "if"),
+                      ("while x:\n    break", "while"), ("try:\n    x\nexcept E:\n    pass", "try"),
+                      ("with f() as g:\n    pass", "with"), ("def f():\n    pass", "def"),
+                      ("class A:\n    pass", "class"), ("async def f():\n    pass", "async def"),
+                      ("%matplotlib inline\nx = 1\nif x:\n    pass", "if")):
+        assert [p.split()[0] for p in forbidden_statements(src)] == [word.split()[0]], src
+    assert parameter_problems('a = 1  # mm\nb = "x"   # note, no equals sign\n') == []
+    assert len(parameter_problems("a, b = 1, 2")) == 1
+    assert len(parameter_problems("a = 1; b = 2")) == 1
+    assert len(parameter_problems("a = 1  # a = 2 would hide it")) == 1
+
+
 @pytest.mark.parametrize("nb", NOTEBOOKS, ids=lambda p: p.name)
-def test_notebook_stays_thin(nb):
-    """Narrative, parameters, calls into gam and plots: no algorithm code in notebooks."""
-    for cell in _cells(nb):
-        if cell["cell_type"] != "code":
-            continue
-        src = "".join(cell["source"])
-        assert "\ndef " not in "\n" + src and "\nclass " not in "\n" + src, (
-            f"{nb.name}: define functions in gam, not in the notebook:\n{src[:200]}")
+def test_notebook_has_no_control_flow(nb):
+    """Narrative, parameters, calls into gam and plots: no loops, branches or definitions."""
+    _guard(nb)
+    found = {i: forbidden_statements(src) for i, (src, _) in enumerate(_code_cells(nb))}
+    found = {i: f for i, f in found.items() if f}
+    assert not found, f"{nb.name}: move these into gam functions (code cell: statements): {found}"
+
+
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=lambda p: p.name)
+def test_papermill_sees_every_parameter(nb):
+    """One parameter per line, no tuple assignment, no '=' in a comment: so that
+    ``papermill --help-notebook`` lists every parameter."""
+    _guard(nb)
+    src = _parameters(nb)
+    assert parameter_problems(src) == [], nb.name
+    assigned = [n.targets[0].id for n in ast.parse(src).body]
+    seen = papermill.inspect_notebook(str(nb))
+    assert list(seen) == assigned, f"{nb.name}: papermill sees {list(seen)}, the cell sets {assigned}"
 
 
 @pytest.mark.parametrize("nb", NOTEBOOKS, ids=lambda p: p.name)

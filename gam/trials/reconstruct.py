@@ -292,6 +292,10 @@ def reconstruction_sensitivity(targets: pd.DataFrame, seeds, candidate: str = "f
     p-value of :func:`gam.trials.stats.compare_grippers` for placement data rebuilt with each
     seed (all of them match the same published summaries). One row per (axis, other)."""
     seeds = [int(s) for s in seeds]
+    cols = ["axis", "other", "p_min", "p_median", "p_max", "fraction_significant_holm",
+            "n_reconstructions"]
+    if not seeds:
+        return pd.DataFrame(columns=cols)
     runs = pd.concat([compare_grippers(reconstruct_placement(targets, seed=s)[0], candidate)
                       .assign(seed=s) for s in seeds], ignore_index=True)
     g = runs.groupby(["axis", "other"], sort=False)

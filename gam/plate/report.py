@@ -1,0 +1,160 @@
+"""Table 3.4 in tables and sentences: the grasps' plates under both readings of Table 3.3,
+their ranking, the ledger rows and the findings — the computations of notebook 03.
+
+Sentences are built from the tables passed in. Statements about the thesis' own numbers
+(which reading reproduces a value, the load it implies, the element size at which a singular
+maximum equals it) are made only for designs that have a Table 3.4 value, and ledger rows are
+scored only when the run's inputs are the thesis' (``thesis_inputs``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from .. import ledger
+from ..gws.report import is_thesis_run, load_designs
+from .analysis import mesh_size_for, shear_table
+from .grasps import READINGS, plate_for_grasp
+from .singular import refinement_study
+
+#: The thesis' chip and load (§3.1.1, §3.4, App. A.2's 0.75 N bound): a run with other values
+#: is not on the thesis' inputs.
+THESIS_CHIP = {"a_mm": 5.0, "b_mm": 5.0, "t_mm": 0.5, "nu": 0.3, "total_force_N": 0.75}
+#: Ledger tolerance, N/mm: the thesis gives three significant figures.
+TOLERANCE = 1e-4
+
+
+def grasp_plates(grasp_files, data_dir, reading: str, **plate_kw) -> dict:
+    """{design name: Plate} of the grasp files under ``reading``, in display order."""
+    return {n: plate_for_grasp(cfg, reading, **plate_kw)
+            for n, cfg in load_designs(grasp_files, data_dir).items()}
+
+
+def is_thesis_plate_run(grasp_files, data_dir, **chip) -> bool:
+    """True when the grasp files are the thesis' three and ``chip`` (a_mm, b_mm, t_mm, nu,
+    total_force_N) is :data:`THESIS_CHIP`."""
+    return is_thesis_run(grasp_files, data_dir) and all(
+        float(chip[k]) == v for k, v in THESIS_CHIP.items())
+
+
+def shear_tables(grasp_files, data_dir, meshes, **plate_kw):
+    """Table 3.4 under both readings: (one DataFrame, {reading: {design: RefinementStudy}})."""
+    out = {r: shear_table(grasp_plates(grasp_files, data_dir, r, **plate_kw), r, meshes)
+           for r in READINGS}
+    return pd.concat([out[r][0] for r in READINGS], ignore_index=True), {r: out[r][1] for r in out}
+
+
+def refinement_studies(plates: dict, meshes) -> dict:
+    """{design: RefinementStudy} on the longer refinement sequence."""
+    return {n: refinement_study(p, meshes=meshes) for n, p in plates.items()}
+
+
+def refinement_long_table(studies: dict) -> pd.DataFrame:
+    """The refinement studies as one long table (design, edges, mesh, h_min_mm, quantity, ...)."""
+    return pd.concat([st.table().assign(grasp=g, edges=st.plate.edges)
+                      for g, st in studies.items()], ignore_index=True)
+
+
+def thesis_values(refs, names) -> dict:
+    """{design: Table 3.4 value, N/mm} for the designs that have one."""
+    return {n: float(refs.loc[f"T3.4.{n}", "thesis_value"]) for n in names
+            if f"T3.4.{n}" in refs.index}
+
+
+def compare_with_thesis(t34: pd.DataFrame, thesis: dict, qa_N_per_mm: float) -> pd.DataFrame:
+    """Table 3.4's coefficients beside the thesis values divided by q·a."""
+    cmp = t34[["grasp", "reading", "edges", "singular", "Q_max_coef", "Q_edge_mid_coef",
+               "Q_far_coef"]].copy()
+    cmp["thesis_N_per_mm"] = cmp["grasp"].map(thesis)
+    cmp["thesis_coef_at_qa"] = cmp["thesis_N_per_mm"] / qa_N_per_mm
+    return cmp
+
+
+def ranking(t34: pd.DataFrame, reading: str) -> pd.DataFrame:
+    """The designs ranked by their largest finite shear force (lowest first): Q_max where it is
+    finite, else the maximum at distance ≥ t from the singular points."""
+    r = t34[t34["reading"] == reading].copy()
+    r["ranking_shear_N_per_mm"] = r["Q_max_N_per_mm"].fillna(r["Q_far_N_per_mm"])
+    r["ranked_by"] = np.where(r["singular"], "max at >= t from singular points", "Q_max")
+    r = r.sort_values("ranking_shear_N_per_mm", kind="stable").reset_index(drop=True)
+    r["rank"] = np.arange(1, len(r) + 1)
+    return r[["rank", "grasp", "edges", "point_supports", "singular", "ranking_shear_N_per_mm",
+              "ranked_by", "Q_edge_mid_N_per_mm", "tau_far_kPa"]]
+
+
+def mesh_size_reaching(study, target_coef: float) -> float:
+    """Element size (m) at which the growing max|Qx| of ``study`` reaches ``target_coef`` (Q/(q a)),
+    NaN when the target is below the coarsest mesh's maximum (no refinement reaches it)."""
+    first = study.global_max["Qx"][0] / study.plate.scale("Qx")
+    return mesh_size_for(study, target_coef, "Qx") if target_coef >= first else float("nan")
+
+
+def _edge_match(row, thesis_value: float) -> str:
+    rel = abs(row.Q_edge_mid_N_per_mm / thesis_value - 1)
+    return (f"; the thesis value matches the edge-midpoint shear to {rel * 100:.1f} %"
+            if rel < 0.01 else "")
+
+
+def _value_and_note(row, study, thesis_value: float, qa_N_per_mm: float) -> tuple[float, str]:
+    """The computed value entered for a design and the note saying what it is."""
+    if not row.singular:
+        return row.Q_max_N_per_mm, (
+            f"edges {row.edges}: Q_max = {row.Q_max_coef:.4f} q a at q·a = {qa_N_per_mm:.3g} N/mm "
+            "(finite; no singular point)")
+    h = mesh_size_reaching(study, thesis_value / qa_N_per_mm)
+    where = (f"; the thesis value is the mesh-dependent max|Qx| at an element size of about "
+             f"{h * 1e3:.2f} mm" if np.isfinite(h) else _edge_match(row, thesis_value))
+    return row.Q_edge_mid_N_per_mm, (
+        f"edges {row.edges}, {row.point_supports} point support(s): max|Q| is singular "
+        f"(grows as h^-{study.rates['Qx']:.2f} for Qx, h^-{study.rates['Qy']:.2f} for Qy){where}. "
+        f"Computed value = edge-midpoint shear {row.Q_edge_mid_coef:.4f} q a; max at >= "
+        f"{study.radius * 1e3:g} mm from the singular points = {row.Q_far_N_per_mm:.4f} N/mm")
+
+
+def ledger_rows(t34: pd.DataFrame, studies: dict, refs, reading: str, qa_N_per_mm: float,
+                thesis_inputs: bool) -> list[dict]:
+    """Ledger rows T3.4.<design> under ``reading`` (designs with a thesis value only)."""
+    thesis = thesis_values(refs, studies)
+    rows = t34[(t34["reading"] == reading) & t34["grasp"].isin(list(thesis))]
+    out = []
+    for r in rows.itertuples(index=False):
+        value, note = _value_and_note(r, studies[r.grasp], thesis[r.grasp], qa_N_per_mm)
+        out.append(ledger.entry(refs, f"T3.4.{r.grasp}", value, TOLERANCE,
+                                note=f"{reading} reading: {note}", thesis_inputs=thesis_inputs))
+    return out
+
+
+def findings_markdown(t34: pd.DataFrame, studies: dict, thesis: dict, reading: str,
+                      qa_N_per_mm: float, a_mm: float) -> str:
+    """Markdown findings of the run: the ranking, each thesis value against what reproduces it
+    (and the load it implies), the finite substitutes of singular maxima, and the stresses."""
+    rank = ranking(t34, reading)
+    lines = [f"**Ranking ({reading} reading), lowest largest finite shear first:** " + " < ".join(
+        f"{r.grasp} {r.ranking_shear_N_per_mm:.4f} N/mm" + (" (singular; max at ≥ t)" if r.singular else "")
+        for r in rank.itertuples(index=False)) + "."]
+    by = t34.set_index(["reading", "grasp"])
+    for g, v in thesis.items():
+        row = by.loc[(reading, g)]
+        if not row["singular"]:
+            implied = v / row["Q_max_coef"]
+            lines.append(f"- **{g}** ({row['edges']}): Q_max = {row['Q_max_coef']:.4f} q a = "
+                         f"{row['Q_max_N_per_mm']:.4f} N/mm against the thesis' {v:g}; the thesis "
+                         f"value implies q·a = {implied:.4f} N/mm, a total force of "
+                         f"{implied * a_mm:.3f} N on the {a_mm:g} mm side.")
+            continue
+        h = mesh_size_reaching(studies[g], v / qa_N_per_mm)
+        rel = abs(row["Q_edge_mid_N_per_mm"] / v - 1) * 100
+        what = (f"{v:g} N/mm is a property of a mesh (max|Qx| reaches it on elements of h ≈ "
+                f"{h * 1e3:.2f} mm)" if np.isfinite(h) else
+                f"no mesh maximum equals {v:g} N/mm (every one is larger); the edge-midpoint "
+                f"shear differs from it by {rel:.1f} %")
+        lines.append(f"- **{g}** ({row['edges']}): Q is singular (p = {row['rate_p']:.2f}), so "
+                     f"{what}; finite values: "
+                     f"{row['Q_edge_mid_N_per_mm']:.4f} N/mm at the edge midpoints, "
+                     f"{row['Q_far_N_per_mm']:.4f} N/mm at ≥ {row['far_radius_mm']:g} mm from the "
+                     "singular points.")
+    stress = t34[t34["reading"] == reading]
+    lines.append(f"- **Stresses:** finite τ = 3Q/(2t) between {stress['tau_edge_mid_kPa'].min():.0f} "
+                 f"and {stress['tau_far_kPa'].max():.0f} kPa.")
+    return "\n".join(lines)
