@@ -11,17 +11,32 @@ import numpy as np
 from matplotlib import pyplot as plt
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
+from matplotlib.ticker import MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from scipy.spatial import ConvexHull, QhullError
 
 from ..gws.quality import WRENCH_AXES, hull_quality, parse_axes
+from ..workspace import Wafer
+from . import OKABE_ITO, gripper_label
 
-ZONE_COLOURS = {"no-go": "#e06666", "rim": "#93c47d", "gap": "#ffffff", "neighbour": "#cccccc"}
+# Light tints of Okabe-Ito vermillion and bluish green: the thesis' red no-go zone and green
+# rim, told apart with any colour vision (the no-go zone is hatched as well).
+ZONE_COLOURS = {"no-go": "#eeb08f", "rim": "#8fd3bd", "gap": "#ffffff", "neighbour": "#d9d9d9"}
 DESIGN_MARKERS = {"surface": "s", "three_point": "^", "four_point": "o"}
+CONTACT_COLOUR = "#000000"
+HULL_COLOUR = OKABE_ITO[0]
+BALL_COLOUR = OKABE_ITO[3]
+#: A failure direction whose part in a projection plane is below this fraction is reported
+#: as out of the plane on the figure (its arrow would be invisible).
+IN_PLANE_MIN = 0.5
 
 
 def _label(axis: str) -> str:
     return f"{axis} (N)" if axis.startswith("F") else f"{axis}/R (N)"
+
+
+def _design_marker(name: str) -> str:
+    return DESIGN_MARKERS.get(name, "D")
 
 
 def workspace_figure(chip, designs: dict, wafer=None):
@@ -33,11 +48,9 @@ def workspace_figure(chip, designs: dict, wafer=None):
     chip : gam.workspace.Chip. designs : {name: GraspConfig}.
     wafer : gam.workspace.Wafer centred so that one chip sits at the origin (default 3×3).
     """
-    from ..workspace import Wafer
-
     wafer = wafer or Wafer(chip=chip, nx=3, ny=3, origin=(-chip.pitch[0], -chip.pitch[1]))
     n = max(1, len(designs))
-    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 4.4), squeeze=False)
+    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 4.6), squeeze=False)
     hx, hy = (1e3 * v for v in chip.half)
     gx, gy = (1e3 * v for v in chip.no_go)
     for ax, (name, cfg) in zip(axes[0], designs.items() or [("chip", None)]):
@@ -48,7 +61,7 @@ def workspace_figure(chip, designs: dict, wafer=None):
                                    fc=ZONE_COLOURS["rim"] if here else ZONE_COLOURS["neighbour"]))
             if here:
                 ax.add_patch(Rectangle((cx - gx, cy - gy), 2 * gx, 2 * gy, lw=0.5, ec="k",
-                                       fc=ZONE_COLOURS["no-go"], hatch="//", alpha=0.8))
+                                       fc=ZONE_COLOURS["no-go"], hatch="//", alpha=0.9))
             else:
                 # label near the corner facing the centre chip, so it shows inside the view
                 lx = cx - np.sign(cx) * (hx - 0.6)
@@ -57,11 +70,11 @@ def workspace_figure(chip, designs: dict, wafer=None):
                         clip_on=True)
         if cfg is not None:
             p = 1e3 * np.asarray(cfg.positions)
-            ax.plot(p[:, 0], p[:, 1], DESIGN_MARKERS.get(name, "o"), color="navy", ms=7,
-                    label="contacts")
+            ax.plot(p[:, 0], p[:, 1], _design_marker(name), color=CONTACT_COLOUR, ms=8,
+                    mfc="white", mew=1.8)
             ow, oh = 1e3 * cfg.outer_width, 1e3 * cfg.outer_height
-            ax.add_patch(Rectangle((-ow / 2, -oh / 2), ow, oh, fill=False, ls="--", lw=1.0,
-                                   ec="navy", label="gripper footprint"))
+            ax.add_patch(Rectangle((-ow / 2, -oh / 2), ow, oh, fill=False, ls="--", lw=1.2,
+                                   ec=OKABE_ITO[0]))
         ax.text(0, 0, f"no-go\n{2 * gx:g} × {2 * gy:g} mm", ha="center", va="center", fontsize=8,
                 bbox=dict(fc="white", ec="none", alpha=0.8))
         lim = hx + 1e3 * chip.gap + 1.2
@@ -70,15 +83,20 @@ def workspace_figure(chip, designs: dict, wafer=None):
         ax.set_aspect("equal")
         ax.set_xlabel("x (mm)")
         ax.set_ylabel("y (mm)")
-        ax.set_title(name)
+        ax.set_title(f"{gripper_label(name)} grasp" if cfg is not None else name)
         ax.grid(False)
-    handles = [Rectangle((0, 0), 1, 1, fc=ZONE_COLOURS[z], ec="k") for z in ("no-go", "rim", "neighbour")]
-    handles += [Line2D([], [], ls="none", marker="o", color="navy"),
-                Rectangle((0, 0), 1, 1, fill=False, ls="--", ec="navy")]
-    fig.legend(handles, ["no-go zone (graphene drums)", "green rim (safe)", "neighbouring chip",
-                         "contacts", "gripper footprint (assumed)"],
-               loc="lower center", ncol=5, frameon=False)
-    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    handles = [Rectangle((0, 0), 1, 1, fc=ZONE_COLOURS["no-go"], ec="k", hatch="//"),
+               Rectangle((0, 0), 1, 1, fc=ZONE_COLOURS["rim"], ec="k"),
+               Rectangle((0, 0), 1, 1, fc=ZONE_COLOURS["neighbour"], ec="k")]
+    labels = ["no-go zone (graphene drums)", "green rim (safe to touch)", "neighbouring chip"]
+    for name in designs:
+        handles.append(Line2D([], [], ls="none", marker=_design_marker(name),
+                              color=CONTACT_COLOUR, mfc="white", mew=1.8, ms=8))
+        labels.append(f"{gripper_label(name)} contacts")
+    handles.append(Rectangle((0, 0), 1, 1, fill=False, ls="--", lw=1.2, ec=OKABE_ITO[0]))
+    labels.append("gripper footprint (assumed)")
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 4), frameon=False)
+    fig.tight_layout(rect=(0, 0.12, 1, 1))
     return fig
 
 
@@ -96,16 +114,23 @@ def hull_3d(ax, W, axes, title=""):
     ax.scatter(P[:, 0], P[:, 1], P[:, 2], s=8, c="k", depthshade=False)
     if q.dim == 3:
         tri = P[q.simplices]  # the facets ε was computed on (no second qhull run)
-        ax.add_collection3d(Poly3DCollection(tri, facecolor="tab:blue", edgecolor="0.3",
+        ax.add_collection3d(Poly3DCollection(tri, facecolor=HULL_COLOUR, edgecolor="0.3",
                                              linewidths=0.3, alpha=0.12))
     if q.epsilon > 0:
-        _sphere(ax, q.epsilon)
+        _sphere(ax, q.epsilon, colour=BALL_COLOUR)
     lo, hi = P.min(axis=0), P.max(axis=0)
     lo, hi = np.minimum(lo, -max(q.epsilon, 0)), np.maximum(hi, max(q.epsilon, 0))
     ax.set_box_aspect(np.maximum(hi - lo, 1e-9))
-    for setter, nm in zip((ax.set_xlabel, ax.set_ylabel, ax.set_zlabel), names):
-        setter(_label(nm), fontsize=8)
-    ax.tick_params(labelsize=7)
+    # Few ticks on short axes (the hulls are tall and thin), labels pushed off the ticks.
+    extent = (hi - lo) / max(float(np.max(hi - lo)), 1e-12)
+    for axis, nm, e, pad in zip((ax.xaxis, ax.yaxis, ax.zaxis), names, extent, (8, 8, 16)):
+        axis.set_major_locator(MaxNLocator(nbins=2 if e < 0.45 else 4, symmetric=True))
+        axis.set_label_text(_label(nm), fontsize=8)
+        axis.labelpad = pad
+    ax.zaxis.set_rotate_label(False)
+    ax.zaxis.label.set_rotation(90)
+    ax.tick_params(labelsize=7, pad=1)
+    ax.zaxis.set_tick_params(pad=5)
     ax.view_init(30, 45)
     ax.set_title(f"{title}\nε = {q.epsilon:.4f} N", fontsize=9)
     return q
@@ -119,19 +144,31 @@ def projection_2d(ax, W, axes, pair, title=""):
     names = [WRENCH_AXES[i] for i in parse_axes(axes)]
     ia, ib = names.index(pair[0]), names.index(pair[1])
     P2 = q.points[:, [ia, ib]]
-    ax.scatter(P2[:, 0], P2[:, 1], s=8, c="k", zorder=3)
+    ax.scatter(P2[:, 0], P2[:, 1], s=8, c="k", zorder=3, label="wrenches (cone rays, suction)")
     try:
         h = ConvexHull(P2)
         loop = np.append(h.vertices, h.vertices[0])
-        ax.plot(P2[loop, 0], P2[loop, 1], "k-", lw=1)
+        ax.plot(P2[loop, 0], P2[loop, 1], "k-", lw=1, label="outline of the projected hull")
     except QhullError:  # a collinear projection has no polygon; the points still show it
         pass
     if q.epsilon > 0:
-        ax.add_patch(Circle((0, 0), q.epsilon, fill=False, ec="r", lw=1.5, label="ε-ball"))
-        d = np.asarray(q.failure_direction)[[ia, ib]] * q.epsilon
-        if np.hypot(*d) > 1e-12:
+        ax.add_patch(Circle((0, 0), q.epsilon, fill=False, ec=BALL_COLOUR, lw=1.5,
+                            label=f"ε-ball outline (ε = {q.epsilon:.4f} N)"))
+        u = np.asarray(q.failure_direction)
+        d = u[[ia, ib]] * q.epsilon
+        share = float(np.hypot(*u[[ia, ib]]))
+        if share >= IN_PLANE_MIN:
             ax.annotate("", xy=(d[0], d[1]), xytext=(0, 0),
                         arrowprops=dict(arrowstyle="-|>", color="k", lw=1.5))
+            ax.plot([], [], color="k", lw=1.5, label="failure direction (to the facet at ε)")
+        else:
+            comps = ", ".join(f"{n} {v:+.2f}" for n, v in zip(names, u))
+            ax.plot([], [], ls="none", label=f"failure direction ({comps}) lies out of this "
+                    f"plane (in-plane part {100 * share:.0f} %):\nthe facet at distance ε is "
+                    "not seen edge-on, so the circle need not touch this outline")
+    # Below the panel, off the data.
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=1, fontsize=7,
+              frameon=False)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel(_label(pair[0]))
     ax.set_ylabel(_label(pair[1]))
@@ -144,48 +181,126 @@ def grasp_hulls_figure(W, name, subspaces=("FxFyFz", "FzTyTz")):
     fig = plt.figure(figsize=(10, 4.6))
     for i, s in enumerate(subspaces):
         ax = fig.add_subplot(1, len(subspaces), i + 1, projection="3d")
-        hull_3d(ax, W, s, title=f"{name}: {s}")
+        hull_3d(ax, W, s, title=f"{gripper_label(name)}: {s}")
     fig.tight_layout()
     return fig
 
 
 def grasp_projections_figure(W, name, panels=(("FxFyFz", ("Fx", "Fz")), ("FzTyTz", ("Tz", "Fz")))):
     """Figs. 3.7/3.9/3.11: 2-D projections with the ε circle and the failure direction."""
-    fig, axs = plt.subplots(1, len(panels), figsize=(10, 4.4))
+    fig, axs = plt.subplots(1, len(panels), figsize=(11, 6.0))
     for ax, (s, pair) in zip(np.atleast_1d(axs), panels):
-        projection_2d(ax, W, s, pair, title=f"{name}: {s} projected on {pair[0]}–{pair[1]}")
+        projection_2d(ax, W, s, pair,
+                      title=f"{gripper_label(name)}: {s} projected on {pair[0]}–{pair[1]}")
     fig.tight_layout()
     return fig
+
+
+#: Readable names of the ray-convergence table's columns (any other column shows as it is).
+SERIES_NAMES = {
+    "listing_FzTxTy_N": "Listing A.1, its 'FzTxTy' (rows Ty, Tz, Fz)",
+    "listing_FxFyFz_N": "Listing A.1, FxFyFz",
+    "listing_TxTyTz_N": "Listing A.1, TxTyTz",
+    "corrected_FzTyTz_N": "corrected ε, FzTyTz",
+    "corrected_FzTxTy_N": "corrected ε, FzTxTy",
+    "corrected_FxFyFz_N": "corrected ε, FxFyFz",
+    "corrected_TxTyTz_N": "corrected ε, TxTyTz",
+    "corrected_all_N": "corrected ε, all six axes",
+}
+
+
+def _series_name(column: str) -> str:
+    return SERIES_NAMES.get(column, column)
 
 
 def ray_convergence_figure(df, columns, ylabel="ε (N)"):
-    """ε versus rays per cone, one line per grasp and column of ``df`` (ray_convergence tables)."""
-    fig, ax = plt.subplots(figsize=(7, 4.2))
-    styles = ["-", "--", ":", "-."]
-    for g, sub in df.groupby("grasp", sort=False):
+    """ε versus rays per friction cone, one panel per grasp, one line per column of ``df``
+    (ray_convergence tables) in the same colour and marker in every panel; series that
+    coincide are drawn in different line styles and named on the panel."""
+    grasps = list(dict.fromkeys(df["grasp"]))
+    fig, axs = plt.subplots(1, len(grasps), figsize=(4.0 * len(grasps), 3.9), sharey=True,
+                            squeeze=False)
+    styles = [dict(ls="-", marker="o", ms=6), dict(ls="--", marker="s", ms=4, mfc="none"),
+              dict(ls=":", marker="^", ms=5)]
+    for ax, g in zip(axs[0], grasps):
+        sub = df[df["grasp"] == g]
         for j, c in enumerate(columns):
-            ax.plot(sub["n_rays"], sub[c], styles[j % len(styles)],
-                    marker=DESIGN_MARKERS.get(g, "o"), label=f"{g}: {c}")
-    ax.set_xscale("log", base=2)
-    ax.set_xlabel("rays per friction cone")
-    ax.set_ylabel(ylabel)
-    ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
+            ax.plot(sub["n_rays"], sub[c], color=OKABE_ITO[j % len(OKABE_ITO)],
+                    label=_series_name(c) if g == grasps[0] else None, **styles[j % 3])
+        same = [f"{_series_name(a)}\nand {_series_name(b)} differ by ≤ {100 * d:.2g} %"
+                for i, a in enumerate(columns) for b in columns[i + 1:]
+                if (d := _max_rel_diff(sub[a], sub[b])) < 0.01]
+        if same:
+            ax.text(0.97, 0.03, "\n".join(same), transform=ax.transAxes, fontsize=7,
+                    ha="right", va="bottom", bbox=dict(fc="white", ec="0.7", alpha=0.9))
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("rays per friction cone")
+        ax.set_title(f"{gripper_label(g)} grasp")
+    axs[0][0].set_ylabel(ylabel)
+    fig.legend(loc="lower center", ncol=min(len(columns), 3), frameon=False)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
     return fig
 
 
-def tilt_curve_figure(curves: dict, targets: dict | None = None, tilts_deg=None):
+def _max_rel_diff(a, b) -> float:
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return float(np.max(np.abs(a - b)) / max(float(np.max(np.abs(b))), 1e-300))
+
+
+def _crossings(t, v, target, rtol: float = 1e-3) -> np.ndarray:
+    """Tilts (deg) where the curve v(t) meets ``target``: sign changes (linear interpolation)
+    and either end of the range when it lies within ``rtol`` of the target."""
+    t, r = np.asarray(t, float), np.asarray(v, float) - target
+    k = np.flatnonzero(np.sign(r[:-1]) * np.sign(r[1:]) < 0)
+    ends = [t[i] for i in (0, -1) if abs(r[i]) <= rtol * abs(target)]
+    return np.sort(np.r_[t[k] - r[k] * (t[k + 1] - t[k]) / (r[k + 1] - r[k]), ends])
+
+
+def tilt_curve_figure(curves: dict, targets: dict | None = None, tilts_deg=None, *,
+                      key: str = "FzTxTy", chosen: dict | None = None):
     """Listing values versus tilt (deg) for several grasps: {name: (tilts_deg, {key: values})};
-    ``targets`` {name: value} draws the printed value as a horizontal line."""
-    fig, axs = plt.subplots(1, len(curves), figsize=(4.6 * len(curves), 3.8), squeeze=False)
-    for ax, (name, (t, vals)) in zip(axs[0], curves.items()):
-        for k, v in vals.items():
-            ax.plot(t, v, label=f"listing '{k}'")
+    ``targets`` {name: value} draws the printed value as a horizontal line and marks every
+    tilt where the listing's ``key`` value meets it (the roots of the inversion); ``chosen``
+    {name: tilt_deg} rings the root the grasp file uses. A panel whose curves equal an earlier
+    panel's says so (the listing's values depend only on the contact positions and the tilt)."""
+    names = list(curves)
+    fig, axs = plt.subplots(1, len(names), figsize=(4.6 * len(names), 4.0), squeeze=False)
+    for i, (ax, name) in enumerate(zip(axs[0], names)):
+        t, vals = curves[name]
+        for j, (k, v) in enumerate(vals.items()):
+            ax.plot(t, v, color=OKABE_ITO[j], label=f"listing '{k}'")
         if targets and name in targets:
             ax.axhline(targets[name], color="k", lw=0.8, ls="--", label="Table 3.2")
+            if key in vals:
+                roots = _crossings(t, vals[key], targets[name])
+                ax.plot(roots, np.full(roots.size, targets[name]), "o", color="k", ms=5,
+                        label=f"roots: '{key}' = Table 3.2")
+                for m, r in enumerate(roots):      # alternate below/above: roots can be close
+                    ax.annotate(f"{r:.1f}°", (r, targets[name]), textcoords="offset points",
+                                xytext=(0, -12 if m % 2 == 0 else 7), ha="center", fontsize=7)
+        if chosen and name in chosen:
+            ax.plot([chosen[name]], [targets[name]] if targets and name in targets else [np.nan],
+                    "o", ms=12, mfc="none", mec=OKABE_ITO[3], mew=2, label="used in the grasp file")
+        twin = next((m for m in names[:i] if _same_curves(curves[m], curves[name])), None)
+        if twin:
+            ax.text(0.5, 0.97, f"curves identical to the {gripper_label(twin)} panel: the "
+                    "listing\nsees the same contact positions (only tilt varies)",
+                    transform=ax.transAxes, ha="center", va="top", fontsize=7,
+                    bbox=dict(fc="white", ec="0.7", alpha=0.9))
         ax.set_xlabel("contact tilt α (deg)")
         ax.set_ylabel("ε (N)")
-        ax.set_title(name)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
+        ax.set_title(f"{gripper_label(name)} grasp")
+    legend = {}
+    for ax in axs[0]:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            legend.setdefault(lab, h)
+    fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=len(legend),
+               frameon=False)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
     return fig
+
+
+def _same_curves(a, b) -> bool:
+    (ta, va), (tb, vb) = a, b
+    return (np.shape(ta) == np.shape(tb) and np.allclose(ta, tb) and va.keys() == vb.keys()
+            and all(np.allclose(va[k], vb[k], equal_nan=True) for k in va))
