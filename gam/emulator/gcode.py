@@ -275,7 +275,9 @@ def _chunks(fh, size: int = 1 << 20):
     while True:
         data = fh.read(size)
         if not data:
-            if carry or skipping:
+            if carry.endswith(b"\r"):
+                yield carry[:-1], b"\r", skipping
+            elif carry or skipping:
                 yield carry, b"", skipping
             return
         parts = _EOL_BYTES.split(carry + data)

@@ -464,7 +464,10 @@ class Emulator:
                 if not lo[i] <= tgt[i] <= hi[i]:
                     self.add(line, "out-of-limits", ERROR,
                              f"{'XYZ'[i]} {_fmt(tgt[i])} mm outside the travel limits "
-                             f"[{_fmt(lim[i][0])}, {_fmt(lim[i][1])}] mm")
+                             f"[{_fmt(lim[i][0])}, {_fmt(lim[i][1])}] mm; the move stops "
+                             "there")
+                    # as Marlin's software endstops do: the axis stops at its limit
+                    tgt[i] = min(max(tgt[i], lim[i][0]), lim[i][1])
 
     def _travel(self, line, p0, p1, v, a):
         """combined-descent and low-travel checks of one move."""
