@@ -11,6 +11,7 @@ candidate into a :class:`gam.gws.GraspConfig` (``data/grasps`` format) and
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -47,7 +48,11 @@ def sobol_points(space: DesignSpace, start: int, n: int, seed: int) -> np.ndarra
     s = qmc.Sobol(d=space.dim, scramble=True, seed=seed)
     if start:
         s.fast_forward(start)
-    return s.random(n)
+    with warnings.catch_warnings():
+        # batches are consecutive slices of one sequence: the balance of the whole sweep
+        # does not depend on each slice being a power of 2
+        warnings.filterwarnings("ignore", message=".*balance properties.*")
+        return s.random(n)
 
 
 def _lerp(r, u):
@@ -112,27 +117,32 @@ def grasp_config(space: DesignSpace, sites, tilt, mu, clearance, name="design",
         outer_height=chip.size_y + 2 * (clearance + space.wall), stopper_clearance=float(clearance))
 
 
+def _f(x) -> str:
+    """A float as TOML that reads back to the same double."""
+    return repr(float(x))
+
+
 def grasp_toml(cfg: GraspConfig) -> str:
     """TOML text of ``cfg`` in the ``data/grasps`` format (mm, deg; floats written exactly)."""
     c = cfg.chip
     q = lambda s: '"' + str(s).replace("\\", "\\\\").replace('"', '\\"') + '"'  # noqa: E731
     lines = ["# Grasp found by gam design. Format: data/grasps/README.md.",
              f"name = {q(cfg.name)}", f"status = {q(cfg.status)}", f"source = {q(cfg.source)}", "",
-             "[chip]", f"size_mm = [{c.size_x / MM!r}, {c.size_y / MM!r}]",
-             f"thickness_mm = {c.thickness / MM!r}", f"rim_mm = {c.rim / MM!r}",
-             f"gap_mm = {c.gap / MM!r}", "", "[grasp]",
-             f"tilt_deg = {math.degrees(cfg.tilt)!r}", f"mu = {cfg.mu!r}",
-             f"n_rays = {cfg.n_rays}", f"force_bound_N = {cfg.force_bound!r}",
+             "[chip]", f"size_mm = [{_f(c.size_x / MM)}, {_f(c.size_y / MM)}]",
+             f"thickness_mm = {_f(c.thickness / MM)}", f"rim_mm = {_f(c.rim / MM)}",
+             f"gap_mm = {_f(c.gap / MM)}", "", "[grasp]",
+             f"tilt_deg = {_f(math.degrees(cfg.tilt))}", f"mu = {_f(cfg.mu)}",
+             f"n_rays = {cfg.n_rays}", f"force_bound_N = {_f(cfg.force_bound)}",
              f"torque_reference = {q(cfg.torque_reference)}",
              'torque_scale_mm = "mean"' if cfg.torque_scale == "mean"
-             else f"torque_scale_mm = {cfg.torque_scale / MM!r}",
+             else f"torque_scale_mm = {_f(cfg.torque_scale / MM)}",
              f"suction = {'true' if cfg.suction else 'false'}",
              f"wrench_model = {q(cfg.wrench_model)}", f"contact_model = {q(cfg.contact_model)}"]
     for name, p in zip(cfg.contact_names, cfg.positions):
         lines += ["", "[[contacts]]", f"name = {q(name)}",
-                  "position_mm = [" + ", ".join(repr(float(v) / MM) for v in p) + "]"]
-    lines += ["", "[gripper]", f"outer_size_mm = [{cfg.outer_width / MM!r}, {cfg.outer_height / MM!r}]",
-              f"stopper_clearance_mm = {cfg.stopper_clearance / MM!r}", ""]
+                  "position_mm = [" + ", ".join(_f(v / MM) for v in p) + "]"]
+    lines += ["", "[gripper]", f"outer_size_mm = [{_f(cfg.outer_width / MM)}, {_f(cfg.outer_height / MM)}]",
+              f"stopper_clearance_mm = {_f(cfg.stopper_clearance / MM)}", ""]
     return "\n".join(lines)
 
 

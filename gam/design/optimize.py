@@ -33,9 +33,11 @@ def _problem(space, client, sur, sink, tmp, bar, batch):
 
         def _evaluate(self, X, out, *args, **kwargs):
             starts = list(range(0, len(X), batch))
-            futs = [client.submit(points_batch, space, sur, X[s:s + batch], state["count"] + s,
-                                  pure=False) for s in starts]
-            parts = client.gather(futs)
+            args = [(space, sur, X[s:s + batch], state["count"] + s) for s in starts]
+            if client is None:
+                parts = [points_batch(*a) for a in args]
+            else:
+                parts = client.gather([client.submit(points_batch, *a, pure=False) for a in args])
             cols = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
             cols["generation"] = np.full(len(X), state["generation"], dtype=np.int64)
             sink.add(cols, tmp)
@@ -61,7 +63,9 @@ def optimize(space: DesignSpace, out, generations: int = 20, population: int = 6
         raise InputError("need --generations ≥ 1 and --population ≥ 4", field="--population")
     t0 = time.perf_counter()
     surrogate = surrogate_for(space, client)
-    sur = client.scatter(surrogate, broadcast=True) if surrogate is not None else None
+    sur = surrogate
+    if client is not None and surrogate is not None:
+        sur = client.scatter(surrogate, broadcast=True)
     sink = ResultSink(space, out, metadata(space, seed, command))
     n = generations * population
     with atomic_path(out, field="--out") as tmp, _progress(n, progress) as bar:

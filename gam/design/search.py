@@ -58,17 +58,26 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
         yield client
 
 
+_SURROGATES: dict = {}
+
+
 def surrogate_for(space: DesignSpace, client=None):
-    """The shear surrogate of ``space`` (None when shear is not an objective)."""
+    """The shear surrogate of ``space`` (None when shear is not an objective); computed once
+    per plate, sites and mesh in this process (a Dask job when ``client`` is given)."""
     if not space.shear:
         return None
     from ..plate.influence import InfluenceParams, build_surrogate, choose_pins
 
     c = space.chip
     sites = space.sites() + [c.size_x / 2, c.size_y / 2]
-    p = InfluenceParams(c.size_x, c.size_y, c.thickness, space.nu, sites, space.mesh,
-                        choose_pins(sites))
-    return build_surrogate(p, radius=space.far_radius, client=client)
+    key = (c.size_x, c.size_y, c.thickness, space.nu, sites.tobytes(), space.mesh,
+           space.far_radius)
+    if key not in _SURROGATES:
+        p = InfluenceParams(c.size_x, c.size_y, c.thickness, space.nu, sites, space.mesh,
+                            choose_pins(sites))
+        _SURROGATES.clear()   # one at a time: each holds the shear of every site
+        _SURROGATES[key] = build_surrogate(p, radius=space.far_radius, client=client)
+    return _SURROGATES[key]
 
 
 def sweep_batch(space: DesignSpace, surrogate, start: int, size: int, seed: int) -> dict:
@@ -178,7 +187,8 @@ def _stream(client, sink, submit, jobs, tmp, bar, in_flight):
 
 def sweep(space: DesignSpace, n: int, out, seed: int = 0, client=None, batch: int = BATCH,
           progress: bool = False, command: str = "gam design sweep") -> dict:
-    """Evaluate the first ``n`` Sobol points of ``space`` on ``client``; write Parquet ``out``.
+    """Evaluate the first ``n`` Sobol points of ``space`` on ``client`` (None: in this
+    process, same rows); write Parquet ``out``.
 
     Returns the summary {"n", "evaluated", "failed", "seconds", "per_second", "pareto_size",
     "best"}.
@@ -187,17 +197,21 @@ def sweep(space: DesignSpace, n: int, out, seed: int = 0, client=None, batch: in
         raise InputError(f"n must be at least 1, got {n}", field="--n")
     t0 = time.perf_counter()
     surrogate = surrogate_for(space, client)
-    sur = client.scatter(surrogate, broadcast=True) if surrogate is not None else None
     sink = ResultSink(space, out, metadata(space, seed, command))
     jobs = [(s, min(batch, n - s)) for s in range(0, n, batch)]
-    workers = max(1, len(client.scheduler_info()["workers"]))
-
-    def submit(start, size):
-        return client.submit(sweep_batch, space, sur, start, size, seed, pure=False)
-
     with atomic_path(out, field="--out") as tmp, _progress(n, progress) as bar:
         try:
-            _stream(client, sink, submit, jobs, tmp, bar, 2 * workers)
+            if client is None:       # in this process, batch after batch (same rows)
+                for start, size in jobs:
+                    cols = sweep_batch(space, surrogate, start, size, seed)
+                    sink.add(cols, tmp)
+                    bar.update(size)
+            else:
+                sur = client.scatter(surrogate, broadcast=True) if surrogate is not None else None
+                workers = max(1, len(client.scheduler_info()["workers"]))
+                submit = lambda s, k: client.submit(sweep_batch, space, sur, s, k, seed,  # noqa: E731
+                                                    pure=False)
+                _stream(client, sink, submit, jobs, tmp, bar, 2 * workers)
         finally:
             sink.close()
     return _summary(sink, n, t0)

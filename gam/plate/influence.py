@@ -246,21 +246,27 @@ def direct_shear(p: InfluenceParams, idx, mesh: int | None = None,
     return float(sol.shear_force()[keep].max() / p.a)
 
 
-def same_mesh_shear(p: InfluenceParams, idx, radius: float | None = None) -> float:
-    """The finite substitute from a direct constrained solve of the candidate on the
-    surrogate's own mesh (w = 0 at its supports, no pins, no superposition): checks the
-    influence algebra independently of discretisation."""
+def same_mesh_shear(p: InfluenceParams, candidates, radius: float | None = None) -> np.ndarray:
+    """The finite substitute from a direct constrained solve of each candidate (a list of site
+    index arrays) on the surrogate's own mesh: w = 0 at its supports, no pins, no
+    superposition — checks the influence algebra independently of discretisation."""
     from skfem import condense, solve
 
     m, elem, basis, K, f, site_dofs = _model(p)
-    fixed = site_dofs[np.asarray(idx, dtype=int)]
     scale = 1.0 / np.sqrt(np.abs(K.diagonal()))
     S = diags(scale)
-    u = scale * solve(*condense(S @ K @ S, scale * f, D=fixed))
+    Ks = S @ K @ S
     xy, shear = _sampler(m, elem)
     D = p.plate().D
-    qx, qy = (q[0] for q in shear(u[:, None]))
     r = p.t if radius is None else float(radius)
-    pts = np.vstack([[0, 0], [p.a, 0], [0, p.b], [p.a, p.b], p.sites[np.asarray(idx, dtype=int)]])
-    keep = np.all(np.hypot(xy[:, None, 0] - pts[:, 0], xy[:, None, 1] - pts[:, 1]) >= r, axis=1)
-    return float(D * np.maximum(np.abs(qx), np.abs(qy))[keep].max() / p.a)
+    corners = np.array([[0, 0], [p.a, 0], [0, p.b], [p.a, p.b]], float)
+    out = []
+    for idx in candidates:
+        idx = np.asarray(idx, dtype=int)
+        u = scale * solve(*condense(Ks, scale * f, D=site_dofs[idx]))
+        qx, qy = (q[0] for q in shear(u[:, None]))
+        pts = np.vstack([corners, p.sites[idx]])
+        keep = np.all(np.hypot(xy[:, None, 0] - pts[:, 0], xy[:, None, 1] - pts[:, 1]) >= r,
+                      axis=1)
+        out.append(D * np.maximum(np.abs(qx), np.abs(qy))[keep].max() / p.a)
+    return np.array(out)

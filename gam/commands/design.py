@@ -1,0 +1,125 @@
+"""``gam design sweep|optimize SPACE.toml ...``: search a design space (data/design/README.md).
+
+    gam design sweep SPACE.toml --n N [--workers W | --scheduler ADDRESS] [--seed S]
+                     --out OUT.parquet [--json]
+    gam design optimize SPACE.toml [--generations G --population P]
+                     [--workers W | --scheduler ADDRESS] [--seed S] --out OUT.parquet
+                     [--best-grasp BEST.toml] [--json]
+
+Rows go to Parquet (design space, seed and gam version in the file metadata); ``--json``
+prints {"n", "evaluated", "failed", "seconds", "per_second", "pareto_size", "best"}. The
+cluster is an embedded Dask LocalCluster of ``--workers`` processes (one thread each), or the
+scheduler at ``--scheduler tcp://HOST:8786``. Bad input exits 2 with a one-line message.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+from ..errors import InputError
+from ..io import output_path, to_json
+
+
+def _design(name):
+    """A gam.design module, imported when a design command runs: it pulls in scipy.stats,
+    Dask and pymoo, which every other ``gam`` command would otherwise pay for at start-up."""
+    return importlib.import_module(f"gam.design.{name}")
+
+
+def _common(p):
+    p.add_argument("space", metavar="SPACE.toml", help="design space (data/design/README.md)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="embedded LocalCluster worker processes (default 1)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="use an existing Dask scheduler, e.g. tcp://HOST:8786")
+    p.add_argument("--seed", type=int, default=0, help="seed of the Sobol scrambling / NSGA-II")
+    p.add_argument("--out", required=True, metavar="OUT.parquet", help="result rows (Parquet)")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("design", help="search grasp designs (ε, plate shear, placement)",
+                       description="Search a design space of contact layouts: Sobol sweeps or "
+                       "NSGA-II, evaluated on Dask, written to Parquet.")
+    ds = p.add_subparsers(dest="design_command", metavar="{sweep,optimize}")
+    ds.required = True
+    s = ds.add_parser("sweep", help="quasi-random (Sobol) sweep")
+    _common(s)
+    s.add_argument("--n", type=int, required=True, help="number of candidates")
+    s.set_defaults(func=run_sweep)
+    o = ds.add_parser("optimize", help="multi-objective optimisation (NSGA-II)")
+    _common(o)
+    o.add_argument("--generations", type=int, default=20)
+    o.add_argument("--population", type=int, default=64)
+    o.add_argument("--best-grasp", default=None, metavar="BEST.toml",
+                   help="write the best design as a grasp file (data/grasps format)")
+    o.set_defaults(func=run_optimize)
+
+
+def _check(args):
+    if args.workers is not None and args.scheduler is not None:
+        raise InputError("give --workers or --scheduler, not both", field="--workers")
+    if args.workers is not None and not 1 <= args.workers <= 256:
+        raise InputError(f"--workers must be between 1 and 256, got {args.workers}",
+                         field="--workers")
+    if not str(args.out).endswith(".parquet"):
+        raise InputError("the output must be a .parquet file", file=args.out, field="--out")
+    output_path(args.out, "--out")
+    if getattr(args, "best_grasp", None) is not None:
+        if not str(args.best_grasp).endswith(".toml"):
+            raise InputError("must be a .toml file", file=args.best_grasp, field="--best-grasp")
+        output_path(args.best_grasp, "--best-grasp")
+    return _design("space").load_space(args.space)
+
+
+def _report(args, summary):
+    summary.pop("front", None)
+    if args.json:
+        print(to_json(summary))
+        return 0
+    print(f"{summary['evaluated']} of {summary['n']} candidates evaluated, {summary['failed']} "
+          f"failed, {summary['seconds']:.1f} s ({summary['per_second']:.0f}/s); Pareto front "
+          f"{summary['pareto_size']} designs -> {args.out}")
+    b = summary["best"]
+    if b:
+        eps = ", ".join(f"{k[4:-2]} {v:.4f} N" for k, v in b.items() if k.startswith("eps_"))
+        print(f"best: {b['k']} contacts, tilt {b['tilt_deg']:.1f} deg, ε {eps}" +
+              (f", shear Q/(qa) {b['shear_coef']:.4f}" if "shear_coef" in b else ""))
+    return 0
+
+
+def _progress(args) -> bool:
+    return not args.json and sys.stderr.isatty()
+
+
+def run_sweep(args) -> int:
+    if args.n < 1:
+        raise InputError(f"--n must be at least 1, got {args.n}", field="--n")
+    space = _check(args)
+    search = _design("search")
+    with search.dask_client(args.workers, args.scheduler) as client:
+        summary = search.sweep(space, args.n, args.out, seed=args.seed, client=client,
+                        progress=_progress(args), command=" ".join(sys.argv[1:]))
+    return _report(args, summary)
+
+
+def run_optimize(args) -> int:
+    if args.generations < 1 or args.population < 4:
+        raise InputError("--generations must be ≥ 1 and --population ≥ 4", field="--population")
+    space = _check(args)
+    with _design("search").dask_client(args.workers, args.scheduler) as client:
+        summary = _design("optimize").optimize(space, args.out, generations=args.generations,
+                           population=args.population, seed=args.seed, client=client,
+                           progress=_progress(args), command=" ".join(sys.argv[1:]))
+    if args.best_grasp is not None:
+        best = summary["best"]
+        if best is None:
+            raise InputError("no feasible design found; nothing to write", field="--best-grasp")
+        cand = _design("candidates")
+        c = cand.from_row(best)
+        cfg = cand.grasp_config(space, c["sites"], c["tilt"], c["mu"], c["clearance"], name="best_design",
+                           source=f"gam design optimize {args.space} (seed {args.seed}), row "
+                           f"{best['index']}")
+        cand.write_grasp(cfg, args.best_grasp)
+    return _report(args, summary)

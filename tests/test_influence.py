@@ -1,0 +1,66 @@
+"""Plate-shear surrogate (gam.plate.influence) against direct finite-element solves."""
+
+import numpy as np
+import pytest
+
+from gam.plate import Plate, fem
+from gam.plate.influence import (InfluenceParams, build_surrogate, choose_pins, same_mesh_shear)
+
+A = 5e-3
+
+
+def _sites(n=4, inset=0.3e-3):
+    h = A / 2 - inset
+    t = np.linspace(0, 1, n)[:-1]
+    sides = [np.c_[np.full(n - 1, h), -h + 2 * h * t], np.c_[h - 2 * h * t, np.full(n - 1, h)],
+             np.c_[np.full(n - 1, -h), h - 2 * h * t], np.c_[-h + 2 * h * t, np.full(n - 1, -h)]]
+    return np.vstack(sides) + A / 2
+
+
+@pytest.fixture(scope="module")
+def surrogate():
+    s = _sites()
+    return build_surrogate(InfluenceParams(A, A, 0.5e-3, 0.3, s, 6, choose_pins(s)))
+
+
+def _candidates(n_sites, count, seed=0):
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < count:
+        idx = np.sort(rng.choice(n_sites, rng.integers(3, 7), replace=False))
+        out.append(idx)
+    return out
+
+
+def test_reactions_balance_the_load_and_match_statics(surrogate):
+    p = surrogate.params
+    # three supports: statically determinate, reactions from equilibrium alone
+    idx = np.array([0, 4, 8])
+    R = surrogate.reactions(idx)
+    s = p.sites[idx]
+    A3 = np.c_[np.ones(3), s].T
+    assert np.allclose(R, np.linalg.solve(A3, A * A * np.array([1, A / 2, A / 2])), rtol=1e-9)
+    # indeterminate: still in equilibrium, and equal to gam.plate.fem's reactions
+    idx = np.array([0, 2, 5, 7, 10])
+    R = surrogate.reactions(idx)
+    assert R.sum() == pytest.approx(A * A, rel=1e-9)
+    direct = fem(Plate(a=A, b=A, t=0.5e-3, nu=0.3, q=1.0, edges="FFFF",
+                       points=tuple(map(tuple, p.sites[idx]))), mesh=12).point_reactions
+    assert np.allclose(R, direct, rtol=2e-2, atol=1e-3 * A * A)
+
+
+def test_collinear_supports_hold_nothing(surrogate):
+    assert surrogate.reactions([0, 1, 2]) is None        # one side of the contact line
+    assert np.isnan(surrogate.shear([0, 1, 2]))
+
+
+def test_surrogate_equals_direct_fem_on_20_random_candidates(surrogate):
+    """Each candidate solved directly (w = 0 at its supports, no pins, no superposition) on the
+    same mesh: the finite-substitute shear agrees within 2 % (in practice to round-off)."""
+    p = surrogate.params
+    cands = [c for c in _candidates(len(p.sites), 40) if surrogate.reactions(c) is not None][:20]
+    assert len(cands) == 20
+    direct = same_mesh_shear(p, cands)
+    fast = np.array([surrogate.shear(c) for c in cands])
+    assert np.allclose(fast, direct, rtol=0.02)
+    assert np.allclose(fast, direct, rtol=1e-6)          # what it really is: the same solution
