@@ -1,4 +1,4 @@
-"""Plate solver speed and accuracy (issue 3, "Performance").
+"""Plate solver speed and accuracy: FEM and series against the textbook cases.
 
 FEM: time and relative error of the simply supported square's maxima (w, Mx, Qx, Vx, corner
 force) against the Lévy series, and of the clamped square against T&WK Table 35, versus mesh

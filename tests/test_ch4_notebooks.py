@@ -27,8 +27,8 @@ def test_04_on_shipped_data(executed):
             assert led.loc[i, "status"] == "not-reproducible"
             assert "reconstruction" in led.loc[i, "note"]           # honest about the data
             assert not math.isnan(led.loc[i, "computed_value"])     # value kept for reference
-    # 4.63 % follows from (eps-F)/F with the printed numbers; 10.18 % does not
-    assert led.loc["T4.1.three_point.pct_difference", "status"] == "reproduced"
+    # 4.63 % follows from (eps-F)/F with the printed numbers, truncated; 10.18 % does not
+    assert led.loc["T4.1.three_point.pct_difference", "status"] == "rounding"
     assert led.loc["T4.1.four_point.pct_difference", "status"] == "differs-explained"
     assert "implies F" in led.loc["T4.1.four_point.pct_difference", "note"]
     t41 = pd.read_csv(res / "tables" / "ch4_table4_1.csv").set_index("gripper")
@@ -39,6 +39,9 @@ def test_04_on_shipped_data(executed):
         r.implied_peak_vs_experiment_N == pytest.approx(r.thesis_pct_pct, abs=1e-3)
     lp = pd.read_csv(res / "tables" / "ch4_pull_resistance_lp.csv")
     assert (lp["max_pull_N"] > 0).all() and (lp["max_pull_N"] <= lp["force_bound_N"]).all()
+    # the shipped data are labelled as what they are
+    assert (pd.read_csv(res / "tables" / "ch4_pull_summary.csv")["data"]
+            == "reconstruction, not measured").all()
     for ext in ("png", "pdf"):
         assert (res / "figures" / f"ch4_fig4_3_pull_curves.{ext}").exists()
 
@@ -63,6 +66,7 @@ def test_05_on_shipped_data(executed):
     assert (g.loc[g["axis"] == "theta", "min_failures_any_consistent_data"] >= 2).all()
     tests = pd.read_csv(res / "tables" / "ch4_four_point_tests.csv")
     assert len(tests) == 6 and tests["p_permutation"].between(0, 1).all()
+    assert (tests["data"] == "reconstruction, not measured").all()
     for name in ("ch4_fig4_4_x_rms", "ch4_fig4_5_xy_boxes", "ch4_fig4_6_y_rms",
                  "ch4_fig4_7a_theta_rms", "ch4_fig4_7b_theta_boxes"):
         assert (res / "figures" / f"{name}.png").exists()
@@ -102,10 +106,21 @@ def test_04_on_synthetic_data(synthetic):
     assert s.loc["three_point", "peak_force_sd_N"] == pytest.approx(math.sqrt(2) * 0.02, rel=TABLE)
     assert s.loc["four_point", "torque_mean_N_mm"] == pytest.approx(0.6)      # 0.3 N × 2 mm
     assert s.loc["four_point", "displacement_at_peak_mean_mm"] == pytest.approx(0.5)
+    assert (s["data"] == "your data: pull.csv").all()
     led = _ledger(synthetic, "04_pull_tests")
     assert led.loc["S4.1.three_point.peak", "computed_value"] == pytest.approx(0.2)
-    assert led.loc["S4.1.three_point.peak", "status"] == "differs-explained"
+    # other inputs are kept, never scored: no row computed from these data is 'reproduced'
+    assert led.loc["S4.1.three_point.peak", "status"] == "other-inputs"
     assert led.loc["S4.1.three_point.peak", "note"] == "synthetic test data"
+    assert led.loc["S4.1.four_point.torque", "computed_value"] == pytest.approx(0.6)
+    # Table 4.1 against the data's peaks: 100 (ε − F)/F with F = 0.2 N and 0.3 N
+    t41 = pd.read_csv(synthetic / "tables" / "ch4_table4_1.csv").set_index("gripper")
+    for g, f in (("three_point", 0.2), ("four_point", 0.3)):
+        assert t41.loc[g, "peak_mean_N"] == pytest.approx(f)
+        assert t41.loc[g, "pct_difference_vs_experiment_pct"] == pytest.approx(
+            100 * (t41.loc[g, "epsilon_N"] - f) / f, rel=TABLE)
+    lp = pd.read_csv(synthetic / "tables" / "ch4_pull_resistance_lp.csv")
+    assert set(lp["measured_peak_N"].round(6)) == {0.2, 0.3}
 
 
 def test_05_on_synthetic_data(synthetic):
@@ -119,6 +134,9 @@ def test_05_on_synthetic_data(synthetic):
     assert s.loc[("surface", "theta"), "rms"] == pytest.approx(2.0)
     ps = pd.read_csv(synthetic / "tables" / "ch4_placement_pass_summary.csv").set_index("gripper")
     assert ps.loc["four_point", "n_pass"] == 10 and ps.loc["surface", "n_pass"] == 0
+    led = _ledger(synthetic, "05_placement")
+    assert (led["status"] == "other-inputs").all()
+    assert led.loc["S4.2.2.theta_rms.four_point", "computed_value"] == pytest.approx(0.5)
     t = pd.read_csv(synthetic / "tables" / "ch4_four_point_tests.csv").set_index(["axis", "other"])
     # θ: all ten four-point squares (0.25) below all ten others (4): the single most extreme split
     assert t.loc[("theta", "surface"), "p_permutation"] == pytest.approx(1 / math.comb(20, 10), rel=TABLE)
@@ -127,3 +145,65 @@ def test_05_on_synthetic_data(synthetic):
     ci = pd.read_csv(synthetic / "tables" / "ch4_placement_rms_ci.csv").set_index(["gripper", "axis"])
     assert ci.loc[("surface", "x"), "ci_low"] == pytest.approx(0.1)          # |x| constant
     assert ci.loc[("surface", "x"), "ci_high"] == pytest.approx(0.1)
+
+
+def _markdown(nb_path) -> str:
+    import nbformat
+
+    nb = nbformat.read(nb_path, as_version=4)
+    return "\n".join(o["data"]["text/markdown"] for c in nb.cells for o in c.get("outputs", [])
+                     if "text/markdown" in o.get("data", {}))
+
+
+def test_05_conclusion_follows_the_data(synthetic):
+    md = _markdown(synthetic / "notebooks" / "05_placement.ipynb")
+    theta = next(l for l in md.splitlines() if l.startswith("- **theta**"))
+    x = next(l for l in md.splitlines() if l.startswith("- **x**"))
+    assert "significantly smaller than every other" in theta      # 0.5° against 2°
+    assert "not shown smaller" in x                                # identical x errors
+    assert "four_point 10 of 10 placements pass" in md and "surface 0 of 10" in md
+    assert "your data: placement.csv" in md
+
+
+@pytest.fixture(scope="module")
+def one_gripper(tmp_path_factory):
+    """A lab file with one gripper that is not the thesis': nothing can be compared."""
+    d = tmp_path_factory.mktemp("one_gripper")
+    rows = [("lab_gripper", t + 1, 0.02 * t, -0.01, 0.1 * t) for t in range(10)]
+    pd.DataFrame(rows, columns=["gripper", "trial", "x_error_mm", "y_error_mm",
+                                "theta_error_deg"]).to_csv(d / "lab.csv", index=False)
+    out = d / "results"
+    execute_notebook(ROOT / "notebooks" / "05_placement.ipynb", out, data_path=str(d / "lab.csv"),
+                     n_bootstrap=99, candidate="lab_gripper")
+    return out
+
+
+def test_05_one_gripper_is_not_testable(one_gripper):
+    t = pd.read_csv(one_gripper / "tables" / "ch4_four_point_tests.csv")
+    assert t.empty                                   # no other gripper in the file
+    s = pd.read_csv(one_gripper / "tables" / "ch4_placement_summary.csv").set_index("axis")
+    assert s.loc["theta", "rms"] == pytest.approx(math.sqrt(np.mean((0.1 * np.arange(10)) ** 2)))
+    md = _markdown(one_gripper / "notebooks" / "05_placement.ipynb")
+    assert md.count("not testable: no other gripper") == 3
+    assert (_ledger(one_gripper, "05_placement")["status"] == "other-inputs").all()
+    import nbformat
+
+    nb = nbformat.read(one_gripper / "notebooks" / "05_placement.ipynb", as_version=4)
+    stderr = [o["text"] for c in nb.cells for o in c.get("outputs", [])
+              if o.get("name") == "stderr"]
+    assert not any("RuntimeWarning" in e for e in stderr), stderr
+
+
+def test_bad_input_ends_the_cell_with_one_line(tmp_path):
+    import nbformat
+    import papermill
+
+    bad = ROOT / "tests" / "data" / "malformed" / "placement_text_in_numeric.csv"
+    with pytest.raises(papermill.PapermillExecutionError):
+        execute_notebook(ROOT / "notebooks" / "05_placement.ipynb", tmp_path, data_path=str(bad))
+    nb = nbformat.read(tmp_path / "notebooks" / "05_placement.ipynb", as_version=4)
+    errors = [o for c in nb.cells for o in c.get("outputs", []) if o["output_type"] == "error"]
+    assert len(errors) == 1
+    assert errors[0]["traceback"] == [f"InputError: {bad}:4: field 'x_error_mm': placement CSV: "
+                                      "'abc': not a number"] or \
+        (len(errors[0]["traceback"]) == 1 and f"{bad}:4: field 'x_error_mm'" in errors[0]["traceback"][0])

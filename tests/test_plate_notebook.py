@@ -47,3 +47,43 @@ def test_refinement_table_shows_growth(out):
 def test_figures_written(out):
     for name in ("plate_supports", "plate_shear_maps", "plate_refinement"):
         assert (out / "figures" / f"{name}.png").exists()
+
+
+@pytest.fixture(scope="module")
+def own_designs(tmp_path_factory):
+    """Notebook 03 on a face grasp of one's own (the simply supported plate under the text
+    reading) beside the thesis' four-point file, on a 4 × 4 × 0.4 mm chip with 1.6 N, ν = 0.25."""
+    from conftest import ROOT, execute_notebook
+
+    d = tmp_path_factory.mktemp("own_designs")
+    text = (ROOT / "data" / "grasps" / "surface.toml").read_text(encoding="utf-8")
+    (d / "flat.toml").write_text(text.replace('name = "surface"', 'name = "flat"'), encoding="utf-8")
+    out = d / "results"
+    execute_notebook(ROOT / "notebooks" / f"{STEM}.ipynb", out,
+                     grasp_files=[str(d / "flat.toml"), str(ROOT / "data" / "grasps" / "four_point.toml")],
+                     a_mm=4.0, b_mm=4.0, t_mm=0.4, nu=0.25, total_force_N=1.6, meshes=[4, 8],
+                     refine_meshes=[4, 8])
+    return out
+
+
+def test_own_design_gets_the_textbook_answer(own_designs):
+    df = pd.read_csv(own_designs / "tables" / "table_3_4_recomputed.csv")
+    assert set(df["grasp"]) == {"flat", "four_point"} and len(df) == 4
+    flat = df[(df["grasp"] == "flat") & (df["reading"] == "text")].iloc[0]
+    # simply supported square: Q max = 0.338 q a (T&WK Table 8; independent of ν), q a = 0.4 N/mm
+    assert flat["edges"] == "SSSS" and not flat["singular"]
+    assert flat["Q_max_coef"] == pytest.approx(0.338, rel=5e-3)
+    assert flat["qa_N_per_mm"] == pytest.approx(0.4)
+    assert flat["Q_max_N_per_mm"] == pytest.approx(0.338 * 0.4, rel=5e-3)
+    assert flat["tau_far_kPa"] == pytest.approx(1.5 * 0.338 * 0.4 / 0.4 * 1e3, rel=5e-3)  # 3Q/(2t)
+    table = df[(df["grasp"] == "flat") & (df["reading"] == "table")].iloc[0]
+    assert table["edges"] == "CCFF" and table["singular"]
+    rank = pd.read_csv(own_designs / "tables" / "table_3_4_ranking.csv")
+    assert list(rank["rank"]) == [1, 2]
+    assert rank["ranking_shear_N_per_mm"].is_monotonic_increasing
+    assert rank.set_index("grasp").loc["flat", "ranked_by"] == "Q_max"
+
+
+def test_own_designs_are_not_scored(own_designs):
+    led = pd.read_csv(own_designs / "ledger" / f"{STEM}.csv", keep_default_na=False)
+    assert list(led["id"]) == ["T3.4.four_point"] and (led["status"] == "other-inputs").all()

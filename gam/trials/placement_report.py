@@ -91,7 +91,8 @@ def _axis_sentence(tests: pd.DataFrame, axis: str, candidate: str) -> str:
     t = tests[tests["axis"] == axis]
     testable = t[t["note"] == ""]
     if testable.empty:
-        return f"- **{axis}**: not testable ({t['note'].iloc[0] if len(t) else 'no other gripper'})."
+        why = t["note"].iloc[0] if len(t) else "not testable: no other gripper"
+        return f"- **{axis}** ({PLACEMENT_AXES[axis][1]}): {why}."
     parts = [f"{r.other} RMS {r.rms_other:.3g} (p = {r.p_permutation:.2g}, Holm {r.p_holm:.2g}"
              f"{', significant' if r.significant else ''})" for r in t.itertuples(index=False)
              if not r.note]

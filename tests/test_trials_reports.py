@@ -1,0 +1,138 @@
+"""The Chapter 4 report functions behind notebooks 04 and 05 (gam.trials.pull_report,
+placement_report, provenance) on hand-made inputs with answers computed by hand."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gam.facts import PLACEMENT_REQUIREMENT, Requirement
+from gam.ledger import load_references
+from gam.trials import placement_report as pr
+from gam.trials import pull_report as pu
+from gam.trials import reconstruct, stats
+from gam.trials.provenance import RECONSTRUCTION_LABEL, data_label, trial_data
+
+
+@pytest.fixture(scope="module")
+def refs(root):
+    return load_references(root / "data")
+
+
+def test_data_label_and_provenance(root, tmp_path):
+    d = root / "data"
+    assert data_label(d / "trials" / "placement.csv", d) == RECONSTRUCTION_LABEL
+    assert data_label(tmp_path / "lab.csv", d) == "your data: lab.csv"
+    shipped = trial_data(None, d, "pull")
+    assert shipped.reconstructed and shipped.ledger_kw == {"status": "not-reproducible",
+                                                           "thesis_inputs": True}
+    assert "reconstruction" in shipped.note and "reconstruction" in shipped.markdown()
+    mine = trial_data(tmp_path / "lab.csv", d, "pull")
+    assert not mine.reconstructed and mine.ledger_kw == {"thesis_inputs": False}
+    assert mine.note == f"computed from {tmp_path / 'lab.csv'}"
+
+
+def test_table_4_1_by_hand(root, refs):
+    grasps = pu.grasp_configs(["four_point", "three_point", "no_such_design"], root / "data" / "grasps")
+    assert list(grasps) == ["three_point", "four_point"]          # display order, missing left out
+    t = pu.table_4_1(grasps, {"three_point": 0.2, "four_point": 0.1}, refs).set_index("gripper")
+    r = t.loc["three_point"]
+    assert r.pct_difference_vs_experiment_pct == pytest.approx(100 * (r.epsilon_N - 0.2) / 0.2)
+    assert r.pct_difference_vs_epsilon_pct == pytest.approx(100 * (r.epsilon_N - 0.2) / r.epsilon_N)
+    # the table's own numbers: 100 (0.1151 − 0.11)/0.11 = 4.636 %, and what 4.63 % implies
+    assert r.thesis_inputs_pct_vs_experiment_pct == pytest.approx(100 * 0.0051 / 0.11)
+    assert r.implied_peak_vs_experiment_N == pytest.approx(0.1151 / 1.0463)
+    assert r.implied_epsilon_vs_epsilon_N == pytest.approx(0.11 / (1 - 0.0463))
+    rows = {x["id"]: x for x in pu.table_4_1_ledger_rows(t.reset_index(), grasps, refs)}
+    assert rows["T4.1.three_point.pct_difference"]["status"] == "rounding"   # 4.636 truncated
+    assert "truncated" in rows["T4.1.three_point.pct_difference"]["note"]
+    assert rows["T4.1.four_point.pct_difference"]["status"] == "differs-explained"
+    assert rows["T4.1.three_point.epsilon"]["status"] == "fitted"
+    md = pu.table_4_1_findings(t.reset_index())
+    assert "4.636 %, truncated" in md and "does not follow" in md
+
+
+def test_pull_ledger_rows_follow_the_data(refs, root, tmp_path):
+    summary = pd.DataFrame({"gripper": ["three_point", "mine"], "peak_force_mean_N": [0.11, 0.3],
+                            "torque_mean_N_mm": [0.275, 0.75]})
+    shipped = pu.pull_ledger_rows(summary, refs, 2.5, trial_data(None, root / "data", "pull"))
+    assert {r["id"] for r in shipped} == {"S4.1.three_point.peak", "T4.1.three_point.peak",
+                                          "S4.1.three_point.torque"}     # no row for 'mine'
+    assert {r["status"] for r in shipped} == {"not-reproducible"}
+    lab = pu.pull_ledger_rows(summary, refs, 2.5, trial_data(tmp_path / "p.csv", root / "data", "pull"))
+    assert {r["status"] for r in lab} == {"other-inputs"}
+
+
+def test_resistance_findings_state_reversals():
+    lp = pd.DataFrame({"gripper": ["a", "a", "b", "b"], "bound": ["L1", "Linf", "L1", "Linf"],
+                       "max_pull_N": [0.2, 0.3, 0.1, 0.4], "measured_peak_N": [0.1, 0.1, 0.2, 0.2]})
+    md = pu.resistance_findings(lp)
+    l1, linf = md.splitlines()[:2]
+    assert "reversal" in l1 and "a more pull than b" in l1
+    assert "reversal" not in linf
+    assert "b (0.200 N) > a (0.100 N)" in md
+
+
+def _target(**kw):
+    base = dict(gripper="g", axis="theta", n=10, min=-3.0, max=3.0, median=0.0, rms=2.0)
+    return pd.DataFrame([{**base, **kw}])
+
+
+def test_guaranteed_failures_by_hand():
+    # both range ends fail (2); n rms² = 40 ≤ k·9 + (10 − k)·1 needs k ≥ 30/8 → 4
+    g = pr.guaranteed_failures(_target(), PLACEMENT_REQUIREMENT)
+    assert g.loc[0, "min_failures_any_consistent_data"] == 4 and g.loc[0, "tolerance"] == 1.0
+    g = pr.guaranteed_failures(_target(axis="x", min=-0.1, max=0.1, rms=0.05),
+                               Requirement(position=0.2e-3))
+    assert g.loc[0, "min_failures_any_consistent_data"] == 0 and g.loc[0, "tolerance"] == 0.2
+
+
+def test_y_paragraphs_find_the_repeated_x_paragraph(refs):
+    y = pr.y_paragraphs(reconstruct.placement_targets(refs), refs).set_index("gripper")
+    assert y["y_paragraph_consistent"].all()
+    assert not y.loc["three_point", "repeated_paragraph_consistent"]     # 0.223 > max |y| 0.19
+    assert y.loc["three_point", "max_abs_y_mm"] == pytest.approx(0.19)
+
+
+COLS = ["gripper", "trial", "x_error_mm", "y_error_mm", "theta_error_deg"]
+
+
+def test_conclusion_on_one_gripper_data_is_not_a_finding(refs, root, tmp_path):
+    df = pd.DataFrame([("lab", i + 1, 0.01 * i, 0.0, 0.2) for i in range(10)], columns=COLS)
+    tests = stats.compare_grippers(df, "four_point", others=["lab"])
+    ps = stats.pass_summary(stats.pass_fail(df))
+    guaranteed = pr.guaranteed_failures(reconstruct.placement_targets(refs), PLACEMENT_REQUIREMENT)
+    data = trial_data(tmp_path / "lab.csv", root / "data", "placement")
+    md = pr.conclusion_markdown(tests, ps, guaranteed, "four_point", data, PLACEMENT_REQUIREMENT)
+    assert md.count("not testable") == 3 and "significantly" not in md
+    assert "lab 10 of 10 placements pass" in md and "your data: lab.csv" in md
+    # the thesis-summary sentence is about the thesis, whatever the data
+    assert "5 of 10 (surface), 6 of 10 (three_point), 2 of 10 (four_point)" in md
+
+
+def test_conclusion_names_the_significant_axes(refs, root):
+    rows = [(g, t + 1, s * (0.1 if t % 2 else -0.1), 0.05, s * (1 if t % 2 else -1))
+            for g, s in (("four_point", 0.5), ("surface", 2.0)) for t in range(10)]
+    df = pd.DataFrame(rows, columns=COLS)
+    tests = stats.compare_grippers(df, "four_point")
+    md = pr.conclusion_markdown(tests, stats.pass_summary(stats.pass_fail(df)),
+                                pr.guaranteed_failures(reconstruct.placement_targets(refs),
+                                                       PLACEMENT_REQUIREMENT),
+                                "four_point", trial_data(None, root / "data", "placement"),
+                                PLACEMENT_REQUIREMENT)
+    x, y, th = (l for l in md.splitlines() if l.startswith("- **"))
+    assert "significantly smaller" in x and "significantly smaller" in th
+    assert "not shown smaller" in y                                     # same y errors: p = 1
+
+
+def test_placement_ledger_rows_other_data_never_scored(refs, root, tmp_path):
+    targets = reconstruct.placement_targets(refs)
+    df = pd.DataFrame([(g, i + 1, 0.1, 0.1, 0.1) for g in ("surface", "three_point", "four_point")
+                       for i in range(10)], columns=COLS)
+    check = reconstruct.placement_check(df, targets)
+    rows = pr.placement_ledger_rows(check, pr.y_paragraphs(targets, refs), refs,
+                                    trial_data(tmp_path / "x.csv", root / "data", "placement"))
+    assert len(rows) == 3 + 36 + 3 and {r["status"] for r in rows} == {"other-inputs"}
