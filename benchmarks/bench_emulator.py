@@ -1,14 +1,25 @@
-"""Benchmark: parse and emulate a pick-and-place program of ~100,000 lines on one core.
+"""Benchmark: the emulator on long pick-and-place programs, on one core.
 
-Target (issue 5): under 5 s. The program picks 11,100 chips (1 mm chips, 0.5 mm gaps, a
-111 x 100 wafer) and places them on a 1.6 mm grid, A.3-style (travel at Z10, descend, dwell,
-rise), so every line is executed, timed and checked, and every pick and place is an event.
-Run: .venv/bin/python benchmarks/bench_emulator.py
+1. A ~100,000-line program parsed and emulated from memory (target < 5 s). It picks 11,100
+   chips (1 mm chips, 0.5 mm gaps, a 111 x 100 wafer) and places them on a 1.6 mm grid,
+   A.3-style (travel at Z10, descend, dwell, rise), so every line is executed, timed and
+   checked, and every pick and place is an event.
+2. A 1,000,000-line program streamed from a file by ``run_program`` without the moves table
+   (targets ≤ 15 s and ≤ 300 MB peak resident memory), run in a child process so that its
+   peak RSS (``resource.getrusage``) is its own; a 100,000-line program of the same kind shows
+   whether time grows linearly with length.
+3. A hostile 1 MB line (a bad character after 140,000 words) tokenised (target well under 1 s).
+
+Run: .venv/bin/python benchmarks/bench_emulator.py [--quick]   (--quick skips part 2)
 """
 
 from __future__ import annotations
 
+import json
+import resource
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -19,27 +30,43 @@ from _machine import describe  # noqa: E402
 
 from gam.emulator import (Workspace, load_profile, parse, pick_and_place_program,  # noqa: E402
                           run_program)
+from gam.emulator.gcode import parse_line  # noqa: E402
 from gam.emulator.runner import emulate  # noqa: E402
+from gam.errors import InputError  # noqa: E402
 from gam.workspace import Chip, Wafer  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+PROFILE = ROOT / "data" / "machines" / "hyrel.toml"
+TARGET_100K_S, TARGET_1M_S, TARGET_1M_MB, TARGET_LINE_S = 5.0, 15.0, 300.0, 1.0
 
 
-def main() -> int:
-    for k, v in describe().items():
-        print(f"{k}: {v}")
-    chip = Chip(size_x=1e-3, size_y=1e-3, thickness=0.5e-3, rim=0.2e-3, gap=0.5e-3)
-    nx, ny = 111, 100
-    wafer = Wafer(chip=chip, nx=nx, ny=ny, origin=(220e-3, 20e-3))
-    picks = wafer.centres()
+def grid_case(nx: int, ny: int, chip: Chip, wafer_origin, place_origin, place_pitch,
+              footprint, substrate):
+    """(program text, workspace): every chip of an nx × ny wafer onto a grid."""
+    wafer = Wafer(chip=chip, nx=nx, ny=ny, origin=wafer_origin)
     col, row = np.meshgrid(np.arange(nx), np.arange(ny))
-    places = np.column_stack([10e-3 + 1.6e-3 * col.ravel(), 10e-3 + 1.6e-3 * row.ravel()])
-    text = pick_and_place_program(picks, places, head=0, home_last=False)
+    places = np.column_stack([place_origin[0] + place_pitch * col.ravel(),
+                              place_origin[1] + place_pitch * row.ravel()])
+    text = pick_and_place_program(wafer.centres(), places, head=0, home_last=False)
+    ws = Workspace(wafer=wafer, substrate_min=substrate[0], substrate_max=substrate[1],
+                   footprint=footprint, gripper="bench")
+    return text, ws
+
+
+def stream_case(n_chips_side: int):
+    """The streamed program: 0.3 mm chips at 0.5 mm pitch onto a 0.55 mm grid."""
+    chip = Chip(size_x=0.3e-3, size_y=0.3e-3, thickness=0.2e-3, rim=0.1e-3, gap=0.2e-3)
+    return grid_case(n_chips_side, n_chips_side, chip, (5e-3, 5e-3), (190e-3, 5e-3), 0.55e-3,
+                     (0.45e-3, 0.45e-3), ((185e-3, 0.0), (0.4, 0.3)))
+
+
+def bench_memory() -> float:
+    chip = Chip(size_x=1e-3, size_y=1e-3, thickness=0.5e-3, rim=0.2e-3, gap=0.5e-3)
+    text, ws = grid_case(111, 100, chip, (220e-3, 20e-3), (10e-3, 10e-3), 1.6e-3,
+                         (1.9e-3, 1.9e-3), ((0.0, 0.0), (200e-3, 200e-3)))
     n_lines = text.count("\n")
-    prof = load_profile(ROOT / "data" / "machines" / "hyrel.toml")
-    ws = Workspace(wafer=wafer, substrate_min=(0.0, 0.0), substrate_max=(200e-3, 200e-3),
-                   footprint=(1.9e-3, 1.9e-3), gripper="bench")
-    print(f"program: {n_lines} lines, {len(picks)} chips")
+    prof = load_profile(PROFILE)
+    print(f"[1] program: {n_lines} lines, {len(ws.wafer.centres())} chips")
     best_parse = best_total = np.inf
     for _ in range(3):
         t0 = time.perf_counter()
@@ -48,18 +75,74 @@ def main() -> int:
         res = emulate(blocks, prof, ws, problems=problems)
         t2 = time.perf_counter()
         best_parse, best_total = min(best_parse, t1 - t0), min(best_total, t2 - t0)
-    assert len(res.places) == len(picks) and not res.errors, res.errors[:3]
-    print(f"parse: {best_parse:.3f} s   parse + emulate: {best_total:.3f} s (best of 3)")
-    print(f"per line: {1e6 * best_total / n_lines:.2f} us; emulated cycle time "
+    assert len(res.places) == len(ws.wafer.centres()) and not res.errors, res.errors[:3]
+    print(f"    parse: {best_parse:.3f} s   parse + emulate: {best_total:.3f} s (best of 3)")
+    print(f"    per line: {1e6 * best_total / n_lines:.2f} us; emulated cycle time "
           f"{res.cycle_time_s / 3600:.2f} h, {res.time_per_chip_s:.3f} s per chip")
     t0 = time.perf_counter()
-    run_program(ROOT / "data" / "gcode" / "appendix_a3.gcode")
-    print(f"Appendix A.3 end to end (profile + workspace load, parse, emulate): "
+    run_program(ROOT / "data" / "gcode" / "appendix_a3.gcode", PROFILE)
+    print(f"    Appendix A.3 end to end (profile + workspace load, parse, emulate): "
           f"{1e3 * (time.perf_counter() - t0):.1f} ms")
-    target = 5.0
-    print(f"target < {target} s: {'met' if best_total < target else 'MISSED'}")
-    return 0 if best_total < target else 1
+    return best_total
+
+
+def child(path: str, side: int) -> None:
+    """Run in a child process: stream ``path``, print time, peak RSS and the summary."""
+    _, ws = stream_case(side)        # the workspace only; the text is in the file
+    prof = load_profile(PROFILE).with_(capture_range=0.1e-3)
+    t0 = time.perf_counter()
+    res = run_program(Path(path), prof, ws, record_moves=False)
+    dt = time.perf_counter() - t0
+    rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(json.dumps({"seconds": dt, "peak_rss_mb": rss_mb, "lines": res.n_lines,
+                      "places": len(res.places), "errors": len(res.errors)}))
+
+
+def bench_stream(side: int, tmp: Path) -> dict:
+    text, _ = stream_case(side)
+    path = tmp / f"stream_{side}.gcode"
+    path.write_text(text)
+    del text
+    out = subprocess.run([sys.executable, __file__, "--child", str(path), str(side)],
+                         capture_output=True, text=True, check=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def bench_hostile_line() -> float:
+    line = "G0 " + "X123456 Y123456 " * 70000 + "!"
+    t0 = time.perf_counter()
+    try:
+        parse_line(line)
+    except InputError:
+        pass
+    dt = time.perf_counter() - t0
+    print(f"[3] hostile line of {len(line) / 1e6:.2f} MB: {dt:.3f} s (target < {TARGET_LINE_S} s)")
+    return dt
+
+
+def main(argv) -> int:
+    if argv[:1] == ["--child"]:
+        child(argv[1], int(argv[2]))
+        return 0
+    for k, v in describe().items():
+        print(f"{k}: {v}")
+    ok = bench_memory() < TARGET_100K_S
+    if "--quick" not in argv:
+        with tempfile.TemporaryDirectory() as d:
+            small, big = bench_stream(112, Path(d)), bench_stream(354, Path(d))
+        for r in (small, big):
+            print(f"[2] streamed {r['lines']:,} lines ({r['places']:,} chips, {r['errors']} "
+                  f"errors): {r['seconds']:.2f} s, peak RSS {r['peak_rss_mb']:.0f} MB, "
+                  f"{1e6 * r['seconds'] / r['lines']:.2f} us per line")
+        ratio = (big["seconds"] / big["lines"]) / (small["seconds"] / small["lines"])
+        print(f"    per-line time, 10x longer program: x{ratio:.2f} (1.0 = linear)")
+        ok &= big["seconds"] <= TARGET_1M_S and big["peak_rss_mb"] <= TARGET_1M_MB
+        ok &= big["errors"] == 0
+    ok &= bench_hostile_line() < TARGET_LINE_S
+    print(f"targets (< {TARGET_100K_S} s; ≤ {TARGET_1M_S} s and ≤ {TARGET_1M_MB} MB for 10^6 "
+          f"lines; < {TARGET_LINE_S} s for the hostile line): {'met' if ok else 'MISSED'}")
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))

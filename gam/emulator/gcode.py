@@ -66,7 +66,7 @@ _TINY = sys.float_info.min
 _INF = float("inf")
 _CACHE: dict = {}
 _NAMES: dict = {}
-_CACHE_SIZE = 1 << 16
+_CACHE_SIZE = 1 << 12      # distinct repeated lines of a program are few
 
 
 class Block(NamedTuple):

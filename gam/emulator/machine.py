@@ -28,7 +28,6 @@ from .. import config
 from ..errors import InputError
 from ..facts import MM
 from ..grippers import check_gripper_name, resolve_grasp_path
-from ..gws.config import load_grasp
 from ..workspace import Chip, Wafer
 
 AXES = ("X", "Y", "Z")
@@ -414,6 +413,8 @@ def _footprint(g: config.Table, name: str, grasp_dir) -> tuple[tuple, str]:
     file exists, else the profile's ``footprint_mm``."""
     gpath = resolve_grasp_path(name, grasp_dir)
     if gpath.is_file():
+        # deferred: gam.gws brings SciPy (qhull), which the emulator needs for nothing else
+        from ..gws.config import load_grasp
         cfg = load_grasp(gpath)
         return (float(cfg.outer_width), float(cfg.outer_height)), str(gpath)
     fp = g.vec("footprint_mm", length=2, lo=0, lo_open=True)
