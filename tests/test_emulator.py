@@ -321,3 +321,75 @@ def test_calibrate_recovers_release_scatter():
     c = outcome.calibrate(m, df)
     assert c["release_velocity_mm_s"] == pytest.approx(12.0, rel=0.02)
     assert c["release_rate_deg_s"] == pytest.approx(120.0, rel=0.02)
+
+
+# ----------------------------------------------------------------------------- streaming API
+def test_streaming_api_matches_batch():
+    from gam.emulator import Emulator, emulate, parse
+    prof, ws = load_profile(PROFILE), load_workspace(PROFILE)
+    text = A3.read_text()
+    emu = Emulator(prof, ws, file="a3")
+    assert emu.position.tolist() == list(prof.home) and emu.time_s == 0.0 and not emu.done
+    for i, line in enumerate(text.split("\n"), start=1):
+        emu.feed_line(line, i)
+    streamed = emu.finish()
+    assert emu.finish() is streamed                       # idempotent
+    blocks, problems = parse(text, errors="collect")
+    batch = emulate(blocks, prof, ws, problems=problems)
+    from_file = run_program(A3, PROFILE)
+    for r in (batch, from_file):
+        assert r.summary() == streamed.summary()
+        assert r.events == streamed.events
+        np.testing.assert_array_equal(r.moves, streamed.moves)
+    assert streamed.cycle_time_s == emu.time_s
+
+
+def test_feed_blocks_position_and_done():
+    from gam.emulator import Emulator, parse_line
+    emu = Emulator(load_profile(PROFILE), load_workspace(PROFILE))
+    for i, text in enumerate(["G28", "T0", "M660 H0 Z0", "G0 X10 Y20 Z5", "M2", "G0 X50"], 1):
+        emu.feed(parse_line(text, i))
+    assert emu.done and emu.position == pytest.approx([0.010, 0.020, 0.005])
+    emu.feed_line("G0 X1 5", 7)                 # after M2 lines are still parsed
+    res = emu.finish()
+    assert [(f.line, f.code) for f in res.findings] == [(7, "malformed")]
+    assert res.n_lines == 5
+
+
+def test_record_moves_false_keeps_the_summary():
+    full = run_program(A3, PROFILE)
+    lean = run_program(A3, PROFILE, record_moves=False)
+    assert lean.moves.shape == (0, 16) and lean.summary() == full.summary()
+    m = full.moves_frame()
+    for kind, (n, seconds) in lean.segments.items():
+        assert n == (m["kind"] == kind).sum()
+        assert seconds == pytest.approx(m.loc[m["kind"] == kind, "duration_s"].sum())
+
+
+def test_motion_helpers_against_the_textbook():
+    from gam.emulator.machine import axes_time, path_motion, ramp
+    for d, v, a in [(1e-3, 0.15, 1.5), (0.1, 0.15, 1.5), (0.015, 0.15, 1.5)]:
+        ta, T = ramp(d, v, a)
+        assert T == pytest.approx(textbook(d, v, a), rel=1e-12)
+        assert ta == pytest.approx(min(v / a, math.sqrt(d / a)), rel=1e-12)
+    v, a = (0.15, 0.15, 0.015), (1.5, 1.5, 0.2)
+    assert axes_time((0.1, 0.0, 5e-3), v, a) == pytest.approx(
+        max(textbook(0.1, 0.15, 1.5), textbook(5e-3, 0.015, 0.2)), rel=1e-12)
+    T, vv, aa = path_motion((0.03, 0.04, 0.0), math.inf, v, a)
+    assert T == pytest.approx(textbook(0.05, 0.15 / 0.8, 1.5 / 0.8), rel=1e-12)
+    assert vv[1] == pytest.approx(0.15) and aa[1] == pytest.approx(1.5)
+    assert path_motion((0.0, 0.0, 0.0), 1.0, v, a)[0] == 0.0
+
+
+def test_huge_wafer_is_looked_up_arithmetically():
+    ws = load_workspace(PROFILE, wafer_counts=(100_000, 100_000))
+    res = run_program(A3, PROFILE, ws)
+    assert [e.chip for e in res.picks] == ["r0c0"]
+    far = run(wafer_head() + "G0 X255.5 Y255.5\nG0 Z0.5\nG4 P500\n", workspace=ws)
+    assert [e.chip for e in far.picks] == ["r1c1"]
+
+
+def test_mode_switch_after_dwell_events_is_a_warning():
+    res = run(wafer_head() + "G0 Z0.5\nG4 P500\nG0 Z10\nM7\n")
+    assert ("mode-switch", 8) in [(f.code, f.line) for f in res.warnings]
+    assert res.mode == "vacuum" and len(res.picks) == 1
