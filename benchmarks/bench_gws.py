@@ -1,4 +1,4 @@
-"""Grasp-evaluation throughput (issue 2 §6).
+"""Grasp-evaluation throughput.
 
 1,000 random four-contact grasps (seeded) on the 0.5 mm green rim of the 5×5 mm chip, tilt
 uniform in [−90°, −30°], μ = 0.3, 8 rays, F = −0.75 N, suction column, L1, torques about the
