@@ -23,7 +23,7 @@ DATA_DOCS := data/README.md data/grasps/README.md data/machines/README.md
 # table depends on all of data/, so a new notebook is always correct, if rerun too often.
 DATA_01_workspace_wrench_matrix := data/grasps data/thesis_values
 DATA_02_grasp_wrench_space      := data/grasps data/thesis_values
-DATA_03_plate_shear             := data/thesis_values
+DATA_03_plate_shear             := data/grasps data/thesis_values
 DATA_04_pull_tests              := data/trials/pull.csv data/grasps data/thesis_values
 DATA_05_placement               := data/trials/placement.csv data/thesis_values
 DATA_06_machine_emulator        := data/gcode data/machines data/grasps data/trials/placement.csv data/thesis_values
