@@ -1,0 +1,200 @@
+"""Design-space results for notebook 07: the thesis designs on the front, fronts of variants,
+and the sentences that state them (every number computed here, none typed in)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..facts import MM, THESIS_GRIPPERS
+from ..gws.config import load_grasp
+from .candidates import Candidates
+from .objectives import evaluate_batch, objectives_matrix, placement_base
+from .pareto import pareto_mask
+from .search import dask_client, surrogate_for, sweep
+from .space import DesignSpace
+
+
+def variant(space: DesignSpace, **changes) -> DesignSpace:
+    """A copy of ``space`` with fields changed (e.g. ``mu=(0.5, 0.5)``, ``count=(4, 4)``)."""
+    return dataclasses.replace(space, **changes)
+
+
+def run_sweep(space: DesignSpace, n: int, out, seed: int = 0, workers: int = 0,
+              scheduler: str | None = None) -> pd.DataFrame:
+    """Sweep ``n`` candidates (in this process for ``workers = 0`` and no scheduler, else on
+    Dask) into Parquet ``out``; returns the rows."""
+    if workers or scheduler:
+        with dask_client(workers or None, scheduler) as client:
+            sweep(space, n, out, seed=seed, client=client)
+    else:
+        sweep(space, n, out, seed=seed, client=None)
+    return pd.read_parquet(out)
+
+
+def front(space: DesignSpace, rows: pd.DataFrame) -> pd.DataFrame:
+    """The feasible non-dominated rows (all objectives of the space), sorted by shear."""
+    feas = rows[rows["feasible"]]
+    cols = {c: feas[c].to_numpy() for c in feas.columns}
+    keep = pareto_mask(objectives_matrix(space, cols)) if len(feas) else np.zeros(0, bool)
+    out = feas[keep]
+    return out.sort_values("shear_coef" if space.shear else out.columns[0]).reset_index(drop=True)
+
+
+def front_2d(rows: pd.DataFrame, eps: str, shear: str = "shear_coef") -> pd.DataFrame:
+    """Feasible rows not dominated in (max ε, min shear) only, sorted by shear."""
+    feas = rows[rows["feasible"]]
+    keep = pareto_mask(np.c_[-feas[eps].to_numpy(), feas[shear].to_numpy()])
+    return feas[keep].sort_values(shear).reset_index(drop=True)
+
+
+def nearest_sites(space: DesignSpace, positions) -> tuple[np.ndarray, float]:
+    """Site indices nearest to contact positions (k, 3) m, and the largest distance (m)."""
+    s = space.sites()
+    d = np.hypot(s[None, :, 0] - positions[:, None, 0], s[None, :, 1] - positions[:, None, 1])
+    idx = d.argmin(axis=1)
+    return idx, float(d.min(axis=1).max())
+
+
+def thesis_designs(space: DesignSpace, grasp_dir, surrogate=None) -> pd.DataFrame:
+    """The thesis grippers (data/grasps) evaluated with the space's objectives: their own
+    contacts (on the nearest sites), tilt, μ and stopper clearance."""
+    rows = []
+    for name in THESIS_GRIPPERS:
+        cfg = load_grasp(Path(grasp_dir) / f"{name}.toml")
+        idx, off = nearest_sites(space, cfg.positions)
+        order = np.argsort(idx)
+        k = len(idx)
+        sites = np.full((1, max(space.k_max, k)), -1, dtype=np.int64)
+        sites[0, :k] = idx[order]
+        pos = np.full((1, sites.shape[1], 3), np.nan)
+        pos[0, :k, :2] = space.sites()[idx[order]]
+        pos[0, :k, 2] = space.height
+        cand = Candidates(k=np.array([k]), sites=sites, positions=pos, tilt=np.array([cfg.tilt]),
+                          mu=np.array([cfg.mu]), clearance=np.array([cfg.stopper_clearance]),
+                          index=np.array([-1]))
+        sp = variant(space, count=(space.count[0], max(space.k_max, k)))
+        cols = evaluate_batch(sp, cand, surrogate if space.shear else None, placement_base(space))
+        row = {c: v[0] for c, v in cols.items() if not c.startswith("site")}
+        row.update(design=name, status=cfg.status, site_offset_mm=off / MM)
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _dominating(front: pd.DataFrame, row, eps: str) -> pd.DataFrame:
+    better = (front[eps] >= row[eps]) & (front["shear_coef"] <= row["shear_coef"])
+    strict = (front[eps] > row[eps]) | (front["shear_coef"] < row["shear_coef"])
+    return front[better & strict]
+
+
+def standing(front: pd.DataFrame, thesis: pd.DataFrame, eps: str) -> pd.DataFrame:
+    """Per thesis design: how many front designs dominate it in (ε, shear), the largest ε on
+    the front at no more shear, and the least shear on the front at no less ε."""
+    out = []
+    for _, r in thesis.iterrows():
+        dom = _dominating(front, r, eps)
+        at_shear = front[front["shear_coef"] <= r["shear_coef"]][eps]
+        at_eps = front[front[eps] >= r[eps]]["shear_coef"]
+        out.append({"design": r["design"], eps: r[eps], "shear_coef": r["shear_coef"],
+                    "feasible": bool(r["feasible"]), "dominated_by": len(dom),
+                    "best_eps_at_same_shear": at_shear.max() if len(at_shear) else math.nan,
+                    "least_shear_at_same_eps": at_eps.min() if len(at_eps) else math.nan})
+    return pd.DataFrame(out)
+
+
+def _fmt(x, nd=3):
+    return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{nd}f}"
+
+
+def standing_markdown(st: pd.DataFrame, eps: str, n: int, front_size: int) -> str:
+    """Sentences stating where the thesis designs stand against the front."""
+    label = eps[4:-2]
+    lines = [f"Of {n} sampled designs, {front_size} are on the feasible front of ε_{label} "
+             f"against the shear coefficient Q/(q a)."]
+    for _, r in st.iterrows():
+        s = (f"- **{r['design']}** (ε_{label} = {_fmt(r[eps])} N, Q/(q a) = "
+             f"{_fmt(r['shear_coef'])}, {'feasible' if r['feasible'] else 'infeasible'}): "
+             f"dominated by {r['dominated_by']} front designs; the front reaches ε_{label} = "
+             f"{_fmt(r['best_eps_at_same_shear'])} N at no more shear, and Q/(q a) = "
+             f"{_fmt(r['least_shear_at_same_eps'])} at no less ε.")
+        lines.append(s)
+    return "\n".join(lines)
+
+
+def fronts_markdown(fronts: dict, eps: str) -> str:
+    """One sentence per variant front: its size and its extremes."""
+    label = eps[4:-2]
+    out = []
+    for name, f in fronts.items():
+        if len(f):
+            out.append(f"- {name}: {len(f)} front designs, ε_{label} up to {_fmt(f[eps].max())} N, "
+                       f"Q/(q a) from {_fmt(f['shear_coef'].min())}.")
+        else:
+            out.append(f"- {name}: no feasible design in the sample.")
+    return "\n".join(out)
+
+
+def best_rows(front: pd.DataFrame, eps: str, count: int = 3) -> pd.DataFrame:
+    """``count`` front designs spread along it: largest ε, least shear, and the knee (the
+    design nearest the ideal point after scaling both objectives to [0, 1])."""
+    if not len(front):
+        return front
+    e, s = front[eps].to_numpy(), front["shear_coef"].to_numpy()
+    en = (e - e.min()) / (np.ptp(e) or 1.0)
+    sn = (s - s.min()) / (np.ptp(s) or 1.0)
+    picks = {}
+    for name, i in (("largest ε", int(e.argmax())), ("least shear", int(s.argmin())),
+                    ("knee", int(np.hypot(1 - en, sn).argmin()))):
+        picks.setdefault(i, name)
+    idx = list(picks)[:count]
+    return front.iloc[idx].assign(pick=[picks[i] for i in idx])
+
+
+def best_configs(space: DesignSpace, best: pd.DataFrame) -> dict:
+    """{name: GraspConfig} of chosen rows (names ``design_<pick>``)."""
+    from .candidates import from_row, grasp_config
+
+    out = {}
+    for _, r in best.iterrows():
+        c = from_row(r)
+        name = "design_" + r["pick"].replace(" ", "_").replace("ε", "epsilon")
+        out[name] = grasp_config(space, c["sites"], c["tilt"], c["mu"], c["clearance"], name=name,
+                                 source=f"gam design sweep of {space.name}, row {int(r['index'])}")
+    return out
+
+
+def write_and_recheck(space: DesignSpace, best: pd.DataFrame, out_dir) -> pd.DataFrame:
+    """Write the chosen designs as grasp files and re-evaluate them with gam.gws (the code
+    behind ``gam gws``): one row per design and subspace, sweep ε beside re-evaluated ε."""
+    from ..gws import evaluate
+    from .candidates import write_grasp
+
+    rows = []
+    for (name, cfg), (_, r) in zip(best_configs(space, best).items(), best.iterrows()):
+        path = write_grasp(cfg, Path(out_dir) / f"{name}.toml")
+        ev = evaluate(load_grasp(path), subspaces=space.epsilon)["epsilon"]
+        for key in space.epsilon:
+            rows.append({"design": name, "file": path.name, "subspace": key,
+                         "sweep_epsilon_N": float(r[f"eps_{key}_N"]),
+                         "gam_gws_epsilon_N": float(ev[key])})
+    return pd.DataFrame(rows)
+
+
+def recheck_markdown(df: pd.DataFrame) -> str:
+    """One sentence: how far the re-evaluated ε of the written designs is from the sweep's."""
+    d = (df["gam_gws_epsilon_N"] - df["sweep_epsilon_N"]).abs().max() if len(df) else math.nan
+    return (f"The {df['design'].nunique()} chosen designs were written as grasp files and "
+            f"re-evaluated by `gam gws`'s code: the largest difference to the sweep's ε over "
+            f"{len(df)} values is {d:.3g} N.")
+
+
+def fronts_table(fronts: dict, eps: str) -> pd.DataFrame:
+    """Long table of variant fronts: variant, ε, shear, contacts, tilt."""
+    cols = ["index", "k", "tilt_deg", "mu", "clearance_mm", eps, "shear_coef"]
+    parts = [f[cols].assign(variant=name) for name, f in fronts.items() if len(f)]
+    return pd.concat(parts, ignore_index=True)[["variant"] + cols] if parts else pd.DataFrame(
+        columns=["variant"] + cols)
