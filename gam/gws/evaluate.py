@@ -27,22 +27,62 @@ from .wrenches import WRENCH_MODELS
 
 
 def normals(cfg: GraspConfig) -> np.ndarray:
-    """(k, 3) contact normals by the listing's tilt rule, leaning towards the contacts' centroid."""
+    """Contact normals of a configuration by the listing's tilt rule (§2.3.3, Listing A.1).
+
+    Parameters
+    ----------
+    cfg : GraspConfig
+        The grasp; its normals lean towards the contacts' centroid by ``cfg.tilt``.
+
+    Returns
+    -------
+    numpy.ndarray
+        (k, 3) unit normals.
+    """
     return tilted_normals(cfg.positions, None, cfg.tilt)
 
 
 def forces(cfg: GraspConfig) -> np.ndarray:
-    """(k, m, 3) contact force rays, N (signed force −force_bound, as the listing)."""
+    """Contact force rays of a configuration (gam.gws.contacts.force_rays).
+
+    Parameters
+    ----------
+    cfg : GraspConfig
+        The grasp: contact model, μ, rays and the signed force −force_bound (as the listing).
+
+    Returns
+    -------
+    numpy.ndarray
+        (k, m, 3) force rays, N; m = ``cfg.n_rays`` with friction, 1 without.
+    """
     return force_rays(normals(cfg), cfg.contact_model, cfg.mu, cfg.n_rays, cfg.F_norm)
 
 
 def config_wrench_set(cfg: GraspConfig, model: str | None = None, reference: str | None = None,
                n_rays: int | None = None) -> np.ndarray:
-    """(6, M) wrench set of the grasp (eq. 2.7–2.11; rows Fx, Fy, Fz, Tx, Ty, Tz in N, torques
-    divided by the torque scale R).
+    """The wrench set of a configuration (eq. 2.7–2.11).
 
-    ``model`` overrides ``cfg.wrench_model``, ``reference`` overrides ``cfg.torque_reference``
-    ("com" | "centroid"), ``n_rays`` overrides ``cfg.n_rays``.
+    Parameters
+    ----------
+    cfg : GraspConfig
+        The grasp.
+    model : {"L1", "Linf"}, optional
+        Overrides ``cfg.wrench_model``.
+    reference : {"com", "centroid"}, optional
+        Overrides ``cfg.torque_reference``.
+    n_rays : int, optional
+        Overrides ``cfg.n_rays``.
+
+    Returns
+    -------
+    numpy.ndarray
+        (6, M) wrenches, rows Fx, Fy, Fz, Tx, Ty, Tz in N (torques divided by the torque
+        scale R, m).
+
+    Raises
+    ------
+    InputError
+        Unknown wrench model.
     """
     if n_rays is not None:
         cfg = replace(cfg, n_rays=int(n_rays))
@@ -61,13 +101,22 @@ def evaluate(cfg: GraspConfig, model: str | None = None, reference: str | None =
              n_rays: int | None = None, subspaces=SUBSPACES) -> dict:
     """Corrected ε of the grasp, per subspace (§2.3.4, signed, no jitter).
 
+    Parameters
+    ----------
+    cfg : GraspConfig
+        The grasp.
+    model, reference, n_rays : optional
+        As for :func:`config_wrench_set`.
+    subspaces : sequence of str
+        Subspace names (axes in the order Fx, Fy, Fz, Tx, Ty, Tz) or ``"all"`` for 6-D.
+
     Returns
     -------
-    dict with ``epsilon`` {subspace: ε in N}, ``failure_direction`` {subspace: unit vector in
-    that subspace's axes, in the order the key names them}, ``volume`` {subspace: hull volume}.
-    Keys name axes in the order Fx, Fy, Fz, Tx, Ty, Tz; ``"all"`` is 6-D. Where qhull cannot
-    build the hull (a QhullError on a near-degenerate 6-D set) ε and volume are NaN and the
-    direction None — never a jittered value.
+    dict
+        With ``epsilon`` {subspace: ε in N}, ``failure_direction`` {subspace: unit vector in
+        that subspace's axes, in the order the key names them}, ``volume`` {subspace: hull
+        volume}. Where qhull cannot build the hull (a QhullError on a near-degenerate 6-D set)
+        ε and volume are NaN and the direction None — never a jittered value.
     """
     W = config_wrench_set(cfg, model=model, reference=reference, n_rays=n_rays)
     eps, fdir, vol = {}, {}, {}
@@ -88,16 +137,45 @@ def evaluate(cfg: GraspConfig, model: str | None = None, reference: str | None =
 
 def listing_values(cfg: GraspConfig, model: str | None = None, n_rays: int | None = None,
                    seed: int = 0) -> dict:
-    """The listing's three printed values for this grasp (gam.gws.listing.listing_a1: torques about
-    the contacts' centroid, |distance| per facet, suction always on), under its own labels."""
+    """The listing's three printed values for this grasp, under its own labels.
+
+    Parameters
+    ----------
+    cfg : GraspConfig
+        The grasp (positions, tilt, μ, force, rays, wrench model).
+    model : {"L1", "Linf"}, optional
+        Overrides ``cfg.wrench_model``.
+    n_rays : int, optional
+        Overrides ``cfg.n_rays``.
+    seed : int
+        Seed of the listing's jitter on flat sets (gam.gws.listing.listing_a1).
+
+    Returns
+    -------
+    dict
+        ``{"FxFyFz", "TxTyTz", "FzTxTy"}`` → ε, N (torques about the contacts' centroid,
+        |distance| per facet, suction always on); the last holds rows Ty, Tz, Fz.
+    """
     vals = listing_a1(cfg.positions, cfg.tilt, cfg.mu, cfg.F_norm,
                       int(n_rays or cfg.n_rays), norm=model or cfg.wrench_model, seed=seed)
     return {k: float(vals[k]) for k in LISTING_KEYS}
 
 
 def listing_wrench_set(cfg: GraspConfig, model: str | None = None, n_rays: int | None = None):
-    """The listing's ``Wset`` (6, M) for this grasp: torques about the contacts' centroid,
-    R = mean distance from it, suction column always on (gam.gws.listing.listing_a1_wrench_set)."""
+    """The listing's ``Wset`` for this grasp (gam.gws.listing.listing_a1_wrench_set): the one
+    place that builds it from a configuration.
+
+    Parameters
+    ----------
+    cfg, model, n_rays
+        As for :func:`listing_values`.
+
+    Returns
+    -------
+    numpy.ndarray
+        (6, M) wrenches, N: torques about the contacts' centroid divided by R (the mean
+        contact distance from it), suction column always on.
+    """
     return listing_a1_wrench_set(cfg.positions, cfg.tilt, cfg.mu, cfg.F_norm,
                                  int(n_rays or cfg.n_rays), norm=model or cfg.wrench_model)
 
