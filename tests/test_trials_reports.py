@@ -136,3 +136,13 @@ def test_placement_ledger_rows_other_data_never_scored(refs, root, tmp_path):
     rows = pr.placement_ledger_rows(check, pr.y_paragraphs(targets, refs), refs,
                                     trial_data(tmp_path / "x.csv", root / "data", "placement"))
     assert len(rows) == 3 + 36 + 3 and {r["status"] for r in rows} == {"other-inputs"}
+
+
+def test_no_grasp_file_gives_empty_tables_not_an_error(refs, root):
+    grasps = pu.grasp_configs(["lab_gripper"], root / "data" / "grasps")
+    assert grasps == {}
+    t = pu.table_4_1(grasps, {"lab_gripper": 0.2}, refs)
+    assert t.empty and pu.table_4_1_ledger_rows(t, grasps, refs) == []
+    lp, direc = pu.resistance_tables(grasps, {"lab_gripper": 0.2}, 2.5e-3)
+    assert lp.empty and "max_pull_N" in lp.columns and direc.empty
+    assert "no resistance" in pu.resistance_findings(lp)

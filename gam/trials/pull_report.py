@@ -169,6 +169,13 @@ def table_4_1_findings(t41: pd.DataFrame) -> str:
     return "\n".join(lines) or "No gripper of the data has Table 4.1 values in the thesis."
 
 
+_LP_COLUMNS = ["gripper", "bound", "max_pull_N", "torque_at_max_N_mm", "suction_N",
+               "force_bound_N", "measured_peak_N", "listing_epsilon_N"]
+_HULL_COLUMNS = ["gripper", "listing_epsilon_N", "hull_extent_along_test_N",
+                 "pull_to_hull_boundary_N", "angle_test_vs_epsilon_facet_deg",
+                 "test_direction_TyTzFz", "epsilon_facet_normal_TyTzFz", "measured_peak_N"]
+
+
 def resistance_tables(grasps: dict, peaks, lever: float) -> tuple[pd.DataFrame, pd.DataFrame]:
     """The test's own load against each grasp: the LP's largest balanced pull (L1 and L∞
     bounds) and the test direction in the listing's hull (:mod:`gam.gws.resistance`).
@@ -182,14 +189,14 @@ def resistance_tables(grasps: dict, peaks, lever: float) -> tuple[pd.DataFrame, 
     lever : float
         The pull's lever about the centre of mass, m.
     """
-    lp = pd.DataFrame([{
+    lp = pd.DataFrame(columns=_LP_COLUMNS, data=[{
         "gripper": g, "bound": b, "max_pull_N": r.force, "torque_at_max_N_mm": r.torque / MM,
         "suction_N": r.suction, "force_bound_N": grasps[g].force_bound,
         "measured_peak_N": peaks.get(g, math.nan),
         "listing_epsilon_N": resistance.listing_epsilons(grasps[g])["listing_FzTxTy"],
     } for g in grasps for b in ("L1", "Linf")
         for r in [resistance.max_pull_force(grasps[g], lever=lever, bound=b)]])
-    direc = pd.DataFrame([{
+    direc = pd.DataFrame(columns=_HULL_COLUMNS, data=[{
         "gripper": g, "listing_epsilon_N": d["epsilon"], "hull_extent_along_test_N": d["extent"],
         "pull_to_hull_boundary_N": d["force"], "angle_test_vs_epsilon_facet_deg": d["angle_deg"],
         "test_direction_TyTzFz": " ".join(f"{v:.4f}" for v in d["direction"]),
@@ -206,6 +213,8 @@ def _ranking(values: dict) -> list[str]:
 def resistance_findings(lp: pd.DataFrame) -> str:
     """Markdown: the grippers ranked by the LP's pull under each bound and by the measured peak,
     with every pair whose order the LP reverses."""
+    if lp.empty:
+        return "No gripper of the data has a grasp file: no resistance to compute."
     measured = lp.drop_duplicates("gripper").set_index("gripper")["measured_peak_N"].dropna()
     lines = []
     for bound, s in lp.groupby("bound", sort=False):
