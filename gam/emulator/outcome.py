@@ -43,7 +43,7 @@ from ..grippers import check_gripper_name, order_grippers, resolve_grasp_path
 from ..gws.config import load_grasp
 from ..io import write_csv
 from ..trials.schemas import PLACEMENT_SPEC
-from ..trials.stats import gripper_seed_index, rms
+from ..trials.stats import PLACEMENT_AXES, gripper_seed_index, rms
 
 #: Columns of placement CSV, in order (the Chapter 4 schema's).
 PLACEMENT_COLUMNS = list(PLACEMENT_SPEC)
@@ -305,3 +305,91 @@ def calibrated(models: dict, measured: pd.DataFrame) -> dict:
             out[g] = m.with_(release_velocity=c["release_velocity_mm_s"] * MM,
                              release_rate=math.radians(c["release_rate_deg_s"]))
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# notebook 06: the model in words, and against trial data
+
+def _g(v: float, digits: int = 3) -> str:
+    return f"{v:.{digits}g}"
+
+
+def model_markdown(models: dict) -> str:
+    """The models' parameters in words, one bullet per gripper (from :func:`parameter_table`)."""
+    out = []
+    for r in parameter_table(models).itertuples():
+        rot = (f"θ_p = {_g(r.theta_play_deg)}°" if models[r.gripper].rotation_pocket
+               else "no pocket bounds its rotation")
+        out.append(f"- **{r.gripper}**: play p = {_g(r.play_mm * 1e3)} µm per side (from "
+                   f"`{r.play_source}`), {rot}; fall from {_g(r.release_height_mm)} mm takes "
+                   f"t_f = {_g(r.fall_time_ms)} ms, so σ_d = {_g(r.sigma_drop_mm * 1e3)} µm and "
+                   f"σ_θ = {_g(r.sigma_theta_deg)}°; predicted RMS x {_g(r.rms_x_mm)} mm, "
+                   f"y {_g(r.rms_y_mm)} mm, θ {_g(r.rms_theta_deg)}°.")
+    return "\n".join(out)
+
+
+def compare_with_trials(models: dict, emulated: pd.DataFrame, trials: pd.DataFrame,
+                        label: str) -> pd.DataFrame:
+    """RMS per (gripper, axis): emulated campaign, closed form, and the trial data (labelled
+    ``label``, e.g. "reconstruction, not measured"); grippers without trial rows get NaN."""
+    em = placement_rms(emulated).rename(columns={"rms": "rms_emulated"})
+    tr = placement_rms(trials).rename(columns={"rms": "rms_trials", "n": "n_trials"})
+    out = em.merge(tr[["gripper", "axis", "rms_trials", "n_trials"]], on=["gripper", "axis"],
+                   how="left")
+    out["rms_predicted"] = [predicted_rms(models[g])[a] for g, a in zip(out["gripper"], out["axis"])]
+    out["trials_over_predicted"] = out["rms_trials"] / out["rms_predicted"]
+    out["data"] = label
+    return out
+
+
+def placement_rms(df: pd.DataFrame) -> pd.DataFrame:
+    """RMS per (gripper, axis) of placement rows: gripper, axis, unit, n, rms."""
+    rows = [{"gripper": g, "axis": a, "unit": unit, "n": len(s), "rms": rms(s[col])}
+            for g in order_grippers(df["gripper"].unique())
+            for s in [df[df["gripper"] == g]]
+            for a, (col, unit) in PLACEMENT_AXES.items()]
+    return pd.DataFrame(rows, columns=["gripper", "axis", "unit", "n", "rms"])
+
+
+def comparison_markdown(compare: pd.DataFrame, label: str) -> str:
+    """What the comparison of prediction and trial data shows, in words."""
+    out = []
+    pred = compare.pivot(index="gripper", columns="axis", values="rms_predicted")
+    same = [order_grippers(g.index) for _, g in pred.round(12).groupby(list(pred.columns))
+            if len(g) > 1]
+    for group in same:
+        out.append(f"- The model predicts the same RMS for {', '.join(group)}: same play and "
+                   "release terms, so it cannot tell these designs apart.")
+    have = compare.dropna(subset=["rms_trials"])
+    if have.empty:
+        return "\n".join(out + [f"- The trial data ({label}) have none of the model's grippers."])
+    for g, s in have.groupby("gripper", sort=False):
+        r = s["trials_over_predicted"]
+        out.append(f"- {g}: the trial data's RMS is {_g(r.min())}–{_g(r.max())} × the "
+                   f"prediction over {', '.join(s['axis'])} ({label}).")
+    low = have[have["trials_over_predicted"] < 1]
+    if len(low):
+        out.append("- Below the prediction: " + ", ".join(
+            f"{r.gripper} {r.axis} ({_g(r.rms_trials)} vs {_g(r.rms_predicted)} {r.unit})"
+            for r in low.itertuples()) + ": the model's play overstates these errors.")
+    return "\n".join(out)
+
+
+def monte_carlo_check(models: dict, campaign_df: pd.DataFrame) -> pd.DataFrame:
+    """Monte-Carlo RMS of a (large) campaign against the closed form, per (gripper, axis)."""
+    out = placement_rms(campaign_df).rename(columns={"rms": "rms_monte_carlo"})
+    out["rms_closed_form"] = [predicted_rms(models[g])[a]
+                              for g, a in zip(out["gripper"], out["axis"])]
+    out["relative_difference"] = out["rms_monte_carlo"] / out["rms_closed_form"] - 1
+    return out
+
+
+def sweep_markdown(model: OutcomeModel, requirement: Requirement = PLACEMENT_REQUIREMENT) -> str:
+    """How much play the requirement allows for this design's chip, in words."""
+    p = max_play_for_rotation(model.chip_size, math.radians(requirement.rotation_deg))
+    return (f"With no release scatter, the pocket keeps every placement within "
+            f"{_g(requirement.rotation_deg)}° only for play ≤ {_g(p * 1e6)} µm per side on a "
+            f"{_g(model.chip_size / MM)} mm chip, while the play keeps it within "
+            f"±{_g(requirement.position_mm)} mm for play up to {_g(requirement.position_mm)} mm "
+            f"(|x| ≤ p): rotation is the binding requirement, by a factor of "
+            f"{_g(requirement.position / p) if p > 0 else 'infinity'}.")
