@@ -74,7 +74,7 @@ def toolpath(result, samples: int = 48, title: str = "", zoom: bool = True, *,
         a.set_aspect("equal")
         a.set_xlabel("X (mm)")
         a.set_ylabel("Y (mm)")
-    xy_axes[0].legend(fontsize=7, loc="upper left")
+    xy_axes[0].legend(loc="upper left")
     if zoom:
         c = result.workspace.wafer.centres() / MM
         h = np.asarray(result.workspace.wafer.chip.half) / MM
@@ -91,7 +91,7 @@ def toolpath(result, samples: int = 48, title: str = "", zoom: bool = True, *,
         b.scatter([e.t_s for e in ev], [e.z / MM for e in ev], s=40, label=kind, zorder=3, **st)
     b.set_xlabel("time (s)")
     b.set_ylabel("Z (mm)")
-    b.legend(fontsize=7)
+    b.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=4, frameon=False)
     if title:
         fig.suptitle(title)
     add_data_label(fig, data_label)
@@ -185,7 +185,9 @@ def campaign(df, measured=None, grippers=GRIPPERS, *, data_label: str | None = N
     if measured is not None:
         handles.append(Patch(facecolor="none", edgecolor="0.3", hatch="///", label=measured_label))
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
-    add_data_label(fig, data_label)
+    # The label describes the comparison data; the emulated campaign is named beside it.
+    add_data_label(fig, f"{emulated_label} vs. {data_label}"
+                   if data_label and measured is not None else data_label)
     fig.tight_layout(rect=(0, 0.07, 1, 1))
     return fig
 
@@ -195,25 +197,27 @@ def clearance_sweep(sweeps: dict, requirement_mm: float = 0.4, requirement_deg: 
     """RMS translation (mm) and rotation (deg) against stopper play (mm), one line per entry
     of ``sweeps`` ({label: clearance_sweep table}); pass rate when present."""
     has_pass = all("pass_rate" in s for s in sweeps.values())
-    fig, axes = plt.subplots(1, 3 if has_pass else 2, figsize=(11, 3.4))
-    for label, s in sweeps.items():
-        axes[0].plot(s["play_mm"], s["rms_x_mm"], label=label)
-        axes[1].plot(s["play_mm"], s["rms_theta_deg"], label=label)
+    fig, axes = plt.subplots(1, 3 if has_pass else 2, figsize=(12, 3.9))
+    for j, (label, s) in enumerate(sweeps.items()):
+        c = OKABE_ITO[j % len(OKABE_ITO)]
+        axes[0].plot(s["play_mm"], s["rms_x_mm"], color=c, label=label)
+        axes[1].plot(s["play_mm"], s["rms_theta_deg"], color=c)
         if has_pass:
-            axes[2].plot(s["play_mm"], s["pass_rate"], label=label)
-    axes[0].axhline(requirement_mm, **REQUIREMENT_STYLE,
-                    label=f"±{requirement_mm:g} mm requirement (§3.1.2)")
-    axes[1].axhline(requirement_deg, **REQUIREMENT_STYLE,
-                    label=f"±{requirement_deg:g}° requirement (§3.1.2)")
+            axes[2].plot(s["play_mm"], s["pass_rate"], color=c)
+    for ax, value, text in ((axes[0], requirement_mm, f"{requirement_mm:g} mm"),
+                            (axes[1], requirement_deg, f"{requirement_deg:g}°")):
+        ax.axhline(value, **REQUIREMENT_STYLE)
+        ax.annotate(f"requirement ±{text} (§3.1.2)", xy=(0.02, value),
+                    xycoords=("axes fraction", "data"), xytext=(0, 3),
+                    textcoords="offset points", fontsize=7, color=REQUIREMENT_STYLE["color"])
     axes[0].set_ylabel("RMS x error (mm)")
     axes[1].set_ylabel("RMS θ error (deg)")
     if has_pass:
-        axes[2].set_ylabel(f"placements within ±{requirement_mm:g} mm and ±{requirement_deg:g}° "
-                           "(fraction)")
+        axes[2].set_ylabel(f"fraction within ±{requirement_mm:g} mm\nand ±{requirement_deg:g}°")
         axes[2].set_ylim(0, 1.02)
     for ax in axes:
         ax.set_xlabel("stopper play per side (mm)")
-        ax.legend()
+    fig.legend(loc="lower center", ncol=min(len(sweeps), 3), frameon=False)
     add_data_label(fig, data_label)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
     return fig

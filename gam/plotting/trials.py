@@ -28,14 +28,14 @@ def _grippers(present) -> list[str]:
 
 
 def _tolerance_lines(ax, limit: float, unit: str) -> None:
-    """±limit requirement lines (§3.1.2), each labelled at its right end."""
+    """±limit requirement lines (§3.1.2), each labelled just outside the panel's right edge,
+    where no data can be."""
     for sgn in (-1, 1):
         ax.axhline(sgn * limit, **REQUIREMENT_STYLE)
-        ax.annotate(f"{'+' if sgn > 0 else '−'}{limit:g} {unit} requirement (§3.1.2)",
+        ax.annotate(f"{'+' if sgn > 0 else '−'}{limit:g} {unit}\n(§3.1.2)",
                     xy=(1, sgn * limit), xycoords=("axes fraction", "data"),
-                    xytext=(-2, 2 if sgn > 0 else -2), textcoords="offset points",
-                    ha="right", va="bottom" if sgn > 0 else "top", fontsize=7,
-                    color=REQUIREMENT_STYLE["color"])
+                    xytext=(3, 0), textcoords="offset points", ha="left", va="center",
+                    fontsize=7, color=REQUIREMENT_STYLE["color"], annotation_clip=False)
 
 
 def pull_curves(df, trials=None, *, data_label: str | None = None):
@@ -89,7 +89,8 @@ def rms_bars(intervals, axes=("x", "y"), thesis=None, *, data_label: str | None 
 
 def error_boxes(df, axes=("x", "y"), tolerance=None, *, data_label: str | None = None):
     """Box plots of the errors per gripper (whiskers 1.5 IQR, every placement overlaid as a
-    point); ``tolerance`` {axis: ±limit} draws the requirement of §3.1.2, labelled."""
+    point); ``tolerance`` {axis: ±limit} draws the requirement of §3.1.2, labelled (the
+    dashed lines, named in the legend)."""
     gs = _grippers(df["gripper"])
     colors = gripper_colors(gs)
     fig, axs = plt.subplots(1, len(axes), figsize=(max(4.2, 1.2 * len(gs) + 1.5) * len(axes), 3.8),
@@ -104,10 +105,12 @@ def error_boxes(df, axes=("x", "y"), tolerance=None, *, data_label: str | None =
                     color=colors[g], ms=4, alpha=0.8, label="one placement" if i == 1 else None)
         if tolerance and a in tolerance:
             _tolerance_lines(ax, tolerance[a], unit)
+            ax.plot([], [], **REQUIREMENT_STYLE, label="requirement (§3.1.2)")
             ax.margins(y=0.12)
         ax.axhline(0, color="k", lw=0.5)
         ax.set_ylabel(AXIS_LABEL[a])
         ax.grid(axis="x", visible=False)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, frameon=False)
     add_data_label(fig, data_label)
     fig.tight_layout()
     return fig
