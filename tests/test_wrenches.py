@@ -124,3 +124,14 @@ def test_grasp_wrench_set_batched_matches_single():
     for b in range(5):
         W = grasp_wrench_set(p[b], np.deg2rad(-70), 0.3, 8, -0.75, suction=-0.75)
         assert np.allclose(W, Wb[b])
+
+
+
+def test_grasp_wrench_set_frictionless_is_the_normals():
+    p = np.array([[2.2, 2.2, 0.25], [-2.2, 2.2, 0.25], [0.0, -2.2, 0.25]]) * 1e-3
+    W = grasp_wrench_set(p, -0.5, 0.3, 8, -0.75, contact_model="PWoF")
+    assert W.shape == (6, 3)
+    assert np.allclose(W[:3].T, -0.75 * tilted_normals(p, None, -0.5))
+    # the same set as a cone with mu = 0 (all rays on the normal), duplicates removed
+    W0 = grasp_wrench_set(p, -0.5, 0.0, 8, -0.75)
+    assert np.allclose(np.unique(np.round(W0, 12), axis=1), np.unique(np.round(W, 12), axis=1))

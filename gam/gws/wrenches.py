@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .contacts import friction_cone, tilted_normals
+from .contacts import force_rays, tilted_normals
 
 REFERENCES = ("com", "centroid")
 WRENCH_MODELS = ("L1", "Linf")
@@ -243,17 +243,47 @@ def wrench_set(primitives, model="L1", suction=None, k=None, dedupe=True,
 
 def grasp_wrench_set(positions, angle, mu, n_rays, force, reference="com",
                      com=(0.0, 0.0, 0.0), R="mean", suction=None, model="L1",
-                     bounded=True, centroid=None) -> np.ndarray:
+                     bounded=True, centroid=None, contact_model="PwF") -> np.ndarray:
     """Contacts → wrench set in one call, vectorised over a leading batch axis.
 
-    Normals by the listing's tilt rule towards ``centroid`` (None = contacts' mean), friction
-    cones with ``n_rays`` rays scaled by the signed ``force`` (N), torques about ``reference``
-    (``"com"``/``"centroid"``/point) divided by R (``"mean"`` or metres), then
-    :func:`wrench_set`. positions (..., k, 3) m → (..., 6, M). Batched L1 sets keep duplicates.
+    Parameters
+    ----------
+    positions : array_like
+        (..., k, 3) contact positions, m.
+    angle : float or array_like
+        Listing A.1 tilt α, rad, scalar or broadcastable to (..., k); normals lean towards
+        ``centroid``.
+    mu : float or array_like
+        Friction coefficient, scalar or broadcastable to (..., k).
+    n_rays : int
+        Rays per friction cone.
+    force : float
+        Signed force scale, N (the listing: −0.75).
+    reference : str or array_like
+        Torque reference (:func:`reference_point`).
+    com : array_like
+        (3,) centre of mass, m, for ``reference="com"``.
+    R : "mean" or float
+        Torque scale, m (:func:`torque_scale` for ``"mean"``).
+    suction : float, optional
+        Signed suction force, N (column Fz = suction); None for none.
+    model : {"L1", "Linf"}
+        Wrench model (:func:`wrench_set`).
+    bounded : bool
+        Linf only, see :func:`wrench_set`.
+    centroid : array_like, optional
+        (..., 3) point the normals lean towards, m; None = the contacts' mean.
+    contact_model : {"PwF", "PWoF"}
+        Friction cone or frictionless point (gam.gws.contacts.force_rays).
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., 6, M) wrench set, N. Batched L1 sets keep duplicates.
     """
     p = np.asarray(positions, dtype=float)
     n = tilted_normals(p, centroid, angle)
-    f = friction_cone(n, mu, n_rays, force)
+    f = force_rays(n, contact_model, mu, n_rays, force)
     ref = reference_point(p, reference, com=com)
     W = contact_wrenches(f, p, ref, R)
     return wrench_set(W, model, suction=suction, k=p.shape[-2], bounded=bounded)
