@@ -16,8 +16,8 @@ STEMS     := $(basename $(notdir $(NOTEBOOKS)))
 EXECUTED  := $(patsubst notebooks/%,results/notebooks/%,$(NOTEBOOKS))
 GAM_SRC   := $(shell find gam -name '*.py' -not -path '*/__pycache__/*')
 BOOK_SRC  := $(shell find book -type f -not -path '*/__pycache__/*')
-# The READMEs the book's data-format pages include.
-DATA_DOCS := data/README.md data/grasps/README.md data/machines/README.md
+# The READMEs the book's data-format pages include (every README under data/).
+DATA_DOCS := $(shell find data -name README.md)
 
 # What each notebook reads from data/ (files or directories). A notebook missing from this
 # table depends on all of data/, so a new notebook is always correct, if rerun too often.

@@ -30,12 +30,14 @@ BOOK = Path(__file__).resolve().parent
 ROOT = BOOK.parent
 NOTEBOOK_GLOB = "[0-9][0-9]_*.ipynb"
 
-#: Data-format pages: page name -> (README, title used in the page list).
-FORMAT_PAGES = {
-    "grasps": ROOT / "data" / "grasps" / "README.md",
-    "data": ROOT / "data" / "README.md",
-    "machines": ROOT / "data" / "machines" / "README.md",
-}
+#: Data-format pages: every README under data/, included (never copied) at build time.
+DATA = ROOT / "data"
+
+
+def format_pages() -> dict[str, Path]:
+    """{page name: README}: "data" for data/README.md, the folder name for the others."""
+    return {("data" if r.parent == DATA else "-".join(r.parent.relative_to(DATA).parts)): r
+            for r in sorted(DATA.rglob("README.md"))}
 
 #: Status -> (CSS class, what it means); the order is the legend's.
 STATUSES = {
@@ -175,7 +177,7 @@ def stage(results: Path, stage_dir: Path) -> list[Path]:
     notebooks = sorted((results / "notebooks").glob(NOTEBOOK_GLOB))
     for nb in notebooks:
         shutil.copy2(nb, nb_dir / nb.name)
-    for name, readme in FORMAT_PAGES.items():
+    for name, readme in format_pages().items():
         page = stage_dir / "formats" / f"{name}.md"
         page.parent.mkdir(exist_ok=True)
         page.write_text(format_page(readme, page), encoding="utf-8")
