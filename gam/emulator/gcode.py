@@ -315,7 +315,10 @@ def read_lines(path: str | Path):
                 yield line, InputError(f"line longer than {MAX_LINE_BYTES} bytes",
                                        file=path, line=line)
             else:
-                yield line, _decode(body, line, offset, path)
+                try:
+                    yield line, body.decode("utf-8")
+                except UnicodeDecodeError:
+                    yield line, _decode(body, line, offset, path)
             offset += len(body) + len(end)
 
 

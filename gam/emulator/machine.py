@@ -110,13 +110,11 @@ def trapezoid_time_at(d: float, v: float, a: float, s: float) -> float:
 def axes_time(d, v, a) -> float:
     """Duration (s) of a move whose axes run independently (G0, a G28 leg): the slowest axis's
     :func:`ramp`. ``d`` (3,) absolute axis distances, m; ``v``, ``a`` per-axis limits."""
-    T = 0.0
-    for di, vi, ai in zip(d, v, a):
-        if di > 0.0:
-            Ti = ramp(di, vi, ai)[1]
-            if Ti > T:
-                T = Ti
-    return T
+    # unrolled: this runs once per G0 line
+    tx = ramp(d[0], v[0], a[0])[1] if d[0] > 0.0 else 0.0
+    ty = ramp(d[1], v[1], a[1])[1] if d[1] > 0.0 else 0.0
+    tz = ramp(d[2], v[2], a[2])[1] if d[2] > 0.0 else 0.0
+    return max(tx, ty, tz)
 
 
 def path_motion(d, feed: float, vmax, amax):

@@ -421,7 +421,11 @@ class Emulator:
             cap, ok = self._speed_cap(c, line, w)
             if not ok:
                 return
-        self._move_checks(c, line, tgt)
+        lo, hi = self._lo, self._hi
+        if not (self._homed_or_reported and st.head in st.offsets
+                and lo[0] <= tgt[0] <= hi[0] and lo[1] <= tgt[1] <= hi[1]
+                and lo[2] <= tgt[2] <= hi[2]):
+            self._move_checks(c, line, tgt)
         p0 = st.pos
         d = (abs(tgt[0] - p0[0]), abs(tgt[1] - p0[1]), abs(tgt[2] - p0[2]))
         if c == "G1":
