@@ -14,7 +14,7 @@ import sys
 from . import __version__
 from .errors import InputError
 
-COMMANDS = ("gws", "plate", "trials", "emulate", "ledger", "gcode", "design")
+COMMANDS = ("gws", "plate", "trials", "emulate", "ledger", "gcode", "serve", "design")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -5,11 +5,14 @@ over the pseudo-terminal and over TCP. Every wait is bounded; the server stops b
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import os
 import select
 import subprocess
 import sys
+import threading
 import time
 from functools import reduce
 from pathlib import Path
@@ -19,6 +22,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from gam.cli import main
 from gam.emulator import run_program
 from gam.emulator.serve import (TEMPERATURE_REPLY, HostProtocol, Session, checksum,
                                 command_of, parse_tcp, position_reply, split_frame)
@@ -180,6 +184,29 @@ def start_server(tmp_path, *args, max_seconds=MAX_SECONDS):
     return proc, report
 
 
+def serve_in_process(tmp_path, args, client, max_seconds=MAX_SECONDS):
+    """Run ``gam serve`` in this process (main thread: it installs a SIGTERM handler) while
+    ``client`` runs in a thread; returns (exit status, report dict or None, stdout)."""
+    report = tmp_path / "report.json"
+    failure = []
+
+    def run_client():
+        try:
+            client()
+        except BaseException as e:        # re-raised in the test below
+            failure.append(e)
+
+    t = threading.Thread(target=run_client, daemon=True)
+    t.start()
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        rc = main(["serve", *args, "--report", str(report), "--max-seconds", str(max_seconds)])
+    t.join(timeout=STARTUP)
+    if failure:
+        raise failure[0]
+    return rc, json.loads(report.read_text()) if report.exists() else None, out.getvalue()
+
+
 def finish(proc, timeout=MAX_SECONDS + 10):
     try:
         out, err = proc.communicate(timeout=timeout)
@@ -241,14 +268,25 @@ def test_printcore_streams_a3_over_the_pty_and_the_report_is_gam_emulates(tmp_pa
 
 
 def test_tcp_listener_serves_printcore_too(tmp_path):
-    proc, report = start_server(tmp_path, "--tcp", "127.0.0.1:0")
-    try:
-        line = read_line(proc)
-        assert line.startswith("gam serve: listening on 127.0.0.1:")
-        stream(line.rsplit(" ", 1)[1].strip(), A3)
-    finally:
-        finish(proc)
-    assert json.loads(report.read_text()) == expected_report(A3)
+    # a fixed free port: the in-process server prints it only to a captured stdout
+    import socket
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+
+    def client():
+        t = time.monotonic()
+        while True:
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=1).close()
+                break
+            except OSError:
+                assert time.monotonic() - t < STARTUP, "no listener"
+                time.sleep(0.05)
+        stream(f"127.0.0.1:{port}", A3)
+
+    rc, got, out = serve_in_process(tmp_path, ["--tcp", f"127.0.0.1:{port}"], client)
+    assert got == expected_report(A3) and rc == 2
 
 
 def raw_exchange(fd, data: bytes, n_lines: int, timeout=20.0) -> list:
@@ -263,36 +301,38 @@ def raw_exchange(fd, data: bytes, n_lines: int, timeout=20.0) -> list:
 
 def test_corrupted_checksum_gets_error_and_resend_over_the_pty(tmp_path):
     link = tmp_path / "hyrel"
-    proc, report = start_server(tmp_path, "--link", str(link))
-    try:
+    seen = []
+
+    def client():
         wait_for(link.is_symlink, STARTUP, "the link")
         fd = os.open(link, os.O_RDWR | os.O_NOCTTY)
         try:
-            assert raw_exchange(fd, b"", 1) == ["start"]
-            assert raw_exchange(fd, (host_line(-1, "M110 N-1") + "\n").encode(), 1) == ["ok"]
+            seen.append(raw_exchange(fd, b"", 1))
+            seen.append(raw_exchange(fd, (host_line(-1, "M110 N-1") + "\n").encode(), 1))
             good = host_line(0, "G28")
             bad = good.rsplit("*", 1)[0] + f"*{(checksum('N0 G28') + 1) % 256}"
-            assert raw_exchange(fd, (bad + "\n").encode(), 3) == [
-                "Error:checksum mismatch, Last Line: -1", "Resend: 0", "ok"]
-            assert raw_exchange(fd, (good + "\n").encode(), 1) == ["ok"]
-            assert raw_exchange(fd, b"M114\n", 2)[0].startswith("X:0.00 Y:0.00 Z:0.00")
-            assert raw_exchange(fd, b"M105\n", 1) == [TEMPERATURE_REPLY]
-            assert raw_exchange(fd, (host_line(1, "M2") + "\n").encode(), 1) == ["ok"]
+            seen.append(raw_exchange(fd, (bad + "\n").encode(), 3))
+            seen.append(raw_exchange(fd, (good + "\n").encode(), 1))
+            seen.append(raw_exchange(fd, b"M114\n", 2))
+            seen.append(raw_exchange(fd, b"M105\n", 1))
+            seen.append(raw_exchange(fd, (host_line(1, "M2") + "\n").encode(), 1))
         finally:
             os.close(fd)
-    finally:
-        rc, out, err = finish(proc)
-    assert rc == 0 and "program end" in out
-    assert json.loads(report.read_text())["errors"] == []
+
+    rc, got, out = serve_in_process(tmp_path, ["--link", str(link)], client)
+    assert seen[:4] == [["start"], ["ok"],
+                        ["Error:checksum mismatch, Last Line: -1", "Resend: 0", "ok"], ["ok"]]
+    assert seen[4][0].startswith("X:0.00 Y:0.00 Z:0.00") and seen[4][1] == "ok"
+    assert seen[5:] == [[TEMPERATURE_REPLY], ["ok"]]
+    assert rc == 0 and "program end" in out and got["errors"] == [] and not link.exists()
 
 
 def test_no_host_stops_at_max_seconds_with_a_report(tmp_path):
     link = tmp_path / "hyrel"
     t = time.monotonic()
-    proc, report = start_server(tmp_path, "--link", str(link), max_seconds=1)
-    rc, out, err = finish(proc, timeout=STARTUP)
+    rc, got, out = serve_in_process(tmp_path, ["--link", str(link)], lambda: None, max_seconds=1)
     assert rc == 0 and "time limit" in out and time.monotonic() - t < STARTUP
-    assert json.loads(report.read_text())["picks"] == 0 and not link.exists()
+    assert got["picks"] == 0 and not link.exists()
 
 
 @pytest.mark.parametrize("args, what", [
@@ -302,11 +342,11 @@ def test_no_host_stops_at_max_seconds_with_a_report(tmp_path):
     (["--link", "{tmp}/no/such/dir/link"], "--link"),
     (["--link", "{tmp}/l", "--max-seconds", "nan"], "--max-seconds"),
 ])
-def test_bad_arguments_exit_2_with_one_line(tmp_path, args, what):
+def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, args, what):
     (tmp_path / "file").write_text("x")
     args = [a.replace("{tmp}", str(tmp_path)) for a in args]
-    proc = subprocess.run(GAM + ["serve", *args, "--max-seconds", "2"] if "--max-seconds"
-                          not in args else GAM + ["serve", *args], cwd=ROOT,
-                          capture_output=True, text=True, timeout=STARTUP)
-    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and what in proc.stderr
-    assert (tmp_path / "file").read_text() == "x"
+    extra = [] if "--max-seconds" in args else ["--max-seconds", "2"]
+    rc = main(["serve", *args, *extra])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and what in err
+    assert (tmp_path / "file").read_text() == "x" and not (tmp_path / "l").exists()

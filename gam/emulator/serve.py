@@ -293,10 +293,12 @@ class Channel:
         except OSError:          # EIO: the pty's last slave has closed
             data = b""
         if not data:
-            if self.is_pty and not self.received:
+            if not self.received:
                 # opened and closed without a word (``stty -F`` before the real open, as
-                # printcore does): wait for the next open
+                # printcore does; a port probe): not the end of a session
                 self.connected, self.inbuf, self.outbuf = False, b"", b""
+                if not self.is_pty:          # a pty waits for its next open; a socket is gone
+                    self.close()
             else:
                 self.closed = True
             return []
