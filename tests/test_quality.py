@@ -120,14 +120,14 @@ def _brute_force_distance(P):
 @pytest.mark.parametrize("seed", range(6))
 def test_outside_distance_against_brute_force(seed):
     rng = np.random.default_rng(seed)
-    d = 2 + seed % 2
+    d = 2 + seed % 3          # 2-D, 3-D: closed form on the facets; 4-D: Wolfe's QP
     P = rng.standard_normal((9, d)) + rng.uniform(2.0, 4.0) * rng.standard_normal(d)
     e = epsilon(_w(P, range(d)), WRENCH_AXES_STR[d])
     assert e < 0
     assert -e == pytest.approx(_brute_force_distance(P), rel=1e-9)
 
 
-WRENCH_AXES_STR = {2: "FxFy", 3: "FxFyFz"}
+WRENCH_AXES_STR = {2: "FxFy", 3: "FxFyFz", 4: "FxFyFzTx"}
 
 
 def test_outside_distance_of_a_grasp_is_stable_under_noise():

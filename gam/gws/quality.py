@@ -203,7 +203,8 @@ def _simplex_volume(P, simplices):
 
 
 def _from_qhull(h):
-    return _Hull(h.equations, h.simplices, h.vertices, float(h.volume))
+    # a ConvexHull has the same attributes; its ``vertices`` is computed only if asked for
+    return h
 
 
 def _whitened(P, options, tol):
@@ -324,11 +325,52 @@ def _minor_cycles(P, S, w):
             return S, w, P[S[0]].copy()
 
 
-def _outside_distance(P):
-    """(dist(0, conv P), unit direction from the nearest point towards the origin)."""
+def _segment_distance(a, b):
+    """Distance from the origin to segments a–b, (F, d) each (closed form)."""
+    ab = b - a
+    t = np.clip(-np.einsum("fi,fi->f", a, ab) / np.maximum(np.einsum("fi,fi->f", ab, ab),
+                                                          1e-300), 0.0, 1.0)
+    return np.linalg.norm(a + t[:, None] * ab, axis=1)
+
+
+def _triangle_distance(T):
+    """Distance from the origin to triangles T (F, 3, 3): the plane's foot when it falls
+    inside, else the nearest edge."""
+    a, b, c = T[:, 0], T[:, 1], T[:, 2]
+    n = np.cross(b - a, c - a)
+    nn = np.einsum("fi,fi->f", n, n)
+    foot = (np.einsum("fi,fi->f", n, a) / np.maximum(nn, 1e-300))[:, None] * n
+    inside = np.ones(len(T), dtype=bool)
+    for p, q in ((a, b), (b, c), (c, a)):
+        inside &= np.einsum("fi,fi->f", np.cross(q - p, foot - p), n) >= 0
+    edges = np.minimum.reduce([_segment_distance(a, b), _segment_distance(b, c),
+                               _segment_distance(c, a)])
+    return np.where(inside & (nn > 0), np.linalg.norm(foot, axis=1), edges)
+
+
+def _outside_distance(P, hull=None):
+    """(dist(0, conv P), unit direction from the nearest point towards the origin).
+
+    In 2-D and 3-D the nearest point lies on a facet that sees the origin; the distance to
+    each (triangulated) facet has a closed form. Otherwise the minimum-norm point (Wolfe)."""
+    d = P.shape[1]
+    if hull is not None and d in (2, 3):
+        eq = hull.equations
+        vis = np.flatnonzero(eq[:, -1] > 0)
+        S = np.asarray(hull.simplices)[vis]
+        dist = _segment_distance(P[S[:, 0]], P[S[:, 1]]) if d == 2 else _triangle_distance(P[S])
+        f = int(np.argmin(dist))
+        return float(dist[f]), _toward_origin(P[S[f]])
     x, _ = min_norm_point(P)
     r = float(np.linalg.norm(x))
     return r, (-x / r if r > 0 else x)
+
+
+def _toward_origin(V):
+    """Unit vector from the nearest point of the simplex V (k, d) towards the origin."""
+    x, _ = min_norm_point(V)
+    r = float(np.linalg.norm(x))
+    return -x / r if r > 0 else x
 
 
 def _snap(eps, scale):
@@ -364,7 +406,7 @@ def hull_quality(W, axes=None) -> HullQuality:
     f = int(np.argmin(-offsets))
     eps, direction = _snap(float(-offsets[f]), scale), normals[f].copy()
     if eps < 0:
-        dist, direction = _outside_distance(P)
+        dist, direction = _outside_distance(P, hull)
         eps = _snap(-dist, scale)
     return HullQuality(eps, direction, hull.volume, d, normals, offsets, hull.vertices, P,
                        hull.simplices)
@@ -381,8 +423,9 @@ def epsilon(W, axes=None) -> float:
 
 
 def _epsilon_full(P, scale):
-    e = _snap(-_hull(P, scale).equations[:, -1].max(), scale)
-    return _snap(-_outside_distance(P)[0], scale) if e < 0 else e
+    h = _hull(P, scale)
+    e = _snap(-h.equations[:, -1].max(), scale)
+    return _snap(-_outside_distance(P, h)[0], scale) if e < 0 else e
 
 
 def epsilon_batch(Ws, axes=None, failed=None) -> np.ndarray:
