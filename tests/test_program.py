@@ -144,3 +144,14 @@ def test_missing_option_is_one_line_too(capsys):
         main(["gcode", "pick-place", "--from", "250,250,2,2"])
     assert e.value.code == 2
     assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_shipped_corrected_a3_is_the_generators_output_and_emulates_clean(capsys):
+    # data/gcode/a3_corrected.gcode: A.3's five chips, head 6 with its own offset, A.3's
+    # travel height and dwell, places one wafer pitch apart from A.3's first place site
+    shipped = ROOT / "data" / "gcode" / "a3_corrected.gcode"
+    rc, out, _ = run_cli(capsys, "--from", "250,250,5,1", "--to", "200,200,5,1,5.5",
+                         "--head", "6", "--travel-z", "10")
+    assert rc == 0 and out == shipped.read_text()
+    res = run_program(shipped, PROFILE_PATH)
+    assert res.findings == () and len(res.places) == 5
