@@ -155,3 +155,17 @@ def test_shipped_corrected_a3_is_the_generators_output_and_emulates_clean(capsys
     assert rc == 0 and out == shipped.read_text()
     res = run_program(shipped, PROFILE_PATH)
     assert res.findings == () and len(res.places) == 5
+
+
+def test_vacuum_profile_gets_vacuum_words(tmp_path):
+    # a machine that picks by vacuum only: the program switches the profile's words at the sites
+    text = PROFILE_PATH.read_text().replace("dwell_is_pick = true", "dwell_is_pick = false")
+    prof_path = tmp_path / "vacuum.toml"
+    prof_path.write_text(text)
+    prof = load_profile(prof_path)
+    ws = load_workspace(prof_path, wafer_counts=(3, 1))
+    prog = pick_place_grid(prof, ws, TargetGrid((180e-3, 180e-3), 3, 1, 6e-3), dwell_ms=100.0)
+    cmds = [c for b in parse(prog) for c in b.commands]
+    assert cmds.count(prof.vacuum_on[0]) == 3 and cmds.count(prof.vacuum_off[0]) == 3
+    res = run_program(prog, prof, ws)
+    assert res.findings == () and len(res.places) == 3
