@@ -121,7 +121,8 @@ def _brute_force_distance(P):
 def test_outside_distance_against_brute_force(seed):
     rng = np.random.default_rng(seed)
     d = 2 + seed % 3          # 2-D, 3-D: closed form on the facets; 4-D: Wolfe's QP
-    P = rng.standard_normal((9, d)) + rng.uniform(2.0, 4.0) * rng.standard_normal(d)
+    u = rng.standard_normal(d)
+    P = rng.standard_normal((9, d)) + rng.uniform(4.0, 6.0) * u / np.linalg.norm(u)
     e = epsilon(_w(P, range(d)), WRENCH_AXES_STR[d])
     assert e < 0
     assert -e == pytest.approx(_brute_force_distance(P), rel=1e-9)
