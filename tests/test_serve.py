@@ -158,6 +158,19 @@ def test_m400_waits_for_the_emulated_time_scaled():
     assert now[0] == pytest.approx(102.0) and max(slept) <= 0.1 + 1e-12
 
 
+def test_findings_are_echoed_before_ok():
+    class Finding:
+        line, severity, code, message = 2, "error", "pick-no-chip", "no chip\nhere"
+
+    fake = FakeEmulator()
+    fake.findings = []
+    s = Session(fake)
+    assert s.handle("G28") == ["ok"]
+    fake.findings.append(Finding())
+    assert s.handle("G4 P500") == ["echo:line 2: error [pick-no-chip] no chip here", "ok"]
+    assert s.handle("G0 Z2") == ["ok"]
+
+
 def test_after_program_end_lines_are_acknowledged_not_run():
     fake = FakeEmulator()
     s = Session(fake)
@@ -341,6 +354,8 @@ def test_no_host_stops_at_max_seconds_with_a_report(tmp_path):
     (["--link", "{tmp}/file"], "--link"),
     (["--link", "{tmp}/no/such/dir/link"], "--link"),
     (["--link", "{tmp}/l", "--max-seconds", "nan"], "--max-seconds"),
+    (["--link", "{tmp}/l", "--report", "{tmp}"], "--report"),
+    (["--link", "{tmp}/l", "--wafer", "250,nan"], "--wafer"),
 ])
 def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, args, what):
     (tmp_path / "file").write_text("x")

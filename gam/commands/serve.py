@@ -23,8 +23,8 @@ from ..emulator.machine import default_profile_path, load_profile, load_workspac
 from ..emulator.runner import Emulator
 from ..emulator.serve import Session, open_pty, open_tcp, parse_tcp, run as serve_loop
 from ..errors import InputError
-from ..io import to_json, write_text
-from .emulate import _wafer
+from ..io import output_path, to_json, write_text
+from .emulate import parse_wafer
 
 
 def register(sub) -> None:
@@ -82,7 +82,9 @@ def run(args) -> int:
     machine = Path(args.machine) if args.machine else default_profile_path()
     if not machine.is_file():
         raise InputError("no such machine profile", file=machine)
-    origin, counts = _wafer(args.wafer) if args.wafer else (None, None)
+    origin, counts = parse_wafer(args.wafer) if args.wafer else (None, None)
+    # refuse a report path that cannot be written before serving, not after
+    report_path = output_path(args.report, "--report") if args.report else None
     profile = load_profile(machine)
     ws = load_workspace(machine, gripper=args.gripper, wafer_origin=origin, wafer_counts=counts)
     session = Session(Emulator(profile, ws, lenient=args.lenient), machine=profile.name,
@@ -114,8 +116,8 @@ def run(args) -> int:
             link.unlink()
     result = session.emulator.finish()
     report = to_json(result.summary())
-    if args.report:
-        write_text(args.report, report + "\n")
+    if report_path is not None:
+        write_text(report_path, report + "\n")
         print(f"gam serve: stopped ({reason}) after {session.n_lines} program lines; "
               f"report in {args.report}", flush=True)
     else:

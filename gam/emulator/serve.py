@@ -14,7 +14,9 @@ The host protocol (as Marlin implements it, and Printrun's ``printcore`` speaks 
   accepted one (``M110`` lines excepted) and must carry a checksum; a checksum needs a line
   number. A line that breaks a rule is not executed; the reply is
   ``Error:<reason>, Last Line: <last>``, ``Resend: <last + 1>``, ``ok``.
-- Every accepted line is answered with ``ok`` (after any report lines).
+- Every accepted line is answered with ``ok`` (after any report lines). A line that makes the
+  emulator record a finding is answered with ``echo:line <n>: <severity> [<code>] <message>``
+  first (hosts log ``echo:`` lines).
 - ``M110 [N<n>]`` sets the last line number (``M110 N-1``: the next line is ``N0``).
 - ``M105``: ``ok T:25.0 /0.0 B:25.0 /0.0`` (no heaters; the temperature line hosts wait for).
 - ``M114``: ``X:… Y:… Z:… E:0.00 Count X:… Y:… Z:…`` (mm, machine coordinates) and ``ok``.
@@ -187,6 +189,7 @@ class Session:
         self.clock, self.sleep = clock, sleep
         self.t0 = clock()
         self.n_lines = 0
+        self._seen = 0
 
     @property
     def done(self) -> bool:
@@ -225,7 +228,14 @@ class Session:
         self.emulator.feed_line(body, program_line)
         if command_of(body) == "M400":
             self.wait_for_motion(deadline)
-        return ["ok"]
+        return self._echo_findings() + ["ok"]
+
+    def _echo_findings(self) -> list:
+        """Findings the last line produced, as firmware ``echo:`` lines the host logs."""
+        found = getattr(self.emulator, "findings", ())
+        new, self._seen = found[self._seen:], len(found)
+        return [f"echo:line {f.line}: {f.severity} [{f.code}] {' '.join(f.message.split())}"
+                for f in new]
 
 
 # --------------------------------------------------------------------------------------------
