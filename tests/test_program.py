@@ -139,6 +139,12 @@ def test_bad_arguments_exit_2_with_one_line_and_no_file(tmp_path, capsys, args, 
     assert not f.exists() and list(tmp_path.iterdir()) == []
 
 
+def test_output_to_a_directory_is_refused(tmp_path, capsys):
+    rc, out, err = run_cli(capsys, "--from", "250,250,2,2", "--to", "180,180,2,2,6",
+                           "-o", str(tmp_path))
+    assert rc == 2 and err.count("\n") == 1 and "-o" in err and list(tmp_path.iterdir()) == []
+
+
 def test_missing_option_is_one_line_too(capsys):
     with pytest.raises(SystemExit) as e:
         main(["gcode", "pick-place", "--from", "250,250,2,2"])

@@ -19,7 +19,7 @@ from ..emulator.machine import default_profile_path, load_profile, load_workspac
 from ..emulator.program import TargetGrid, pick_place_grid
 from ..errors import InputError
 from ..facts import MM
-from ..io import write_text
+from ..io import output_path, write_text
 
 
 def _one_line_error(prog: str):
@@ -90,6 +90,7 @@ def _float(text: str | None, option: str):
 
 def run(args) -> int:
     machine = args.machine or default_profile_path()
+    out = output_path(args.output, "-o") if args.output else None
     x0, y0, nx, ny = _numbers(args.wafer, 4, (2, 3), "--from", "X0,Y0,NX,NY")
     tx, ty, tnx, tny, pitch = _numbers(args.target, 5, (2, 3), "--to", "X0,Y0,NX,NY,PITCH")
     if pitch <= 0:
@@ -113,8 +114,8 @@ def run(args) -> int:
     text = pick_place_grid(profile, ws, TargetGrid((tx * MM, ty * MM), tnx, tny, pitch * MM),
                            head=head, dwell_ms=dwell, n_chips=chips,
                            travel_z=None if travel is None else travel * MM)
-    if args.output:
-        write_text(args.output, text)
+    if out is not None:
+        write_text(out, text)
     else:
         sys.stdout.write(text)
     return 0
