@@ -7,7 +7,8 @@ import importlib
 
 import pytest
 
-MODULES = ["gam.plate.analysis", "gam.plate.grasps", "gam.plate.model", "gam.trials.stats"]
+MODULES = ["gam.plate.analysis", "gam.plate.fem", "gam.plate.grasps", "gam.plate.model",
+           "gam.plate.series", "gam.plate.singular", "gam.trials.provenance", "gam.trials.stats"]
 
 
 @pytest.mark.parametrize("name", MODULES)

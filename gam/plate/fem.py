@@ -248,6 +248,28 @@ def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution
     Fields are sampled on the order-4 lattice of every element (vertices and edges included),
     so maxima include boundary and corner values. Reactions come from the residual K u − f at
     the constrained u DOFs (point supports) and from 2|Mxy| at supported corners.
+
+    Parameters
+    ----------
+    plate : Plate
+        The problem (SI): any edges S/C/F and point supports.
+    mesh : int
+        Mesh density, about ``mesh`` × ``mesh`` cells (two triangles each), ≥ 2.
+    grading : float
+        Grading of the node lines towards edges and support lines (:func:`node_lines`).
+
+    Returns
+    -------
+    PlateSolution
+        Fields in SI on the element lattices, with ``triangles`` for plotting, the corner and
+        point reactions (N) and ``info`` (mesh, n_dofs, n_elements, h_min in m, grading).
+
+    Examples
+    --------
+    >>> pts = ((0, 0), (5e-3, 0), (0, 5e-3), (5e-3, 5e-3))
+    >>> s = fem(Plate(edges="FFFF", points=pts), mesh=4)   # each corner carries a quarter
+    >>> [round(float(r) / (s.plate.q * 25e-6), 6) for r in s.point_reactions]
+    [0.25, 0.25, 0.25, 0.25]
     """
     m = structured_mesh(plate, mesh, grading)
     elem = _argyris3()

@@ -111,6 +111,27 @@ def levy(plate: Plate, n_terms: int = 200, n_grid: int = 101) -> PlateSolution:
 
     Requires two opposite edges simply supported and no point supports; if only the y-edges
     are simply supported the transposed plate is solved and the fields are mapped back.
+
+    Parameters
+    ----------
+    plate : Plate
+        The problem (SI).
+    n_terms : int
+        Odd terms m = 1, 3, ... of the hyperbolic series (the strip is summed in closed form).
+    n_grid : int
+        Sample points per side, ≥ 3.
+
+    Returns
+    -------
+    PlateSolution
+        Fields in SI at the grid points, the Kirchhoff corner forces and the total reaction
+        (edge reactions by Simpson's rule plus corner forces; equals q a b).
+
+    Examples
+    --------
+    >>> s = levy(Plate(edges="SSSS"), n_terms=20)      # T&WK Table 8: w = 0.00406 q a⁴/D
+    >>> round(s.summary()["w_max"], 5), round(s.total_reaction / (s.plate.q * 25e-6), 6)
+    (0.00406, 1.0)
     """
     if not plate.is_levy():
         raise InputError(f"no Lévy solution for edges {plate.edges!r} with {len(plate.points)} "
@@ -180,8 +201,22 @@ def edge_reaction_total(sol: PlateSolution) -> float:
 
 
 def navier(plate: Plate, n_terms: int, x: np.ndarray, y: np.ndarray) -> dict:
-    """Navier double sine series (SSSS), ``n_terms`` odd terms in each direction, at points
-    (x, y); returns w, Mx, My, Mxy, Qx, Qy (SI). Converges fast for w, slowly for Q."""
+    """Navier double sine series of the simply supported plate (T&WK §28).
+
+    Parameters
+    ----------
+    plate : Plate
+        Edges must be SSSS, no point supports.
+    n_terms : int
+        Odd terms in each direction.
+    x, y : array_like, (P,)
+        Sample points, m.
+
+    Returns
+    -------
+    dict
+        w, Mx, My, Mxy, Qx, Qy at the points (SI). Converges fast for w, slowly for Q.
+    """
     if plate.edges != "SSSS" or plate.points:
         raise InputError("the Navier solution needs all edges simply supported", field="edges")
     a, b, q, D, nu = plate.a, plate.b, plate.q, plate.D, plate.nu

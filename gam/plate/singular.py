@@ -97,11 +97,29 @@ def refinement_study(plate: Plate, meshes=(8, 16, 32), radius: float | None = No
                      local_radius: float | None = None) -> RefinementStudy:
     """Solve ``plate`` on each mesh density in ``meshes`` and classify singular quantities.
 
-    radius : exclusion distance for the finite substitute (m); default the thickness t.
-    local_radius : radius of the neighbourhood of each candidate point, in units of the mesh's
-        h_min; default ``LOCAL_RADIUS`` (the first ring of elements). Shrinking it with the mesh
-        makes a regular quantity's local maximum converge to its value at the point, while a
-        singular one grows as h_min^(−p).
+    Parameters
+    ----------
+    plate : Plate
+        The problem (SI).
+    meshes : sequence of int
+        Mesh densities; each must refine the smallest element of the previous one.
+    radius : float, optional
+        Exclusion distance for the finite substitute, m; default the thickness t.
+    local_radius : float, optional
+        Radius of the neighbourhood of each candidate point, in units of the mesh's h_min;
+        default ``LOCAL_RADIUS`` (the first ring of elements). Shrinking it with the mesh makes a
+        regular quantity's local maximum converge to its value at the point, while a singular
+        one grows as h_min^(−p).
+
+    Returns
+    -------
+    RefinementStudy
+
+    Examples
+    --------
+    >>> st = refinement_study(Plate(edges="CCFF"), meshes=(4, 8))  # clamped–free corners
+    >>> "Qy" in st.singular, "w" in st.singular
+    (True, False)
     """
     meshes = tuple(int(n) for n in meshes)
     radius = plate.t if radius is None else float(radius)
