@@ -87,8 +87,9 @@ def run(args) -> int:
     report_path = output_path(args.report, "--report") if args.report else None
     profile = load_profile(machine)
     ws = load_workspace(machine, gripper=args.gripper, wafer_origin=origin, wafer_counts=counts)
-    session = Session(Emulator(profile, ws, lenient=args.lenient), machine=profile.name,
-                      time_scale=scale)
+    # no moves table: a session may stream millions of lines; the report does not need it
+    session = Session(Emulator(profile, ws, lenient=args.lenient, record_moves=False),
+                      machine=profile.name, time_scale=scale)
     channels, listener, link = [], None, None
     try:
         if tcp:
