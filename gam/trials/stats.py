@@ -113,7 +113,7 @@ def rms(x, axis=None):
     """Root mean square about zero: a float, or an array along ``axis`` (the vectorised form
     scipy.stats.bootstrap calls). NaN for an empty sample (without a RuntimeWarning).
 
-    >>> rms([3.0, -4.0]) ** 2
+    >>> round(rms([3.0, -4.0]) ** 2, 12)
     12.5
     >>> rms([])
     nan
