@@ -122,3 +122,19 @@ def test_cli_default_resamples_is_the_notebooks(root):
     params = next(c.source for c in nb.cells if "parameters" in c.metadata.get("tags", []))
     # None = gam.trials.stats.DEFAULT_BOOTSTRAP, the CLI's default
     assert "n_bootstrap = None" in params or f"n_bootstrap = {DEFAULT_BOOTSTRAP}" in params
+
+
+def test_cli_bootstrap_default_is_the_shared_constant(tmp_path, capsys):
+    from gam.trials.stats import DEFAULT_BOOTSTRAP, rms_intervals
+    from gam.trials.schemas import load_placement
+
+    f = tmp_path / "pl.csv"
+    f.write_text("gripper,trial,x_error_mm,y_error_mm,theta_error_deg\n"
+                 + "".join(f"mine,{t + 1},{0.01 * t},{0.02 * (t % 3)},{0.1 * t}\n" for t in range(6)))
+    assert main(["trials", "placement", str(f), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["bootstrap"] == DEFAULT_BOOTSTRAP
+    # the same data give the same intervals as the notebook's call
+    ci = rms_intervals(load_placement(f)).set_index("axis")
+    for r in out["summary"]:
+        assert r["ci_low"] == pytest.approx(ci.loc[r["axis"], "ci_low"], abs=1e-12)
