@@ -104,6 +104,8 @@ def _line(key: str, res: dict, dim: dict | None) -> str:
                 f"{far:.5g} at >= {res['far_radius_mm']:g} mm from there")
         if dim is not None:
             text += f" = {dim['far'][f'{key}_{_UNIT_KEY[unit]}']:.5g} {unit}"
+            if f"tau_{key}_kPa" in dim["far"]:
+                text += f", tau = {dim['far'][f'tau_{key}_kPa']:.5g} kPa"
         return text
     text = f"  max |{label:<17}| {v:.5g}"
     if dim is not None:

@@ -257,7 +257,7 @@ def dimensional(res: dict, plate: Plate) -> dict:
         unit (``w_max_um``; moments per unit length in N (N·mm/mm); ``Qx_max_N_per_mm`` …;
         ``corner_reaction_N``); the transverse shear stress τ = 3Q/(2t) in kPa for the shear
         forces (``tau_Qx_max_kPa`` …); ``far`` (finite substitutes of singular quantities) in N/mm
-        or its unit; ``point_reactions_N``. Singular maxima stay ``None``.
+        or its unit, with τ for the shear forces; ``point_reactions_N``. Singular maxima stay ``None``.
 
     Examples
     --------
@@ -275,5 +275,7 @@ def dimensional(res: dict, plate: Plate) -> dict:
         v = out[f"{key}_N_per_mm"]
         out[f"tau_{key}_kPa"] = None if v is None else 1.5 * v * 1e3 / plate.t * 1e-3
     out["far"] = {f"{k}_{_UNITS[k][0]}": _scaled(v, plate, k) for k, v in res["far"].items()}
+    out["far"].update({f"tau_{k}_kPa": 1.5 * _scaled(v, plate, k) / plate.t
+                       for k, v in res["far"].items() if k in _SHEAR})
     out["point_reactions_N"] = [round_off(r) * plate.scale("R") for r in res["point_reactions"]]
     return out
