@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import NullLocator
 from matplotlib.tri import Triangulation
 
 from ..plate.analysis import mesh_size_for
@@ -125,19 +126,21 @@ def plot_shear_maps(solutions: dict, clip: dict | None = None):
 
 def _crossing(ax, st, coef, name: str, color) -> None:
     """Mark where the growing (singular) maximum of ``name`` reaches ``coef``, a thesis value;
-    hollow and labelled "extrapolated" when that is outside the meshes computed."""
+    when that lies beyond the meshes computed, say so in the panel instead."""
     if st.rates[name] < 0.1:        # converged maximum: no mesh size "reaches" a value
         return
     h = mesh_size_for(st, coef, name)
-    lo, hi = st.h_min.min(), st.h_min.max()
-    if not (np.isfinite(h) and 0.5 * lo <= h <= 2 * hi):
+    if not (np.isfinite(h) and h <= 2 * st.h_min.max()):   # far outside: no statement
         return
-    inside = lo <= h <= hi
-    ax.plot(h * 1e3, coef, marker="*", ms=14, color=color if inside else "white", mec="k",
-            zorder=5)
-    ax.annotate(f"thesis value reached\nat h ≈ {h * 1e3:.2g} mm"
-                + ("" if inside else " (extrapolated)"), (h * 1e3, coef),
-                textcoords="offset points", xytext=(8, -20), fontsize=7, color="k")
+    if st.h_min.min() <= h <= st.h_min.max():
+        ax.plot(h * 1e3, coef, marker="*", ms=14, color=color, mec="k", zorder=5)
+        ax.annotate(f"thesis value reached\nat h ≈ {h * 1e3:.2g} mm", (h * 1e3, coef),
+                    textcoords="offset points", xytext=(8, -20), fontsize=7, color="k")
+    else:
+        ax.annotate(f"thesis value reached only outside the meshes computed\n"
+                    f"(h ≈ {h * 1e3:.2g} mm, extrapolated)", xy=(0.02, coef),
+                    xycoords=("axes fraction", "data"), xytext=(0, 4),
+                    textcoords="offset points", fontsize=7, color="k")
 
 
 def plot_refinement(studies: dict, thesis: dict | None = None, qa_N_per_mm: float | None = None):
@@ -146,7 +149,7 @@ def plot_refinement(studies: dict, thesis: dict | None = None, qa_N_per_mm: floa
     substitute (max at distance ≥ radius from the singular points) dashed, and thesis values
     (``thesis[name]`` in N/mm divided by ``qa_N_per_mm``) dotted, with a star where a growing
     maximum reaches it. The legend sits below the panels, off the data."""
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True, sharex=True)
     for ax, comp in zip(axes, ("Qx", "Qy")):
         for k, (name, st) in enumerate(studies.items()):
             c = f"C{k}"
@@ -168,8 +171,11 @@ def plot_refinement(studies: dict, thesis: dict | None = None, qa_N_per_mm: floa
                 _crossing(ax, st, coef, comp, c)
         ax.set_xlabel("smallest element h_min (mm)")
         ax.set_title(f"max |{comp}| under mesh refinement (p: fitted growth rate)")
-        ax.margins(x=0.15)
-        ax.invert_xaxis()
+    h = np.unique(np.concatenate([st.h_min for st in studies.values()])) * 1e3
+    axes[0].set_xticks(h, [f"{v:.2g}" for v in h])
+    axes[0].xaxis.set_minor_locator(NullLocator())
+    axes[0].margins(x=0.15)
+    axes[0].invert_xaxis()
     axes[0].set_ylabel("max |Q| / (q a)")
     fig.legend(loc="lower center", ncol=3, frameon=False, fontsize=8)
     fig.tight_layout(rect=(0, 0.16, 1, 1))
