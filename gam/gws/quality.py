@@ -312,7 +312,10 @@ def _minor_cycles(P, S, w):
         K[:k, k] = K[k, :k] = 1.0
         rhs = np.zeros(k + 1)
         rhs[k] = 1.0
-        a = np.linalg.lstsq(K, rhs, rcond=None)[0][:k]
+        try:
+            a = np.linalg.solve(K, rhs)[:k]
+        except np.linalg.LinAlgError:   # affinely dependent corral (round-off): least squares
+            a = np.linalg.lstsq(K, rhs, rcond=None)[0][:k]
         if np.all(a > 1e-14):
             return S, a, a @ Q
         neg = a <= 1e-14
@@ -361,6 +364,10 @@ def _outside_distance(P, hull=None):
         dist = _segment_distance(P[S[:, 0]], P[S[:, 1]]) if d == 2 else _triangle_distance(P[S])
         f = int(np.argmin(dist))
         return float(dist[f]), _toward_origin(P[S[f]])
+    if hull is not None:
+        # the nearest point lies on a facet that sees the origin: its vertices suffice
+        S = np.asarray(hull.simplices)[hull.equations[:, -1] > 0]
+        P = P[np.unique(S)] if S.size else P
     x, _ = min_norm_point(P)
     r = float(np.linalg.norm(x))
     return r, (-x / r if r > 0 else x)
