@@ -16,6 +16,7 @@ Run: .venv/bin/python benchmarks/bench_emulator.py [--quick]   (--quick skips pa
 from __future__ import annotations
 
 import json
+import os
 import resource
 import subprocess
 import sys
@@ -41,23 +42,24 @@ TARGET_100K_S, TARGET_1M_S, TARGET_1M_MB, TARGET_LINE_S = 5.0, 15.0, 300.0, 1.0
 
 
 def grid_case(nx: int, ny: int, chip: Chip, wafer_origin, place_origin, place_pitch,
-              footprint, substrate):
-    """(program text, workspace): every chip of an nx × ny wafer onto a grid."""
+              footprint, substrate, text: bool = True):
+    """(program text or None, workspace): every chip of an nx × ny wafer onto a grid."""
     wafer = Wafer(chip=chip, nx=nx, ny=ny, origin=wafer_origin)
+    ws = Workspace(wafer=wafer, substrate_min=substrate[0], substrate_max=substrate[1],
+                   footprint=footprint, gripper="bench")
+    if not text:
+        return None, ws
     col, row = np.meshgrid(np.arange(nx), np.arange(ny))
     places = np.column_stack([place_origin[0] + place_pitch * col.ravel(),
                               place_origin[1] + place_pitch * row.ravel()])
-    text = pick_and_place_program(wafer.centres(), places, head=0, home_last=False)
-    ws = Workspace(wafer=wafer, substrate_min=substrate[0], substrate_max=substrate[1],
-                   footprint=footprint, gripper="bench")
-    return text, ws
+    return pick_and_place_program(wafer.centres(), places, head=0, home_last=False), ws
 
 
-def stream_case(n_chips_side: int):
+def stream_case(n_chips_side: int, text: bool = True):
     """The streamed program: 0.3 mm chips at 0.5 mm pitch onto a 0.55 mm grid."""
     chip = Chip(size_x=0.3e-3, size_y=0.3e-3, thickness=0.2e-3, rim=0.1e-3, gap=0.2e-3)
     return grid_case(n_chips_side, n_chips_side, chip, (5e-3, 5e-3), (190e-3, 5e-3), 0.55e-3,
-                     (0.45e-3, 0.45e-3), ((185e-3, 0.0), (0.4, 0.3)))
+                     (0.45e-3, 0.45e-3), ((185e-3, 0.0), (0.4, 0.3)), text)
 
 
 def bench_memory() -> float:
@@ -88,21 +90,27 @@ def bench_memory() -> float:
 
 def child(path: str, side: int) -> None:
     """Run in a child process: stream ``path``, print time, peak RSS and the summary."""
-    _, ws = stream_case(side)        # the workspace only; the text is in the file
+    _, ws = stream_case(side, text=False)        # the program is in the file
     prof = load_profile(PROFILE).with_(capture_range=0.1e-3)
-    t0 = time.perf_counter()
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    t0, c0 = time.perf_counter(), time.process_time()
     res = run_program(Path(path), prof, ws, record_moves=False)
-    dt = time.perf_counter() - t0
+    dt, cpu = time.perf_counter() - t0, time.process_time() - c0
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(json.dumps({"seconds": dt, "peak_rss_mb": rss_mb, "lines": res.n_lines,
-                      "places": len(res.places), "errors": len(res.errors)}))
+    print(json.dumps({"seconds": dt, "cpu_seconds": cpu, "peak_rss_mb": rss_mb,
+                      "rss_before_mb": rss0, "lines": res.n_lines, "places": len(res.places),
+                      "errors": len(res.errors)}))
+
+
+def write_case(path: str, side: int) -> None:
+    """Run in a child process: write the streamed program (the parent stays small, so the
+    peak RSS a measuring child inherits through fork is the parent's, not the generator's)."""
+    Path(path).write_text(stream_case(side)[0])
 
 
 def bench_stream(side: int, tmp: Path) -> dict:
-    text, _ = stream_case(side)
     path = tmp / f"stream_{side}.gcode"
-    path.write_text(text)
-    del text
+    subprocess.run([sys.executable, __file__, "--write", str(path), str(side)], check=True)
     out = subprocess.run([sys.executable, __file__, "--child", str(path), str(side)],
                          capture_output=True, text=True, check=True).stdout
     return json.loads(out.strip().splitlines()[-1])
@@ -121,18 +129,20 @@ def bench_hostile_line() -> float:
 
 
 def main(argv) -> int:
-    if argv[:1] == ["--child"]:
-        child(argv[1], int(argv[2]))
+    if argv[:1] in (["--child"], ["--write"]):
+        (child if argv[0] == "--child" else write_case)(argv[1], int(argv[2]))
         return 0
     for k, v in describe().items():
         print(f"{k}: {v}")
+    print(f"load average: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     ok = bench_memory() < TARGET_100K_S
     if "--quick" not in argv:
         with tempfile.TemporaryDirectory() as d:
             small, big = bench_stream(112, Path(d)), bench_stream(354, Path(d))
         for r in (small, big):
             print(f"[2] streamed {r['lines']:,} lines ({r['places']:,} chips, {r['errors']} "
-                  f"errors): {r['seconds']:.2f} s, peak RSS {r['peak_rss_mb']:.0f} MB, "
+                  f"errors): {r['seconds']:.2f} s ({r['cpu_seconds']:.2f} s CPU), peak RSS "
+                  f"{r['peak_rss_mb']:.0f} MB ({r['rss_before_mb']:.0f} MB after imports), "
                   f"{1e6 * r['seconds'] / r['lines']:.2f} us per line")
         ratio = (big["seconds"] / big["lines"]) / (small["seconds"] / small["lines"])
         print(f"    per-line time, 10x longer program: x{ratio:.2f} (1.0 = linear)")

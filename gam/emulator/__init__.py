@@ -16,7 +16,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import InputError
 from .checks import ERROR, WARNING, Finding
 from .gcode import (Block, check_program_path, parse, parse_line, read_lines, read_program,
                     split_lines)
@@ -71,10 +70,5 @@ def run_program(program, profile=None, workspace=None, *, lenient: bool = False,
     else:
         lines = enumerate(split_lines(program) if isinstance(program, str) else program, 1)
     emu = Emulator(prof, workspace, lenient=lenient, file=file, record_moves=record_moves)
-    feed_line, problem = emu.feed_line, emu.problem
-    for n, text in lines:
-        if isinstance(text, InputError):
-            problem(n, text.message)
-        else:
-            feed_line(text, n)
+    emu.feed_lines(lines)
     return emu.finish()

@@ -43,6 +43,7 @@ MOVE_COLUMNS = ["line", "kind", "t0_s", "duration_s", "x0_m", "y0_m", "z0_m", "x
                 "z1_m", "vx_m_s", "vy_m_s", "vz_m_s", "ax_m_s2", "ay_m_s2", "az_m_s2"]
 KINDS = ("G0", "G1", "dwell")
 _NO_WORDS: dict = {}
+_ABSENT = object()
 _ZERO3 = (0.0, 0.0, 0.0)
 
 
@@ -222,8 +223,10 @@ class Emulator:
     ------------------------------------------
     ``feed(block)`` executes one :class:`gam.emulator.gcode.Block`; ``feed_line(text,
     line_no)`` parses one line with the profile's dialect and executes it (a malformed line
-    becomes a ``malformed`` finding); ``problem(line, message)`` records a malformed line found
-    elsewhere (e.g. invalid UTF-8). Properties: ``position`` (machine coordinates, m, (3,)),
+    becomes a ``malformed`` finding); ``feed_lines(pairs)`` does that for ``(line_no, text)``
+    pairs (a text that is an InputError is recorded as malformed — what
+    :func:`gam.emulator.gcode.read_lines` yields for invalid UTF-8); ``problem(line, message)``
+    records a malformed line found elsewhere. Properties: ``position`` (machine coordinates, m, (3,)),
     ``time_s`` (emulated time so far), ``done`` (after M2/M30: later blocks are ignored,
     later lines still parsed). ``finish()`` returns the :class:`EmulationResult` (idempotent).
 
@@ -254,8 +257,10 @@ class Emulator:
         self._unset: list = []               # (finding index, head, line, selection)
         # not-homed is reported once, at the first move: after it nothing is checked
         self._homed_or_reported = False
+        self._g0_shared = pf.g0_feed == "shared"
         self._unset_heads: set[int] = set()
-        self._takers: dict = {}
+        self._takers: dict = {}              # commands -> (taker, its words)
+        self._parsed: dict = {}              # line text -> parsed fields
         self._lo = tuple(lo - 1e-9 for lo, _ in pf.limits)
         self._hi = tuple(hi + 1e-9 for _, hi in pf.limits)
         self.n_lines = 0
@@ -294,13 +299,32 @@ class Emulator:
 
     def feed_line(self, text: str, line_no: int) -> None:
         """Parse one line with the profile's dialect and execute it."""
-        try:
-            fields = parse_fields(text, line_no, self.file, self.profile.string_commands)
-        except InputError as exc:
-            self.problem(line_no, exc.message)
-            return
-        if fields is not None:
-            self._execute(line_no, fields[0], fields[1])
+        fields = self._parsed.get(text)
+        if fields is None:
+            try:
+                fields = parse_fields(text, line_no, self.file, self.profile.string_commands)
+            except InputError as exc:
+                self.problem(line_no, exc.message)
+                return
+            if fields is None:
+                return
+            if len(self._parsed) >= 4096:       # repeated lines are few; unique ones pass
+                self._parsed.clear()
+            self._parsed[text] = fields
+        self._execute(line_no, fields[0], fields[1])
+
+    def feed_lines(self, lines) -> None:
+        """Feed ``(line_no, text)`` pairs (text may be an InputError for an unreadable line,
+        as :func:`gam.emulator.gcode.read_lines` yields them): :meth:`feed_line` in a loop."""
+        parsed, execute, feed_line = self._parsed, self._execute, self.feed_line
+        for n, text in lines:
+            fields = parsed.get(text) if text.__class__ is str else None
+            if fields is not None:
+                execute(n, fields[0], fields[1])
+            elif isinstance(text, InputError):
+                self.problem(n, text.message)
+            else:
+                feed_line(text, n)
 
     def feed(self, block: Block) -> None:
         """Execute one block (ignored after M2/M30)."""
@@ -316,7 +340,13 @@ class Emulator:
             cmds = self._modal(line, words)
             if not cmds:
                 return
-        taker = self._taker(line, cmds, words) if words else None
+        taker = None
+        if words:
+            known = self._takers.get(cmds)
+            if known is not None and known[1].issuperset(words):
+                taker = known[0]
+            else:
+                taker = self._taker(line, cmds, words)
         get = self._handlers.get
         for c in cmds:
             h = get(c) or (self._select_head if c[0] == "T" else self._unknown)
@@ -343,20 +373,19 @@ class Emulator:
         return ()
 
     def _taker(self, line, cmds, words):
-        """The one command of the line that takes its words (the last that takes any)."""
-        taker = self._takers.get(cmds, False)
-        if taker is False:
-            taker = None
-            for c in cmds:
-                if c in ALLOWED:
-                    taker = c
-            if len(self._takers) < 4096:
-                self._takers[cmds] = taker
-        # the usual case — every word is one the taker takes — costs one set test
-        if taker is None or not ALLOWED[taker].issuperset(words):
+        """The one command of the line that takes its words (the last that takes any); words
+        no command of the line takes are ``unknown-word``."""
+        taker = None
+        for c in cmds:
+            if c in ALLOWED:
+                taker = c
+        allowed = ALLOWED[taker] if taker is not None else frozenset()
+        if taker is not None and len(self._takers) < 4096:
+            self._takers[cmds] = (taker, allowed)
+        if not allowed.issuperset(words):
             known = all(c in self._handlers or c[0] == "T" for c in cmds)
-            extra = sorted(k for k in words if taker is None or k not in ALLOWED[taker])
-            if extra and known:
+            extra = sorted(k for k in words if k not in allowed)
+            if known:
                 self.add(line, "unknown-word", self.unknown_severity,
                          f"{taker or cmds[-1]} does not take word(s) {''.join(extra)}")
         return taker
@@ -381,13 +410,15 @@ class Emulator:
         """The machine position a G0/G1 line's axis words ask for (None: a bad word)."""
         st = self.state
         tgt = st.pos[:]
+        base = st.off if st.absolute else st.pos
         for k, i in _AXES:
-            if k in w:
-                val = w[k]
-                if val is None:
-                    self.problem(line, f"axis word {k} without a value")
-                    return None
-                tgt[i] = val * MM + st.off[i] if st.absolute else st.pos[i] + val * MM
+            val = w.get(k, _ABSENT)
+            if val is _ABSENT:
+                continue
+            if val is None:
+                self.problem(line, f"axis word {k} without a value")
+                return None
+            tgt[i] = val * MM + base[i]
         return tgt
 
     def _speed_cap(self, c, line, w):
@@ -417,7 +448,7 @@ class Emulator:
         if tgt is None:
             return
         cap = math.inf
-        if "F" in w or c == "G1" or pf.g0_feed == "shared":
+        if "F" in w or c == "G1" or self._g0_shared:
             cap, ok = self._speed_cap(c, line, w)
             if not ok:
                 return
@@ -663,19 +694,21 @@ class Emulator:
         ch = self.chips
         chip = ch.holding[0]
         x, y = self.state.pos[0], self.state.pos[1]
-        where = f"chip {chip} released at ({_fmt(x)}, {_fmt(y)}) mm"
         ov, status = self._overlap_text(x, y), "ok"
+        hit = ch.wafer_overlap(x, y)
+        on_substrate = self.workspace.on_substrate(x, y)
+        where = "" if ov is None and hit is None and on_substrate else (
+            f"chip {chip} released at ({_fmt(x)}, {_fmt(y)}) mm")
         if ov:
             self.add(line, "place-overlap", ERROR, f"{where} {ov}")
             status = "place-overlap"
-        hit = ch.wafer_overlap(x, y)
         if hit is not None:
             status = "place-on-chip"
             k, wx, wy = hit
             self.add(line, "place-on-chip", ERROR,
                      f"{where} lands on wafer chip {ch.chip_id(k)}, never picked, overlapping "
                      f"it by {_fmt(wx)} × {_fmt(wy)} mm: a collision")
-        elif not self.workspace.on_substrate(x, y):
+        elif not on_substrate:
             self.add(line, "place-off-substrate", WARNING, f"{where}, outside the substrate")
         ch.placed.add(x, y, chip, line)
         self._event("place", chip, line, status)

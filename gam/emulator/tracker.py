@@ -111,6 +111,10 @@ class ChipTracker:
         self.half_fp = (float(workspace.footprint[0]) / 2, float(workspace.footprint[1]) / 2)
         self.picked: dict[int, int] = {}
         self.placed = Placed(self.half)
+        # where a released chip can touch the wafer: its chips' area grown by a chip
+        self._box = tuple(zip(*[(self.origin[i] - 2 * self.half[i],
+                                 self.origin[i] + (self.n[i] - 1) * self.pitch[i]
+                                 + 2 * self.half[i]) for i in range(2)]))
         self.holding: tuple[str, int] | None = None
 
     def chip_id(self, k: int) -> str:
@@ -142,6 +146,9 @@ class ChipTracker:
         """(index, wx, wy) of a wafer chip still there that a chip released at (x, y) would
         overlap by wx × wy, or None."""
         rx, ry = 2 * self.half[0], 2 * self.half[1]
+        lo, hi = self._box
+        if not (lo[0] < x < hi[0] and lo[1] < y < hi[1]):
+            return None
         for row in self._pair(y, 1):
             for col in self._pair(x, 0):
                 k = row * self.n[0] + col
