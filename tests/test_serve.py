@@ -178,6 +178,33 @@ def test_after_program_end_lines_are_acknowledged_not_run():
     assert s.done and s.handle("G0 X5") == ["ok"] and fake.fed == [(1, "M2")]
 
 
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(st.lists(st.binary(max_size=80), max_size=12))
+def test_garbage_never_breaks_a_session(chunks):
+    # bytes as a host might send them, split anywhere: every line gets replies, nothing raises,
+    # an overlong line becomes one error, and the report can still be made
+    from gam.emulator import load_profile, load_workspace
+    from gam.emulator.runner import Emulator
+    from gam.emulator.serve import MAX_LINE, Channel
+
+    prof = ROOT / "data" / "machines" / "hyrel.toml"
+    s = Session(Emulator(load_profile(prof), load_workspace(prof), record_moves=False))
+    r, w = os.pipe()
+    try:
+        ch = Channel(r, "test")
+        for c in chunks + [b"x" * (MAX_LINE + 5), b"\nG28\n"]:
+            for line in ch.lines(c):
+                replies = ["Error:long"] if line is None else s.handle(line)
+                if line is not None and not line.strip():
+                    assert replies == []          # as Marlin: a blank line gets no reply
+                else:
+                    assert replies and replies[-1].startswith(("ok", "Error"))
+    finally:
+        os.close(r)
+        os.close(w)
+    assert set(s.emulator.finish().summary()) >= {"picks", "errors"}
+
+
 # --------------------------------------------------------------------------------------------
 # the real server and the real host client
 

@@ -14,7 +14,8 @@ The host protocol (as Marlin implements it, and Printrun's ``printcore`` speaks 
   accepted one (``M110`` lines excepted) and must carry a checksum; a checksum needs a line
   number. A line that breaks a rule is not executed; the reply is
   ``Error:<reason>, Last Line: <last>``, ``Resend: <last + 1>``, ``ok``.
-- Every accepted line is answered with ``ok`` (after any report lines). A line that makes the
+- Every accepted line is answered with ``ok`` (after any report lines); a blank line, as in
+  Marlin, with nothing. A line that makes the
   emulator record a finding is answered with ``echo:line <n>: <severity> [<code>] <message>``
   first (hosts log ``echo:`` lines).
 - ``M110 [N<n>]`` sets the last line number (``M110 N-1``: the next line is ``N0``).
