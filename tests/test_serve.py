@@ -383,6 +383,7 @@ def test_no_host_stops_at_max_seconds_with_a_report(tmp_path):
     (["--link", "{tmp}/l", "--max-seconds", "nan"], "--max-seconds"),
     (["--link", "{tmp}/l", "--report", "{tmp}"], "--report"),
     (["--link", "{tmp}/l", "--wafer", "250,nan"], "--wafer"),
+    (["--link", "{tmp}/l", "--gripper", "no_such_design"], "--gripper"),
 ])
 def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, args, what):
     (tmp_path / "file").write_text("x")

@@ -24,7 +24,7 @@ from ..emulator.runner import Emulator
 from ..emulator.serve import Session, open_pty, open_tcp, parse_tcp, run as serve_loop
 from ..errors import InputError
 from ..io import output_path, to_json, write_text
-from .emulate import parse_wafer
+from .emulate import _gripper as gripper_option, parse_wafer
 
 
 def register(sub) -> None:
@@ -86,7 +86,8 @@ def run(args) -> int:
     # refuse a report path that cannot be written before serving, not after
     report_path = output_path(args.report, "--report") if args.report else None
     profile = load_profile(machine)
-    ws = load_workspace(machine, gripper=args.gripper, wafer_origin=origin, wafer_counts=counts)
+    ws = load_workspace(machine, gripper=gripper_option(args.gripper, machine),
+                        wafer_origin=origin, wafer_counts=counts)
     # no moves table: a session may stream millions of lines; the report does not need it
     session = Session(Emulator(profile, ws, lenient=args.lenient, record_moves=False),
                       machine=profile.name, time_scale=scale)
