@@ -131,12 +131,25 @@ def test_cli_writes_stdout_and_file(tmp_path, capsys):
     (("--from", "250,250,1000,1000", "--to", "180,180,5,5,6"), "--from"),  # too many chips
     (("--from", "250,250,2,2", "--to", "180,180,2,2,6", "--chips", "5"), "--chips"),
     (("--from", "250,250,2,2", "--to", "180,180,2,2,6", "--chips", "0"), "--chips"),
+    (("--from", "250,250,2,2", "--to", "180,180,2,2,6", "--gripper", "no_such"), "--gripper"),
 ])
 def test_bad_arguments_exit_2_with_one_line_and_no_file(tmp_path, capsys, args, field):
     f = tmp_path / "out.gcode"
     rc, out, err = run_cli(capsys, *args, "-o", str(f))
     assert rc == 2 and out == "" and err.count("\n") == 1 and field in err
     assert not f.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_gripper_footprint_sets_the_smallest_pitch(capsys):
+    # the surface grasp's footprint: (chip + footprint)/2 is its smallest pitch
+    ws = load_workspace(PROFILE_PATH, gripper="surface")
+    need = (5.0 + ws.footprint[0] / MM) / 2
+    rc, out, err = run_cli(capsys, "--from", "250,250,2,1", "--to", f"180,180,2,1,{need:.6f}",
+                           "--gripper", "surface")
+    assert rc == 0, err
+    rc, out, err = run_cli(capsys, "--from", "250,250,2,1", "--to",
+                           f"180,180,2,1,{need - 0.01:.6f}", "--gripper", "surface")
+    assert rc == 2 and "too small" in err
 
 
 def test_output_to_a_directory_is_refused(tmp_path, capsys):

@@ -1,7 +1,8 @@
 """``gam gcode``: write G-code programs that are right by construction.
 
     gam gcode pick-place --from X0,Y0,NX,NY --to X0,Y0,NX,NY,PITCH [--machine PROFILE]
-                         [--head N] [--dwell-ms MS] [--travel-z MM] [--chips N] [-o FILE]
+                         [--gripper NAME|FILE.toml] [--head N] [--dwell-ms MS]
+                         [--travel-z MM] [--chips N] [-o FILE]
 
 ``--from`` is the wafer map (centre of chip r0c0 in mm and the chip counts; the pitch is the
 profile's chip size plus gap), ``--to`` the target grid (site (0, 0) in mm, counts, pitch in
@@ -14,12 +15,14 @@ from __future__ import annotations
 
 import math
 import sys
+from pathlib import Path
 
 from ..emulator.machine import default_profile_path, load_profile, load_workspace
 from ..emulator.program import TargetGrid, pick_place_grid
 from ..errors import InputError
 from ..facts import MM
 from ..io import output_path, write_text
+from .emulate import _gripper as gripper_option
 
 
 def _one_line_error(prog: str):
@@ -47,6 +50,8 @@ def register(sub) -> None:
                    help="target grid: site (0, 0) (mm), site counts, pitch (mm)")
     q.add_argument("--machine", metavar="PROFILE.toml",
                    help="machine profile (default: data/machines/hyrel.toml)")
+    q.add_argument("--gripper", metavar="NAME|FILE.toml",
+                   help="gripper whose footprint sets the smallest target pitch (as gam emulate)")
     q.add_argument("--head", metavar="N", help="head to use (default: the profile's default)")
     q.add_argument("--dwell-ms", metavar="MS", default="500",
                    help="dwell at each pick and place site, ms (default 500, as A.3)")
@@ -110,7 +115,8 @@ def run(args) -> int:
     dwell = _float(args.dwell_ms, "--dwell-ms")
     travel = _float(args.travel_z, "--travel-z")
     profile = load_profile(machine)
-    ws = load_workspace(machine, wafer_origin=(x0 * MM, y0 * MM), wafer_counts=(nx, ny))
+    ws = load_workspace(machine, gripper=gripper_option(args.gripper, Path(machine)),
+                        wafer_origin=(x0 * MM, y0 * MM), wafer_counts=(nx, ny))
     text = pick_place_grid(profile, ws, TargetGrid((tx * MM, ty * MM), tnx, tny, pitch * MM),
                            head=head, dwell_ms=dwell, n_chips=chips,
                            travel_z=None if travel is None else travel * MM)
