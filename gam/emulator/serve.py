@@ -395,9 +395,14 @@ def _step(session: Session, channels: list, listener, deadline: float) -> None:
             conn = None
         if conn is not None:
             ch = Channel(conn.detach(), "tcp")
-            ch.connected = True
-            ch.send(["start"])
-            channels.append(ch)
+            if any(c.connected and not c.closed for c in channels if not c.is_pty):
+                # one host at a time, as on a serial line
+                ch.send(["Error:busy: another host is connected"])
+                ch.close()
+            else:
+                ch.connected = True
+                ch.send(["start"])
+                channels.append(ch)
     for fd in r:
         ch = watch.get(fd)
         if ch is None or len(ch.outbuf) > MAX_PENDING:
