@@ -49,15 +49,6 @@ def type_name(v) -> str:
             dict: "table"}.get(type(v), type(v).__name__)
 
 
-def field_name(table: str | None, key: str | None, index: int | None = None) -> str:
-    """Dotted field name: ``key``, ``table.key``, ``table[index].key`` (the table alone when
-    ``key`` is None)."""
-    base = table if index is None else f"{table}[{index}]"
-    if key is None:
-        return base or ""
-    return key if not base else f"{base}.{key}"
-
-
 def _bad_number(x: float) -> str | None:
     """Why ``x`` is not a usable parameter value (None when it is)."""
     if not math.isfinite(x):
@@ -338,48 +329,6 @@ class Document:
             parent, _, name = table.rpartition(".")
             return self.line_of(parent, name)
         return header_line
-
-    def fail(self, message: str, table: str | None = None, key: str | None = None,
-             index: int | None = None, *, field: str | None = None):
-        """Raise InputError at ``key`` of ``table`` (field defaults to their dotted name)."""
-        raise InputError(message, file=self.path, line=self.line_of(table, key, index),
-                         field=field_name(table, key, index) if field is None else field)
-
-    # ------------------------------------------------- the older dict-based interface
-    def _view(self, d: dict, table: str | None, index: int | None) -> Table:
-        name = field_name(table, None, index) or None
-        return Table(self, d, name, header=table, index=index)
-
-    def check_keys(self, d: dict, allowed: dict, table: str | None = None,
-                   index: int | None = None) -> None:
-        """Reject keys of ``d`` not in ``allowed`` ({key: required}) and missing required ones
-        (as :meth:`Table.keys`)."""
-        self._view(d, table, index).keys(allowed)
-
-    def table(self, d: dict, key: str, parent: str | None = None, index: int | None = None,
-              default=REQUIRED) -> dict:
-        """The sub-table ``d[key]`` (``default`` when missing; REQUIRED: an error)."""
-        if key not in d and default is not REQUIRED:
-            return default
-        return self._view(d, parent, index).table(key).data
-
-    def get(self, d: dict, key: str, kind: str, table: str | None = None,
-            index: int | None = None, *, default=REQUIRED, choices=None, lo=None, hi=None,
-            lo_open: bool = False, length: int | None = None):
-        """Typed, checked value of ``d[key]``, the dict found at ``table`` (``index``): ``kind``
-        names the :class:`Table` getter ("str", "bool", "int", "float", "vec")."""
-        view = self._view(d, table, index)
-        if kind == "str":
-            return view.str(key, default, choices=choices)
-        if kind == "bool":
-            return view.bool(key, default)
-        if kind == "int":
-            return view.int(key, default, lo=lo, hi=hi)
-        if kind == "float":
-            return view.float(key, default, lo=lo, hi=hi, lo_open=lo_open)
-        if kind == "vec":
-            return view.vec(key, default, length=length, lo=lo, hi=hi, lo_open=lo_open)
-        raise ValueError(f"unknown kind {kind!r}")  # pragma: no cover - a programming error
 
 
 def parse(text: str, path: str | Path = "<string>") -> Document:

@@ -45,39 +45,40 @@ def _raises(fn, *a, **kw) -> InputError:
 
 
 def test_values_parsed(doc):
-    ax = doc.table(doc.data, "axes")
-    assert doc.get(doc.data, "name", "str") == "demo"
-    assert doc.get(ax, "count", "int", "axes") == 3
+    root = doc.root()
+    ax = root.table("axes")
+    assert root.str("name") == "demo"
+    assert ax.int("count") == 3
     # an integer where a float is expected is accepted and returned as a float
-    v = doc.get(ax, "count", "float", "axes")
+    v = ax.float("count")
     assert v == 3.0 and type(v) is float
-    assert doc.get(ax, "speed", "float", "axes", lo=0, lo_open=True, hi=2) == 1.5
-    assert doc.get(ax, "mode", "str", "axes", choices=("fast", "slow")) == "fast"
-    assert doc.get(ax, "flag", "bool", "axes") is True
-    size = doc.get(ax, "size", "vec", "axes", length=3)
+    assert ax.float("speed", lo=0, lo_open=True, hi=2) == 1.5
+    assert ax.str("mode", choices=("fast", "slow")) == "fast"
+    assert ax.bool("flag") is True
+    size = ax.vec("size", length=3)
     assert size.dtype == float and size.tolist() == [1.0, 2.0, 3.0]
 
 
 def test_defaults_when_missing(doc):
-    ax = doc.table(doc.data, "axes")
-    assert doc.get(ax, "absent", "float", "axes", default=0.25) == 0.25
-    assert doc.table(doc.data, "nothing", default={}) == {}
+    ax = doc.root().table("axes")
+    assert ax.float("absent", 0.25) == 0.25
+    assert len(doc.root().table("nothing", None)) == 0
 
 
 def test_missing_key_points_at_table_header(doc):
-    e = _raises(doc.get, doc.table(doc.data, "axes"), "absent", "float", "axes")
+    e = _raises(doc.root().table("axes").float, "absent")
     assert (e.file, e.line, e.field) == ("cfg/x.toml", 3, "axes.absent")
     assert "missing" in e.message and "[axes]" in e.message
     assert str(e).startswith("cfg/x.toml:3: field 'axes.absent': ")
 
 
 def test_missing_top_level_key_has_no_line(doc):
-    e = _raises(doc.get, doc.data, "absent", "str")
+    e = _raises(doc.root().str, "absent")
     assert (e.line, e.field) == (None, "absent") and "top level" in e.message
 
 
 def test_missing_required_table(doc):
-    e = _raises(doc.table, doc.data, "nothing")
+    e = _raises(doc.root().table, "nothing")
     assert e.field == "nothing" and "missing required table" in e.message
 
 
@@ -91,7 +92,7 @@ def test_missing_required_table(doc):
     ("mode", "vec", 6, "expected an array of numbers"),
 ])
 def test_wrong_type(doc, key, kind, line, words):
-    e = _raises(doc.get, doc.table(doc.data, "axes"), key, kind, "axes")
+    e = _raises(getattr(doc.root().table("axes"), kind), key)
     assert (e.line, e.field) == (line, f"axes.{key}") and words in e.message
 
 
@@ -101,66 +102,65 @@ def test_wrong_type(doc, key, kind, line, words):
     (dict(hi=1.0), "≤ 1.0"),
 ])
 def test_out_of_range(doc, kw, words):
-    e = _raises(doc.get, doc.table(doc.data, "axes"), "speed", "float", "axes", **kw)
+    e = _raises(doc.root().table("axes").float, "speed", **kw)
     assert (e.line, e.field) == (5, "axes.speed") and words in e.message
 
 
 def test_choices_and_vector_checks(doc):
-    ax = doc.table(doc.data, "axes")
-    e = _raises(doc.get, ax, "mode", "str", "axes", choices=("slow",))
+    ax = doc.root().table("axes")
+    e = _raises(ax.str, "mode", choices=("slow",))
     assert e.line == 6 and "'fast' is not one of 'slow'" in e.message
-    e = _raises(doc.get, ax, "size", "vec", "axes", length=2)
+    e = _raises(ax.vec, "size", length=2)
     assert e.line == 7 and "expected 2 numbers, got 3" in e.message
-    e = _raises(doc.get, ax, "size", "vec", "axes", lo=1.0, lo_open=True)
+    e = _raises(ax.vec, "size", lo=1.0, lo_open=True)
     assert e.line == 7 and "> 1.0" in e.message
 
 
 def test_non_finite_numbers_rejected():
-    d = config.parse("a = nan\nb = [1.0, inf]\n", "f.toml")
-    e = _raises(d.get, d.data, "a", "float")
+    t = config.parse("a = nan\nb = [1.0, inf]\n", "f.toml").root()
+    e = _raises(t.float, "a")
     assert (e.line, e.field) == (1, "a") and "finite" in e.message
-    e = _raises(d.get, d.data, "b", "vec")
+    e = _raises(t.vec, "b")
     assert (e.line, e.field) == (2, "b") and "finite" in e.message
 
 
 def test_unknown_key(doc):
-    ax = doc.table(doc.data, "axes")
     allowed = {"count": True, "speed": True, "mode": False, "size": False}
-    e = _raises(doc.check_keys, ax, allowed, "axes")
+    e = _raises(doc.root().table("axes").keys, allowed)
     assert (e.line, e.field) == (8, "axes.flag") and "unknown key 'flag'" in e.message
 
 
 def test_missing_key_check(doc):
-    ax = doc.table(doc.data, "axes")
+    ax = doc.root().table("axes")
     allowed = dict.fromkeys(ax, False) | {"needed": True}
-    e = _raises(doc.check_keys, ax, allowed, "axes")
+    e = _raises(ax.keys, allowed)
     assert (e.line, e.field) == (3, "axes.needed")
-    doc.check_keys(ax, dict.fromkeys(ax, True) | {"optional": False})  # passes
+    ax.keys(dict.fromkeys(ax, True) | {"optional": False})  # passes
 
 
 def test_array_of_tables_lines(doc):
-    items = doc.data["items"]
+    items = doc.root().tables("items")
     # the second [[items]] (index 1) starts on line 13; its y on line 15
-    e = _raises(doc.check_keys, items[1], {"x": True}, "items", 1)
+    e = _raises(items[1].keys, {"x": True})
     assert (e.line, e.field) == (15, "items[1].y")
-    e = _raises(doc.get, items[1], "z", "float", "items", 1)
+    e = _raises(items[1].float, "z")
     assert (e.line, e.field) == (13, "items[1].z")
-    e = _raises(doc.get, items[0], "x", "str", "items", 0)
+    e = _raises(items[0].str, "x")
     assert (e.line, e.field) == (11, "items[0].x")
 
 
 def test_dotted_and_inline_tables(doc):
-    wafer = doc.table(doc.table(doc.data, "workspace"), "wafer", "workspace")
-    e = _raises(doc.get, wafer, "nx", "int", "workspace.wafer", lo=6)
+    wafer = doc.root().table("workspace").table("wafer")
+    e = _raises(wafer.int, "nx", lo=6)
     assert (e.line, e.field) == (21, "workspace.wafer.nx")
     # an inline table has no header of its own: point at the key that holds it
-    offsets = doc.table(doc.table(doc.data, "heads"), "offsets", "heads")
-    e = _raises(doc.get, offsets, "0", "str", "heads.offsets")
+    offsets = doc.root().table("heads").table("offsets")
+    e = _raises(offsets.str, "0")
     assert (e.line, e.field) == (18, "heads.offsets.0")
 
 
 def test_table_of_wrong_type(doc):
-    e = _raises(doc.table, doc.data, "name")
+    e = _raises(doc.root().table, "name")
     assert (e.line, e.field) == (1, "name") and "expected a table" in e.message
 
 
@@ -198,14 +198,7 @@ def test_load_reads_file(tmp_path):
     p = tmp_path / "ok.toml"
     p.write_text("[g]\nmu = 0.3\n", encoding="utf-8")
     d = config.load(p)
-    assert d.path == p and math.isclose(d.get(d.data["g"], "mu", "float", "g"), 0.3)
-
-
-def test_field_name():
-    assert config.field_name(None, "a") == "a"
-    assert config.field_name("t", "a") == "t.a"
-    assert config.field_name("t", "a", 2) == "t[2].a"
-    assert config.field_name("t.u", None) == "t.u"
+    assert d.path == p and math.isclose(d.root().table("g").float("mu"), 0.3)
 
 
 def test_machine_profile_rejects_misspelt_key(tmp_path):
