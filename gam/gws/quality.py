@@ -222,23 +222,55 @@ def _whitened(P, options, tol):
     return _Hull(eq, h.simplices, h.vertices, _simplex_volume(P, h.simplices))
 
 
-def _joggled(P, tol):
-    """qhull's joggled triangulation (QJ), its planes recomputed through the original points.
+def _solid_planes(P, simplices):
+    """(unit outward planes (S, d+1), solid mask (F,)) through the simplices' original points;
+    flat simplices (zero area) get no plane. 3-D by cross products, else by SVD."""
+    V = P[simplices]
+    E = V[:, 1:] - V[:, :1]
+    if P.shape[1] == 3:
+        n = np.cross(E[:, 0], E[:, 1])
+        size = np.linalg.norm(n, axis=1)
+        solid = size > RANK_RTOL * np.linalg.norm(E[:, 0], axis=1) * np.linalg.norm(E[:, 1], axis=1)
+        n = n[solid] / size[solid, None]
+    else:
+        sv = np.linalg.svd(E, compute_uv=False)
+        solid = sv[:, -1] > RANK_RTOL * sv[:, 0]
+        return _planes_through(P, simplices[solid]), solid
+    off = -np.einsum("fi,fi->f", n, V[solid, 0])
+    flip = n @ P.mean(axis=0) + off > 0
+    n[flip], off[flip] = -n[flip], -off[flip]
+    return np.column_stack([n, off]), solid
 
-    Simplices that are flat in the original coordinates (coplanar cone rays) have no plane of
-    their own and zero area; they are kept in the closure test and their vertices must lie on
-    a certified plane. Accepted only as a closed surface whose planes all support the set.
+
+def certify_surface(P, simplices, tol, vertices=None):
+    """(equations, solid simplices) if ``simplices`` (F, d) are the hull of P (M, d), else None.
+
+    Certified when the facets' planes through the original points all support the set (no
+    point outside by more than ``tol``) and every vertex (``vertices``, default all used by
+    the simplices) lies on a certified plane — so flat simplices (zero area, e.g. coplanar
+    cone rays) are covered too; ``simplices`` must form a closed surface
+    (:func:`closed_surface` — true for any structure qhull returned). A closed surface of
+    supporting facets through points of the set is the hull's whole boundary.
     """
+    eq, solid = _solid_planes(P, simplices)
+    if not solid.any():
+        return None
+    s = _slack(P, eq)
+    verts = np.unique(simplices) if vertices is None else vertices
+    if s.max() > tol or not (s[verts] >= -tol).any(axis=1).all():
+        return None
+    return eq, simplices[solid]
+
+
+def _joggled(P, tol):
+    """qhull's joggled triangulation (QJ), its planes recomputed through the original points
+    and certified (:func:`certify_surface`, plus the closure test)."""
     h = ConvexHull(P, qhull_options="QJ Pp")
-    V = P[h.simplices]
-    sv = np.linalg.svd(V[:, 1:] - V[:, :1], compute_uv=False)
-    solid = sv[:, -1] > RANK_RTOL * sv[:, 0]
-    eq = _planes_through(P, h.simplices[solid])
-    verts = np.unique(h.simplices)
-    on = (_slack(P[verts], eq) >= -tol).any(axis=1).all() if len(eq) else False
-    if not (closed_surface(h.simplices) and on and _supporting(P, eq, tol)):
+    c = certify_surface(P, h.simplices, tol) if closed_surface(h.simplices) else None
+    if c is None:
         raise HullError("joggled hull not certified")
-    return _Hull(eq, h.simplices[solid], verts, _simplex_volume(P, h.simplices[solid]))
+    eq, solid = c
+    return _Hull(eq, solid, np.unique(h.simplices), _simplex_volume(P, solid))
 
 
 def _hull(P, scale) -> _Hull:
@@ -429,18 +461,28 @@ def epsilon(W, axes=None) -> float:
     return hull_quality(W, axes).epsilon
 
 
-def _epsilon_full(P, scale):
-    h = _hull(P, scale)
-    e = _snap(-h.equations[:, -1].max(), scale)
-    return _snap(-_outside_distance(P, h)[0], scale) if e < 0 else e
+def _epsilon_reused(P, scale, structure):
+    """ε from a previous hull's facet structure (simplices, vertices) if it certifies for P,
+    else None."""
+    c = certify_surface(P, structure[0], BOUNDARY_RTOL * scale, structure[1])
+    if c is None:
+        return None
+    eq, solid = c
+    e = _snap(-eq[:, -1].max(), scale)
+    if e >= 0:
+        return e
+    return _snap(-_outside_distance(P, _Hull(eq, solid, structure[1], 0.0))[0], scale)
 
 
-def epsilon_batch(Ws, axes=None, failed=None) -> np.ndarray:
+def epsilon_batch(Ws, axes=None, failed=None, reuse=False) -> np.ndarray:
     """:func:`epsilon` for B wrench sets at once, Ws (B, 6, M) → (B,) N.
 
     The rank test runs batched; qhull runs per set (qhull has no batched interface).
     failed : None (a set without a certified hull raises :class:`HullError`) or ``"nan"``
         (its ε is NaN, so a sweep counts it as a failed candidate and goes on).
+    reuse : try the previous set's facet structure first (neighbouring sets of a structured
+        sweep usually share it); used only when :func:`certify_surface` certifies it for the
+        new points, otherwise qhull. Values equal qhull's to round-off.
     """
     Ws = np.asarray(Ws, dtype=float)
     if Ws.ndim != 3 or Ws.shape[1] != 6:
@@ -460,9 +502,18 @@ def epsilon_batch(Ws, axes=None, failed=None) -> np.ndarray:
         lo, hi = P[:, :, 0].min(axis=1), P[:, :, 0].max(axis=1)
         e = np.minimum(hi, -lo)
         return np.where(full & (np.abs(e) > BOUNDARY_RTOL * scale), e, 0.0)
+    prev = None
     for i in np.flatnonzero(full):
+        e = _epsilon_reused(P[i], scale[i], prev) if (reuse and prev is not None) else None
+        if e is not None:
+            out[i] = e
+            continue
         try:
-            out[i] = _epsilon_full(P[i], scale[i])
+            h = _hull(P[i], scale[i])
+            if reuse:
+                prev = (np.asarray(h.simplices), np.unique(h.simplices))
+            e = _snap(-h.equations[:, -1].max(), scale[i])
+            out[i] = _snap(-_outside_distance(P[i], h)[0], scale[i]) if e < 0 else e
         except HullError:
             if failed != "nan":
                 raise
