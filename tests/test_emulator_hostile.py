@@ -305,3 +305,11 @@ def test_cli_never_tracebacks_on_hostile_programs(tmp_path, capsys):
 def test_parse_collects_every_problem():
     blocks, problems = parse("G0 X" + "9" * 400 + "\nG0 X1\nG1 X1*1\n", errors="collect")
     assert [ln for ln, _ in problems] == [1, 3] and [b.line for b in blocks] == [2]
+
+
+def test_bad_seed_and_machine_options_exit_2(tmp_path, capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["emulate", str(A3), "--seed", "-1"])
+    assert e.value.code == 2 and "--seed" in capsys.readouterr().err
+    rc, _, err = _cli(capsys, A3, "--machine", tmp_path)
+    assert rc == 2 and "not a file" in err

@@ -11,6 +11,7 @@ and ``--log``/``--placements`` files are still written, so a failing program can
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
 from pathlib import Path
@@ -49,10 +50,18 @@ def register(sub) -> None:
     p.add_argument("--model", metavar="MODEL.toml",
                    help="placement-outcome model (default: placement_model.toml beside the "
                    "machine profile)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the outcome draws (default 0)")
+    p.add_argument("--seed", type=_seed, default=0,
+                   help="seed of the outcome draws, an integer ≥ 0 (default 0)")
     p.add_argument("--lenient", action="store_true",
                    help="unknown commands and words are warnings, not errors")
     p.set_defaults(func=run)
+
+
+def _seed(text: str) -> int:
+    n = int(text) if text.isascii() and text.isdigit() and len(text) <= 30 else -1
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"{text[:40]!r} is not an integer ≥ 0")
+    return n
 
 
 def _count(text: str) -> int:
@@ -123,7 +132,8 @@ def run(args) -> int:
     program = Path(args.program)                 # read_program reports a missing file
     machine = Path(args.machine) if args.machine else default_profile_path()
     if not machine.is_file():
-        raise InputError("no such machine profile", file=machine)
+        raise InputError("no such machine profile" if not machine.exists() else
+                         "the machine profile is not a file", file=machine, field="--machine")
     # refuse a bad output path before the work, not after it
     for opt, path in (("--log", args.log), ("--placements", args.placements)):
         if path:
