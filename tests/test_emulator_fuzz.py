@@ -8,6 +8,7 @@ import math
 import tempfile
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -21,14 +22,17 @@ PROFILE_LINES = PROFILE.read_text().split("\n")
 PROF = load_profile(PROFILE)
 WS = load_workspace(PROFILE)
 
+# a NumPy overflow warning is a number silently gone wrong: fail on it
+pytestmark = pytest.mark.filterwarnings("error")
+
 FUZZ = settings(derandomize=True, max_examples=50, deadline=3000, database=None,
                 suppress_health_check=[HealthCheck.too_slow])
 
 # characters that have broken G-code parsers: separators, comment and checksum marks,
 # signs, points, control characters, Unicode line separators, non-ASCII letters
 ODD = st.sampled_from(list("GMTNXYZFPSHD*;()%+-. \t\r\n\f\v\x00\x1c\x85\u2028é9") + [
-    "9" * 400, "0." + "0" * 330 + "1", "M117 ", "N7 ", "*0", "M7", "M9", "G91", "G92",
-    "G28", "G4 P", "T99", "M660 H6 Z", "M2"])
+    "9" * 400, "9" * 300, "0." + "0" * 330 + "1", "0." + "0" * 290 + "1", "M117 ", "N7 ",
+    "*0", "M7", "M9", "G91", "G92", "G28", "G4 P", "T99", "M660 H6 Z", "M2", "G1 F", "Z1 "])
 
 
 @st.composite

@@ -85,10 +85,12 @@ def trapezoid_position(d, v, a, t):
     safe_a = np.where(moving, a, 1.0)
     vp = safe_a * ta
     tc = np.clip(t, 0.0, T)
-    s_acc = 0.5 * safe_a * tc ** 2
-    s_cru = 0.5 * safe_a * ta ** 2 + vp * (tc - ta)
-    s_dec = d - 0.5 * safe_a * (T - tc) ** 2
-    s = np.where(tc < ta, s_acc, np.where(tc <= T - ta, s_cru, s_dec))
+    # every phase is evaluated everywhere; on a very slow move the phases not taken overflow
+    with np.errstate(over="ignore", invalid="ignore"):
+        s_acc = 0.5 * safe_a * tc ** 2
+        s_cru = 0.5 * safe_a * ta ** 2 + vp * (tc - ta)
+        s_dec = d - 0.5 * safe_a * (T - tc) ** 2
+        s = np.where(tc < ta, s_acc, np.where(tc <= T - ta, s_cru, s_dec))
     return np.where(moving, s, 0.0)
 
 
