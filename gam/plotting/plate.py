@@ -17,8 +17,9 @@ _EDGE_STYLE = {"S": dict(color=OKABE_ITO[0], lw=2.5, ls="--"),
 _EDGE_NAME = {"S": "simply supported", "C": "clamped", "F": "free"}
 
 
-def draw_plate(ax, plate, title: str = "") -> None:
-    """Plate outline with its edge conditions and point supports, in mm."""
+def draw_plate(ax, plate, title: str = "", legend: bool = True) -> None:
+    """Plate outline with its edge conditions and point supports, in mm (``legend``: one
+    under the panel)."""
     a, b = plate.a * 1e3, plate.b * 1e3
     segs = (((0, 0), (0, b)), ((a, 0), (a, b)), ((0, 0), (a, 0)), ((0, b), (a, b)))
     ax.add_patch(plt.Rectangle((0, 0), a, b, color="0.93", zorder=0))
@@ -49,20 +50,26 @@ def draw_plate(ax, plate, title: str = "") -> None:
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
+    if legend:
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
 
 
 def plot_supports(panels, ncols: int = 3):
     """``panels``: list of (title, Plate). Returns the figure."""
     nrows = int(np.ceil(len(panels) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 4.6 * nrows), squeeze=False)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 3.9 * nrows), squeeze=False)
     for ax, (title, plate) in zip(axes.flat, panels):
-        draw_plate(ax, plate, title)
+        draw_plate(ax, plate, title, legend=False)
         ax.grid(False)
     for ax in list(axes.flat)[len(panels):]:
         ax.set_visible(False)
-    fig.tight_layout()
-    fig.subplots_adjust(hspace=0.6)
+    legend = {}                      # one legend for every kind of support drawn
+    for ax in axes.flat:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            legend.setdefault(lab, h)
+    fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=len(legend),
+               frameon=False)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     return fig
 
 
