@@ -228,7 +228,8 @@ class Emulator:
     :func:`gam.emulator.gcode.read_lines` yields for invalid UTF-8); ``problem(line, message)``
     records a malformed line found elsewhere. Properties: ``position`` (machine coordinates, m, (3,)),
     ``time_s`` (emulated time so far), ``done`` (after M2/M30: later blocks are ignored,
-    later lines still parsed). ``finish()`` returns the :class:`EmulationResult` (idempotent).
+    later lines still parsed). ``finish()`` ends the program and returns the
+    :class:`EmulationResult` (idempotent; blocks fed after it are ignored).
 
     Raises
     ------
@@ -740,6 +741,9 @@ class Emulator:
         """End the program: the still-holding check, the findings in line order, the result."""
         if self._result is not None:
             return self._result
+        # the program is over: later blocks are ignored (the moves buffer is shared with the
+        # result's array and cannot grow any more)
+        self.state.done = True
         for i, head, line, sel in self._unset:
             self.findings[i] = Finding(line, "offset-unset", ERROR, self._offset_message(head, sel))
         if self.chips.holding is not None:       # the last line run (M2/M30 ends early)
