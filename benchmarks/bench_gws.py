@@ -6,7 +6,9 @@ centre of mass. Measures, on one core:
 
 * three-subspace evaluation: build the wrench sets (batched NumPy) + ε in FxFyFz, TxTyTz, FzTyTz;
 * full 6-D ε (wrench sets prebuilt);
-* the Listing A.1 port (``gam.gws.listing.listing_a1_batch``): build + its three printed values.
+* the Listing A.1 port (``gam.gws.listing.listing_a1_batch``): build + its three printed values;
+* a structured sweep (one layout, tilt swept in small steps) in FzTxTy, by qhull and with
+  certified reuse of the previous facet structure (``epsilon_batch(..., reuse=True)``).
 
 Run: ``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_gws.py``.
 Prints the machine, then one line per measurement (best of ``--repeat`` runs).
@@ -81,12 +83,21 @@ def main(argv=None):
     tl, lst = best(lambda: listing_a1_batch(p, tilt, 0.3, -0.75, 8, "L1", seed=0), args.repeat)
     tloop, _ = best(lambda: [[epsilon(W, a) for a in SUBSPACES] for W in build(p, tilt)], 1)
 
+    ps = np.array([[2.2, 2.2, .25], [-2.2, 1.3, .25], [0.4, -2.2, .25], [-2.2, -2.2, .25]]) * 1e-3
+    ts = np.deg2rad(np.linspace(-90, -20, args.n))
+    Wst = grasp_wrench_set(np.broadcast_to(ps, (args.n, 4, 3)), ts[:, None], 0.3, 8, -0.75,
+                           suction=-0.75)
+    tq, eq_ = best(lambda: epsilon_batch(Wst, "FzTxTy"), args.repeat)
+    tr, er = best(lambda: epsilon_batch(Wst, "FzTxTy", reuse=True), args.repeat)
+    assert np.allclose(eq_, er, rtol=1e-12, atol=1e-15)
     rows = [
         ("build wrench sets (batched)", args.n / t_build, "grasps/s", None),
         ("build + eps FxFyFz, TxTyTz, FzTyTz", args.n / t3, "grasps/s", 3000),
         ("  same via per-grasp epsilon() calls", args.n / tloop, "grasps/s", None),
         ("eps 6-D (prebuilt sets)", n6 / t6, "grasps/s", 200),
         ("listing A.1 port (build + 3 values)", args.n / tl, "grasps/s", 2000),
+        ("structured sweep eps FzTxTy, qhull", args.n / tq, "grasps/s", None),
+        ("  same, certified structure reuse", args.n / tr, "grasps/s", None),
     ]
     print(f"{'measurement':40s} {'rate':>10s}  unit       target")
     for name, rate, unit, target in rows:
