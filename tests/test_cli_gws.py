@@ -32,10 +32,13 @@ def test_json_keys_and_values():
     assert all(v > 0 for v in doc["epsilon"].values())
 
 
-def test_listing_only_when_asked_and_model_switch():
-    a = json.loads(gam(FOUR, "--json").stdout)
+def test_listing_only_when_asked_and_model_switch(tmp_path):
+    # 4 rays: the 6-D L∞ hull of 5^5 sums instead of 9^5 (the latter takes a minute)
+    four = tmp_path / "four4.toml"
+    four.write_text(FOUR.read_text().replace("\nn_rays = 8\n", "\nn_rays = 4\n"))
+    a = json.loads(gam(four, "--json").stdout)
     assert "listing" not in a
-    b = json.loads(gam(FOUR, "--json", "--model", "Linf").stdout)
+    b = json.loads(gam(four, "--json", "--model", "Linf").stdout)
     # L∞ (Minkowski sum) contains the L1 union scaled... at least it is never smaller here
     assert b["epsilon"]["all"] >= a["epsilon"]["all"]
 
