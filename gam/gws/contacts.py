@@ -40,14 +40,25 @@ def tilted_normals(positions, centroid=None, angle=0.0) -> np.ndarray:
 
     Parameters
     ----------
-    positions : (..., k, 3) contact positions, m.
-    centroid : (..., 3) point the normals lean towards, m; ``None`` = mean of the contacts
-        (what the listing uses).
-    angle : tilt α in rad, scalar or broadcastable to (..., k). α = −90° gives n = −ẑ.
+    positions : array_like
+        (..., k, 3) contact positions, m.
+    centroid : array_like, optional
+        (..., 3) point the normals lean towards, m; ``None`` = mean of the contacts (what the
+        listing uses).
+    angle : float or array_like
+        Tilt α, rad, scalar or broadcastable to (..., k). α = −90° gives n = −ẑ.
 
     Returns
     -------
-    (..., k, 3) unit normals.
+    numpy.ndarray
+        (..., k, 3) unit normals.
+
+    Examples
+    --------
+    >>> tilted_normals([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]], angle=0.0).tolist()
+    [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
+    >>> (np.round(tilted_normals([[1.0, 0.0, 0.0]], [0.0, 0.0, 0.0], -np.pi / 2), 12) + 0.0).tolist()
+    [[0.0, 0.0, -1.0]]
     """
     p = np.asarray(positions, dtype=float)
     c = p.mean(axis=-2) if centroid is None else np.asarray(centroid, dtype=float)
@@ -69,12 +80,15 @@ def tangent_frame(normals, tol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
 
     Parameters
     ----------
-    normals : (..., 3) unit normals.
-    tol : how close to vertical counts as vertical.
+    normals : array_like
+        (..., 3) unit normals.
+    tol : float
+        How close to vertical counts as vertical.
 
     Returns
     -------
-    t1, t2 : (..., 3) unit tangents.
+    t1, t2 : numpy.ndarray
+        (..., 3) unit tangents.
     """
     n = np.asarray(normals, dtype=float)
     vertical = (np.abs(n[..., 2]) >= 1.0 - tol)[..., None]
@@ -100,15 +114,21 @@ def friction_cone(normals, mu, n_rays: int, force=1.0, tol: float = 1e-12) -> np
 
     Parameters
     ----------
-    normals : (..., k, 3) unit contact normals.
-    mu : friction coefficient, scalar or broadcastable to (..., k).
-    n_rays : number of rays per cone.
-    force : signed force scale, N; scalar or broadcastable to (..., k).
-    tol : vertical-normal tolerance of :func:`tangent_frame`.
+    normals : array_like
+        (..., k, 3) unit contact normals.
+    mu : float or array_like
+        Friction coefficient, scalar or broadcastable to (..., k).
+    n_rays : int
+        Number of rays per cone.
+    force : float or array_like
+        Signed force scale, N; scalar or broadcastable to (..., k).
+    tol : float
+        Vertical-normal tolerance of :func:`tangent_frame`.
 
     Returns
     -------
-    (..., k, n_rays, 3) contact forces, N.
+    numpy.ndarray
+        (..., k, n_rays, 3) contact forces, N.
     """
     n = np.asarray(normals, dtype=float)
     t1, t2 = tangent_frame(n, tol=tol)

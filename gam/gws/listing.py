@@ -169,15 +169,26 @@ def listing_a1(t_pts=LISTING_T_PTS, angle=LISTING_ANGLE, mu=LISTING_MU, F_norm=L
 
     Parameters
     ----------
-    t_pts : (n, 3) contact positions, m. angle : tilt, rad (−90° = vertical normals).
-    mu : friction coefficient. F_norm : signed force, N (listing: −0.75).
-    n_rays : rays per cone. norm : ``"L1"`` or ``"Linf"``.
-    seed : seed of the 1e-12·randn jitter the listing applies when ``convhulln`` fails on a
-        flat subspace (MATLAB's value there is random from run to run).
+    t_pts : array_like
+        (n, 3) contact positions, m.
+    angle : float
+        Tilt, rad (−90° = normals perpendicular to the face).
+    mu : float
+        Friction coefficient.
+    F_norm : float
+        Signed force, N (the listing: −0.75).
+    n_rays : int
+        Rays per cone.
+    norm : {"L1", "Linf"}
+        Wrench model.
+    seed : int
+        Seed of the 1e-12·randn jitter the listing applies when ``convhulln`` fails on a flat
+        subspace (MATLAB's value there is random from run to run).
 
     Returns
     -------
-    dict ``{"FxFyFz": ε, "TxTyTz": ε, "FzTxTy": ε}``; the last holds rows [Ty, Tz, Fz].
+    dict
+        ``{"FxFyFz": ε, "TxTyTz": ε, "FzTxTy": ε}``, N; the last holds rows [Ty, Tz, Fz].
     """
     W = listing_a1_wrench_set(t_pts, angle, mu, F_norm, n_rays, norm)
     return _listing_eps_all(W, seed)
