@@ -86,3 +86,19 @@ def test_scheduler_sweep_equals_local_cluster_row_for_row(cluster, tmp_path):
     assert a["evaluated"] == b["evaluated"] == 48
     assert a["best"] == json.loads(json.dumps(b["best"]))
     assert a["pareto_size"] == b["pareto_size"] >= 1
+
+
+def test_optimize_writes_a_best_grasp_that_gam_gws_agrees_with(tmp_path):
+    from gam import gws
+
+    best = tmp_path / "best.toml"
+    r = subprocess.run([sys.executable, "-m", "gam", "design", "optimize", str(TINY),
+                        "--generations", "2", "--population", "8", "--workers", "1", "--json",
+                        "--out", str(tmp_path / "o.parquet"), "--best-grasp", str(best)],
+                       capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    rows = pd.read_parquet(tmp_path / "o.parquet")
+    assert doc["evaluated"] == len(rows) == 16 and set(rows["generation"]) == {0, 1}
+    ev = gws.evaluate(gws.load_grasp(best), subspaces=("FzTxTy",))["epsilon"]["FzTxTy"]
+    assert ev == pytest.approx(doc["best"]["eps_FzTxTy_N"], rel=1e-9)
