@@ -93,7 +93,8 @@ def ledger_page(ledger: pd.DataFrame, notebooks: set[str]) -> str:
     statuses = [s for s in STATUSES if s in set(ledger["status"])]
     statuses += sorted(set(ledger["status"]) - set(statuses))
     counts = ledger["status"].value_counts()
-    legend = "".join(f'<li><span class="status {STATUSES.get(s, ("info", ""))[0]}">{s}</span> '
+    legend = "".join(f'<li><a href="#status={s}"><span class="status '
+                     f'{STATUSES.get(s, ("info", ""))[0]}">{s}</span></a> '
                      f'({counts[s]}) — {html.escape(STATUSES.get(s, ("", ""))[1])}</li>'
                      for s in statuses)
     head = ["id", "section", "quantity", "unit", "thesis", "computed", "tolerance", "status",
@@ -144,8 +145,27 @@ notebook that computed it.
     }});
     out.textContent = shown + " of " + rows.length + " rows";
   }}
-  [ch, st, tx].forEach(function (e) {{ e.addEventListener("input", apply); }});
-  apply();
+  // The filter lives in the address too (ledger.html#status=fitted&chapter=Chapter%204),
+  // so a filtered view can be linked to and reloads as it was.
+  function restore() {{
+    var params = new URLSearchParams(location.hash.slice(1));
+    ch.value = params.get("chapter") || "";
+    st.value = params.get("status") || "";
+    tx.value = params.get("q") || "";
+    apply();
+  }}
+  window.addEventListener("hashchange", restore);
+  function remember() {{
+    var p = new URLSearchParams();
+    if (ch.value) p.set("chapter", ch.value);
+    if (st.value) p.set("status", st.value);
+    if (tx.value) p.set("q", tx.value);
+    history.replaceState(null, "", p.toString() ? "#" + p.toString() : location.pathname);
+  }}
+  [ch, st, tx].forEach(function (e) {{
+    e.addEventListener("input", function () {{ apply(); remember(); }});
+  }});
+  restore();
 }})();
 </script>
 ```
@@ -156,7 +176,7 @@ def ledger_summary(ledger: pd.DataFrame) -> str:
     """One sentence counting the ledger's rows per status, linked to the ledger page."""
     counts = ledger["status"].value_counts()
     order = [s for s in STATUSES if s in counts] + sorted(set(counts.index) - set(STATUSES))
-    parts = ", ".join(f"{counts[s]} {s}" for s in order)
+    parts = ", ".join(f'<a href="ledger.html#status={s}">{counts[s]} {s}</a>' for s in order)
     return (f"The [reproduction ledger](ledger.md) has {len(ledger)} rows, one per numeric claim "
             f"of the thesis: {parts}.\n")
 

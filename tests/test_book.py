@@ -62,7 +62,8 @@ class _Page(HTMLParser):
 
     def __init__(self):
         super().__init__()
-        self.links, self.images, self.ids, self.ledger_rows = [], [], set(), 0
+        self.links, self.images, self.ids = [], [], set()
+        self.ledger_rows = self.visible_rows = 0
         self.done, self._in_ledger = False, False
 
     def handle_starttag(self, tag, attrs):
@@ -77,6 +78,7 @@ class _Page(HTMLParser):
             self._in_ledger = True
         elif tag == "tr" and self._in_ledger and "data-status" in a:
             self.ledger_rows += 1
+            self.visible_rows += "display: none" not in a.get("style", "")
         elif tag == "body" and a.get("data-probe-done"):
             self.done = True
         elif tag in ("script", "link") and (a.get("src") or a.get("href", "")).startswith(
@@ -88,17 +90,19 @@ class _Page(HTMLParser):
             self._in_ledger = False
 
 
-def _render(page: Path, html_root: Path, profile: Path) -> _Page:
+def _render(page: Path, html_root: Path, profile: Path, fragment: str = "") -> _Page:
     """The DOM of ``page`` after Chromium loaded it (through a probe copy beside it), and its
     screenshot under results/book/_screenshots/."""
     probe = page.with_name(f"_probe_{page.name}")
     probe.write_text(page.read_text(encoding="utf-8").replace("</body>", PROBE + "</body>"),
                      encoding="utf-8")
-    png = SCREENSHOTS / ("__".join(page.relative_to(html_root).with_suffix("").parts) + ".png")
+    parts = page.relative_to(html_root).with_suffix("").parts + ((fragment,) if fragment else ())
+    png = SCREENSHOTS / ("__".join(parts).replace("=", "-") + ".png")
     try:
         out = subprocess.run([CHROMIUM, *FLAGS, f"--user-data-dir={profile}",
                               "--window-size=1280,1800", f"--screenshot={png}", "--dump-dom",
-                              probe.as_uri()], capture_output=True, text=True, timeout=180)
+                              probe.as_uri() + (f"#{fragment}" if fragment else "")],
+                             capture_output=True, text=True, timeout=180)
     finally:
         probe.unlink()
     parsed = _Page()
@@ -162,7 +166,8 @@ def test_links_resolve_and_nothing_is_fetched(rendered, book):
             target, frag = t
             if not target.exists():
                 problems.append(f"{name}: broken link {href}")
-            elif frag and target in rendered and frag not in rendered[target].ids:
+            elif (frag and "=" not in frag             # "#status=fitted" is a ledger filter
+                  and target in rendered and frag not in rendered[target].ids):
                 problems.append(f"{name}: link {href}: no element with id {frag!r}")
     assert not problems, "\n".join(problems)
 
@@ -192,3 +197,13 @@ def test_ledger_page_shows_every_row(rendered, book):
     results, html_root = book
     ledger = pd.read_csv(results / "ledger.csv")
     assert rendered[html_root / "ledger.html"].ledger_rows == len(ledger)
+
+
+def test_ledger_filter_from_the_address(book, tmp_path):
+    """ledger.html#status=S (the front page links each status count so) shows only S rows."""
+    results, html_root = book
+    ledger = pd.read_csv(results / "ledger.csv")
+    status = ledger["status"].value_counts().index[-1]
+    dom = _render(html_root / "ledger.html", html_root, tmp_path / "profile",
+                  fragment=f"status={status}")
+    assert dom.visible_rows == int((ledger["status"] == status).sum())
