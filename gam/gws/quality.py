@@ -160,14 +160,28 @@ class _Hull:
     volume: float
 
 
+SLACK_CHUNK = 1 << 22   # slack entries per block: big 6-D hulls have 10⁵–10⁶ facets
+
+
 def _slack(P, eq):
     return P @ eq[:, :-1].T + eq[:, -1]                          # (M, F), ≤ 0 inside
 
 
+def _slack_blocks(P, eq):
+    """The slack matrix in blocks of facets, so memory stays bounded for huge hulls."""
+    step = max(1, SLACK_CHUNK // max(P.shape[0], 1))
+    for i in range(0, eq.shape[0], step):
+        yield _slack(P, eq[i:i + step])
+
+
+def _slack_max(P, eq) -> float:
+    return max((float(s.max()) for s in _slack_blocks(P, eq)), default=-np.inf)
+
+
 def _supporting(P, eq, tol):
     """Every point on the inner side of every plane, and every plane touching the set."""
-    s = _slack(P, eq)
-    return s.max() <= tol and np.abs(s.max(axis=0)).max() <= tol
+    return all(s.max() <= tol and np.abs(s.max(axis=0)).max() <= tol
+               for s in _slack_blocks(P, eq))
 
 
 def closed_surface(simplices) -> bool:
@@ -255,11 +269,13 @@ def certify_surface(P, simplices, tol, vertices=None):
     eq, solid = _solid_planes(P, simplices)
     if not solid.any():
         return None
-    s = _slack(P, eq)
     verts = np.unique(simplices) if vertices is None else vertices
-    if s.max() > tol or not (s[verts] >= -tol).any(axis=1).all():
-        return None
-    return eq, simplices[solid]
+    on = np.zeros(len(verts), dtype=bool)
+    for s in _slack_blocks(P, eq):
+        if s.max() > tol:
+            return None
+        on |= (s[verts] >= -tol).any(axis=1)
+    return (eq, simplices[solid]) if on.all() else None
 
 
 def _joggled(P, tol):
@@ -278,7 +294,7 @@ def _hull(P, scale) -> _Hull:
     if P.shape[1] >= FAST_OPTIONS_MIN_DIM:
         try:
             h = ConvexHull(P, qhull_options=FAST_OPTIONS)
-            if _slack(P, h.equations).max() <= BOUNDARY_RTOL * scale:
+            if _slack_max(P, h.equations) <= BOUNDARY_RTOL * scale:
                 return _from_qhull(h)
         except QhullError:
             pass
