@@ -187,3 +187,20 @@ def test_nb02_at_another_mu(tmp_path):
     assert all(f"**{g}**: no admissible tilt reproduces Table 3.2 at μ = 0.5" in text for g in none)
     for tilt in ("−12.00°", "−16.73°", "−62.52°", "−87.8°"):
         assert tilt not in text
+
+
+@pytest.mark.parametrize("stem", [NB01, NB02])
+def test_bad_grasp_file_ends_with_one_line(tmp_path, stem):
+    import papermill as pm
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text(GOOD.replace("[2.2, -2.2, 0.25]", "[2.8, 0.0, 0.0]"))
+    with pytest.raises(pm.PapermillExecutionError) as exc:
+        execute_notebook(ROOT / "notebooks" / f"{stem}.ipynb", tmp_path, grasp_files=[str(bad)])
+    line = f"{bad}:{GOOD.splitlines().index('position_mm = [2.2, -2.2, 0.25]') + 1}: " \
+           "field 'contacts[2].position_mm': contacts[2] at (2.8, 0.0) mm lies in the dicing gap"
+    assert exc.value.ename == "InputError" and line in exc.value.evalue
+    nb = json.loads((tmp_path / "notebooks" / f"{stem}.ipynb").read_text())
+    errors = [o for c in nb["cells"] if c["cell_type"] == "code" for o in c.get("outputs", [])
+              if o.get("output_type") == "error"]
+    assert len(errors) == 1 and len(errors[0]["traceback"]) == 1      # one line, no traceback
