@@ -11,7 +11,7 @@ import numpy as np
 from matplotlib import pyplot as plt
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
-from matplotlib.ticker import MaxNLocator
+from matplotlib.ticker import FixedLocator, MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from scipy.spatial import ConvexHull, QhullError
 
@@ -106,6 +106,15 @@ def _sphere(ax, r, colour="r", alpha=0.35):
                     color=colour, alpha=alpha, linewidth=0, shade=False)
 
 
+def _inner_ticks(lo: float, hi: float) -> list[float]:
+    """−t and +t, t a 1-2-5 number at most 60 % of the smaller half-range (two ticks: on a
+    short axis three labels would run into each other)."""
+    half = 0.6 * max(min(-lo, hi), 1e-12)
+    mag = 10.0 ** np.floor(np.log10(half))
+    t = max(m * mag for m in (1, 2, 5) if m * mag <= half)
+    return [-t, t]
+
+
 def hull_3d(ax, W, axes, title=""):
     """3-D convex hull of W[axes] (W 6×M) with the ε-ball (if ε > 0) on axis ``ax`` (3-D)."""
     q = hull_quality(W, axes)
@@ -123,8 +132,12 @@ def hull_3d(ax, W, axes, title=""):
     ax.set_box_aspect(np.maximum(hi - lo, 1e-9))
     # Few ticks on short axes (the hulls are tall and thin), labels pushed off the ticks.
     extent = (hi - lo) / max(float(np.max(hi - lo)), 1e-12)
-    for axis, nm, e, pad in zip((ax.xaxis, ax.yaxis, ax.zaxis), names, extent, (8, 8, 16)):
-        axis.set_major_locator(MaxNLocator(nbins=2 if e < 0.45 else 4, symmetric=True))
+    for axis, nm, e, pad, l, h in zip((ax.xaxis, ax.yaxis, ax.zaxis), names, extent,
+                                      (8, 8, 16), lo, hi):
+        if e < 0.45:   # short axis: ticks well inside, so labels do not meet at a corner
+            axis.set_major_locator(FixedLocator(_inner_ticks(l, h)))
+        else:
+            axis.set_major_locator(MaxNLocator(nbins=4, symmetric=True))
         axis.set_label_text(_label(nm), fontsize=8)
         axis.labelpad = pad
     ax.zaxis.set_rotate_label(False)
