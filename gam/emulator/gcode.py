@@ -60,7 +60,6 @@ _TOKEN = re.compile(r"[ \t]*(?:([A-Za-z])[ \t]*([-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+
 _SPECIAL = re.compile(r"[();*]")
 _LINE_NUMBER = re.compile(r"[ \t]*[Nn][ \t]*([-+]?[0-9]+)(?![0-9.])")
 _STRING_HEAD = re.compile(r"[ \t]*(?:[Nn][ \t]*[-+]?[0-9]+[ \t]*)?[Mm][ \t]*([0-9]+)(?![0-9.])")
-_EOL = re.compile(r"\r\n|\r|\n")
 _EOL_BYTES = re.compile(rb"(\r\n|\r|\n)")
 _TINY = sys.float_info.min
 _INF = float("inf")
@@ -255,7 +254,9 @@ def split_lines(text: str):
     characters ``str.splitlines`` treats as line ends); a leading BOM is dropped."""
     if text.startswith(BOM):
         text = text[1:]
-    lines = _EOL.split(text)
+    if "\r" in text:
+        text = text.replace("\r\n", "\n").replace("\r", "\n")
+    lines = text.split("\n")
     if lines and lines[-1] == "":
         lines.pop()
     return lines
