@@ -181,6 +181,53 @@ def ledger_summary(ledger: pd.DataFrame) -> str:
             f"of the thesis: {parts}.\n")
 
 
+def _named_by(stem: str, texts: dict[str, str]) -> str:
+    """The notebook whose code names figure ``stem``: as a string literal, else as an
+    f-string starting with the longest "_"-delimited prefix of it; "other" if none."""
+    for key in [f'\\"{stem}\\"'] + [f'\\"{stem[:i + 1]}{{' for i in
+                                        range(len(stem) - 1, 0, -1) if stem[i] == "_"]:
+        hits = [s for s, t in texts.items() if key in t]
+        if len(hits) == 1:
+            return hits[0]
+    return "other"
+
+
+def figures_page(results: Path, stage_dir: Path, notebooks: list[Path]) -> str:
+    """Every saved figure (``<results>/figures/*.png``) on one page, each under the notebook
+    that wrote it: from the run's ``NN.outputs`` manifest, else the notebook whose code names
+    the file, else "other"."""
+    owner = {}
+    for nb in notebooks:
+        manifest = nb.with_suffix(".outputs")
+        if manifest.exists():
+            owner.update({Path(line).name: nb.stem
+                          for line in manifest.read_text(encoding="utf-8").split()})
+    pngs = sorted((results / "figures").glob("*.png"))
+    texts = {nb.stem: nb.read_text(encoding="utf-8") for nb in notebooks}
+    for p in pngs:                   # no manifest (a test run): the notebook naming the file
+        if p.name not in owner:
+            owner[p.name] = _named_by(p.stem, texts)
+    (stage_dir / "_figures").mkdir(exist_ok=True)
+    lines = ["# Figures", "",
+             "Every figure the notebooks saved (PNG; a PDF of each is in `results/figures/`), "
+             "grouped by the notebook that made it.", ""]
+    stems = [nb.stem for nb in notebooks] + ["other"]
+    for stem in stems:
+        mine = [p for p in pngs if owner.get(p.name, "other") == stem]
+        if not mine:
+            continue
+        head = (f"[{stem}](notebooks/{stem}.ipynb)" if stem != "other"
+                else "Other figures (no record of the notebook that saved them)")
+        lines += [f"## {head}", ""]
+        for p in mine:
+            shutil.copy2(p, stage_dir / "_figures" / p.name)
+            lines += [f"```{{figure}} _figures/{p.name}", f":alt: {p.stem}", "", f"`{p.stem}`",
+                      "```", ""]
+    if not pngs:
+        lines.append("No figures were found in `results/figures/`.")
+    return "\n".join(lines) + "\n"
+
+
 def format_page(readme: Path, stage_page: Path) -> str:
     """A page that includes ``readme`` at build time (its text is never copied)."""
     rel = os.path.relpath(readme, stage_page.parent)
@@ -205,6 +252,8 @@ def stage(results: Path, stage_dir: Path) -> list[Path]:
     (stage_dir / "ledger.md").write_text(
         ledger_page(ledger, {nb.stem for nb in notebooks}), encoding="utf-8")
     (stage_dir / "_ledger_summary.md").write_text(ledger_summary(ledger), encoding="utf-8")
+    (stage_dir / "figures.md").write_text(figures_page(results, stage_dir, notebooks),
+                                          encoding="utf-8")
     return notebooks
 
 
