@@ -224,21 +224,23 @@ def start_server(tmp_path, *args, max_seconds=MAX_SECONDS):
     return proc, report
 
 
-def serve_in_process(tmp_path, args, client, max_seconds=MAX_SECONDS):
+def serve_in_process(tmp_path, args, client, max_seconds=30):
     """Run ``gam serve`` in this process (main thread: it installs a SIGTERM handler) while
-    ``client`` runs in a thread; returns (exit status, report dict or None, stdout)."""
+    ``client(printed)`` runs in a thread (``printed()``: the server's stdout so far); returns
+    (exit status, report dict or None, stdout)."""
     report = tmp_path / "report.json"
     failure = []
 
+    out = io.StringIO()
+
     def run_client():
         try:
-            client()
+            client(out.getvalue)
         except BaseException as e:        # re-raised in the test below
             failure.append(e)
 
     t = threading.Thread(target=run_client, daemon=True)
     t.start()
-    out = io.StringIO()
     with contextlib.redirect_stdout(out):
         rc = main(["serve", *args, "--report", str(report), "--max-seconds", str(max_seconds)])
     t.join(timeout=STARTUP)
@@ -308,25 +310,33 @@ def test_printcore_streams_a3_over_the_pty_and_the_report_is_gam_emulates(tmp_pa
 
 
 def test_tcp_listener_serves_printcore_too(tmp_path):
-    # a fixed free port: the in-process server prints it only to a captured stdout
-    import socket
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
+    def client(printed):
+        wait_for(lambda: "listening on" in printed(), STARTUP, "the listener")
+        port = printed().split("listening on ", 1)[1].split()[0]
+        stream(port, A3)
 
-    def client():
-        t = time.monotonic()
-        while True:
-            try:
-                socket.create_connection(("127.0.0.1", port), timeout=1).close()
-                break
-            except OSError:
-                assert time.monotonic() - t < STARTUP, "no listener"
-                time.sleep(0.05)
-        stream(f"127.0.0.1:{port}", A3)
-
-    rc, got, out = serve_in_process(tmp_path, ["--tcp", f"127.0.0.1:{port}"], client)
+    rc, got, out = serve_in_process(tmp_path, ["--tcp", "127.0.0.1:0"], client)
     assert got == expected_report(A3) and rc == 2
+
+
+def test_tcp_serves_one_host_at_a_time(tmp_path):
+    import socket
+    seen = []
+
+    def client(printed):
+        wait_for(lambda: "listening on" in printed(), STARTUP, "the listener")
+        host, port = printed().split("listening on ", 1)[1].split()[0].split(":")
+        with socket.create_connection((host, int(port)), timeout=STARTUP) as a:
+            seen.append(a.makefile().readline().strip())
+            with socket.create_connection((host, int(port)), timeout=STARTUP) as b:
+                seen.append(b.makefile().readline().strip())
+            a.sendall(b"G28\nM2\n")
+            f = a.makefile()
+            seen.extend([f.readline().strip(), f.readline().strip()])
+
+    rc, got, out = serve_in_process(tmp_path, ["--tcp", "127.0.0.1:0"], client)
+    assert seen == ["start", "Error:busy: another host is connected", "ok", "ok"]
+    assert rc == 0 and "program end" in out
 
 
 def raw_exchange(fd, data: bytes, n_lines: int, timeout=20.0) -> list:
@@ -343,7 +353,7 @@ def test_corrupted_checksum_gets_error_and_resend_over_the_pty(tmp_path):
     link = tmp_path / "hyrel"
     seen = []
 
-    def client():
+    def client(printed):
         wait_for(link.is_symlink, STARTUP, "the link")
         fd = os.open(link, os.O_RDWR | os.O_NOCTTY)
         try:
@@ -370,7 +380,8 @@ def test_corrupted_checksum_gets_error_and_resend_over_the_pty(tmp_path):
 def test_no_host_stops_at_max_seconds_with_a_report(tmp_path):
     link = tmp_path / "hyrel"
     t = time.monotonic()
-    rc, got, out = serve_in_process(tmp_path, ["--link", str(link)], lambda: None, max_seconds=1)
+    rc, got, out = serve_in_process(tmp_path, ["--link", str(link)], lambda printed: None,
+                                   max_seconds=1)
     assert rc == 0 and "time limit" in out and time.monotonic() - t < STARTUP
     assert got["picks"] == 0 and not link.exists()
 
