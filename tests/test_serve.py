@@ -279,9 +279,9 @@ def expected_report(path: Path) -> dict:
 def stream(port: str, path: Path):
     p = printcore_mod.printcore(port, 115200)
     try:
-        wait_for(lambda: p.online, 10, "the host to come online")
+        wait_for(lambda: p.online, STARTUP, "the host to come online")
         p.startprint(gcoder.LightGCode(path.read_text().splitlines()))
-        wait_for(lambda: not p.printing, 20, "the print to finish")
+        wait_for(lambda: not p.printing, STARTUP, "the print to finish")
         time.sleep(0.2)           # the trailing M110 N-1 printcore sends after the last line
     finally:
         p.disconnect()
