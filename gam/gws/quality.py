@@ -24,7 +24,8 @@ with its planes recomputed through the original points). A result is used only w
 the set; the joggled one must moreover be a closed facet surface (every ridge shared by two
 facets). A certified closed surface of supporting facets is the hull's whole boundary, so ε is
 exact. If nothing certifies, :class:`HullError` (a QhullError) is raised, which a sweep counts
-as a failed candidate.
+as a failed candidate. The same certificate (:func:`certify_surface`) lets
+``epsilon_batch(..., reuse=True)`` reuse the previous set's facet structure in a structured sweep.
 """
 
 from __future__ import annotations
