@@ -13,7 +13,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
 from matplotlib.ticker import FixedLocator, MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-from scipy.spatial import ConvexHull, QhullError
+from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
 from ..gws.quality import WRENCH_AXES, hull_quality, parse_axes
 from ..workspace import Wafer
@@ -149,10 +149,25 @@ def hull_3d(ax, W, axes, title=""):
     return q
 
 
+def _slice(q, ia: int, ib: int) -> np.ndarray | None:
+    """(k, 2) polygon: the hull cut by the plane through the origin spanned by axes ia, ib
+    (the third coordinate 0), from its facet inequalities; None if the origin is not inside."""
+    if q.epsilon <= 0 or q.dim != 3:
+        return None
+    halfspaces = np.column_stack([q.normals[:, ia], q.normals[:, ib], q.offsets])
+    try:
+        pts = HalfspaceIntersection(halfspaces, np.zeros(2)).intersections
+        return pts[ConvexHull(pts).vertices]
+    except (QhullError, ValueError):
+        return None
+
+
 def projection_2d(ax, W, axes, pair, title=""):
     """2-D projection of conv(W[axes]) onto the axes ``pair`` (two names out of ``axes``): the
-    hull polygon, the ε-ball's circle (ε of the 3-D subspace) and the failure direction arrow
-    (the facet normal attaining ε, projected onto the plane, drawn to length ε)."""
+    hull polygon, its slice through the origin in the same plane (dashed; the ε-ball's great
+    circle lies inside it), the ε-ball's circle (ε of the 3-D subspace) and the failure
+    direction arrow (the facet normal attaining ε, projected onto the plane, drawn to length
+    ε) — or, when that direction lies mostly out of the plane, a note saying so."""
     q = hull_quality(W, axes)
     names = [WRENCH_AXES[i] for i in parse_axes(axes)]
     ia, ib = names.index(pair[0]), names.index(pair[1])
@@ -164,6 +179,11 @@ def projection_2d(ax, W, axes, pair, title=""):
         ax.plot(P2[loop, 0], P2[loop, 1], "k-", lw=1, label="outline of the projected hull")
     except QhullError:  # a collinear projection has no polygon; the points still show it
         pass
+    cut = _slice(q, ia, ib)
+    if cut is not None:
+        loop = np.vstack([cut, cut[:1]])
+        ax.plot(loop[:, 0], loop[:, 1], ls="--", color=HULL_COLOUR, lw=1.2,
+                label="slice of the hull through the origin")
     if q.epsilon > 0:
         ax.add_patch(Circle((0, 0), q.epsilon, fill=False, ec=BALL_COLOUR, lw=1.5,
                             label=f"ε-ball outline (ε = {q.epsilon:.4f} N)"))
@@ -178,7 +198,7 @@ def projection_2d(ax, W, axes, pair, title=""):
             comps = ", ".join(f"{n} {v:+.2f}" for n, v in zip(names, u))
             ax.plot([], [], ls="none", label=f"failure direction ({comps}) lies out of this "
                     f"plane (in-plane part {100 * share:.0f} %):\nthe facet at distance ε is "
-                    "not seen edge-on, so the circle need not touch this outline")
+                    "not seen edge-on, so the circle touches neither outline here")
     # Below the panel, off the data.
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=1, fontsize=7,
               frameon=False)
