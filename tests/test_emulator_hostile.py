@@ -313,3 +313,15 @@ def test_bad_seed_and_machine_options_exit_2(tmp_path, capsys):
     assert e.value.code == 2 and "--seed" in capsys.readouterr().err
     rc, _, err = _cli(capsys, A3, "--machine", tmp_path)
     assert rc == 2 and "not a file" in err
+
+
+def test_over_long_lines_are_skipped_with_an_error(tmp_path, monkeypatch):
+    import gam.emulator.gcode as g
+    monkeypatch.setattr(g, "MAX_LINE_BYTES", 16)
+    real = g._chunks
+    monkeypatch.setattr(g, "_chunks", lambda fh, size=4: real(fh, 4))
+    p = tmp_path / "p.gcode"
+    p.write_bytes(b"G28\nT0\nM660 H0 Z0\n" + b"G0 X1 " * 20 + b"\r\nG0 X500\n")
+    res = run_program(p, PROFILE)
+    assert found(res) == [(4, "malformed"), (5, "out-of-limits")]
+    assert "longer than 16 bytes" in res.findings[0].message

@@ -271,24 +271,32 @@ def _decode(raw: bytes, line: int, offset: int, file):
 
 
 def _chunks(fh, size: int = 1 << 20):
-    """Complete lines of a binary file as (body, terminator) pairs; the last may lack one."""
+    """The complete lines of a binary file, a chunk at a time: ``(bodies, ends, skipped)``,
+    the lines without their terminators, the terminators (None: every one is ``\n``) and
+    whether the first body is the tail of an over-long line. The last line may lack one."""
     carry, skipping = b"", False
     while True:
         data = fh.read(size)
         if not data:
             if carry.endswith(b"\r"):
-                yield carry[:-1], b"\r", skipping
+                yield [carry[:-1]], [b"\r"], skipping
             elif carry or skipping:
-                yield carry, b"", skipping
+                yield [carry], [b""], skipping
             return
-        parts = _EOL_BYTES.split(carry + data)
-        carry = parts.pop()
-        if carry == b"" and parts and parts[-1] == b"\r":
-            # a '\r' at the end of a chunk may be the first half of '\r\n'
-            parts.pop()
-            carry = parts.pop() + b"\r"
-        for k in range(0, len(parts), 2):
-            yield parts[k], parts[k + 1], skipping
+        buf = carry + data
+        if b"\r" not in buf:
+            bodies, ends = buf.split(b"\n"), None
+            carry = bodies.pop()
+        else:
+            parts = _EOL_BYTES.split(buf)
+            carry = parts.pop()
+            if carry == b"" and parts and parts[-1] == b"\r":
+                # a '\r' at the end of a chunk may be the first half of '\r\n'
+                parts.pop()
+                carry = parts.pop() + b"\r"
+            bodies, ends = parts[0::2], parts[1::2]
+        if bodies:
+            yield bodies, ends, skipping
             skipping = False
         if len(carry) > MAX_LINE_BYTES:
             skipping, carry = True, b""
@@ -308,19 +316,20 @@ def read_lines(path: str | Path):
     except OSError as exc:
         raise InputError(f"cannot read the G-code file ({exc.strerror})", file=path) from None
     with fh:
-        for body, end, skipped in _chunks(fh):
-            line += 1
-            if line == 1 and body.startswith(b"\xef\xbb\xbf"):
-                body, offset = body[3:], 3
-            if skipped:
-                yield line, InputError(f"line longer than {MAX_LINE_BYTES} bytes",
-                                       file=path, line=line)
-            else:
-                try:
-                    yield line, body.decode("utf-8")
-                except UnicodeDecodeError:
-                    yield line, _decode(body, line, offset, path)
-            offset += len(body) + len(end)
+        for bodies, ends, skipped in _chunks(fh):
+            if line == 0 and bodies[0].startswith(b"\xef\xbb\xbf"):
+                bodies[0], offset = bodies[0][3:], 3
+            for j, body in enumerate(bodies):
+                line += 1
+                if skipped and j == 0:
+                    yield line, InputError(f"line longer than {MAX_LINE_BYTES} bytes",
+                                           file=path, line=line)
+                else:
+                    try:
+                        yield line, body.decode("utf-8")
+                    except UnicodeDecodeError:
+                        yield line, _decode(body, line, offset, path)
+                offset += len(body) + (1 if ends is None else len(ends[j]))
 
 
 def parse(text: str, file=None, errors: str = "raise", strings=STRING_COMMANDS):
