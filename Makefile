@@ -46,7 +46,7 @@ ledger: results/ledger.csv
 book: results/book/index.html ## build the HTML book from results/notebooks (no re-execution)
 
 help: ## list the targets
-	@grep -E '^[a-z][a-zA-Z_-]*:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 14
+	@grep -hE '^[a-z][a-zA-Z_-]*:.*## ' $(firstword $(MAKEFILE_LIST)) | sed -E 's/:.*## /\t/' | expand -t 14
 	@echo "one notebook:  make results/notebooks/NN_name.ipynb"
 	@echo "notebooks:     $(notdir $(NOTEBOOKS))"
 
