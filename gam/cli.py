@@ -14,23 +14,47 @@ import sys
 from . import __version__
 from .errors import InputError
 
-COMMANDS = ("gws", "plate", "trials", "emulate", "ledger", "gcode", "serve", "design")
+#: Sub-commands and their one-line help. Only the command being run is imported (each pulls in
+#: its domain: scipy, pandas, pandera, matplotlib…), so ``gam emulate`` does not pay for
+#: ``gam design``; ``gam --help`` lists them all from this table.
+COMMANDS = {
+    "gws": "grasp wrench space of a grasp file: corrected ε per subspace (and the listing's)",
+    "plate": "Kirchhoff plate shear for a chip and its supports (series or FEM)",
+    "trials": "statistics of pull-test and placement CSVs (thesis §4.1–4.2)",
+    "emulate": "run a G-code program on the emulated pick-and-place machine",
+    "ledger": "collate the reproduction ledger",
+    "gcode": "write G-code programs (pick-and-place grids)",
+    "serve": "a virtual machine on a pseudo-terminal that host software can drive",
+    "design": "search grasp designs (ε, plate shear, placement)",
+}
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _requested(argv: list[str]) -> str | None:
+    """The sub-command named on the command line (the first word that is one), if any."""
+    return next((a for a in argv if a in COMMANDS), None)
+
+
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The ``gam`` parser; with ``argv``, only the requested sub-command's module is imported
+    and the others appear as stubs carrying their help line."""
     parser = argparse.ArgumentParser(
         prog="gam", description="Grasp Analysis Methodology: grasp wrench space, plate shear, "
-        "trial statistics and a pick-and-place machine emulator.")
+        "trial statistics, a pick-and-place machine emulator and design search.")
     parser.add_argument("--version", action="version", version=f"gam {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for name in COMMANDS:
-        importlib.import_module(f"gam.commands.{name}").register(sub)
+    wanted = None if argv is None else _requested(argv)
+    for name, help_text in COMMANDS.items():
+        if argv is None or name == wanted:
+            importlib.import_module(f"gam.commands.{name}").register(sub)
+        else:
+            sub.add_parser(name, help=help_text)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
