@@ -135,7 +135,9 @@ def main(argv) -> int:
     for k, v in describe().items():
         print(f"{k}: {v}")
     print(f"load average: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    ok = bench_memory() < TARGET_100K_S
+    ok = True
+    # streamed first, while this process is small: a child's getrusage peak includes the
+    # pages it shared with this process at fork
     if "--quick" not in argv:
         with tempfile.TemporaryDirectory() as d:
             small, big = bench_stream(112, Path(d)), bench_stream(354, Path(d))
@@ -148,6 +150,7 @@ def main(argv) -> int:
         print(f"    per-line time, 10x longer program: x{ratio:.2f} (1.0 = linear)")
         ok &= big["seconds"] <= TARGET_1M_S and big["peak_rss_mb"] <= TARGET_1M_MB
         ok &= big["errors"] == 0
+    ok &= bench_memory() < TARGET_100K_S
     ok &= bench_hostile_line() < TARGET_LINE_S
     print(f"targets (< {TARGET_100K_S} s; ≤ {TARGET_1M_S} s and ≤ {TARGET_1M_MB} MB for 10^6 "
           f"lines; < {TARGET_LINE_S} s for the hostile line): {'met' if ok else 'MISSED'}")
