@@ -129,7 +129,7 @@ def _report(program, res, as_json: bool) -> None:
 
 
 def run(args) -> int:
-    program = Path(args.program)                 # read_program reports a missing file
+    program = Path(args.program)                 # run_program reports a missing file
     machine = Path(args.machine) if args.machine else default_profile_path()
     if not machine.is_file():
         raise InputError("no such machine profile" if not machine.exists() else

@@ -17,8 +17,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .checks import ERROR, WARNING, Finding
-from .gcode import (Block, check_program_path, parse, parse_line, read_lines, read_program,
-                    split_lines)
+from .gcode import Block, check_program_path, parse, parse_line, read_lines, split_lines
 from .machine import (MachineProfile, Workspace, default_profile_path, find_data_dir,
                       load_profile, load_workspace, trapezoid_position, trapezoid_time,
                       trapezoid_time_at)
@@ -29,7 +28,7 @@ __all__ = ["run_program", "parse", "parse_line", "Block", "load_profile", "load_
            "default_profile_path", "find_data_dir", "MachineProfile", "Workspace",
            "EmulationResult", "Event", "Finding", "ERROR", "WARNING", "emulate",
            "trapezoid_time", "trapezoid_position", "trapezoid_time_at", "MOVE_COLUMNS",
-           "pick_and_place_program", "read_program", "read_lines", "split_lines", "Emulator"]
+           "pick_and_place_program", "read_lines", "split_lines", "Emulator"]
 
 
 def run_program(program, profile=None, workspace=None, *, lenient: bool = False,

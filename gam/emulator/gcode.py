@@ -45,7 +45,6 @@ from typing import NamedTuple
 
 from ..errors import InputError
 
-COMMAND_LETTERS = frozenset("GMT")
 #: Commands whose argument is the rest of the line when no profile says otherwise.
 STRING_COMMANDS = ("M117", "M118")
 #: Longest line read from a file (bytes); a longer one is an error and is skipped.
@@ -364,19 +363,6 @@ def parse(text: str, file=None, errors: str = "raise", strings=STRING_COMMANDS):
         if b is not None:
             append(b)
     return blocks if errors == "raise" else (blocks, problems)
-
-
-def read_program(path: str | Path) -> str:
-    """Read a G-code file as text (UTF-8, BOM dropped). A missing file, a directory and
-    undecodable bytes are InputErrors (naming the line and byte offset)."""
-    path = Path(path)
-    check_program_path(path)
-    lines = []
-    for _, text in read_lines(path):
-        if isinstance(text, InputError):
-            raise text
-        lines.append(text)
-    return "\n".join(lines) + ("\n" if lines else "")
 
 
 def check_program_path(path: str | Path) -> Path:
