@@ -257,6 +257,15 @@ def stage(results: Path, stage_dir: Path) -> list[Path]:
     return notebooks
 
 
+def publish(html_dir: Path, out: Path) -> None:
+    """Replace the book in ``out`` by ``html_dir`` (review screenshots in it are kept)."""
+    out.mkdir(parents=True, exist_ok=True)
+    for old in out.iterdir():
+        if old.name != "_screenshots":
+            shutil.rmtree(old) if old.is_dir() else old.unlink()
+    shutil.copytree(html_dir, out, dirs_exist_ok=True)
+
+
 def build(results: Path, out: Path, stage_dir: Path, linkcheck: bool = False,
           quiet: bool = True) -> int:
     """Stage and build; returns Sphinx' exit status (0 when there was no warning)."""
@@ -266,8 +275,13 @@ def build(results: Path, out: Path, stage_dir: Path, linkcheck: bool = False,
               file=sys.stderr)
         return 2
     common = ["-W", "--keep-going", "-j", "1"] + (["-q"] if quiet else [])
+    # Built inside the stage, then copied: myst-nb writes a jupyter_execute/ folder beside
+    # the output directory, which must not land in results/.
+    html_dir = stage_dir / "html"
     status = build_main(["-b", "html", "-d", str(stage_dir / ".doctrees"), *common,
-                         str(stage_dir), str(out)])
+                         str(stage_dir), str(html_dir)])
+    if status == 0:
+        publish(html_dir, out)
     if status == 0 and linkcheck:
         status = build_main(["-b", "linkcheck", "-d", str(stage_dir / ".doctrees"), *common,
                              str(stage_dir), str(stage_dir / ".linkcheck")])

@@ -16,7 +16,8 @@ nb_merge_streams = True
 myst_enable_extensions = ["colon_fence", "deflist"]
 myst_heading_anchors = 3
 
-exclude_patterns = [".doctrees", ".linkcheck", "**/.ipynb_checkpoints", "_screenshots",
+exclude_patterns = [".doctrees", ".linkcheck", "html", "jupyter_execute",
+                    "**/.ipynb_checkpoints", "_screenshots",
                     "_ledger_summary.md"]
 
 html_theme = "alabaster"
