@@ -19,6 +19,7 @@ import sys
 
 from ..errors import InputError
 from ..io import output_path, to_json
+from ..cli import COMMANDS
 
 
 def _design(name):
@@ -39,7 +40,7 @@ def _common(p):
 
 
 def register(sub) -> None:
-    p = sub.add_parser("design", help="search grasp designs (ε, plate shear, placement)",
+    p = sub.add_parser("design", help=COMMANDS["design"],
                        description="Search a design space of contact layouts: Sobol sweeps or "
                        "NSGA-II, evaluated on Dask, written to Parquet.")
     ds = p.add_subparsers(dest="design_command", metavar="{sweep,optimize}")

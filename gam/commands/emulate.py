@@ -22,11 +22,12 @@ from ..errors import InputError
 from ..facts import MM
 from ..grippers import resolve_grasp_path
 from ..io import output_path, to_json, write_csv
+from ..cli import COMMANDS
 
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "emulate", help="emulate a pick-and-place G-code program: checks, events, cycle time",
+        "emulate", help=COMMANDS["emulate"],
         description="Run a Hyrel-style pick-and-place G-code program (thesis Appendix A.3) on "
         "an emulated machine: check it, time it, and list its pick and place events. Exit 2 "
         "when any error-level finding or bad input; 0 otherwise.")

@@ -23,6 +23,7 @@ from ..errors import InputError
 from ..facts import MM
 from ..io import output_path, write_text
 from .emulate import _gripper as gripper_option
+from ..cli import COMMANDS
 
 
 def _one_line_error(prog: str):
@@ -33,7 +34,7 @@ def _one_line_error(prog: str):
 
 
 def register(sub) -> None:
-    p = sub.add_parser("gcode", help="write G-code programs (pick-and-place grids)",
+    p = sub.add_parser("gcode", help=COMMANDS["gcode"],
                        description="Write G-code programs in the Appendix A.3 dialect.")
     p.error = _one_line_error("gam gcode")
     kinds = p.add_subparsers(dest="kind", metavar="KIND")

@@ -17,11 +17,12 @@ import math
 from ..grippers import resolve_grasp_path
 from ..gws import LISTING_KEYS, SUBSPACES, WRENCH_MODELS, evaluate, listing_values, load_grasp
 from ..io import to_json
+from ..cli import COMMANDS
 
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "gws", help="ε-metric of a grasp configuration (thesis §3.3)",
+        "gws", help=COMMANDS["gws"],
         description="Grasp wrench space quality of a grasp configuration (data/grasps/*.toml): "
         "the signed ε-metric (N) per subspace and in 6-D, the failure directions, and "
         "optionally the values Listing A.1 prints for the same grasp.")

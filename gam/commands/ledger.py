@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from ..ledger import collate, summary
+from ..cli import COMMANDS
 
 
 def register(sub) -> None:
-    p = sub.add_parser("ledger", help="collate the reproduction ledger")
+    p = sub.add_parser("ledger", help=COMMANDS["ledger"])
     p.add_argument("action", choices=["collate"])
     p.add_argument("results_dir", nargs="?", default="results")
     p.set_defaults(func=run)

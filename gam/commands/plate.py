@@ -23,6 +23,7 @@ from ..errors import InputError
 from ..facts import MM
 from ..io import to_json
 from ..plate import Plate, dimensional, plate_maxima
+from ..cli import COMMANDS
 
 #: key -> label of the text output, coefficient and (with a load) unit
 _LABELS = {"w_max": ("w D/(q a^4)", "um"), "Mx_max": ("Mx/(q a^2)", "N mm/mm"),
@@ -54,7 +55,7 @@ def _points(text: str | None, a: float, b: float) -> tuple:
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "plate", help="Kirchhoff plate: deflection, moments, shear forces, reactions",
+        "plate", help=COMMANDS["plate"],
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--size", nargs=2, type=float, metavar=("A", "B"), default=(5.0, 5.0),
                    help="side lengths along x and y (mm); default 5 5, the thesis chip")

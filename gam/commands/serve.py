@@ -25,12 +25,12 @@ from ..emulator.serve import Session, open_pty, open_tcp, parse_tcp, run as serv
 from ..errors import InputError
 from ..io import output_path, to_json, write_text
 from .emulate import _gripper as gripper_option, parse_wafer
+from ..cli import COMMANDS
 
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "serve", help="act as the machine's firmware on a pseudo-terminal (and TCP) for host "
-        "software", description="Emulate the pick-and-place machine behind a serial line: "
+        "serve", help=COMMANDS["serve"], description="Emulate the pick-and-place machine behind a serial line: "
         "host software (Printrun, …) connects to the --link path and streams G-code; the "
         "report is gam emulate's.")
     p.add_argument("--link", metavar="PATH", help="symlink to create, pointing at the pty")

@@ -13,10 +13,11 @@ from ..facts import MM, PLACEMENT_REQUIREMENT, PULL_LEVER, Requirement
 from ..grippers import check_gripper_name
 from ..io import to_json
 from ..trials import schemas, stats
+from ..cli import COMMANDS
 
 
 def register(sub) -> None:
-    p = sub.add_parser("trials", help="statistics of pull-test and placement CSVs (thesis §4.1–4.2)",
+    p = sub.add_parser("trials", help=COMMANDS["trials"],
                        description="Validate a trial CSV (schemas in data/README.md) and print "
                        "its statistics.")
     tsub = p.add_subparsers(dest="trials_command", metavar="KIND")

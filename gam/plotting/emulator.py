@@ -8,7 +8,7 @@ import numpy as np
 from matplotlib.patches import Patch, Rectangle
 
 from ..emulator.machine import MM
-from ..facts import THESIS_GRIPPERS as GRIPPERS
+from ..facts import THESIS_GRIPPERS
 from ..grippers import order_grippers
 from ..trials.stats import PLACEMENT_AXES
 from . import (GREY, OKABE_ITO, REQUIREMENT_STYLE, add_data_label, gripper_colors,
@@ -151,7 +151,7 @@ def timeline(result, title: str = "", *, data_label: str | None = None):
     return fig
 
 
-def campaign(df, measured=None, grippers=GRIPPERS, *, data_label: str | None = None,
+def campaign(df, measured=None, grippers=THESIS_GRIPPERS, *, data_label: str | None = None,
              measured_label: str = "Chapter 4 data", emulated_label: str = "emulated"):
     """Box plots of x, y (mm) and θ (deg) errors per gripper (every placement overlaid as a
     point): the emulated campaign filled, the comparison data (``measured``, named by
