@@ -148,10 +148,8 @@ def run(args) -> int:
     except OSError as exc:
         raise InputError(f"cannot write: {exc.strerror or exc}", file=exc.filename) from None
     _report(program, res, args.json)
-    errors = res.errors
-    if errors:
-        e = errors[0]
-        print(f"gam emulate: error: {program}:{e.line}: [{e.code}] {e.message} "
-              f"({len(errors)} error{'s' if len(errors) > 1 else ''} in total)", file=sys.stderr)
+    problem = res.error_summary()
+    if problem:
+        print(f"gam emulate: error: {program}:{problem}", file=sys.stderr)
         return 2
     return 0

@@ -24,6 +24,7 @@ from ..facts import MM
 from ..io import output_path, write_text
 from .emulate import _gripper as gripper_option
 from ..cli import COMMANDS
+from . import option_float
 
 
 def _one_line_error(prog: str):
@@ -83,15 +84,7 @@ def _numbers(text: str, n: int, counts: tuple, option: str, form: str) -> list:
 
 
 def _float(text: str | None, option: str):
-    if text is None:
-        return None
-    try:
-        v = float(text)
-    except ValueError:
-        v = math.nan
-    if not math.isfinite(v):
-        raise InputError(f"{text!r} is not a finite number", field=option)
-    return v
+    return option_float(text, option)
 
 
 def run(args) -> int:

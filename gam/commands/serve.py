@@ -14,7 +14,6 @@ finding or an input is bad, else 0.
 
 from __future__ import annotations
 
-import math
 import signal
 import sys
 from pathlib import Path
@@ -26,6 +25,7 @@ from ..errors import InputError
 from ..io import output_path, to_json, write_text
 from .emulate import _gripper as gripper_option, parse_wafer
 from ..cli import COMMANDS
+from . import option_float
 
 
 def register(sub) -> None:
@@ -52,15 +52,10 @@ def register(sub) -> None:
 
 
 def _seconds(text: str | None, option: str, allow_zero: bool):
-    if text is None:
-        return None
-    try:
-        v = float(text)
-    except ValueError:
-        v = math.nan
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        raise InputError(f"{text!r} must be a {'non-negative' if allow_zero else 'positive'} "
-                         "number of seconds", field=option)
+    kind = "a non-negative" if allow_zero else "a positive"
+    v = option_float(text, option, f"{kind} number of seconds")
+    if v is not None and (v < 0 or (v == 0 and not allow_zero)):
+        raise InputError(f"{text!r} must be {kind} number of seconds", field=option)
     return v
 
 
@@ -124,10 +119,8 @@ def run(args) -> int:
               f"report in {args.report}", flush=True)
     else:
         print(report, flush=True)
-    errors = result.errors
-    if errors:
-        e = errors[0]
-        print(f"gam serve: error: line {e.line}: [{e.code}] {e.message} ({len(errors)} "
-              f"error{'s' if len(errors) > 1 else ''} in total)", file=sys.stderr)
+    problem = result.error_summary()
+    if problem:
+        print(f"gam serve: error: line {problem}", file=sys.stderr)
         return 2
     return 0

@@ -119,6 +119,14 @@ class EmulationResult:
         n = len(self.places)
         return self.cycle_time_s / n if n else math.nan
 
+    def error_summary(self) -> str | None:
+        """One line for the CLI: the first error and how many there are (None without errors)."""
+        errors = self.errors
+        if not errors:
+            return None
+        e, n = errors[0], len(errors)
+        return f"{e.line}: [{e.code}] {e.message} ({n} error{'s' if n > 1 else ''} in total)"
+
     def summary(self) -> dict:
         """The ``gam emulate --json`` document."""
         return {"picks": len(self.picks), "places": len(self.places),

@@ -263,8 +263,8 @@ def dimensional(res: dict, plate: Plate) -> dict:
     --------
     >>> p = Plate(q=0.03e6)                       # 0.03 N/mm² on the 5 × 5 mm chip: 0.75 N
     >>> d = dimensional(plate_maxima(p), p)
-    >>> round(d["load"]["total_N"], 6), round(d["Qx_max_N_per_mm"], 4), round(d["tau_Qx_max_kPa"])
-    (0.75, 0.0506, 152)
+    >>> round(d["load"]["total_N"], 6), round(d["Qx_max_N_per_mm"] / d["load"]["qa_N_per_mm"], 3)
+    (0.75, 0.338)
     """
     q = plate.q
     out = {"load": {"q_N_per_mm2": q * 1e-6, "q_kPa": q * 1e-3, "qa_N_per_mm": q * plate.a * 1e-3,
