@@ -149,3 +149,9 @@ def test_invalid_gripper_identifier_names_row_and_field(tmp_path, bad):
         schemas.load_placement(p)
     assert (ei.value.line, ei.value.field) == (3, "gripper")
     assert "not a gripper name" in str(ei.value) and "\n" not in str(ei.value)
+
+
+def test_schema_columns_are_the_shared_placement_record():
+    from gam.placement import PLACEMENT_COLUMNS
+
+    assert list(schemas.PLACEMENT_SPEC) == PLACEMENT_COLUMNS

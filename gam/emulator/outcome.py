@@ -42,11 +42,9 @@ from ..facts import MM, PLACEMENT_REQUIREMENT, Requirement
 from ..grippers import check_gripper_name, order_grippers, resolve_grasp_path
 from ..gws.config import load_grasp
 from ..io import write_csv
-from ..trials.schemas import PLACEMENT_SPEC
-from ..trials.stats import PLACEMENT_AXES, gripper_seed_index, rms
+from ..placement import PLACEMENT_AXES, PLACEMENT_COLUMNS, gripper_seed_index, rms
 
 #: Columns of placement CSV, in order (the Chapter 4 schema's).
-PLACEMENT_COLUMNS = list(PLACEMENT_SPEC)
 #: Gravitational acceleration, m/s² (the release fall).
 G = 9.81
 

@@ -10,7 +10,7 @@ from matplotlib.patches import Patch, Rectangle
 from ..emulator.machine import MM
 from ..facts import THESIS_GRIPPERS
 from ..grippers import order_grippers
-from ..trials.stats import PLACEMENT_AXES
+from ..placement import PLACEMENT_AXES
 from . import (GREY, OKABE_ITO, REQUIREMENT_STYLE, add_data_label, gripper_colors,
                gripper_label)
 from .trials import AXIS_LABEL

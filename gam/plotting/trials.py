@@ -10,7 +10,7 @@ import numpy as np
 
 from ..facts import THESIS_GRIPPERS
 from ..grippers import order_grippers
-from ..trials.stats import PLACEMENT_AXES
+from ..placement import PLACEMENT_AXES
 from . import REQUIREMENT_STYLE, add_data_label, gripper_colors, gripper_label
 
 #: axis -> "x error (mm)", "θ error (deg)" …, units from the placement CSV contract

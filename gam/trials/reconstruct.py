@@ -114,7 +114,7 @@ def rms_bounds(a: float, b: float, m: float, n: int) -> tuple[float, float]:
 
 
 def _rms(x: np.ndarray) -> float:
-    # the same as gam.trials.stats.rms, kept in this exact arithmetic: the bounds decide the
+    # the same as gam.placement.rms, kept in this exact arithmetic: the bounds decide the
     # clipping of the RMS target, and the shipped CSVs must rebuild bit for bit
     return math.sqrt(x @ x / x.size)
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import zlib
 from functools import lru_cache
 
 import numpy as np
@@ -19,10 +18,9 @@ from scipy import stats as sst
 
 from ..facts import PLACEMENT_REQUIREMENT, PULL_LEVER, THESIS_GRIPPERS, Requirement
 from ..grippers import order_grippers
+from ..placement import PLACEMENT_AXES, gripper_seed_index, rms
 
 #: axis -> (placement CSV column, unit)
-PLACEMENT_AXES = {"x": ("x_error_mm", "mm"), "y": ("y_error_mm", "mm"),
-                  "theta": ("theta_error_deg", "deg")}
 #: Bootstrap resamples per RMS interval: one default for the CLI and the notebooks, so the same
 #: data give the same intervals everywhere.
 DEFAULT_BOOTSTRAP = 9999
@@ -109,22 +107,6 @@ def implied_epsilon(force: float, pct: float, base: str = "experimental") -> flo
 # --------------------------------------------------------------------------------------------
 # placement accuracy
 
-def rms(x, axis=None):
-    """Root mean square about zero: a float, or an array along ``axis`` (the vectorised form
-    scipy.stats.bootstrap calls). NaN for an empty sample (without a RuntimeWarning).
-
-    >>> round(rms([3.0, -4.0]) ** 2, 12)
-    12.5
-    >>> rms([])
-    nan
-    """
-    x = np.asarray(x, float)
-    if axis is None and x.size == 0:
-        return math.nan
-    r = np.sqrt(np.mean(x * x, axis=axis))
-    return float(r) if axis is None else r
-
-
 _DESCRIBE_KEYS = ("rms", "mean", "sd", "median", "q1", "q3", "min", "max", "max_abs")
 
 
@@ -209,19 +191,6 @@ def bootstrap_rms_ci(x, n_resamples: int = DEFAULT_BOOTSTRAP, seed: int = 0, lev
                         confidence_level=level, method=method, rng=np.random.default_rng(seed))
     lo, hi = res.confidence_interval
     return float(lo), float(hi)
-
-
-def gripper_seed_index(name: str) -> int:
-    """The per-gripper part of a bootstrap seed: the thesis grippers' display index, or for any
-    other name a stable number from its CRC-32 (so a gripper's seed depends on its name only,
-    never on which other grippers the file holds or their order).
-
-    >>> gripper_seed_index("surface"), gripper_seed_index("four_point")
-    (0, 2)
-    """
-    if name in THESIS_GRIPPERS:
-        return THESIS_GRIPPERS.index(name)
-    return len(THESIS_GRIPPERS) + zlib.crc32(name.encode()) % 100_003
 
 
 def rms_intervals(df: pd.DataFrame, n_resamples: int = DEFAULT_BOOTSTRAP, seed: int = 0,
