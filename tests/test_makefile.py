@@ -121,5 +121,5 @@ def test_nbdeps_follows_imports_transitively():
     names = {str(p.relative_to(ROOT)) for p in deps}
     # direct, relative (from ..facts) and package __init__ imports are all followed
     assert {"gam/__init__.py", "gam/plotting/__init__.py", "gam/plotting/trials.py",
-            "gam/facts.py", "gam/trials/stats.py"} <= names
+            "gam/facts.py", "gam/placement.py"} <= names
     assert not any(n.startswith("gam/emulator/") for n in names)
