@@ -10,6 +10,10 @@ centre of mass. Measures, on one core:
 * a structured sweep (one layout, tilt swept in small steps) in FzTxTy, by qhull and with
   certified reuse of the previous facet structure (``epsilon_batch(..., reuse=True)``).
 
+``--listing`` instead times ``listing_a1`` one grasp per call against the thesis' own listing
+in GNU Octave (``benchmarks/octave/``, benchmark-only; skipped when ``octave`` is not on PATH)
+on the same grasps, and prints the ratio and the largest difference of the values.
+
 Run: ``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_gws.py``.
 Prints the machine, then one line per measurement (best of ``--repeat`` runs).
 """
@@ -18,7 +22,10 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
+import subprocess
 import sys
+import tempfile
 import time
 
 for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -30,7 +37,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _machine import print_machine  # noqa: E402
 
 from gam.gws.quality import epsilon, epsilon_batch  # noqa: E402
-from gam.gws.listing import listing_a1_batch  # noqa: E402
+from gam.gws.listing import listing_a1, listing_a1_batch  # noqa: E402
 from gam.gws.wrenches import grasp_wrench_set  # noqa: E402
 
 HALF, RIM = 2.5e-3, 0.5e-3
@@ -64,15 +71,72 @@ def best(fn, repeat):
     return min(times), out
 
 
+OCTAVE_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "octave")
+
+
+def octave_listing(p, tilt, repeat, mu=0.3, F_norm=-0.75, n_rays=8, norm="L1"):
+    """Per-call seconds and (n, 3) values of the thesis' Listing A.1 in GNU Octave
+    (``octave/grasp_FC_Linf_vs_L1.m``) on grasps p (n, k, 3) m, tilt (n,) rad, timed inside
+    one Octave process (``octave/time_listing.m``), so start-up is excluded. None when
+    ``octave`` is not on PATH (it is a benchmark-only tool)."""
+    exe = shutil.which("octave")
+    if exe is None:
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        grasps, out = os.path.join(tmp, "grasps.txt"), os.path.join(tmp, "out.txt")
+        np.savetxt(grasps, np.c_[p.reshape(len(p), -1), tilt], fmt="%.17g")
+        call = (f"addpath('{OCTAVE_DIR}'); time_listing('{grasps}', '{out}', {mu!r}, "
+                f"{F_norm!r}, {n_rays}, '{norm}', {repeat})")
+        subprocess.run([exe, "--no-gui", "--no-window-system", "--norc", "--quiet",
+                        "--no-history", "--eval", call], check=True)
+        per_call = float(np.loadtxt(out, max_rows=1))
+        return per_call, np.loadtxt(out, skiprows=1, ndmin=2)
+
+
+def bench_listing(n, repeat, seed):
+    """Listing A.1 per call, Python port (``listing_a1``, one grasp per call) against the
+    thesis' listing in GNU Octave on the same grasps, with the largest difference of values."""
+    p, tilt = random_grasps(n, seed=seed)
+    print(f"listing A.1 per call: {n} four-contact grasps, seed {seed}, 8 rays, L1, "
+          f"mu 0.3, F_norm -0.75 N")
+
+    def call():
+        return [listing_a1(p[i], tilt[i], 0.3, -0.75, 8, "L1") for i in range(n)]
+
+    call()                                          # load the compiled kernels once
+    t_py, vals = best(call, repeat)
+    py = np.array([list(v.values()) for v in vals])
+    print(f"{'python listing_a1':40s} {t_py / n * 1e3:10.3f}  ms/call")
+    oct_ = octave_listing(p, tilt, max(1, repeat - 1))
+    if oct_ is None:
+        print("octave: not on PATH, Octave side skipped (benchmark-only; "
+              "apt-get install octave to measure it)")
+        return
+    t_oct, ov = oct_
+    diff = np.abs(py - ov)
+    rel = diff / np.maximum(np.abs(py), np.abs(ov)).clip(min=np.finfo(float).tiny)
+    ratio = t_oct / (t_py / n)
+    print(f"{'octave grasp_FC_Linf_vs_L1':40s} {t_oct * 1e3:10.3f}  ms/call")
+    print(f"{'ratio octave / python':40s} {ratio:10.1f}  x          >= 25  "
+          + ("ok" if ratio >= 25 else "MISSED"))
+    print(f"agreement: max relative difference {rel.max():.2e}, max absolute {diff.max():.2e} N "
+          f"over {py.size} values")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1000)
     ap.add_argument("--n6", type=int, default=1000, help="grasps for the 6-D measurement")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--listing", action="store_true",
+                    help="only Listing A.1 per call, Python against GNU Octave (if installed)")
+    ap.add_argument("--listing-n", type=int, default=200, help="grasps for --listing")
     args = ap.parse_args(argv)
 
     print_machine()
+    if args.listing:
+        return bench_listing(args.listing_n, args.repeat, args.seed)
     p, tilt = random_grasps(args.n, seed=args.seed)
     print(f"grasps: {args.n} four-contact, seed {args.seed}, 8 rays, L1 + suction (33 wrenches)")
 

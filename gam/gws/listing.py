@@ -1,8 +1,11 @@
 """Faithful ports of the thesis' own computations, kept apart from the corrected method.
 
-The ports share only those building blocks of the corrected method that do what the listing
-does (tilt rule, cone rays, skew matrix, Minkowski sum, ``unique … 'stable'``); everything the
-corrected method changes (torque reference, signed ε, no jitter) is the listing's own here.
+Listing A.1's own arithmetic (lines 18–59 and 92–98) is ported loop for loop in compiled code
+(numba), so a call costs little more than its three qhull calls; it is a second implementation
+beside the corrected method's building blocks (gam.gws.contacts, gam.gws.wrenches), and the
+tests check the two against each other with the corrected method set to the listing's
+conventions. Shared are only the ray angles and the Minkowski sum; everything the corrected
+method changes (torque reference, signed ε, no jitter) is the listing's own here.
 
 * :func:`listing_a1` — Listing A.1 (Appendix A.4, ``grasp_FC_Linf_vs_L1``), line by line:
   torques about the contacts' centroid, R = mean contact distance from it, L1 = union with the
@@ -37,16 +40,20 @@ Units: t_pts in m, F_norm in N, angle in rad; ε in N (torque rows are divided b
 
 from __future__ import annotations
 
+from functools import lru_cache
+
+import numba as nb
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from .contacts import friction_cone, tilted_normals
+from .contacts import friction_cone, ray_angles, tilted_normals
 from .quality import epsilon
-from .wrenches import contact_wrenches, reference_point, skew, torque_scale, wrench_set
+from .wrenches import contact_wrenches, reference_point, torque_scale, wrench_set
 
 # Listing A.1 lines 75–77 (MATLAB 1-based rows [1,2,3], [4,5,6], [5,6,3]).
 LISTING_SUBSPACES = {"FxFyFz": (0, 1, 2), "TxTyTz": (3, 4, 5), "FzTxTy": (4, 5, 2)}
 LISTING_JITTER = 1e-12  # listing line 89
+_SUBSPACE_ROWS = tuple(np.array(rows) for rows in LISTING_SUBSPACES.values())
 
 # Stated parameters of Appendix A.2 (inputs, not results).
 A2_POSITIONS = np.array([[2.2, 2.2, 0.25], [-2.2, 2.2, 0.25]]) * 1e-3  # m, top surface
@@ -65,45 +72,148 @@ LISTING_F_NORM = -0.75
 LISTING_N_RAYS = 8
 
 
-def _listing_primitives(t_pts, angle, mu, F_norm, n_rays):
-    """Listing lines 18–55, vectorised over contacts (and a leading batch axis).
+@lru_cache(maxsize=16)
+def _ray_trig(n_rays):
+    """cos θ_j, sin θ_j of lines 46–47 (read-only, shared between calls)."""
+    th = ray_angles(n_rays)
+    c, s = np.cos(th), np.sin(th)
+    c.flags.writeable = s.flags.writeable = False
+    return c, s
 
-    The contact normals, tangents and cone rays (lines 26–51) are the corrected method's own
-    building blocks, which follow the listing: :func:`gam.gws.contacts.tilted_normals` leaning
-    towards the centroid, and :func:`gam.gws.contacts.friction_cone` with ``tol = 0`` — the
-    listing's exact test ``|n_z| < 1`` for the tangent-frame fallback (line 34). What is the
-    listing's own is kept here: torques about the centroid, R from it, and S(r) divided by R
-    *before* it multiplies the force (lines 41–44, 52), as MATLAB does.
 
-    Returns (..., n, 6, n_rays) primitive wrench blocks (``primitives{c}``).
+@nb.njit(cache=True)
+def _fill_columns(t, angle, mu, F_norm, c, s, W):
+    """Listing lines 18–55 for one grasp, loop for loop, into W[:, :n·m] (contact then ray).
+
+    t (n, 3) m; angle, mu (n,) per contact; c, s (m,) = cos θ_j, sin θ_j. Torques about the
+    centroid, R = mean distance from it (19–21); h = −r/‖r‖, or ẑ when ‖r‖ < 1e-12 (27–31);
+    n1 = h cos α + ẑ sin α normalised (32–33); t1 = ẑ × n1, t2 = n1 × t1 unless |n1_z| = 1
+    (34–39); f = (n1 + μ(cos θ_j t1 + sin θ_j t2))/‖·‖·F_norm (50–51); G_i f with S(r)
+    divided by R *before* it multiplies f (41–44, 52), as MATLAB evaluates it.
     """
+    n, m = t.shape[0], c.shape[0]
+    cen = np.zeros(3)
+    for i in range(n):
+        cen += t[i]
+    cen /= n                                                     # line 19
+    R = 0.0
+    for i in range(n):
+        r = t[i] - cen
+        R += np.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2])   # line 20
+    R /= n                                                       # line 21
+    for i in range(n):
+        r = t[i] - cen                                           # line 26 (module note)
+        v = -r
+        nv = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+        h = np.array([0.0, 0.0, 1.0]) if nv < 1e-12 else v / nv  # lines 28–31
+        n1 = h * np.cos(angle[i])
+        n1[2] += np.sin(angle[i])                                # line 32
+        n1 /= np.sqrt(n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2])
+        if abs(n1[2]) < 1.0:                                     # lines 34–36
+            t1 = np.array([-n1[1], n1[0], 0.0])
+            t1 /= np.sqrt(t1[0] * t1[0] + t1[1] * t1[1])
+            t2 = np.array([n1[1] * t1[2] - n1[2] * t1[1], n1[2] * t1[0] - n1[0] * t1[2],
+                           n1[0] * t1[1] - n1[1] * t1[0]])
+            t2 /= np.sqrt(t2[0] * t2[0] + t2[1] * t2[1] + t2[2] * t2[2])
+        else:                                                    # line 38
+            t1, t2 = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
+        S = r / R                                                # lines 41–44
+        for j in range(m):
+            fdir = n1 + mu[i] * (c[j] * t1 + s[j] * t2)          # line 50
+            f = fdir / np.sqrt(fdir[0] * fdir[0] + fdir[1] * fdir[1] + fdir[2] * fdir[2])
+            f *= F_norm                                          # line 51
+            k = i * m + j
+            W[0, k], W[1, k], W[2, k] = f[0], f[1], f[2]         # line 52: eye(3)·f,
+            W[3, k] = -S[2] * f[1] + S[1] * f[2]                 # then S(r)/R · f
+            W[4, k] = S[2] * f[0] - S[0] * f[2]
+            W[5, k] = -S[1] * f[0] + S[0] * f[1]
 
+
+@nb.njit(cache=True)
+def _columns_batch(t, angle, mu, F_norm, c, s, suction):
+    """:func:`_fill_columns` for t (B, n, 3), angle and mu (B, n): (B, 6, n·m + suction),
+    the last column the suction wrench (lines 57–59) when ``suction``."""
+    B, n, m = t.shape[0], t.shape[1], c.shape[0]
+    W = np.zeros((B, 6, n * m + suction))
+    for b in range(B):
+        _fill_columns(t[b], angle[b], mu[b], F_norm, c, s, W[b])
+        if suction:
+            W[b, 2, n * m] = F_norm
+    return W
+
+
+@nb.njit(cache=True)
+def _duplicates(W):
+    """(M,) mask: column j of W (6, M) equals an earlier column, by exact equality like MATLAB
+    ``unique(…, 'rows')`` (−0 == 0; NaN never equal)."""
+    M = W.shape[1]
+    dup = np.zeros(M, dtype=np.bool_)
+    for j in range(M):
+        for i in range(j):
+            if (W[0, i] == W[0, j] and W[1, i] == W[1, j] and W[2, i] == W[2, j]
+                    and W[3, i] == W[3, j] and W[4, i] == W[4, j] and W[5, i] == W[5, j]):
+                dup[j] = True
+                break
+    return dup
+
+
+@nb.njit(cache=True)
+def _min_facet_distance(P, K):
+    """Listing lines 92–98: min over triangles K (F, 3) of P (M, 3) of |n·v1|/‖n‖,
+    n = (v2 − v1) × (v3 − v1); degenerate triangles (NaN) skipped like MATLAB's ``min``."""
+    best = np.nan
+    for f in range(K.shape[0]):
+        v, p, q = P[K[f, 0]], P[K[f, 1]], P[K[f, 2]]
+        a0, a1, a2 = p[0] - v[0], p[1] - v[1], p[2] - v[2]
+        b0, b1, b2 = q[0] - v[0], q[1] - v[1], q[2] - v[2]
+        nx, ny, nz = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+        d = abs(nx * v[0] + ny * v[1] + nz * v[2]) / np.sqrt(nx * nx + ny * ny + nz * nz)
+        if d == d and not d >= best:
+            best = d
+    return best
+
+
+def _per_contact(x, lead):
+    """A scalar or per-contact parameter as a contiguous float array of shape ``lead``."""
+    return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), lead))
+
+
+def _listing_columns(t_pts, angle, mu, F_norm, n_rays, suction):
+    """Listing lines 18–59 for t_pts (..., n, 3) m: (..., 6, n·n_rays [+ 1]) wrench columns,
+    contact then ray, then the suction column when ``suction``. angle (rad) and mu: scalars
+    or broadcastable to (..., n)."""
+    c, s = _ray_trig(n_rays)
     t = np.asarray(t_pts, dtype=float)
-    cen = t.mean(axis=-2)                                        # line 19
-    r = t - cen[..., None, :]                                    # line 26 (see module note)
-    R = torque_scale(t, cen)                                     # lines 20–21
-    n1 = tilted_normals(t, cen, angle)                           # lines 27–33
-    funit = friction_cone(n1, mu, n_rays, F_norm, tol=0.0)       # lines 34–51
-    S = skew(r) / np.asarray(R)[..., None, None, None]           # lines 41–44: S/R first
-    tau = np.einsum("...ij,...mj->...mi", S, funit)              # line 52, torque rows
-    Wc = np.concatenate([funit, tau], axis=-1)                   # (..., n, m, 6)
-    return np.swapaxes(Wc, -1, -2)                               # (..., n, 6, m)
+    lead = t.shape[:-1]
+    t3 = np.ascontiguousarray(t.reshape((-1,) + t.shape[-2:]))
+    shape = t3.shape[:-1]
+    W = _columns_batch(t3, _per_contact(angle, lead).reshape(shape),
+                       _per_contact(mu, lead).reshape(shape), float(F_norm), c, s, int(suction))
+    return W.reshape(lead[:-1] + W.shape[1:])
 
 
-def _assemble(prims, F_norm, norm):
-    """Listing lines 57–72: prims (..., n, 6, m) → Wset (..., 6, M).
+def _assemble(t, angle, mu, F_norm, n_rays, norm):
+    """Listing lines 18–72: contacts t (..., n, 3) → Wset (..., 6, M).
 
-    L1: all columns then the suction column, de-duplicated ``unique … 'stable'`` for a single
-    grasp (batched sets keep duplicates). Linf: Minkowski sum of the contacts' rays (every
-    contact at full force) translated by the suction column — :func:`gam.gws.wrenches.wrench_set`
-    with ``bounded=False``.
+    L1: all columns, contact then ray, then the suction column; for a single grasp exact
+    duplicates are dropped keeping the first (``unique … 'stable'``; batched sets keep them).
+    Linf: Minkowski sum of the contacts' rays (every contact at full force) translated by the
+    suction column — :func:`gam.gws.wrenches.wrench_set` with ``bounded=False``.
     """
 
     if norm not in ("L1", "Linf"):
         raise ValueError(f"norm must be 'L1' or 'Linf', got {norm!r}")
-    prims = np.asarray(prims)
-    return wrench_set([prims[..., c, :, :] for c in range(prims.shape[-3])], model=norm,
-                      suction=F_norm, dedupe=(norm == "L1"), bounded=False)
+    n = t.shape[-2]
+    W = _listing_columns(t, angle, mu, F_norm, n_rays, norm == "L1")
+    if norm == "Linf":
+        m = W.shape[-1] // n
+        return wrench_set([W[..., c * m:(c + 1) * m] for c in range(n)], model="Linf",
+                          suction=F_norm, dedupe=False, bounded=False)
+    if W.ndim == 2:
+        dup = _duplicates(W)
+        if dup.any():
+            W = W[:, ~dup]
+    return W
 
 
 def listing_a1_wrench_set(t_pts, angle=LISTING_ANGLE, mu=LISTING_MU, F_norm=LISTING_F_NORM,
@@ -112,7 +222,7 @@ def listing_a1_wrench_set(t_pts, angle=LISTING_ANGLE, mu=LISTING_MU, F_norm=LIST
     t = np.asarray(t_pts, dtype=float)
     if t.ndim != 2 or t.shape[1] != 3 or t.shape[0] < 1:
         raise ValueError(f"t_pts must be an n×3 array, got shape {t.shape}")
-    return _assemble(_listing_primitives(t, angle, mu, F_norm, n_rays), F_norm, norm)
+    return _assemble(t, angle, mu, F_norm, n_rays, norm)
 
 
 def _listing_simplices(P, rng_factory):
@@ -122,26 +232,6 @@ def _listing_simplices(P, rng_factory):
     except QhullError:
         P = P + LISTING_JITTER * rng_factory().standard_normal(P.shape)      # line 89
         return P, ConvexHull(P, qhull_options="Qt").simplices                # line 90 (may throw)
-
-
-def _facet_distances(tri):
-    """Listing lines 92–97 for triangles tri (F, 3, 3): |n·v1|/‖n‖, NaN for degenerate ones."""
-    nf = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.abs(np.einsum("fi,fi->f", nf, tri[:, 0])) / np.linalg.norm(nf, axis=1)
-
-
-def _nanmin(d):
-    d = d[~np.isnan(d)]                                          # MATLAB min omits NaN
-    return float(d.min()) if d.size else float("nan")
-
-
-def _listing_eps3(P, rng_factory):
-    """Listing lines 84–101 for one subspace: P (M, 3) points."""
-    if P.shape[0] < 4:                                           # lines 85, 99–100
-        return 0.0
-    P, K = _listing_simplices(P, rng_factory)
-    return _nanmin(_facet_distances(P[K]))                       # line 98
 
 
 class _LazyRng:
@@ -158,9 +248,16 @@ class _LazyRng:
 
 
 def _listing_eps_all(W, seed):
+    """Lines 80–101: the three printed values of one set W (6, M), as a list in the order of
+    LISTING_SUBSPACES; every subspace has the same M points."""
+    if W.shape[1] < 4:                                           # lines 85, 99–100
+        return [0.0] * len(_SUBSPACE_ROWS)
     rng = _LazyRng(seed)
-    return {name: _listing_eps3(np.ascontiguousarray(W[list(rows)].T), rng)
-            for name, rows in LISTING_SUBSPACES.items()}
+    out = []
+    for rows in _SUBSPACE_ROWS:
+        P, K = _listing_simplices(np.ascontiguousarray(W[rows].T), rng)   # lines 82–91
+        out.append(_min_facet_distance(P, K))                              # lines 92–98
+    return out
 
 
 def listing_a1(t_pts=LISTING_T_PTS, angle=LISTING_ANGLE, mu=LISTING_MU, F_norm=LISTING_F_NORM,
@@ -191,54 +288,30 @@ def listing_a1(t_pts=LISTING_T_PTS, angle=LISTING_ANGLE, mu=LISTING_MU, F_norm=L
         ``{"FxFyFz": ε, "TxTyTz": ε, "FzTxTy": ε}``, N; the last holds rows [Ty, Tz, Fz].
     """
     W = listing_a1_wrench_set(t_pts, angle, mu, F_norm, n_rays, norm)
-    return _listing_eps_all(W, seed)
-
-
-def _distinct_columns(Ws):
-    """Number of distinct columns of each (6, M) set in Ws (B, 6, M), exact equality like
-    MATLAB ``unique`` (−0 == 0, NaN never equal)."""
-    eq = (Ws[:, :, :, None] == Ws[:, :, None, :]).all(axis=1)   # (B, M, M)
-    dup = np.triu(eq, 1).any(axis=1)                             # equals an earlier column
-    return Ws.shape[2] - dup.sum(axis=1)
+    return dict(zip(LISTING_SUBSPACES, _listing_eps_all(W, seed)))
 
 
 def listing_a1_batch(t_pts, angle=LISTING_ANGLE, mu=LISTING_MU, F_norm=LISTING_F_NORM,
                      n_rays=LISTING_N_RAYS, norm="L1", seed=0) -> dict:
     """:func:`listing_a1` for B grasps at once: t_pts (B, n, 3) m; angle scalar or (B,) rad.
 
-    Wrench sets and facet distances are computed for all grasps with NumPy; only the qhull
-    calls run one by one. Result i equals ``listing_a1(t_pts[i], angle[i], ..., seed=seed)``
-    exactly (each grasp restarts the seeded jitter stream). Returns a dict of (B,) arrays.
+    Wrench sets are built for all grasps in one compiled loop; the qhull calls run one by
+    one. Result i equals ``listing_a1(t_pts[i], angle[i], ..., seed=seed)`` exactly (each
+    grasp restarts the seeded jitter stream). Returns a dict of (B,) arrays.
     """
     t = np.asarray(t_pts, dtype=float)
     if t.ndim != 3 or t.shape[2] != 3:
         raise ValueError(f"t_pts must be B×n×3, got shape {t.shape}")
     B = t.shape[0]
     ang = np.broadcast_to(np.asarray(angle, dtype=float), (B,))
-    prims = _listing_primitives(t, ang[:, None], mu, F_norm, n_rays)   # (B, n, 6, m)
-    Ws = _assemble(prims, F_norm, norm)                                  # (B, 6, M)
-    # Duplicate columns never change a hull; only the L1 "< 4 points" rule needs the count.
-    count = _distinct_columns(Ws) if norm == "L1" else np.full(B, Ws.shape[2])
-    names = list(LISTING_SUBSPACES)
-    tris, seg = [], np.zeros((B, len(names)), dtype=np.int64)
-    for i in np.flatnonzero(count >= 4):
-        rng = _LazyRng(seed)
-        for j, rows in enumerate(LISTING_SUBSPACES.values()):
-            P, K = _listing_simplices(np.ascontiguousarray(Ws[i, list(rows)].T), rng)
-            tris.append(P[K])
-            seg[i, j] = K.shape[0]
-    eps = np.zeros((B, len(names)))
-    if tris:
-        d = _facet_distances(np.concatenate(tris))
-        nan = np.isnan(d)
-        d[nan] = np.inf
-        flat = seg.ravel()
-        used = flat > 0
-        starts = np.r_[0, np.cumsum(flat[used])[:-1]]
-        m = np.minimum.reduceat(d, starts)
-        m[np.isinf(m) & np.minimum.reduceat(nan, starts).astype(bool)] = np.nan
-        eps.ravel()[np.flatnonzero(used)] = m
-    return {k: eps[:, j].copy() for j, k in enumerate(names)}
+    Ws = _assemble(t, ang[:, None], mu, F_norm, n_rays, norm)          # (B, 6, M)
+    eps = np.zeros((B, len(LISTING_SUBSPACES)))
+    for i in range(B):
+        # Duplicate columns never change a hull; only the L1 "< 4 points" rule needs them.
+        few = norm == "L1" and Ws.shape[2] - _duplicates(Ws[i]).sum() < 4
+        if not few:
+            eps[i] = _listing_eps_all(Ws[i], seed)
+    return {k: eps[:, j].copy() for j, k in enumerate(LISTING_SUBSPACES)}
 
 
 def appendix_a2(reference="com") -> np.ndarray:
