@@ -374,23 +374,10 @@ def test_hull_vertex_columns_keeps_vertices_in_order():
     assert np.array_equal(hull_vertex_columns(seg), seg[:, [0, 2]])
 
 
-def test_reused_hull_structure_equals_qhull_on_a_structured_sweep(monkeypatch):
-    """10⁴ neighbouring grasps (one layout, tilt swept): ε from certified reuse of the previous
-    facet structure equals the qhull path, and qhull runs only where the structure changes."""
+def test_certify_surface_refuses_a_structure_that_does_not_fit():
+    """(The structured-sweep reuse of 3-D faces is tested in test_hull3.py.)"""
     from gam.gws import quality
 
-    p = np.array([[2.2, 2.2, .25], [-2.2, 1.3, .25], [0.4, -2.2, .25], [-2.2, -2.2, .25]]) * 1e-3
-    n = 10_000
-    tilt = np.deg2rad(np.linspace(-90, -20, n))
-    Ws = grasp_wrench_set(np.broadcast_to(p, (n, 4, 3)), tilt[:, None], 0.3, 8, -0.75,
-                          suction=-0.75)
-    ref = epsilon_batch(Ws, "FzTxTy")
-    calls = []
-    real = quality._hull
-    monkeypatch.setattr(quality, "_hull", lambda P, s: calls.append(1) or real(P, s))
-    got = epsilon_batch(Ws, "FzTxTy", reuse=True)
-    assert np.allclose(got, ref, rtol=1e-12, atol=1e-15)
-    assert 1 <= len(calls) < n // 10
     # a structure that does not fit is refused, never used
     cube = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
     from scipy.spatial import ConvexHull

@@ -26,6 +26,8 @@ facets). A certified closed surface of supporting facets is the hull's whole bou
 exact. If nothing certifies, :class:`HullError` (a QhullError) is raised, which a sweep counts
 as a failed candidate. The same certificate (:func:`certify_surface`) lets
 ``epsilon_batch(..., reuse=True)`` reuse the previous set's facet structure in a structured sweep.
+:func:`epsilon_batch` builds 3-D hulls in compiled code under the same certificate
+(:mod:`gam.gws.hull3`) and uses qhull only where that does not certify.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
 from ..errors import InputError
+from .hull3 import FALLBACK, epsilon3_batch
 
 WRENCH_AXES = ("Fx", "Fy", "Fz", "Tx", "Ty", "Tz")
 RANK_RTOL = 1e-9      # singular value / largest singular value below this → flat direction
@@ -494,12 +497,15 @@ def _epsilon_reused(P, scale, structure):
 def epsilon_batch(Ws, axes=None, failed=None, reuse=False) -> np.ndarray:
     """:func:`epsilon` for B wrench sets at once, Ws (B, 6, M) → (B,) N.
 
-    The rank test runs batched; qhull runs per set (qhull has no batched interface).
+    The rank test runs batched. In 3-D the hulls are built in compiled code and certified
+    (:mod:`gam.gws.hull3`, ~10× faster than qhull's set-up per call); a set whose hull does
+    not certify there, and every set in other dimensions, goes to qhull, one set at a time.
     failed : None (a set without a certified hull raises :class:`HullError`) or ``"nan"``
         (its ε is NaN, so a sweep counts it as a failed candidate and goes on).
     reuse : try the previous set's facet structure first (neighbouring sets of a structured
-        sweep usually share it); used only when :func:`certify_surface` certifies it for the
-        new points, otherwise qhull. Values equal qhull's to round-off.
+        sweep usually share it); used only when certified for the new points (3-D:
+        :mod:`gam.gws.hull3`; otherwise :func:`certify_surface`), else a new hull. Values
+        equal qhull's to round-off.
     """
     Ws = np.asarray(Ws, dtype=float)
     if Ws.ndim != 3 or Ws.shape[1] != 6:
@@ -519,8 +525,14 @@ def epsilon_batch(Ws, axes=None, failed=None, reuse=False) -> np.ndarray:
         lo, hi = P[:, :, 0].min(axis=1), P[:, :, 0].max(axis=1)
         e = np.minimum(hi, -lo)
         return np.where(full & (np.abs(e) > BOUNDARY_RTOL * scale), e, 0.0)
+    todo = np.flatnonzero(full)
+    if d == 3:
+        e3, status = epsilon3_batch(P, todo, BOUNDARY_RTOL * scale, reuse=reuse)
+        done = todo[status[todo] != FALLBACK]
+        out[done] = np.where(np.abs(e3[done]) <= BOUNDARY_RTOL * scale[done], 0.0, e3[done])
+        todo = todo[status[todo] == FALLBACK]
     prev = None
-    for i in np.flatnonzero(full):
+    for i in todo:
         e = _epsilon_reused(P[i], scale[i], prev) if (reuse and prev is not None) else None
         if e is not None:
             out[i] = e
