@@ -113,6 +113,31 @@ def test_port_equals_plain_transcription_linf():
             assert got[k] == pytest.approx(ref[k], rel=1e-12, abs=1e-14), (k, t, angle)
 
 
+def test_compiled_hull_path_equals_qhull_on_rim_grasps():
+    # Four contacts on the chip's 0.5 mm rim, tilts in [−90°, −30°] (the benchmark's grasps):
+    # every subspace set that the compiled hull certifies gives qhull's value to round-off,
+    # and qhull builds a hull for each of them (the jitter branch stays qhull's decision).
+    rng = np.random.default_rng(13)
+    used = 0
+    for _ in range(100):
+        along = rng.uniform(-2.5e-3, 2.5e-3, 4)
+        depth = rng.uniform(2.0e-3, 2.5e-3, 4) * rng.choice([-1, 1], 4)
+        x_side = rng.random(4) < 0.5
+        t = np.c_[np.where(x_side, depth, along), np.where(x_side, along, depth),
+                  np.full(4, 0.25e-3)]
+        W = listing.listing_a1_wrench_set(t, rng.uniform(-np.pi / 2, -np.pi / 6), 0.3, -0.75, 8)
+        for rows in listing.LISTING_SUBSPACES.values():
+            P = np.ascontiguousarray(W[list(rows)].T)
+            h = listing.hull3(P, listing.BOUNDARY_RTOL * np.abs(P).max())
+            if h is None:
+                continue
+            used += 1
+            K = ConvexHull(P, qhull_options="Qt").simplices
+            assert listing._min_facet_distance(P, h[1]) == pytest.approx(
+                listing._min_facet_distance(P, K), rel=1e-12, abs=1e-14 * np.abs(P).max())
+    assert used >= 250
+
+
 def test_wrench_set_equals_plain_transcription_column_for_column():
     t = listing.LISTING_T_PTS
     W = listing.listing_a1_wrench_set(t, np.deg2rad(-60), 0.3, -0.75, 8)

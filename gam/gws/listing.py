@@ -1,10 +1,12 @@
 """Faithful ports of the thesis' own computations, kept apart from the corrected method.
 
 Listing A.1's own arithmetic (lines 18–59 and 92–98) is ported loop for loop in compiled code
-(numba), so a call costs little more than its three qhull calls; it is a second implementation
-beside the corrected method's building blocks (gam.gws.contacts, gam.gws.wrenches), and the
-tests check the two against each other with the corrected method set to the listing's
-conventions. Shared are only the ray angles and the Minkowski sum; everything the corrected
+(numba), and its three ``convhulln`` calls use the certified compiled hull of
+:mod:`gam.gws.hull3` where it certifies (qhull otherwise), with values equal to qhull's to
+round-off. It is a second implementation beside the corrected method's building blocks
+(gam.gws.contacts, gam.gws.wrenches); the tests check the two against each other with the
+corrected method set to the listing's conventions, and against qhull and the listing in GNU
+Octave. Shared are only the ray angles and the Minkowski sum; everything the corrected
 method changes (torque reference, signed ε, no jitter) is the listing's own here.
 
 * :func:`listing_a1` — Listing A.1 (Appendix A.4, ``grasp_FC_Linf_vs_L1``), line by line:
@@ -47,12 +49,16 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from .contacts import friction_cone, ray_angles, tilted_normals
-from .quality import epsilon
+from .hull3 import hull3
+from .quality import BOUNDARY_RTOL, epsilon
 from .wrenches import contact_wrenches, reference_point, torque_scale, wrench_set
 
 # Listing A.1 lines 75–77 (MATLAB 1-based rows [1,2,3], [4,5,6], [5,6,3]).
 LISTING_SUBSPACES = {"FxFyFz": (0, 1, 2), "TxTyTz": (3, 4, 5), "FzTxTy": (4, 5, 2)}
 LISTING_JITTER = 1e-12  # listing line 89
+# Above ~1,500 points (L∞ sets: 4 contacts × 8 rays give 4,096) qhull outruns the incremental
+# compiled hull on the listing's sets; the L1 sets (n·n_rays + 1 points) stay far below.
+HULL3_MAX_POINTS = 1024
 _SUBSPACE_ROWS = tuple(np.array(rows) for rows in LISTING_SUBSPACES.values())
 
 # Stated parameters of Appendix A.2 (inputs, not results).
@@ -175,7 +181,10 @@ def _min_facet_distance(P, K):
 
 def _per_contact(x, lead):
     """A scalar or per-contact parameter as a contiguous float array of shape ``lead``."""
-    return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), lead))
+    x = np.asarray(x, dtype=float)
+    if x.ndim == 0:                              # the usual case; broadcast_to costs more
+        return np.full(lead, x)
+    return np.ascontiguousarray(np.broadcast_to(x, lead))
 
 
 def _listing_columns(t_pts, angle, mu, F_norm, n_rays, suction):
@@ -247,6 +256,19 @@ class _LazyRng:
         return self.rng
 
 
+def _listing_hull(P, rng_factory):
+    """Lines 86–91 for P (M, 3): (P, K) with K (F, 3) the hull's triangles.
+
+    The certified compiled hull (:func:`gam.gws.hull3.hull3`) first: a closed surface of
+    triangles whose planes have every point on their inner side (within BOUNDARY_RTOL of the
+    set's scale) is the hull, so its planes are qhull's facet planes and the listing's value is
+    the same to round-off. Sets it does not certify — the flat ones, on which ``convhulln``
+    throws and the listing jitters, among them — and large sets take the listing's own path.
+    """
+    h = hull3(P, BOUNDARY_RTOL * np.abs(P).max()) if len(P) <= HULL3_MAX_POINTS else None
+    return (P, h[1]) if h is not None else _listing_simplices(P, rng_factory)
+
+
 def _listing_eps_all(W, seed):
     """Lines 80–101: the three printed values of one set W (6, M), as a list in the order of
     LISTING_SUBSPACES; every subspace has the same M points."""
@@ -255,8 +277,8 @@ def _listing_eps_all(W, seed):
     rng = _LazyRng(seed)
     out = []
     for rows in _SUBSPACE_ROWS:
-        P, K = _listing_simplices(np.ascontiguousarray(W[rows].T), rng)   # lines 82–91
-        out.append(_min_facet_distance(P, K))                              # lines 92–98
+        P, K = _listing_hull(np.ascontiguousarray(W[rows].T), rng)   # lines 82–91
+        out.append(_min_facet_distance(P, K))                         # lines 92–98
     return out
 
 
