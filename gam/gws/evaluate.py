@@ -22,6 +22,7 @@ from . import wrenches as wr
 from .config import LISTING_KEYS, SUBSPACES, GraspConfig, replace
 from .contacts import force_rays, tilted_normals
 from .listing import listing_a1, listing_a1_wrench_set
+from .minkowski import minkowski_quality
 from .quality import hull_quality
 from .wrenches import WRENCH_MODELS
 
@@ -90,11 +91,29 @@ def config_wrench_set(cfg: GraspConfig, model: str | None = None, reference: str
     if model not in WRENCH_MODELS:
         raise InputError(f"wrench model must be one of {', '.join(WRENCH_MODELS)}, got {model!r}",
                          field="model")
+    W = _contact_wrenches(cfg, reference)
+    return wr.wrench_set(W, model=model, suction=cfg.F_norm if cfg.suction else None, k=cfg.k)
+
+
+def _contact_wrenches(cfg: GraspConfig, reference: str | None) -> np.ndarray:
     ref = wr.reference_point(cfg.positions, reference or cfg.torque_reference)
     R = cfg.torque_scale if cfg.torque_scale != "mean" else None
-    f = forces(cfg)
-    W = wr.contact_wrenches(f, cfg.positions, ref, R)
-    return wr.wrench_set(W, model=model, suction=cfg.F_norm if cfg.suction else None, k=cfg.k)
+    return wr.contact_wrenches(forces(cfg), cfg.positions, ref, R)
+
+
+def _quality(cfg, model, reference, n_rays):
+    """hull_quality-like callable for one subspace: qhull on the wrench set (L1), or for L∞
+    gam.gws.minkowski on the summands, which never forms the 6-D sum's hull (minutes and GBs
+    for the four-point grasp) and gives the same ε."""
+    model = model or cfg.wrench_model
+    if model != "Linf":
+        W = config_wrench_set(cfg, model=model, reference=reference, n_rays=n_rays)
+        return lambda axes: hull_quality(W, axes)
+    if n_rays is not None:
+        cfg = replace(cfg, n_rays=int(n_rays))
+    S = wr.minkowski_summands(_contact_wrenches(cfg, reference),
+                              suction=cfg.F_norm if cfg.suction else None, k=cfg.k)
+    return lambda axes: minkowski_quality(S, axes)
 
 
 def evaluate(cfg: GraspConfig, model: str | None = None, reference: str | None = None,
@@ -115,14 +134,16 @@ def evaluate(cfg: GraspConfig, model: str | None = None, reference: str | None =
     dict
         With ``epsilon`` {subspace: ε in N}, ``failure_direction`` {subspace: unit vector in
         that subspace's axes, in the order the key names them}, ``volume`` {subspace: hull
-        volume}. Where qhull cannot build the hull (a QhullError on a near-degenerate 6-D set)
-        ε and volume are NaN and the direction None — never a jittered value.
+        volume; NaN for the L∞ model in more than three axes, whose ε comes from
+        gam.gws.minkowski without the hull}. Where qhull cannot build the hull (a QhullError on
+        a near-degenerate 6-D set) ε and volume are NaN and the direction None — never a
+        jittered value.
     """
-    W = config_wrench_set(cfg, model=model, reference=reference, n_rays=n_rays)
+    quality = _quality(cfg, model, reference, n_rays)
     eps, fdir, vol = {}, {}, {}
     for s in subspaces:
         try:
-            q = hull_quality(W, None if s == "all" else s)
+            q = quality(None if s == "all" else s)
         except QhullError:
             # qhull gave up (seen for near-degenerate 6-D sets, e.g. the surface grasp with
             # many rays): say so with NaN (JSON null) rather than jitter the points

@@ -218,27 +218,50 @@ def wrench_set(primitives, model="L1", suction=None, k=None, dedupe=True,
     if model not in WRENCH_MODELS:
         raise ValueError(f"wrench model must be one of {WRENCH_MODELS}, got {model!r}")
     parts = _split(primitives, k)
-    s = None
-    if suction is not None:
-        s = np.asarray(suction, dtype=float)
-        s = suction_wrench(float(s)) if s.ndim == 0 else s.reshape(6, 1)
-    lead = parts[0].shape[:-2]
-    if s is not None:
-        s = np.broadcast_to(s, lead + (6, 1))
+    s = _suction_column(suction, parts[0].shape[:-2])
     if model == "L1":
         W = np.concatenate(parts + ([s] if s is not None else []), axis=-1)
         return unique_stable(W) if (dedupe and W.ndim == 2) else W
-    if bounded:
-        zero = np.zeros(lead + (6, 1))
-        parts = [np.concatenate([zero, P], axis=-1) for P in parts]
-        if s is not None:
-            parts.append(np.concatenate([zero, s], axis=-1))
-    W = parts[0]
-    for P in parts[1:]:
+    summands = _summands(parts, s, bounded)
+    W = summands[0]
+    for P in summands[1:]:
         W = minkowski_sum(W, P)
-    if s is not None and not bounded:
-        W = W + s
     return unique_stable(W) if (dedupe and W.ndim == 2) else W
+
+
+def _suction_column(suction, lead):
+    if suction is None:
+        return None
+    s = np.asarray(suction, dtype=float)
+    s = suction_wrench(float(s)) if s.ndim == 0 else s.reshape(6, 1)
+    return np.broadcast_to(s, lead + (6, 1))
+
+
+def _summands(parts, s, bounded):
+    if not bounded:
+        return parts + ([s] if s is not None else [])
+    zero = np.zeros(parts[0].shape[:-2] + (6, 1))
+    return [np.concatenate([zero, P], axis=-1) for P in parts + ([s] if s is not None else [])]
+
+
+def minkowski_summands(primitives, suction=None, k=None, bounded=True) -> list[np.ndarray]:
+    """The point sets whose Minkowski sum is the L∞ wrench set (eq. 2.13, 2.15).
+
+    The L∞ set of :func:`wrench_set` is the sum of conv(S_i) over these S_i; gam.gws.minkowski
+    computes its ε from them without forming the sum (whose size is the product of theirs).
+
+    Parameters
+    ----------
+    primitives, suction, k, bounded : as for :func:`wrench_set`.
+
+    Returns
+    -------
+    list of (..., 6, m_i) arrays, N. ``bounded``: per contact the zero wrench then its rays,
+    and the suction as the segment {0, s}; otherwise the rays, and the suction as the single
+    point s (a translation).
+    """
+    parts = _split(primitives, k)
+    return _summands(parts, _suction_column(suction, parts[0].shape[:-2]), bounded)
 
 
 def grasp_wrench_set(positions, angle, mu, n_rays, force, reference="com",
