@@ -16,6 +16,10 @@ on the same grasps, and prints the ratio and the largest difference of the value
 
 Run: ``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_gws.py``.
 Prints the machine, then one line per measurement (best of ``--repeat`` runs).
+``--linf`` instead measures the L∞ (Minkowski sum) 6-D ε of the four-point grasp: the command
+``gam gws four_point --model Linf`` in a fresh process (wall time, peak RSS), the ε alone
+(``gam.gws.minkowski``), and with ``--linf-qhull`` the previous route, qhull on all sums.
+
 """
 
 from __future__ import annotations
@@ -126,6 +130,57 @@ def bench_listing(n, repeat, seed):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1000)
+FOUR_POINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "grasps",
+                          "four_point.toml")
+
+
+def _run_measured(code):
+    """(wall time s, peak RSS MB, stdout) of ``python -c code`` in a fresh process. Peak RSS of
+    children is the largest of any child so far, so the smaller run must come first."""
+    import resource
+    import subprocess
+
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                         text=True).stdout
+    wall = time.perf_counter() - t0
+    return wall, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024, out
+
+
+def bench_linf(repeat, qhull=False):
+    """L∞ (Minkowski sum) 6-D ε of the four-point grasp (8 rays, suction): the command
+    ``gam gws four_point --model Linf --json`` in a fresh process (wall time and peak RSS,
+    imports included; target ≤ 5 s, ≤ 500 MB), the 6-D ε alone in this process (best of
+    ``repeat``), and with ``qhull`` the previous route, qhull on all distinct sums (~1.5 min,
+    ~3 GB), run last."""
+    import json
+
+    from gam.gws import config_wrench_set, evaluate, load_grasp
+
+    cfg = load_grasp(FOUR_POINT)
+    print(f"four-point grasp, 8 rays, suction, L-inf: "
+          f"{config_wrench_set(cfg, model='Linf').shape[1]} distinct sums in 6-D")
+    rows = []
+    code = ("import sys; from gam.cli import main\n"
+            f"sys.exit(main(['gws', {FOUR_POINT!r}, '--model', 'Linf', '--json']))")
+    wall, rss, out = _run_measured(code)
+    rows.append(("gam gws four_point --model Linf", wall, rss, json.loads(out)["epsilon"]["all"],
+                 "<= 5 s, <= 500 MB " + ("ok" if wall <= 5 and rss <= 500 else "MISSED")))
+    t, ev = best(lambda: evaluate(cfg, model="Linf", subspaces=("all",)), repeat)
+    rows.append(("  6-D eps alone, in process", t, None, ev["epsilon"]["all"], ""))
+    if qhull:
+        code = ("from gam.gws import config_wrench_set, load_grasp\n"
+                "from gam.gws.quality import hull_quality\n"
+                f"W = config_wrench_set(load_grasp({FOUR_POINT!r}), model='Linf')\n"
+                "print(repr(hull_quality(W).epsilon))")
+        wall, rss, out = _run_measured(code)
+        rows.append(("  6-D eps by qhull on all sums (process)", wall, rss, float(out), ""))
+    print(f"{'measurement':40s} {'seconds':>8s} {'peak MB':>8s}  {'eps 6-D (N)':20s} target")
+    for name, sec, rss, eps, target in rows:
+        mb = "" if rss is None else f"{rss:.0f}"
+        print(f"{name:40s} {sec:8.2f} {mb:>8s}  {eps!r:20s} {target}")
+
+
     ap.add_argument("--n6", type=int, default=1000, help="grasps for the 6-D measurement")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
@@ -135,9 +190,15 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     print_machine()
+    ap.add_argument("--linf", action="store_true",
+                    help="only the L-inf (Minkowski sum) 6-D eps of the four-point grasp")
+    ap.add_argument("--linf-qhull", action="store_true",
+                    help="with --linf, also the previous route: qhull on all sums (~3 GB)")
     if args.listing:
         return bench_listing(args.listing_n, args.repeat, args.seed)
     p, tilt = random_grasps(args.n, seed=args.seed)
+    if args.linf:
+        return bench_linf(args.repeat, qhull=args.linf_qhull)
     print(f"grasps: {args.n} four-contact, seed {args.seed}, 8 rays, L1 + suction (33 wrenches)")
 
     t_build, Ws = best(lambda: build(p, tilt), args.repeat)
