@@ -235,12 +235,14 @@ def listing_a1_wrench_set(t_pts, angle=LISTING_ANGLE, mu=LISTING_MU, F_norm=LIST
 
 
 def _listing_simplices(P, rng_factory):
-    """Listing lines 86–91: convhulln, or on failure the jittered retry. Returns (P, K)."""
+    """Listing lines 86–91: convhulln, or on failure the jittered retry. Returns (P, K), K
+    int64 like the compiled hull's, so :func:`_min_facet_distance` has one signature."""
     try:
-        return P, ConvexHull(P, qhull_options="Qt").simplices                # line 87
+        K = ConvexHull(P, qhull_options="Qt").simplices                      # line 87
     except QhullError:
         P = P + LISTING_JITTER * rng_factory().standard_normal(P.shape)      # line 89
-        return P, ConvexHull(P, qhull_options="Qt").simplices                # line 90 (may throw)
+        K = ConvexHull(P, qhull_options="Qt").simplices                      # line 90 (may throw)
+    return P, K.astype(np.int64)
 
 
 class _LazyRng:
