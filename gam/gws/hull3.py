@@ -29,6 +29,9 @@ import numpy as np
 BUILT = 0      # status: hull built here and certified
 FALLBACK = 1   # status: no certified hull here; the caller uses qhull
 REUSED = 2     # status: the previous set's faces, certified for this set
+# The build and the certificate cost O(M · faces); above this many points per set qhull's
+# O(M log M) is faster, so callers send such sets to qhull.
+MAX_POINTS = 1024
 FACE_CAPACITY = 4     # live faces allocated per input point (a hull of M points has ≤ 2M − 4)
 # Only the max-reductions over points/faces run with these flags (they let LLVM vectorise
 # them; inputs are checked finite before). Plane arithmetic keeps strict IEEE rounding.

@@ -39,7 +39,7 @@ from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
 from ..errors import InputError
-from .hull3 import FALLBACK, epsilon3_batch
+from .hull3 import FALLBACK, MAX_POINTS, epsilon3_batch
 
 WRENCH_AXES = ("Fx", "Fy", "Fz", "Tx", "Ty", "Tz")
 RANK_RTOL = 1e-9      # singular value / largest singular value below this → flat direction
@@ -131,8 +131,9 @@ def _affine_rank(P):
     not exact) is rank 0, not rank 1.
     """
     C = P - P.mean(axis=0)
-    _, s, Vt = np.linalg.svd(C, full_matrices=True)
     d = P.shape[1]
+    # full U is M×M (1.4 GB for 13,000 points); Vt is d×d without it once M ≥ d
+    _, s, Vt = np.linalg.svd(C, full_matrices=P.shape[0] < d)
     if s.size == 0 or s[0] <= _zero_spread(P):
         return 0, Vt[-1] if d else None
     rank = int(np.count_nonzero(s > RANK_RTOL * s[0]))
@@ -526,7 +527,7 @@ def epsilon_batch(Ws, axes=None, failed=None, reuse=False) -> np.ndarray:
         e = np.minimum(hi, -lo)
         return np.where(full & (np.abs(e) > BOUNDARY_RTOL * scale), e, 0.0)
     todo = np.flatnonzero(full)
-    if d == 3:
+    if d == 3 and M <= MAX_POINTS:
         e3, status = epsilon3_batch(P, todo, BOUNDARY_RTOL * scale, reuse=reuse)
         done = todo[status[todo] != FALLBACK]
         out[done] = np.where(np.abs(e3[done]) <= BOUNDARY_RTOL * scale[done], 0.0, e3[done])
