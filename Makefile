@@ -56,6 +56,8 @@ $(STAMP): environment.txt pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -r environment.txt
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+	@echo "compiling gam's numba kernels into __pycache__ (once, about a minute)"
+	$(BIN)/python -m gam.jit
 	@touch $@
 
 # Each notebook depends on the gam sources it imports (transitively, read from the code by

@@ -32,6 +32,7 @@ import pandas as pd  # noqa: E402
 from gam.design.report import variant  # noqa: E402
 from gam.design.search import dask_client, sweep  # noqa: E402
 from gam.design.space import load_space  # noqa: E402
+from gam.jit import compile_all  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SUBSPACES = ("FxFyFz", "TxTyTz", "FzTxTy")
@@ -44,7 +45,7 @@ def _peak_rss_mb():
 
 def run(space, n, workers, out, batch, seed):
     with dask_client(workers=workers) as client:
-        client.run(lambda: None)                         # workers up before the clock starts
+        client.run(compile_all)           # workers up, numba kernels loaded, before the clock
         t0 = time.perf_counter()
         s = sweep(space, n, out, seed=seed, client=client, batch=batch)
         dt = time.perf_counter() - t0

@@ -7,19 +7,21 @@ centre of mass. Measures, on one core:
 * three-subspace evaluation: build the wrench sets (batched NumPy) + ε in FxFyFz, TxTyTz, FzTyTz;
 * full 6-D ε (wrench sets prebuilt);
 * the Listing A.1 port (``gam.gws.listing.listing_a1_batch``): build + its three printed values;
-* a structured sweep (one layout, tilt swept in small steps) in FzTxTy, by qhull and with
-  certified reuse of the previous facet structure (``epsilon_batch(..., reuse=True)``).
+* a structured sweep (one layout, tilt swept in small steps), ε in the three subspaces: by
+  qhull one set at a time (``epsilon``, 200 sets), by the compiled certified hulls of
+  ``epsilon_batch`` and with certified reuse of the previous faces (``reuse=True``); target
+  ≥ 20,000 ε per second per core, every value equal to the qhull path.
 
 ``--listing`` instead times ``listing_a1`` one grasp per call against the thesis' own listing
 in GNU Octave (``benchmarks/octave/``, benchmark-only; skipped when ``octave`` is not on PATH)
 on the same grasps, and prints the ratio and the largest difference of the values.
 
-Run: ``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_gws.py``.
-Prints the machine, then one line per measurement (best of ``--repeat`` runs).
 ``--linf`` instead measures the L∞ (Minkowski sum) 6-D ε of the four-point grasp: the command
 ``gam gws four_point --model Linf`` in a fresh process (wall time, peak RSS), the ε alone
 (``gam.gws.minkowski``), and with ``--linf-qhull`` the previous route, qhull on all sums.
 
+Run: ``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_gws.py``.
+Prints the machine, then one line per measurement (best of ``--repeat`` runs).
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _machine import print_machine  # noqa: E402
 
 from gam.gws.quality import epsilon, epsilon_batch  # noqa: E402
+from gam.jit import compile_all  # noqa: E402
 from gam.gws.listing import listing_a1, listing_a1_batch  # noqa: E402
 from gam.gws.wrenches import grasp_wrench_set  # noqa: E402
 
@@ -127,9 +130,6 @@ def bench_listing(n, repeat, seed):
           f"over {py.size} values")
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=1000)
 FOUR_POINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "grasps",
                           "four_point.toml")
 
@@ -181,24 +181,27 @@ def bench_linf(repeat, qhull=False):
         print(f"{name:40s} {sec:8.2f} {mb:>8s}  {eps!r:20s} {target}")
 
 
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=1000)
     ap.add_argument("--n6", type=int, default=1000, help="grasps for the 6-D measurement")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--listing", action="store_true",
                     help="only Listing A.1 per call, Python against GNU Octave (if installed)")
     ap.add_argument("--listing-n", type=int, default=200, help="grasps for --listing")
-    args = ap.parse_args(argv)
-
-    print_machine()
     ap.add_argument("--linf", action="store_true",
                     help="only the L-inf (Minkowski sum) 6-D eps of the four-point grasp")
     ap.add_argument("--linf-qhull", action="store_true",
                     help="with --linf, also the previous route: qhull on all sums (~3 GB)")
+    args = ap.parse_args(argv)
+
+    print_machine()
+    if args.linf:
+        return bench_linf(args.repeat, qhull=args.linf_qhull)
     if args.listing:
         return bench_listing(args.listing_n, args.repeat, args.seed)
     p, tilt = random_grasps(args.n, seed=args.seed)
-    if args.linf:
-        return bench_linf(args.repeat, qhull=args.linf_qhull)
     print(f"grasps: {args.n} four-contact, seed {args.seed}, 8 rays, L1 + suction (33 wrenches)")
 
     t_build, Ws = best(lambda: build(p, tilt), args.repeat)
@@ -212,17 +215,22 @@ def bench_linf(repeat, qhull=False):
     ts = np.deg2rad(np.linspace(-90, -20, args.n))
     Wst = grasp_wrench_set(np.broadcast_to(ps, (args.n, 4, 3)), ts[:, None], 0.3, 8, -0.75,
                            suction=-0.75)
-    tq, eq_ = best(lambda: epsilon_batch(Wst, "FzTxTy"), args.repeat)
-    tr, er = best(lambda: epsilon_batch(Wst, "FzTxTy", reuse=True), args.repeat)
-    assert np.allclose(eq_, er, rtol=1e-12, atol=1e-15)
+    tq, eq_ = best(lambda: [epsilon(W, a) for W in Wst[:200] for a in SUBSPACES], 1)
+    tq *= args.n / 200                                   # qhull, one set at a time
+    tb, eb = best(lambda: [epsilon_batch(Wst, a) for a in SUBSPACES], args.repeat)
+    tr, er = best(lambda: [epsilon_batch(Wst, a, reuse=True) for a in SUBSPACES], args.repeat)
+    assert np.allclose(eb, er, rtol=1e-12, atol=1e-15)
+    ref = np.array(eq_).reshape(200, len(SUBSPACES)).T
+    assert np.allclose(np.array(er)[:, :200], ref, rtol=1e-12, atol=1e-15)
     rows = [
         ("build wrench sets (batched)", args.n / t_build, "grasps/s", None),
         ("build + eps FxFyFz, TxTyTz, FzTyTz", args.n / t3, "grasps/s", 3000),
         ("  same via per-grasp epsilon() calls", args.n / tloop, "grasps/s", None),
         ("eps 6-D (prebuilt sets)", n6 / t6, "grasps/s", 200),
         ("listing A.1 port (build + 3 values)", args.n / tl, "grasps/s", 2000),
-        ("structured sweep eps FzTxTy, qhull", args.n / tq, "grasps/s", None),
-        ("  same, certified structure reuse", args.n / tr, "grasps/s", None),
+        ("structured sweep, eps in 3 subspaces: qhull", 3 * args.n / tq, "eps/s", None),
+        ("  compiled certified hulls", 3 * args.n / tb, "eps/s", None),
+        ("  same + certified face reuse", 3 * args.n / tr, "eps/s", 20000),
     ]
     print(f"{'measurement':40s} {'rate':>10s}  unit       target")
     for name, rate, unit, target in rows:
