@@ -319,8 +319,8 @@ def listing_a1_batch(t_pts, angle=LISTING_ANGLE, mu=LISTING_MU, F_norm=LISTING_F
                      n_rays=LISTING_N_RAYS, norm="L1", seed=0) -> dict:
     """:func:`listing_a1` for B grasps at once: t_pts (B, n, 3) m; angle scalar or (B,) rad.
 
-    Wrench sets are built for all grasps in one compiled loop; the qhull calls run one by
-    one. Result i equals ``listing_a1(t_pts[i], angle[i], ..., seed=seed)`` exactly (each
+    Wrench sets are built for all grasps in one compiled loop; the hulls (compiled, or qhull
+    where that does not certify) run one by one. Result i equals ``listing_a1(t_pts[i], angle[i], ..., seed=seed)`` exactly (each
     grasp restarts the seeded jitter stream). Returns a dict of (B,) arrays.
     """
     t = np.asarray(t_pts, dtype=float)
