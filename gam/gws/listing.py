@@ -49,16 +49,13 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from .contacts import friction_cone, ray_angles, tilted_normals
-from .hull3 import hull3
+from .hull3 import MAX_POINTS as HULL3_MAX_POINTS, hull3
 from .quality import BOUNDARY_RTOL, epsilon
 from .wrenches import contact_wrenches, reference_point, torque_scale, wrench_set
 
 # Listing A.1 lines 75–77 (MATLAB 1-based rows [1,2,3], [4,5,6], [5,6,3]).
 LISTING_SUBSPACES = {"FxFyFz": (0, 1, 2), "TxTyTz": (3, 4, 5), "FzTxTy": (4, 5, 2)}
 LISTING_JITTER = 1e-12  # listing line 89
-# Above ~1,500 points (L∞ sets: 4 contacts × 8 rays give 4,096) qhull outruns the incremental
-# compiled hull on the listing's sets; the L1 sets (n·n_rays + 1 points) stay far below.
-HULL3_MAX_POINTS = 1024
 _SUBSPACE_ROWS = tuple(np.array(rows) for rows in LISTING_SUBSPACES.values())
 
 # Stated parameters of Appendix A.2 (inputs, not results).
@@ -267,6 +264,7 @@ def _listing_hull(P, rng_factory):
     the same to round-off. Sets it does not certify — the flat ones, on which ``convhulln``
     throws and the listing jitters, among them — and large sets take the listing's own path.
     """
+    # L∞ sets (4 contacts × 8 rays: 4,096 points) are over the limit, where qhull is faster
     h = hull3(P, BOUNDARY_RTOL * np.abs(P).max()) if len(P) <= HULL3_MAX_POINTS else None
     return (P, h[1]) if h is not None else _listing_simplices(P, rng_factory)
 
