@@ -121,6 +121,12 @@ class ResultSink:
         self.evaluated += len(cols["index"])
         self.failed += int(np.sum(cols["failed"]))
         feas = np.flatnonzero(cols["feasible"])
+        if self.front is not None and len(feas) and len(self.front["index"]):
+            # rows the current front already dominates are dropped in one vectorised pass
+            # (pareto_mask of the union would drop them too: the front's rows come first)
+            F0 = objectives_matrix(self.space, self.front)
+            F1 = objectives_matrix(self.space, {k: np.asarray(v)[feas] for k, v in cols.items()})
+            feas = feas[~np.all(F0[None] <= F1[:, None], axis=2).any(axis=1)]
         rows = {k: np.asarray(v)[feas] for k, v in cols.items()}
         if self.front is not None:
             rows = {k: np.concatenate([self.front[k], rows[k]]) for k in rows}
