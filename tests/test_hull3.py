@@ -171,3 +171,12 @@ def test_grid_points_never_give_a_wrong_value(pts, unit):
     if eq_s is not None:
         eq, _ = eq_s
         assert (P @ eq[:, :3].T + eq[:, 3]).max() <= 1e-12 * np.abs(P).max()
+
+
+def test_non_finite_points_are_refused():
+    bad = CUBE.copy()
+    bad[3, 1] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        hull3(bad, 1e-12)
+    with pytest.raises(ValueError, match="NaN"):
+        epsilon3_batch(bad[None], [0], [1e-12])

@@ -334,6 +334,8 @@ def epsilon3_batch(P, todo, tol, reuse=False):
     P = np.ascontiguousarray(P, dtype=float)
     if P.ndim != 3 or P.shape[2] != 3:
         raise ValueError(f"P must be B×M×3, got shape {P.shape}")
+    if not np.all(np.isfinite(P)):    # the kernels' max-reductions assume no NaN
+        raise ValueError("P contains NaN or infinity")
     return _epsilon_batch(P, np.asarray(todo, dtype=np.int64), np.asarray(tol, dtype=float),
                           bool(reuse))
 
@@ -346,6 +348,8 @@ def hull3(P, tol):
     P = np.ascontiguousarray(P, dtype=float)
     if P.ndim != 2 or P.shape[1] != 3:
         raise ValueError(f"P must be M×3, got shape {P.shape}")
+    if not np.all(np.isfinite(P)):
+        raise ValueError("P contains NaN or infinity")
     V, F, vis, edges, count = _workspace(P.shape[0])
     nl = _hull(P, float(tol), V, F, vis, edges, count)
     if nl == 0:
