@@ -104,6 +104,8 @@ test: $(STAMP) ## run the tests (executes every notebook through papermill, open
 
 benchmarks: $(STAMP) ## run the benchmark scripts (figures quoted in README.md)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+	@for a in --listing --linf; do echo "== benchmarks/bench_gws.py $$a"; \
+	    $(BIN)/python benchmarks/bench_gws.py $$a || exit 1; done
 
 clean: ## remove executed notebooks, figures and the book (committed tables and ledger stay)
 	rm -rf results/notebooks results/figures results/book build

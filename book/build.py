@@ -234,11 +234,21 @@ def format_page(readme: Path, stage_page: Path) -> str:
     return f"```{{include}} {rel}\n```\n"
 
 
+def point_readme_includes(stage_page: Path) -> None:
+    """A page's includes of the top-level README are written ``../README.md`` (true in
+    book/); rewrite them to point at it from where the page is staged."""
+    rel = os.path.relpath(ROOT / "README.md", stage_page.parent)
+    text = stage_page.read_text(encoding="utf-8")
+    stage_page.write_text(text.replace("{include} ../README.md", f"{{include}} {rel}"),
+                          encoding="utf-8")
+
+
 def stage(results: Path, stage_dir: Path) -> list[Path]:
     """Assemble the Sphinx source tree in ``stage_dir``; returns the notebooks staged."""
     if stage_dir.exists():
         shutil.rmtree(stage_dir)
     shutil.copytree(BOOK, stage_dir, ignore=shutil.ignore_patterns("build.py", "__pycache__"))
+    point_readme_includes(stage_dir / "benchmarks.md")
     nb_dir = stage_dir / "notebooks"
     nb_dir.mkdir(exist_ok=True)
     notebooks = sorted((results / "notebooks").glob(NOTEBOOK_GLOB))
