@@ -180,3 +180,19 @@ def test_non_finite_points_are_refused():
         hull3(bad, 1e-12)
     with pytest.raises(ValueError, match="NaN"):
         epsilon3_batch(bad[None], [0], [1e-12])
+
+
+@pytest.mark.parametrize("unit", [1e-300, 1e-200, 1e-150, 1e150, 1e200, 1e300])
+def test_extreme_scales_never_raise_a_stray_exception(unit):
+    """Coordinates whose products under- or overflow are left to qhull: ε equals qhull's, or
+    (1e300, where qhull cannot certify either) a counted failure."""
+    P = np.random.default_rng(0).normal(size=(3, 30, 3)) * unit
+    Ws = np.stack([_w(p) for p in P])
+    got = epsilon_batch(Ws, "FxFyFz", failed="nan")
+    for g, W in zip(got, Ws):
+        try:
+            ref = hull_quality(W, "FxFyFz").epsilon
+        except Exception:           # HullError: qhull cannot either
+            assert np.isnan(g)
+            continue
+        assert g == pytest.approx(ref, rel=1e-9)

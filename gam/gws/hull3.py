@@ -33,6 +33,10 @@ REUSED = 2     # status: the previous set's faces, certified for this set
 # O(M log M) is faster, so callers send such sets to qhull.
 MAX_POINTS = 1024
 FACE_CAPACITY = 4     # live faces allocated per input point (a hull of M points has ≤ 2M − 4)
+# Squares and cross products of coordinates must stay normal doubles: sets scaled beyond this
+# range (|x| ≳ 1e150 or ≲ 1e-150) go to qhull. error_model="numpy": a division by zero gives
+# inf/NaN (which the certificate rejects), never a Python exception.
+SCALE_RANGE = (1e-140, 1e140)
 # Only the max-reductions over points/faces run with these flags (they let LLVM vectorise
 # them; inputs are checked finite before). Plane arithmetic keeps strict IEEE rounding.
 REDUCE_MATH = {"nnan", "ninf", "nsz"}
@@ -42,7 +46,7 @@ REDUCE_MATH = {"nnan", "ninf", "nsz"}
 # more than the arithmetic of one face; so the per-point and per-face loops are written out in
 # a few functions rather than split into many small ones.
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _face(T, V, F, k, a, b, c, inner, area_tol, flip=True):
     """Write face (a, b, c) of points T (3, M) into slot k, outward (counter-clockwise seen
     from outside, ``inner`` inside); False when its doubled area is ≤ area_tol, or (with
@@ -64,7 +68,7 @@ def _face(T, V, F, k, a, b, c, inner, area_tol, flip=True):
     return True
 
 
-@nb.njit(cache=True, fastmath=REDUCE_MATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=REDUCE_MATH)
 def _supporting(T, F, nl, tol):
     """Whether no point is more than tol outside any live face (stops at the first that is)."""
     for k in range(nl):
@@ -77,7 +81,7 @@ def _supporting(T, F, nl, tol):
     return True
 
 
-@nb.njit(cache=True, fastmath=REDUCE_MATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=REDUCE_MATH)
 def _sees(T, F, nl, p, tol):
     """Whether point p is more than tol outside any live face."""
     x, y, z = T[0, p], T[1, p], T[2, p]
@@ -87,7 +91,7 @@ def _sees(T, F, nl, p, tol):
     return mx > tol
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _insert(T, V, F, nl, p, tol, inner, area_tol, vis, edges):
     """Add point p: drop the live faces (slots 0 … nl−1) it sees, cone the horizon to it.
     Returns the new live count, or −1 (degenerate new face, slots full)."""
@@ -127,7 +131,7 @@ def _insert(T, V, F, nl, p, tol, inner, area_tol, vis, edges):
     return nl
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _closed_sphere(V, nl, M, count):
     """Every directed edge once, its reverse once, and V − E + F = 2 (a closed sphere).
 
@@ -156,7 +160,7 @@ def _closed_sphere(V, nl, M, count):
     return ok and nverts - (3 * nl) // 2 + nl == 2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _seed(P, tol):
     """Four affinely independent extreme points (i0, i1, i2, i3), or (-1, …) if none: the
     lowest x, the farthest from it, the farthest from their line, the farthest from their
@@ -199,16 +203,18 @@ def _seed(P, tol):
     return i0, i1, i2, i3
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _hull(P, tol, V, F, vis, edges, count):
     """Certified hull of P (M, 3): faces in slots 0 … n−1 of V/F; returns n, or 0 when the
     hull is not certified (or no four points span a volume)."""
+    scale = np.abs(P).max()
+    if not SCALE_RANGE[0] < scale < SCALE_RANGE[1]:
+        return 0
     T = np.ascontiguousarray(P.T)
     i0, i1, i2, i3 = _seed(P, tol)
     if i0 < 0:
         return 0
     inner = (P[i0] + P[i1] + P[i2] + P[i3]) / 4.0
-    scale = np.abs(P).max()
     area_tol = 1e-12 * scale * scale
     nl = 0
     for a, b, c in ((i0, i1, i2), (i0, i1, i3), (i0, i2, i3), (i1, i2, i3)):
@@ -227,15 +233,17 @@ def _hull(P, tol, V, F, vis, edges, count):
     return nl
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _reuse(P, tol, S, ns, V, F):
     """The faces S[:ns] of an earlier certified hull (a closed sphere), as the hull of P:
     planes through P's points in the same vertex order, each facing away from P's centroid
     (strictly inside a full-dimensional set), every point within tol inside. Returns ns,
     or 0 when that certificate fails."""
+    scale = np.abs(P).max()
+    if not SCALE_RANGE[0] < scale < SCALE_RANGE[1]:
+        return 0
     T = np.ascontiguousarray(P.T)
     inner = np.array([T[0].mean(), T[1].mean(), T[2].mean()])
-    scale = np.abs(P).max()
     area_tol = 1e-12 * scale * scale
     for k in range(ns):
         if not _face(T, V, F, k, S[k, 0], S[k, 1], S[k, 2], inner, area_tol, False):
@@ -243,7 +251,7 @@ def _reuse(P, tol, S, ns, V, F):
     return ns if _supporting(T, F, ns, tol) else 0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _triangle_distance(a, b, c):
     """Distance from the origin to triangle a, b, c (Ericson 2005, §5.1.5)."""
     ab, ac, ap = b - a, c - a, -a
@@ -275,7 +283,7 @@ def _triangle_distance(a, b, c):
     return np.sqrt(x @ x)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _signed_epsilon(P, V, F, nl, tol):
     """min over facets of the plane distance; −dist(0, hull) when the origin is outside by
     more than ``tol`` (closer than that it is on the boundary, and the caller snaps to 0)."""
@@ -291,7 +299,7 @@ def _signed_epsilon(P, V, F, nl, tol):
     return -dist
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _workspace(M):
     cap = FACE_CAPACITY * M + 16
     return (np.empty((cap, 3), dtype=np.int64), np.empty((4, cap)),
@@ -299,7 +307,7 @@ def _workspace(M):
             np.zeros((M, M), dtype=np.uint8))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _epsilon_batch(P, todo, tol, reuse):
     eps = np.zeros(P.shape[0])
     status = np.zeros(P.shape[0], dtype=np.int64)
