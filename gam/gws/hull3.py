@@ -308,13 +308,13 @@ def _workspace(M):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _epsilon_batch(P, todo, tol, reuse):
+def _epsilon_batch(P, sets, tol, reuse):
     eps = np.zeros(P.shape[0])
     status = np.zeros(P.shape[0], dtype=np.int64)
     V, F, vis, edges, count = _workspace(P.shape[1])
     S = np.empty_like(V)
     ns = 0
-    for i in todo:
+    for i in sets:
         nl = _reuse(P[i], tol[i], S, ns, V, F) if reuse and ns > 0 else 0
         if nl > 0:
             status[i] = REUSED
@@ -329,22 +329,22 @@ def _epsilon_batch(P, todo, tol, reuse):
     return eps, status
 
 
-def epsilon3_batch(P, todo, tol, reuse=False):
-    """Unsnapped signed ε of the 3-D point sets P (B, M, 3) listed in ``todo`` (indices).
+def epsilon3_batch(P, sets, tol, reuse=False):
+    """Unsnapped signed ε of the 3-D point sets P (B, M, 3) listed in ``sets`` (indices).
 
     tol : (B,) absolute tolerance per set (visibility and certification), N.
     reuse : try the last built hull's faces first (a structured sweep, where neighbouring
         sets share the hull's combinatorics); used only when certified for the new points.
     Returns (ε (B,), status (B,)): status ``BUILT`` or ``REUSED`` — ε exact to round-off
     (certified hull); ``FALLBACK`` — no certified hull here, use qhull for that set. Sets not
-    in ``todo`` get ε = 0 and status ``BUILT``.
+    in ``sets`` get ε = 0 and status ``BUILT``.
     """
     P = np.ascontiguousarray(P, dtype=float)
     if P.ndim != 3 or P.shape[2] != 3:
         raise ValueError(f"P must be B×M×3, got shape {P.shape}")
     if not np.all(np.isfinite(P)):    # the kernels' max-reductions assume no NaN
         raise ValueError("P contains NaN or infinity")
-    return _epsilon_batch(P, np.asarray(todo, dtype=np.int64), np.asarray(tol, dtype=float),
+    return _epsilon_batch(P, np.asarray(sets, dtype=np.int64), np.asarray(tol, dtype=float),
                           bool(reuse))
 
 

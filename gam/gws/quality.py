@@ -526,14 +526,14 @@ def epsilon_batch(Ws, axes=None, failed=None, reuse=False) -> np.ndarray:
         lo, hi = P[:, :, 0].min(axis=1), P[:, :, 0].max(axis=1)
         e = np.minimum(hi, -lo)
         return np.where(full & (np.abs(e) > BOUNDARY_RTOL * scale), e, 0.0)
-    todo = np.flatnonzero(full)
+    sets = np.flatnonzero(full)
     if d == 3 and M <= MAX_POINTS:
-        e3, status = epsilon3_batch(P, todo, BOUNDARY_RTOL * scale, reuse=reuse)
-        done = todo[status[todo] != FALLBACK]
+        e3, status = epsilon3_batch(P, sets, BOUNDARY_RTOL * scale, reuse=reuse)
+        done = sets[status[sets] != FALLBACK]
         out[done] = np.where(np.abs(e3[done]) <= BOUNDARY_RTOL * scale[done], 0.0, e3[done])
-        todo = todo[status[todo] == FALLBACK]
+        sets = sets[status[sets] == FALLBACK]
     prev = None
-    for i in todo:
+    for i in sets:
         e = _epsilon_reused(P[i], scale[i], prev) if (reuse and prev is not None) else None
         if e is not None:
             out[i] = e
