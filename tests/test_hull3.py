@@ -196,3 +196,15 @@ def test_extreme_scales_never_raise_a_stray_exception(unit):
             assert np.isnan(g)
             continue
         assert g == pytest.approx(ref, rel=1e-9)
+
+
+def test_large_sets_are_left_to_qhull():
+    """Over MAX_POINTS points the compiled hull declines (qhull is faster there); ε still equals
+    qhull's through epsilon_batch."""
+    from gam.gws.hull3 import MAX_POINTS
+
+    P = np.random.default_rng(2).normal(size=(MAX_POINTS + 1, 3))
+    assert hull3(P, 1e-12) is None
+    _, status = epsilon3_batch(P[None], [0], [1e-12])
+    assert status.tolist() == [FALLBACK]
+    assert _eps(P)[0] == pytest.approx(hull_quality(_w(P), "FxFyFz").epsilon, rel=1e-12)

@@ -30,7 +30,7 @@ BUILT = 0      # status: hull built here and certified
 FALLBACK = 1   # status: no certified hull here; the caller uses qhull
 REUSED = 2     # status: the previous set's faces, certified for this set
 # The build and the certificate cost O(M · faces); above this many points per set qhull's
-# O(M log M) is faster, so callers send such sets to qhull.
+# O(M log M) is faster, so such sets are not built here (status FALLBACK / None).
 MAX_POINTS = 1024
 FACE_CAPACITY = 4     # live faces allocated per input point (a hull of M points has ≤ 2M − 4)
 # Squares and cross products of coordinates must stay normal doubles: sets scaled beyond this
@@ -344,12 +344,15 @@ def epsilon3_batch(P, sets, tol, reuse=False):
         raise ValueError(f"P must be B×M×3, got shape {P.shape}")
     if not np.all(np.isfinite(P)):    # the kernels' max-reductions assume no NaN
         raise ValueError("P contains NaN or infinity")
+    if P.shape[1] > MAX_POINTS:
+        return np.zeros(P.shape[0]), np.full(P.shape[0], FALLBACK, dtype=np.int64)
     return _epsilon_batch(P, np.asarray(sets, dtype=np.int64), np.asarray(tol, dtype=float),
                           bool(reuse))
 
 
 def hull3(P, tol):
-    """Certified hull of P (M, 3): (equations (F, 4), simplices (F, 3)) or None (use qhull).
+    """Certified hull of P (M, 3): (equations (F, 4), simplices (F, 3)) or None (use qhull;
+    also for more than :data:`MAX_POINTS` points).
 
     equations are unit outward planes n·x + offset ≤ 0 through the simplices' original points.
     """
@@ -358,6 +361,8 @@ def hull3(P, tol):
         raise ValueError(f"P must be M×3, got shape {P.shape}")
     if not np.all(np.isfinite(P)):
         raise ValueError("P contains NaN or infinity")
+    if P.shape[0] > MAX_POINTS:
+        return None
     V, F, vis, edges, count = _workspace(P.shape[0])
     nl = _hull(P, float(tol), V, F, vis, edges, count)
     if nl == 0:

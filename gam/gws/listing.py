@@ -49,7 +49,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from .contacts import friction_cone, ray_angles, tilted_normals
-from .hull3 import MAX_POINTS as HULL3_MAX_POINTS, hull3
+from .hull3 import hull3
 from .quality import BOUNDARY_RTOL, epsilon
 from .wrenches import contact_wrenches, reference_point, torque_scale, wrench_set
 
@@ -264,8 +264,7 @@ def _listing_hull(P, rng_factory):
     the same to round-off. Sets it does not certify — the flat ones, on which ``convhulln``
     throws and the listing jitters, among them — and large sets take the listing's own path.
     """
-    # L∞ sets (4 contacts × 8 rays: 4,096 points) are over the limit, where qhull is faster
-    h = hull3(P, BOUNDARY_RTOL * np.abs(P).max()) if len(P) <= HULL3_MAX_POINTS else None
+    h = hull3(P, BOUNDARY_RTOL * np.abs(P).max())   # None also for L∞'s 4,096-point sets
     return (P, h[1]) if h is not None else _listing_simplices(P, rng_factory)
 
 

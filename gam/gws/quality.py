@@ -39,7 +39,7 @@ from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
 from ..errors import InputError
-from .hull3 import FALLBACK, MAX_POINTS, epsilon3_batch
+from .hull3 import FALLBACK, epsilon3_batch
 
 WRENCH_AXES = ("Fx", "Fy", "Fz", "Tx", "Ty", "Tz")
 RANK_RTOL = 1e-9      # singular value / largest singular value below this → flat direction
@@ -437,6 +437,11 @@ def _snap(eps, scale):
     return 0.0 if abs(eps) <= BOUNDARY_RTOL * scale else float(eps)
 
 
+def _snap_many(eps, scale):
+    """:func:`_snap` for arrays of ε and set scales."""
+    return np.where(np.abs(eps) <= BOUNDARY_RTOL * scale, 0.0, eps)
+
+
 def hull_quality(W, axes=None) -> HullQuality:
     """Hull, signed ε, failure direction and volume of conv(W[axes]) (eq. 2.17–2.18).
 
@@ -525,12 +530,12 @@ def epsilon_batch(Ws, axes=None, failed=None, reuse=False) -> np.ndarray:
     if d == 1:
         lo, hi = P[:, :, 0].min(axis=1), P[:, :, 0].max(axis=1)
         e = np.minimum(hi, -lo)
-        return np.where(full & (np.abs(e) > BOUNDARY_RTOL * scale), e, 0.0)
+        return np.where(full, _snap_many(e, scale), 0.0)
     sets = np.flatnonzero(full)
-    if d == 3 and M <= MAX_POINTS:
+    if d == 3:
         e3, status = epsilon3_batch(P, sets, BOUNDARY_RTOL * scale, reuse=reuse)
         done = sets[status[sets] != FALLBACK]
-        out[done] = np.where(np.abs(e3[done]) <= BOUNDARY_RTOL * scale[done], 0.0, e3[done])
+        out[done] = _snap_many(e3[done], scale[done])
         sets = sets[status[sets] == FALLBACK]
     prev = None
     for i in sets:
