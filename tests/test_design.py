@@ -57,6 +57,18 @@ def test_bad_space_names_file_line_field(edit, field):
     assert str(e.value).startswith(f"space.toml:{line}: field '{field}'")
 
 
+def test_an_linf_space_too_large_to_build_is_refused():
+    """(n_rays + 1)^k_max · 2 points per candidate: 5⁴·2 = 1,250 is fine, 17⁴·2 = 167,042 is
+    refused with the file, line and field before any batch is built."""
+    l_inf = TINY.read_text().replace('wrench_model = "L1"', 'wrench_model = "Linf"')
+    assert parse_space(l_inf, "space.toml").wrench_model == "Linf"
+    text = l_inf.replace("n_rays = 4", "n_rays = 16")
+    with pytest.raises(InputError) as e:
+        parse_space(text, "space.toml")
+    assert e.value.field == "grasp.wrench_model" and e.value.line == _line_of(text, "wrench_model")
+    assert "1.67e+05 points" in str(e.value)
+
+
 def test_decode_is_deterministic_and_sites_distinct():
     sp = load_space(THESIS)
     U = sobol_points(sp, 0, 64, seed=3)

@@ -217,15 +217,32 @@ def load_space(path: str | Path) -> DesignSpace:
     return _from_document(config.load(path))
 
 
+# An L∞ wrench set is the Minkowski sum over contacts: (n_rays + 1)^k points (×2 with suction)
+# per candidate, all built at once for a batch. Beyond this a batch needs tens of GB.
+LINF_MAX_POINTS = 20_000
+
+
+def _check_linf_size(t, contacts: dict, grasp: dict) -> None:
+    if grasp["wrench_model"] != "Linf":
+        return
+    m = (grasp["n_rays"] + 1) ** contacts["count"][1] * (2 if grasp["suction"] else 1)
+    if m > LINF_MAX_POINTS:
+        t.fail(f"an L∞ set of {contacts['count'][1]} contacts with {grasp['n_rays']} rays has "
+               f"{m:.3g} points per candidate (at most {LINF_MAX_POINTS:,}); use fewer contacts "
+               "or rays, or the L1 model", "wrench_model")
+
+
 def _from_document(doc) -> DesignSpace:
     root = doc.root().keys(_TOP)
     chip = _chip(root.table("chip"))
+    contacts, grasp = _contacts(root.table("contacts"), chip), _grasp(root.table("grasp"))
+    _check_linf_size(root.table("grasp"), contacts, grasp)
     cons = root.table("constraints", None).keys(_CONSTRAINTS)
     plate = root.table("plate", None).keys(_PLATE)
     far = plate.float("far_radius_mm", None, lo=0)
     return DesignSpace(
         name=root.str("name"), description=root.str("description", ""), chip=chip,
-        **_contacts(root.table("contacts"), chip), **_grasp(root.table("grasp")),
+        **contacts, **grasp,
         **_gripper(root.table("gripper"), Path(doc.path).parent),
         **_objectives(root.table("objectives")),
         placement=cons.bool("placement", True), footprint=cons.bool("footprint", True),
