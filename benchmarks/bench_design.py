@@ -25,14 +25,13 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import pandas as pd  # noqa: E402
 from _machine import print_machine  # noqa: E402
 
-import pandas as pd  # noqa: E402
-
-from gam.design.report import variant  # noqa: E402
 from gam.design.search import dask_client, sweep  # noqa: E402
 from gam.design.space import load_space  # noqa: E402
 from gam.jit import compile_all  # noqa: E402
+from gam.reports.design import variant  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SUBSPACES = ("FxFyFz", "TxTyTz", "FzTxTy")

@@ -29,8 +29,13 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 from _machine import describe  # noqa: E402
 
-from gam.emulator import (Workspace, load_profile, parse, pick_and_place_program,  # noqa: E402
-                          run_program)
+from gam.emulator import (  # noqa: E402
+    Workspace,
+    load_profile,
+    parse,
+    pick_and_place_program,
+    run_program,
+)
 from gam.emulator.gcode import parse_line  # noqa: E402
 from gam.emulator.runner import emulate  # noqa: E402
 from gam.errors import InputError  # noqa: E402

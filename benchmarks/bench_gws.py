@@ -42,9 +42,8 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _machine import print_machine  # noqa: E402
 
-from gam.gws.quality import epsilon, epsilon_batch  # noqa: E402
-from gam.jit import compile_all  # noqa: E402
 from gam.gws.listing import listing_a1, listing_a1_batch  # noqa: E402
+from gam.gws.quality import epsilon, epsilon_batch  # noqa: E402
 from gam.gws.wrenches import grasp_wrench_set  # noqa: E402
 
 HALF, RIM = 2.5e-3, 0.5e-3
@@ -155,7 +154,8 @@ def bench_linf(repeat, qhull=False):
     ~3 GB), run last."""
     import json
 
-    from gam.gws import config_wrench_set, evaluate, load_grasp
+    from gam.grasp import load_grasp
+    from gam.gws import config_wrench_set, evaluate
 
     cfg = load_grasp(FOUR_POINT)
     print(f"four-point grasp, 8 rays, suction, L-inf: "

@@ -24,6 +24,11 @@ THESIS_GRIPPERS = ("surface", "three_point", "four_point")
 #: ledger ids and CLI choices.
 GRIPPER_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]*")
 
+#: Listing A.1's stated friction coefficient and rays per friction cone (lines 9–16): the
+#: inputs a run must use to be the thesis' own.
+LISTING_MU = 0.3
+LISTING_N_RAYS = 8
+
 #: §4.1: the pull is applied 2.5 mm from the chip's centre of mass, m.
 PULL_LEVER = 2.5 * MM
 

@@ -17,35 +17,25 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from .datadir import data_subdir
 from .errors import InputError
 from .facts import GRIPPER_NAME, THESIS_GRIPPERS
 
-#: Environment variable naming a ``data/`` directory to use instead of the compendium's.
-DATA_DIR_ENV = "GAM_DATA_DIR"
 #: File name suffix of a grasp file.
 GRASP_SUFFIX = ".toml"
 
 
 def default_grasp_dir() -> Path:
-    """The directory where gripper names are looked up.
-
-    ``$GAM_DATA_DIR/grasps`` if that variable is set, else the first ``data/grasps`` found
-    walking up from the current directory, else the one beside the installed package (a source
-    checkout).
+    """The directory where gripper names are looked up: ``data/grasps`` found by
+    :func:`gam.datadir.data_subdir` (``$GAM_DATA_DIR``, upwards from the current directory,
+    beside the package).
 
     Returns
     -------
     Path
         The grasp directory (it may not exist when none of the above does).
     """
-    env = os.environ.get(DATA_DIR_ENV)
-    if env:
-        return Path(env) / "grasps"
-    here = Path.cwd().resolve()
-    for d in (here, *here.parents):
-        if (d / "data" / "grasps").is_dir():
-            return d / "data" / "grasps"
-    return Path(__file__).resolve().parents[1] / "data" / "grasps"
+    return data_subdir("grasps")
 
 
 def check_gripper_name(name, field: str = "gripper", *, file=None, line=None) -> str:

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-
 from conftest import ROOT, execute_notebook
 from test_grasp_config import GOOD
 

@@ -8,7 +8,6 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
-
 from conftest import ROOT, execute_notebook
 
 TABLE = 1e-5   # results tables are written with 6 significant digits (gam.io)

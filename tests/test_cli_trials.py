@@ -125,8 +125,8 @@ def test_cli_default_resamples_is_the_notebooks(root):
 
 
 def test_cli_bootstrap_default_is_the_shared_constant(tmp_path, capsys):
-    from gam.trials.stats import DEFAULT_BOOTSTRAP, rms_intervals
     from gam.trials.schemas import load_placement
+    from gam.trials.stats import DEFAULT_BOOTSTRAP, rms_intervals
 
     f = tmp_path / "pl.csv"
     f.write_text("gripper,trial,x_error_mm,y_error_mm,theta_error_deg\n"

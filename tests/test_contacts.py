@@ -3,8 +3,13 @@
 import numpy as np
 import pytest
 
-from gam.gws.contacts import (force_rays, friction_cone, ray_angles, tangent_frame,
-                          tilted_normals)
+from gam.gws.contacts import (
+    force_rays,
+    friction_cone,
+    ray_angles,
+    tangent_frame,
+    tilted_normals,
+)
 
 RNG = np.random.default_rng(1)
 

@@ -2,7 +2,6 @@
 tests/test_design_distributed.py."""
 
 import json
-import math
 import subprocess
 import sys
 from pathlib import Path
@@ -13,11 +12,19 @@ import pyarrow.parquet as pq
 import pytest
 
 from gam import gws
-from gam.design import decode, grasp_config, load_space, parse_space, sobol_points, write_grasp
+from gam.design import (
+    decode,
+    grasp_config,
+    load_space,
+    parse_space,
+    sobol_points,
+    write_grasp,
+)
 from gam.design.objectives import evaluate_batch
 from gam.design.pareto import pareto_mask
 from gam.design.search import sweep
 from gam.errors import InputError
+from gam.grasp import load_grasp
 
 ROOT = Path(__file__).resolve().parents[1]
 THESIS = ROOT / "data" / "design" / "thesis_chip.toml"
@@ -28,7 +35,7 @@ def test_thesis_space_holds_the_thesis_layouts():
     sp = load_space(THESIS)
     sites = {tuple(np.round(s * 1e3, 9)) for s in sp.sites()}
     for name in ("four_point", "three_point"):
-        cfg = gws.load_grasp(ROOT / "data" / "grasps" / f"{name}.toml")
+        cfg = load_grasp(ROOT / "data" / "grasps" / f"{name}.toml")
         for p in cfg.positions:
             assert tuple(np.round(p[:2] * 1e3, 9)) in sites
     assert len(sp.sites()) == 4 * (sp.sites_per_side - 1)
@@ -83,7 +90,7 @@ def test_decode_is_deterministic_and_sites_distinct():
 
 
 def test_written_candidate_reevaluates_to_the_same_epsilon(tmp_path):
-    """A candidate written in the data/grasps format is read back by gam.gws.load_grasp and
+    """A candidate written in the data/grasps format is read back by gam.grasp.load_grasp and
     evaluated by gam.gws.evaluate (the code behind `gam gws`) to the sweep's ε."""
     sp = load_space(THESIS)
     c = decode(sp, sobol_points(sp, 0, 12, seed=0))
@@ -94,7 +101,7 @@ def test_written_candidate_reevaluates_to_the_same_epsilon(tmp_path):
         cfg = grasp_config(sp, c.sites[b, :c.k[b]], c.tilt[b], c.mu[b], c.clearance[b],
                            name=f"cand_{b}")
         path = write_grasp(cfg, tmp_path / f"cand_{b}.toml")
-        back = gws.load_grasp(path)
+        back = load_grasp(path)
         ev = gws.evaluate(back, subspaces=("FzTxTy", "all"))["epsilon"]
         assert ev["FzTxTy"] == pytest.approx(cols["eps_FzTxTy_N"][b], rel=1e-9, abs=1e-12)
         assert ev["all"] == pytest.approx(cols["eps_all_N"][b], rel=1e-9, abs=1e-12)

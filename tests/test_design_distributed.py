@@ -14,6 +14,7 @@ import pytest
 
 from gam.design import load_space
 from gam.design.search import dask_client, sweep
+from gam.grasp import load_grasp
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "tests" / "data" / "design" / "tiny.toml"
@@ -100,5 +101,5 @@ def test_optimize_writes_a_best_grasp_that_gam_gws_agrees_with(tmp_path):
     doc = json.loads(r.stdout)
     rows = pd.read_parquet(tmp_path / "o.parquet")
     assert doc["evaluated"] == len(rows) == 16 and set(rows["generation"]) == {0, 1}
-    ev = gws.evaluate(gws.load_grasp(best), subspaces=("FzTxTy",))["epsilon"]["FzTxTy"]
+    ev = gws.evaluate(load_grasp(best), subspaces=("FzTxTy",))["epsilon"]["FzTxTy"]
     assert ev == pytest.approx(doc["best"]["eps_FzTxTy_N"], rel=1e-9)

@@ -1,13 +1,13 @@
 """Notebook 07 on synthetic input with a known best: a design space whose every candidate is
 the four-point corner grasp, so the front is that grasp and its ε is gam gws's."""
 
-from pathlib import Path
 
 import pandas as pd
 import pytest
-
 from conftest import ROOT, execute_notebook
+
 from gam import gws
+from gam.grasp import load_grasp
 
 NB = ROOT / "notebooks" / "07_design_space.ipynb"
 
@@ -46,7 +46,7 @@ def test_notebook_finds_the_known_best(tmp_path):
     out = tmp_path / "results"
     execute_notebook(NB, out, space_file=str(space), n=8, n_variant=4, mu_values=[0.3],
                      counts=[4])
-    four = gws.load_grasp(ROOT / "data" / "grasps" / "four_point.toml")
+    four = load_grasp(ROOT / "data" / "grasps" / "four_point.toml")
     known = gws.evaluate(four, subspaces=("FzTxTy",))["epsilon"]["FzTxTy"]
     front = pd.read_csv(out / "tables" / "design_front.csv")
     assert len(front) == 1 and front["k"].iloc[0] == 4
@@ -56,6 +56,6 @@ def test_notebook_finds_the_known_best(tmp_path):
     assert st.loc["four_point", "dominated_by"] == 0
     written = sorted((out / "design").glob("design_*.toml"))
     assert written
-    assert gws.evaluate(gws.load_grasp(written[0]), subspaces=("FzTxTy",))["epsilon"][
+    assert gws.evaluate(load_grasp(written[0]), subspaces=("FzTxTy",))["epsilon"][
         "FzTxTy"] == pytest.approx(known, rel=1e-12)
     assert (out / "ledger" / "07_design_space.csv").read_text().count("\n") == 1   # header only

@@ -5,13 +5,13 @@ import doctest
 import pytest
 
 import gam.grippers
-import gam.placement
 import gam.gws.contacts
-import gam.gws.report
 import gam.gws.wrenches
+import gam.placement
+import gam.reports.designs
 import gam.workspace
 
-MODULES = [gam.grippers, gam.placement, gam.gws.contacts, gam.gws.report, gam.gws.wrenches, gam.workspace]
+MODULES = [gam.grippers, gam.placement, gam.gws.contacts, gam.reports.designs, gam.gws.wrenches, gam.workspace]
 
 
 @pytest.mark.parametrize("module", MODULES, ids=lambda m: m.__name__)

@@ -10,9 +10,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gam.emulator import (load_profile, load_workspace, pick_and_place_program, run_program,
-                          trapezoid_position, trapezoid_time, trapezoid_time_at)
-from gam.emulator import outcome
+from gam.emulator import (
+    load_profile,
+    load_workspace,
+    outcome,
+    pick_and_place_program,
+    run_program,
+    trapezoid_position,
+    trapezoid_time,
+    trapezoid_time_at,
+)
 from gam.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -63,7 +70,7 @@ def test_trapezoid_position_profile():
 
 def test_g0_time_is_slowest_axis():
     prof = load_profile(PROFILE)
-    (vx, vy, vz), (ax, ay, az) = prof.max_feed, prof.max_accel
+    (vx, _vy, vz), (ax, _ay, az) = prof.max_feed, prof.max_accel
     res = run(HEAD + "G0 X100 Z5\n")
     expected = max(textbook(0.1, vx, ax), textbook(5e-3, vz, az))
     assert res.cycle_time_s == pytest.approx(expected, rel=1e-12)
@@ -283,7 +290,7 @@ def test_release_scatter_from_fall_time():
 
 
 def test_play_comes_from_the_grasp_files():
-    from gam.gws import load_grasp
+    from gam.grasp import load_grasp
     models = outcome.load_models(MODEL)
     for g in ("three_point", "four_point"):
         assert models[g].play == load_grasp(ROOT / "data" / "grasps" / f"{g}.toml").stopper_clearance

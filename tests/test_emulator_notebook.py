@@ -9,7 +9,6 @@ import math
 
 import pandas as pd
 import pytest
-
 from conftest import ROOT, execute_notebook
 
 STEM = "06_machine_emulator"

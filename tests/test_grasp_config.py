@@ -8,10 +8,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gam.gws import listing
 from gam.errors import InputError
-from gam.gws import (evaluate, listing_values, listing_wrench_set, load_grasp, parse_grasp,
-                       replace, config_wrench_set)
+from gam.grasp import load_grasp, parse_grasp, replace
+from gam.gws import (
+    config_wrench_set,
+    evaluate,
+    listing,
+    listing_values,
+    listing_wrench_set,
+)
 from gam.gws.quality import epsilon
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -6,8 +6,13 @@ import pytest
 
 from gam.errors import InputError
 from gam.facts import THESIS_GRIPPERS
-from gam.grippers import (check_gripper_name, default_grasp_dir, order_grippers,
-                          resolve_grasp_path, thesis_grasp_paths)
+from gam.grippers import (
+    check_gripper_name,
+    default_grasp_dir,
+    order_grippers,
+    resolve_grasp_path,
+    thesis_grasp_paths,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 

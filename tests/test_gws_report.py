@@ -1,4 +1,4 @@
-"""What notebooks 01/02 say (gam.gws.report) and the inversion's choice of tilts
+"""What notebooks 01/02 say (gam.reports.gws) and the inversion's choice of tilts
 (gam.gws.recover.choose_tilts), on hand-made cases."""
 
 import math
@@ -8,7 +8,9 @@ import pandas as pd
 import pytest
 
 from gam.errors import InputError
-from gam.gws import listing_values, load_grasp, recover, replace, report
+from gam.grasp import load_grasp, replace
+from gam.gws import listing_values, recover
+from gam.reports import gws as report
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "data"

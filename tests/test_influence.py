@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 
 from gam.plate import Plate, fem
-from gam.plate.influence import (InfluenceParams, build_surrogate, choose_pins, same_mesh_shear)
+from gam.plate.influence import (
+    InfluenceParams,
+    build_surrogate,
+    choose_pins,
+    same_mesh_shear,
+)
 
 A = 5e-3
 

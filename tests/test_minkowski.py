@@ -9,8 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gam.gws import config_wrench_set, evaluate, load_grasp, replace
-from gam.gws.minkowski import (minkowski_epsilon, minkowski_quality, summand_points, support)
+from gam.grasp import load_grasp, replace
+from gam.gws import config_wrench_set, evaluate
+from gam.gws.minkowski import (
+    minkowski_epsilon,
+    minkowski_quality,
+    summand_points,
+    support,
+)
 from gam.gws.quality import hull_quality, origin_in_hull
 from gam.gws.wrenches import minkowski_sum, minkowski_summands, wrench_set
 

@@ -11,9 +11,8 @@ from pathlib import Path
 
 import papermill
 import pytest
-from IPython.core.inputtransformer2 import TransformerManager
-
 from conftest import NOTEBOOKS, ROOT
+from IPython.core.inputtransformer2 import TransformerManager
 
 COMMITTED = ["tables", "ledger"]
 

@@ -10,9 +10,9 @@ import pandas as pd
 import pytest
 
 from gam.errors import InputError
-from gam.gws import GraspConfig, load_grasp
-from gam.plate import Plate, grasp_plate, grasp_supports, plate_for_grasp
-from gam.plate import report
+from gam.grasp import GraspConfig, load_grasp
+from gam.plate import grasp_plate, grasp_supports, plate_for_grasp
+from gam.reports import plate as report
 from gam.workspace import Chip
 
 MM = 1e-3

@@ -18,7 +18,7 @@ from gam.facts import THESIS_GRIPPERS  # noqa: E402
 from gam.plotting import OKABE_ITO, add_data_label, gripper_colors  # noqa: E402
 from gam.plotting import emulator as eplot  # noqa: E402
 from gam.plotting import trials as tplot  # noqa: E402
-from gam.trials import schemas, stats  # noqa: E402
+from gam.trials import schemas  # noqa: E402
 
 LABEL = "your data: lab.csv"
 

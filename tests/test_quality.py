@@ -1,14 +1,15 @@
 """Signed ε-metric (thesis §2.3.4, eq. 2.18) against closed forms and invariances."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from gam.errors import InputError
-from gam.gws.quality import hull_quality as analyse, axes_key, epsilon, epsilon_batch, parse_axes
+from gam.gws.quality import axes_key, epsilon, epsilon_batch, parse_axes
+from gam.gws.quality import hull_quality as analyse
 from gam.gws.wrenches import grasp_wrench_set
-from pathlib import Path
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 
@@ -332,7 +333,7 @@ def _pyramid_epsilon(base5, z0, apex5, za):
 def test_wide_merge_pyramid_is_exact():
     """Many wrenches sharing one Fz plus a suction apex (the surface grasp at μ 0.5, 64 rays)
     make qhull's default run fail with a 'wide merge' error; ε must still be exact."""
-    from gam import gws as grasp
+    from gam import grasp
 
     cfg = grasp.replace(grasp.load_grasp(DATA / "grasps" / "surface.toml"), mu=0.5, n_rays=64)
     W = grasp.config_wrench_set(cfg)

@@ -8,10 +8,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gam.gws import listing, recover
-from gam.ledger import load_references
-from gam.gws import listing_values, listing_wrench_set, load_grasp, config_wrench_set
+from gam.grasp import load_grasp
+from gam.gws import (
+    config_wrench_set,
+    listing,
+    listing_values,
+    listing_wrench_set,
+    recover,
+)
 from gam.gws.quality import epsilon
+from gam.ledger import load_references
 
 ROOT = Path(__file__).resolve().parents[1]
 REFS = load_references(ROOT / "data")["thesis_value"]   # thesis values, labelled by id
@@ -114,7 +120,7 @@ def test_table_4_1_is_the_label_taken_at_its_word():
 
 def test_force_bound_scales_epsilon_linearly():
     c = cfg("four_point")
-    from gam.gws import replace
+    from gam.grasp import replace
     assert listing_values(replace(c, force_bound=1.5))["FzTxTy"] == pytest.approx(
         2 * listing_values(c)["FzTxTy"], rel=1e-12)
 

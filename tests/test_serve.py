@@ -24,8 +24,16 @@ from hypothesis import strategies as st
 
 from gam.cli import main
 from gam.emulator import run_program
-from gam.emulator.serve import (TEMPERATURE_REPLY, HostProtocol, Session, checksum,
-                                command_of, parse_tcp, position_reply, split_frame)
+from gam.emulator.serve import (
+    TEMPERATURE_REPLY,
+    HostProtocol,
+    Session,
+    checksum,
+    command_of,
+    parse_tcp,
+    position_reply,
+    split_frame,
+)
 from gam.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -10,7 +10,8 @@ import warnings
 import numpy as np
 import pandas as pd
 import pytest
-from hypothesis import given, settings, strategies as hs
+from hypothesis import given, settings
+from hypothesis import strategies as hs
 from scipy import stats as sst
 
 from gam.trials import stats as st

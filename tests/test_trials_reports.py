@@ -1,18 +1,15 @@
-"""The Chapter 4 report functions behind notebooks 04 and 05 (gam.trials.pull_report,
-placement_report, provenance) on hand-made inputs with answers computed by hand."""
+"""The Chapter 4 report functions behind notebooks 04 and 05 (gam.reports.pull,
+gam.reports.placement, gam.trials.provenance) on hand-made inputs with answers computed by hand."""
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
 import pandas as pd
 import pytest
 
 from gam.facts import PLACEMENT_REQUIREMENT, Requirement
 from gam.ledger import load_references
-from gam.trials import placement_report as pr
-from gam.trials import pull_report as pu
+from gam.reports import placement as pr
+from gam.reports import pull as pu
 from gam.trials import reconstruct, stats
 from gam.trials.provenance import RECONSTRUCTION_LABEL, data_label, trial_data
 

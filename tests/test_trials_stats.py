@@ -11,10 +11,9 @@ import pandas as pd
 import pytest
 from scipy import stats as sst
 
-from gam.trials import reconstruct as rc
 from gam.gws import resistance as rs
+from gam.trials import reconstruct as rc
 from gam.trials import stats as st
-
 
 # ----------------------------------------------------------------------------- basic statistics
 
@@ -262,7 +261,7 @@ def test_readme_reconstruction_table_is_current(root):
 # ----------------------------------------------------------------------------- resistance LP
 
 def _flat_grasp(a=2.2e-3, mu=0.3):
-    from gam.gws import GraspConfig
+    from gam.grasp import GraspConfig
     from gam.workspace import Chip
 
     pos = np.array([[a, a, 0.25e-3], [-a, a, 0.25e-3], [a, -a, 0.25e-3], [-a, -a, 0.25e-3]])

@@ -6,9 +6,18 @@ from scipy.spatial import ConvexHull
 
 from gam.gws.contacts import friction_cone, tilted_normals
 from gam.gws.quality import epsilon
-from gam.gws.wrenches import (contact_wrenches, grasp_matrix, grasp_wrench_set, minkowski_sum,
-                          reference_point, skew, suction_wrench, torque_scale, unique_stable,
-                          wrench_set)
+from gam.gws.wrenches import (
+    contact_wrenches,
+    grasp_matrix,
+    grasp_wrench_set,
+    minkowski_sum,
+    reference_point,
+    skew,
+    suction_wrench,
+    torque_scale,
+    unique_stable,
+    wrench_set,
+)
 
 RNG = np.random.default_rng(2)
 

@@ -17,9 +17,9 @@ from __future__ import annotations
 import importlib
 import sys
 
+from ..cli import COMMANDS
 from ..errors import InputError
 from ..io import output_path, to_json
-from ..cli import COMMANDS
 
 
 def _design(name):

@@ -16,13 +16,13 @@ import math
 import sys
 from pathlib import Path
 
+from ..cli import COMMANDS
 from ..emulator import default_profile_path, outcome, run_program
 from ..emulator.machine import MAX_CHIPS_PER_AXIS
 from ..errors import InputError
 from ..facts import MM
 from ..grippers import resolve_grasp_path
 from ..io import output_path, to_json, write_csv
-from ..cli import COMMANDS
 
 
 def register(sub) -> None:

@@ -17,14 +17,14 @@ import math
 import sys
 from pathlib import Path
 
+from ..cli import COMMANDS
 from ..emulator.machine import default_profile_path, load_profile, load_workspace
 from ..emulator.program import TargetGrid, pick_place_grid
 from ..errors import InputError
 from ..facts import MM
 from ..io import output_path, write_text
-from .emulate import _gripper as gripper_option
-from ..cli import COMMANDS
 from . import option_float
+from .emulate import _gripper as gripper_option
 
 
 def _one_line_error(prog: str):

@@ -14,10 +14,11 @@ from __future__ import annotations
 
 import math
 
-from ..grippers import resolve_grasp_path
-from ..gws import LISTING_KEYS, SUBSPACES, WRENCH_MODELS, evaluate, listing_values, load_grasp
-from ..io import to_json
 from ..cli import COMMANDS
+from ..grasp import WRENCH_MODELS, load_grasp
+from ..grippers import resolve_grasp_path
+from ..gws import LISTING_KEYS, SUBSPACES, evaluate, listing_values
+from ..io import to_json
 
 
 def register(sub) -> None:

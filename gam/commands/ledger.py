@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from ..ledger import collate, summary
 from ..cli import COMMANDS
+from ..ledger import collate, summary
 
 
 def register(sub) -> None:

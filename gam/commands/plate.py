@@ -19,11 +19,11 @@ from __future__ import annotations
 import argparse
 import math
 
+from ..cli import COMMANDS
 from ..errors import InputError
 from ..facts import MM
 from ..io import to_json
 from ..plate import Plate, dimensional, plate_maxima
-from ..cli import COMMANDS
 
 #: key -> label of the text output, coefficient and (with a load) unit
 _LABELS = {"w_max": ("w D/(q a^4)", "um"), "Mx_max": ("Mx/(q a^2)", "N mm/mm"),

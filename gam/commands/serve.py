@@ -18,14 +18,16 @@ import signal
 import sys
 from pathlib import Path
 
+from ..cli import COMMANDS
 from ..emulator.machine import default_profile_path, load_profile, load_workspace
 from ..emulator.runner import Emulator
-from ..emulator.serve import Session, open_pty, open_tcp, parse_tcp, run as serve_loop
+from ..emulator.serve import Session, open_pty, open_tcp, parse_tcp
+from ..emulator.serve import run as serve_loop
 from ..errors import InputError
 from ..io import output_path, to_json, write_text
-from .emulate import _gripper as gripper_option, parse_wafer
-from ..cli import COMMANDS
 from . import option_float
+from .emulate import _gripper as gripper_option
+from .emulate import parse_wafer
 
 
 def register(sub) -> None:

@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import pandas as pd
 
+from ..cli import COMMANDS
 from ..errors import InputError
 from ..facts import MM, PLACEMENT_REQUIREMENT, PULL_LEVER, Requirement
 from ..grippers import check_gripper_name
 from ..io import to_json
 from ..trials import schemas, stats
-from ..cli import COMMANDS
 
 
 def register(sub) -> None:

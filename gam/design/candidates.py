@@ -4,8 +4,8 @@ A candidate is a point u ∈ [0, 1)^(4 + k_max) (Sobol or NSGA-II): u_0 the cont
 the tilt, u_2 μ, u_3 the stopper clearance, u_4… one admissible site per contact. Sites that
 coincide move on to the next free site (counter-clockwise), and a candidate's sites are kept
 in counter-clockwise order, so decoding is deterministic. :func:`grasp_config` turns one
-candidate into a :class:`gam.gws.GraspConfig` (``data/grasps`` format) and
-:func:`write_grasp` writes it as TOML that :func:`gam.gws.load_grasp` reads back.
+candidate into a :class:`gam.grasp.GraspConfig` (``data/grasps`` format) and
+:func:`write_grasp` writes it as TOML that :func:`gam.grasp.load_grasp` reads back.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import numpy as np
 from scipy.stats import qmc
 
 from ..facts import MM
-from ..gws.config import GraspConfig
+from ..grasp import GraspConfig
 from ..io import write_text
 from .space import DesignSpace
 

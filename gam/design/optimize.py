@@ -17,7 +17,14 @@ import numpy as np
 from ..errors import InputError
 from ..io import atomic_path
 from .objectives import constraints_matrix, objectives_matrix
-from .search import ResultSink, _progress, _summary, metadata, points_batch, surrogate_for
+from .search import (
+    ResultSink,
+    _progress,
+    _summary,
+    metadata,
+    points_batch,
+    surrogate_for,
+)
 from .space import DesignSpace
 
 

@@ -7,7 +7,7 @@ the rim, ``sites_per_side`` per side), the contact count range, the tilt, μ and
 clearance ranges, the grasp model (rays, force bound, suction, wrench and contact model), the
 objectives (signed ε in named subspaces, plate shear) and the constraints (placement
 requirement, footprint in the gaps, minimum ε, contact spacing). Every error names the file,
-the line and the field (:mod:`gam.config`). The dataclass is SI (m, rad, N).
+the line and the field (:mod:`gam.tomlreader`). The dataclass is SI (m, rad, N).
 """
 
 from __future__ import annotations
@@ -18,13 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import config
-from ..gws.config import SUBSPACES
-from ..gws.contacts import CONTACT_MODELS
-from ..gws.quality import axes_key
-from ..gws.wrenches import WRENCH_MODELS
-from ..workspace import Chip
+from .. import tomlreader
 from ..facts import MM, PLACEMENT_REQUIREMENT, Requirement
+from ..grasp import CONTACT_MODELS, WRENCH_MODELS
+from ..gws.evaluate import SUBSPACES
+from ..gws.quality import axes_key
+from ..workspace import Chip
 
 _TOP = {"name": True, "description": False, "chip": True, "contacts": True, "grasp": True,
         "gripper": True, "objectives": True, "constraints": False, "plate": False}
@@ -209,12 +208,12 @@ def _objectives(t) -> dict:
 
 def parse_space(text: str, path: str | Path = "<string>") -> DesignSpace:
     """Parse and validate a design space from TOML ``text`` (see :func:`load_space`)."""
-    return _from_document(config.parse(text, path))
+    return _from_document(tomlreader.parse(text, path))
 
 
 def load_space(path: str | Path) -> DesignSpace:
     """Load and validate a design-space file; InputError names file, line and field."""
-    return _from_document(config.load(path))
+    return _from_document(tomlreader.load(path))
 
 
 # An L∞ wrench set is the Minkowski sum over contacts: (n_rays + 1)^k points (×2 with suction)

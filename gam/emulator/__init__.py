@@ -18,14 +18,21 @@ from pathlib import Path
 
 from .checks import ERROR, WARNING, Finding
 from .gcode import Block, check_program_path, parse, parse_line, read_lines, split_lines
-from .machine import (MachineProfile, Workspace, default_profile_path, find_data_dir,
-                      load_profile, load_workspace, trapezoid_position, trapezoid_time,
-                      trapezoid_time_at)
+from .machine import (
+    MachineProfile,
+    Workspace,
+    default_profile_path,
+    load_profile,
+    load_workspace,
+    trapezoid_position,
+    trapezoid_time,
+    trapezoid_time_at,
+)
 from .program import pick_and_place_program
 from .runner import MOVE_COLUMNS, EmulationResult, Emulator, Event, emulate
 
 __all__ = ["run_program", "parse", "parse_line", "Block", "load_profile", "load_workspace",
-           "default_profile_path", "find_data_dir", "MachineProfile", "Workspace",
+           "default_profile_path", "MachineProfile", "Workspace",
            "EmulationResult", "Event", "Finding", "ERROR", "WARNING", "emulate",
            "trapezoid_time", "trapezoid_position", "trapezoid_time_at", "MOVE_COLUMNS",
            "pick_and_place_program", "read_lines", "split_lines", "Emulator"]

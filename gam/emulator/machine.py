@@ -17,16 +17,17 @@ own speed or acceleration limit (:func:`path_motion`).
 from __future__ import annotations
 
 import math
-import os
 import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from .. import config
+from .. import tomlreader
+from ..datadir import data_subdir
 from ..errors import InputError
 from ..facts import MM
+from ..grasp import load_grasp
 from ..grippers import check_gripper_name, resolve_grasp_path
 from ..workspace import Chip, Wafer
 
@@ -222,29 +223,14 @@ class Workspace:
                 and self.substrate_min[1] <= y <= self.substrate_max[1])
 
 
-def find_data_dir(start: str | Path | None = None) -> Path | None:
-    """The compendium's ``data/`` directory: ``$GAM_DATA_DIR``, else the first ``data/machines``
-    found walking up from ``start`` (default: the current directory), else the one beside the
-    installed package (a source checkout). ``None`` if there is none."""
-    env = os.environ.get("GAM_DATA_DIR")
-    if env and (Path(env) / "machines").is_dir():
-        return Path(env)
-    here = Path(start or Path.cwd()).resolve()
-    for d in (here, *here.parents):
-        if (d / "data" / "machines").is_dir():
-            return d / "data"
-    pkg = Path(__file__).resolve().parents[2] / "data"
-    return pkg if (pkg / "machines").is_dir() else None
-
-
 def default_profile_path() -> Path:
-    """``data/machines/hyrel.toml`` located by :func:`find_data_dir`."""
-    d = find_data_dir()
-    if d is None or not (d / "machines" / DEFAULT_PROFILE).exists():
+    """``data/machines/hyrel.toml`` located by :func:`gam.datadir.data_subdir`."""
+    path = data_subdir("machines") / DEFAULT_PROFILE
+    if not path.exists():
         raise InputError("no default machine profile found (looked for data/machines/"
                          f"{DEFAULT_PROFILE} from the current directory upwards, in "
                          "$GAM_DATA_DIR and beside the gam package); pass --machine")
-    return d / "machines" / DEFAULT_PROFILE
+    return path
 
 
 def _keys(*names) -> dict:
@@ -269,7 +255,7 @@ _PROFILE_KEYS = {
 }
 
 
-def _tables(root: config.Table) -> dict:
+def _tables(root: tomlreader.Table) -> dict:
     """{dotted name: Table} of every profile table (absent ones empty), unknown keys refused:
     a misspelt optional key would otherwise silently fall back to its default."""
     out = {None: root.keys(_PROFILE_KEYS[None])}
@@ -281,11 +267,11 @@ def _tables(root: config.Table) -> dict:
     return out
 
 
-def _mm3(t: config.Table, key: str, **kw) -> tuple:
+def _mm3(t: tomlreader.Table, key: str, **kw) -> tuple:
     return tuple(float(v) * MM for v in t.vec(key, length=3, **kw))
 
 
-def _axes(t: config.Table) -> dict:
+def _axes(t: tomlreader.Table) -> dict:
     lo, hi = _mm3(t, "min_mm"), _mm3(t, "max_mm")
     if any(a >= b for a, b in zip(lo, hi)):
         t.fail("axes.min_mm must be below axes.max_mm on every axis", "max_mm")
@@ -300,7 +286,7 @@ def _axes(t: config.Table) -> dict:
                 homing_time=t.float("homing_time_s", 0.0, lo=0.0))
 
 
-def _heads(t: config.Table) -> dict:
+def _heads(t: tomlreader.Table) -> dict:
     n = t.int("count", 1, lo=1, hi=MAX_HEADS)
     offs = t.table("offsets_mm", None)
     preset = {}
@@ -312,7 +298,7 @@ def _heads(t: config.Table) -> dict:
                 preset_offsets=preset)
 
 
-def _command_words(t: config.Table, key: str, default) -> tuple:
+def _command_words(t: tomlreader.Table, key: str, default) -> tuple:
     words = tuple(w.strip().upper() for w in t.strs(key, default))
     for w in words:
         if not _COMMAND_WORD.fullmatch(w):
@@ -322,7 +308,7 @@ def _command_words(t: config.Table, key: str, default) -> tuple:
     return words
 
 
-def _vacuum(t: config.Table) -> dict:
+def _vacuum(t: tomlreader.Table) -> dict:
     on, off = _command_words(t, "on", ()), _command_words(t, "off", ())
     for key, words in (("on", on), ("off", off)):
         for w in words:
@@ -333,7 +319,7 @@ def _vacuum(t: config.Table) -> dict:
     return dict(vacuum_on=on, vacuum_off=off)
 
 
-def _events(t: config.Table, limits) -> dict:
+def _events(t: tomlreader.Table, limits) -> dict:
     z0, z1 = limits[2]
     heights = {}
     for key in ("pick_height_mm", "place_height_mm"):
@@ -348,7 +334,7 @@ def _events(t: config.Table, limits) -> dict:
                 capture_range=t.float("capture_range_mm", 0.25, lo=0.0) * MM)
 
 
-def _safety(t: config.Table, limits) -> dict:
+def _safety(t: tomlreader.Table, limits) -> dict:
     safe = t.float("safe_travel_height_mm", 2.0, lo=0.0) * MM
     if safe > limits[2][1]:
         t.fail(f"{safe / MM:g} mm is above the Z travel limit {limits[2][1] / MM:g} mm",
@@ -357,7 +343,7 @@ def _safety(t: config.Table, limits) -> dict:
                 unknown_commands=t.str("unknown_commands", "error", choices=("error", "warning")))
 
 
-def _dialect(t: config.Table, reserved) -> dict:
+def _dialect(t: tomlreader.Table, reserved) -> dict:
     strings = _command_words(t, "string_commands", DEFAULT_STRING_COMMANDS)
     for w in strings:
         if w in RESERVED_COMMANDS or w in reserved:
@@ -375,7 +361,7 @@ def load_profile(path: str | Path | None = None) -> MachineProfile:
     file, invalid TOML, an unknown key, a missing or mistyped field or an out-of-range value.
     """
     path = Path(path) if path is not None else default_profile_path()
-    t = _tables(config.load(path).root())
+    t = _tables(tomlreader.load(path).root())
     axes = _axes(t["axes"])
     vac = _vacuum(t["vacuum"])
     return MachineProfile(
@@ -386,7 +372,7 @@ def load_profile(path: str | Path | None = None) -> MachineProfile:
 
 
 # --------------------------------------------------------------------------- workspace
-def _chip(w: config.Table) -> Chip:
+def _chip(w: tomlreader.Table) -> Chip:
     size = w.vec("chip_size_mm", np.array([5.0, 5.0]), length=2, lo=0, lo_open=True)
     rim = w.float("rim_mm", 0.5, lo=0.0)
     if 2 * rim >= min(size):
@@ -408,13 +394,11 @@ def check_wafer_counts(nx, ny, field: str = "wafer_counts", *, file=None, line=N
     return int(nx), int(ny)
 
 
-def _footprint(g: config.Table, name: str, grasp_dir) -> tuple[tuple, str]:
+def _footprint(g: tomlreader.Table, name: str, grasp_dir) -> tuple[tuple, str]:
     """(footprint (w, d) m, where it came from): the grasp file's ``outer_size_mm`` when the
     file exists, else the profile's ``footprint_mm``."""
     gpath = resolve_grasp_path(name, grasp_dir)
     if gpath.is_file():
-        # deferred: gam.gws brings SciPy (qhull), which the emulator needs for nothing else
-        from ..gws.config import load_grasp
         cfg = load_grasp(gpath)
         return (float(cfg.outer_width), float(cfg.outer_height)), str(gpath)
     fp = g.vec("footprint_mm", length=2, lo=0, lo_open=True)
@@ -438,7 +422,7 @@ def load_workspace(profile_path: str | Path | None = None, *, gripper: str | Non
         ``data/machines``.
     """
     path = Path(profile_path) if profile_path is not None else default_profile_path()
-    t = _tables(config.load(path).root())
+    t = _tables(tomlreader.load(path).root())
     w = t["workspace.wafer"]
     chip = _chip(w)
     # the profile's origin and counts are read (and must be valid) only when not overridden

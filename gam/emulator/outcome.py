@@ -36,11 +36,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .. import config
+from .. import tomlreader
 from ..errors import InputError
 from ..facts import MM, PLACEMENT_REQUIREMENT, Requirement
+from ..grasp import load_grasp
 from ..grippers import check_gripper_name, order_grippers, resolve_grasp_path
-from ..gws.config import load_grasp
 from ..io import write_csv
 from ..placement import PLACEMENT_AXES, PLACEMENT_COLUMNS, gripper_seed_index, rms
 
@@ -150,7 +150,7 @@ def load_models(path: str | Path, grasp_dir: str | Path | None = None,
     directory ``data/grasps`` beside the TOML's folder). Bad values raise InputError naming the
     file, line and field (``four_point.play_mm``).
     """
-    doc = config.load(path)
+    doc = tomlreader.load(path)
     root = doc.root()
     h = root.float("release_height_mm", 0.5, lo=0.0) * MM
     defaults = root.table("defaults", None).keys(_MODEL_KEYS)

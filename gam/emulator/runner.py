@@ -31,7 +31,14 @@ import pandas as pd
 from ..errors import InputError
 from .checks import ERROR, WARNING, Finding, low_samples
 from .gcode import Block, parse_fields
-from .machine import MM, MachineProfile, Workspace, axes_time, path_motion, trapezoid_position
+from .machine import (
+    MM,
+    MachineProfile,
+    Workspace,
+    axes_time,
+    path_motion,
+    trapezoid_position,
+)
 from .tracker import ChipTracker
 
 _AXES = (("X", 0), ("Y", 1), ("Z", 2))

@@ -5,39 +5,54 @@ One module per job:
 - :mod:`~gam.gws.contacts` — contact normals (the listing's tilt rule) and friction cones;
 - :mod:`~gam.gws.wrenches` — grasp matrix, L1 / L∞ wrench sets (eq. 2.7–2.13);
 - :mod:`~gam.gws.quality` — convex hull, signed ε, failure direction, volume (§2.3.4);
-- :mod:`~gam.gws.config` — grasp configurations (TOML files in ``data/grasps``);
 - :mod:`~gam.gws.evaluate` — a configuration's wrench set, corrected ε and listing values;
 - :mod:`~gam.gws.listing` — faithful ports of Listing A.1 and Appendix A.2;
 - :mod:`~gam.gws.recover` — inversion of Table 3.2's unpublished parameters;
 - :mod:`~gam.gws.tables` — Chapter 3 tables built from the above;
 - :mod:`~gam.gws.resistance` — resistance of a grasp to the §4.1 pull (linear program);
-- :mod:`~gam.gws.report` — what notebooks 01/02 say, built from their results (imported on its
-  own: it draws figures).
-
-Gripper names and grasp files are resolved by :mod:`gam.grippers`.
+The grasp design it evaluates is :mod:`gam.grasp` (one gripper file); gripper names and grasp
+files are resolved by :mod:`gam.grippers`. What notebooks 01/02 say is built in
+:mod:`gam.reports.gws`.
 
 All SI (m, N). Wrench sets are (6, M) arrays with rows Fx, Fy, Fz, Tx, Ty, Tz; torque rows are
 divided by the torque scale R, so they are in N as well.
 """
 
-from .config import (GRASP_STATUSES, LISTING_KEYS, SUBSPACES, GraspConfig, load_grasp,
-                     parse_grasp, replace)
-from .contacts import CONTACT_MODELS, force_rays, friction_cone, tangent_frame, tilted_normals
-from .evaluate import (config_wrench_set, contacts_table, evaluate, forces, listing_values,
-                       listing_wrench_set, normals)
-from .listing import appendix_a2, listing_a1, listing_a1_batch, listing_false_positive_example
-from .quality import WRENCH_AXES, HullQuality, epsilon, epsilon_batch, hull_quality, origin_in_hull
+from .contacts import force_rays, friction_cone, tangent_frame, tilted_normals
+from .evaluate import (
+                       LISTING_KEYS,
+                       SUBSPACES,
+                       config_wrench_set,
+                       contacts_table,
+                       evaluate,
+                       forces,
+                       listing_values,
+                       listing_wrench_set,
+                       normals,
+)
+from .listing import (
+                       appendix_a2,
+                       listing_a1,
+                       listing_a1_batch,
+                       listing_false_positive_example,
+)
+from .quality import (
+                       WRENCH_AXES,
+                       HullQuality,
+                       epsilon,
+                       epsilon_batch,
+                       hull_quality,
+                       origin_in_hull,
+)
 from .resistance import directional_resistance, max_pull_force
-from .wrenches import (REFERENCES, WRENCH_MODELS, contact_wrenches, grasp_matrix,
-                       grasp_wrench_set, wrench_set)
+from .wrenches import contact_wrenches, grasp_matrix, grasp_wrench_set, wrench_set
 
 __all__ = [
-    "CONTACT_MODELS", "GRASP_STATUSES", "LISTING_KEYS", "REFERENCES", "SUBSPACES",
-    "WRENCH_AXES", "WRENCH_MODELS", "GraspConfig", "HullQuality", "appendix_a2",
+    "LISTING_KEYS", "SUBSPACES", "WRENCH_AXES", "HullQuality", "appendix_a2",
     "config_wrench_set", "contact_wrenches", "contacts_table", "directional_resistance",
     "epsilon", "epsilon_batch", "evaluate", "force_rays", "forces", "friction_cone", "grasp_matrix",
     "grasp_wrench_set", "hull_quality", "listing_a1", "listing_a1_batch",
-    "listing_false_positive_example", "listing_values", "listing_wrench_set", "load_grasp",
-    "max_pull_force", "normals", "origin_in_hull", "parse_grasp", "replace", "tangent_frame",
+    "listing_false_positive_example", "listing_values", "listing_wrench_set",
+    "max_pull_force", "normals", "origin_in_hull", "tangent_frame",
     "tilted_normals", "wrench_set",
 ]

@@ -21,11 +21,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..grasp import CONTACT_MODELS
+
 Z_HAT = np.array([0.0, 0.0, 1.0])
 X_HAT = np.array([1.0, 0.0, 0.0])
 Y_HAT = np.array([0.0, 1.0, 0.0])
 
-CONTACT_MODELS = ("PwF", "PWoF")
 
 
 def _unit(v: np.ndarray) -> np.ndarray:

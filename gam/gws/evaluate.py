@@ -1,4 +1,4 @@
-"""Evaluation of a grasp configuration (:mod:`gam.gws.config`): its wrench set, the corrected ε
+"""Evaluation of a grasp configuration (:mod:`gam.grasp`): its wrench set, the corrected ε
 per subspace (§2.3.4, §3.3) and the listing's printed values for the same grasp.
 
 The corrected evaluation uses the listing's contact and force model (tilt rule, cone rays,
@@ -18,13 +18,17 @@ from scipy.spatial import QhullError
 
 from ..errors import InputError
 from ..facts import MM
+from ..grasp import WRENCH_MODELS, GraspConfig, replace
 from . import wrenches as wr
-from .config import LISTING_KEYS, SUBSPACES, GraspConfig, replace
 from .contacts import force_rays, tilted_normals
 from .listing import listing_a1, listing_a1_wrench_set
 from .minkowski import minkowski_quality
 from .quality import hull_quality
-from .wrenches import WRENCH_MODELS
+
+#: Subspaces reported by :func:`evaluate`; keys name axes in the order Fx, Fy, Fz, Tx, Ty, Tz.
+SUBSPACES = ("FxFyFz", "TxTyTz", "FzTyTz", "FzTxTy", "all")
+#: The listing's three printed values, under its own labels (the third holds rows Ty, Tz, Fz).
+LISTING_KEYS = ("FxFyFz", "TxTyTz", "FzTxTy")
 
 
 def normals(cfg: GraspConfig) -> np.ndarray:

@@ -48,6 +48,7 @@ import numba as nb
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from ..facts import LISTING_MU, LISTING_N_RAYS
 from .contacts import friction_cone, ray_angles, tilted_normals
 from .hull3 import hull3
 from .quality import BOUNDARY_RTOL, epsilon
@@ -70,9 +71,7 @@ A2_F_NORM = -0.75  # N
 LISTING_T_PTS = np.array([[2.2, 2.2, 0.25], [-2.2, 2.2, 0.25],
                           [2.2, -2.2, 0.25], [-2.2, -2.2, 0.25]]) * 1e-3
 LISTING_ANGLE = np.deg2rad(-90.0)
-LISTING_MU = 0.3
 LISTING_F_NORM = -0.75
-LISTING_N_RAYS = 8
 
 
 @lru_cache(maxsize=16)

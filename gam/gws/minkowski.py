@@ -44,8 +44,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .quality import (BOUNDARY_RTOL, RANK_RTOL, HullError, hull_quality, hull_vertex_columns,
-                      min_norm_point, parse_axes)
+from .quality import (
+    BOUNDARY_RTOL,
+    RANK_RTOL,
+    HullError,
+    hull_quality,
+    hull_vertex_columns,
+    min_norm_point,
+    parse_axes,
+)
 
 # Points closer than this (relative to the summand's size) to a face plane of the summand lie
 # on it: the cone rays of one contact are coplanar in exact arithmetic and only round-off apart.

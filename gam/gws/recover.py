@@ -23,9 +23,9 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
+from ..grasp import GraspConfig, replace
 from . import listing
-from .config import LISTING_KEYS, GraspConfig, replace
-from .evaluate import evaluate, listing_values, listing_wrench_set
+from .evaluate import LISTING_KEYS, evaluate, listing_values, listing_wrench_set
 from .quality import epsilon
 from .wrenches import reference_point, torque_scale
 

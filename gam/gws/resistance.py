@@ -88,7 +88,7 @@ def _rays(cfg) -> np.ndarray:
 def max_pull_force(cfg, lever: float = PULL_LEVER, direction=(0.0, 0.0, -1.0), point=None,
                    bound: str = "L1", suction_point=(0.0, 0.0, 0.0),
                    com=(0.0, 0.0, 0.0)) -> PullResistance:
-    """Largest pull the grasp ``cfg`` (gam.gws.GraspConfig) balances; see the module text."""
+    """Largest pull the grasp ``cfg`` (gam.grasp.GraspConfig) balances; see the module text."""
     if bound not in ("L1", "Linf"):
         raise ValueError(f"bound must be 'L1' or 'Linf', not {bound!r}")
     c = np.asarray(com, float)

@@ -12,9 +12,8 @@ import numpy as np
 import pandas as pd
 
 from . import listing
-from .config import LISTING_KEYS
 from .contacts import tangent_frame, tilted_normals
-from .evaluate import listing_values
+from .evaluate import LISTING_KEYS, listing_values
 from .quality import WRENCH_AXES, origin_in_hull
 from .wrenches import reference_point, torque_scale
 

@@ -13,10 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..grasp import REFERENCES, WRENCH_MODELS
 from .contacts import force_rays, tilted_normals
-
-REFERENCES = ("com", "centroid")
-WRENCH_MODELS = ("L1", "Linf")
 
 
 def reference_point(positions, reference="com", com=(0.0, 0.0, 0.0)) -> np.ndarray:

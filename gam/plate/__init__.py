@@ -11,8 +11,17 @@ grasp_plate, plate_for_grasp, grasp_supports   Table 3.3's plate models of grasp
 E_SILICON, STRENGTH_SILICON    material constants with their sources
 """
 
-from .analysis import (ROUND_OFF, SUMMARY_KEYS, choose_method, dimensional, edge_midpoint_shear,
-                       mesh_size_for, plate_maxima, round_off, shear_table)
+from .analysis import (
+                       ROUND_OFF,
+                       SUMMARY_KEYS,
+                       choose_method,
+                       dimensional,
+                       edge_midpoint_shear,
+                       mesh_size_for,
+                       plate_maxima,
+                       round_off,
+                       shear_table,
+)
 from .fem import fem, structured_mesh
 from .grasps import GRASPS, READINGS, grasp_plate, grasp_supports, plate_for_grasp
 from .model import E_SILICON, FIELDS, STRENGTH_SILICON, Plate, PlateSolution

@@ -28,14 +28,28 @@ import itertools
 
 import numpy as np
 from scipy.sparse import diags
-from skfem import (Basis, BilinearForm, ElementTriArgyris, LinearForm, MeshTri, asm, condense,
-                   solve)
+from skfem import (
+    Basis,
+    BilinearForm,
+    ElementTriArgyris,
+    LinearForm,
+    MeshTri,
+    asm,
+    condense,
+    solve,
+)
 from skfem.assembly import FacetBasis
 from skfem.element import DiscreteField
 from skfem.helpers import dd, ddot, trace
 
 from ..errors import InputError
-from .model import FIELDS, Plate, PlateSolution, corner_forces_from_twist, stress_resultants
+from .model import (
+    FIELDS,
+    Plate,
+    PlateSolution,
+    corner_forces_from_twist,
+    stress_resultants,
+)
 
 GRADING = 0.6  # end spacing = (1 − GRADING) × mean spacing within each segment
 _LATTICE = 4   # sample points per element: the order-4 lattice (15 points, vertices included)

@@ -15,7 +15,7 @@ four_point  w = 0 at the corners, free edges: FFFF + 4 pts "simply supported at 
 (edges in the order x = 0, x = a, y = 0, y = b). The table's ±a is read as the plate's
 half-width in a centred frame; the plate is the whole chip either way.
 
-A grasp file (:class:`gam.gws.GraspConfig`) is mapped to its supports by the rule those rows
+A grasp file (:class:`gam.grasp.GraspConfig`) is mapped to its supports by the rule those rows
 follow (:func:`grasp_supports`): a face grasp (contact normals along −z) is the surface row; a
 grasp whose contacts all sit in chip corners is supported at those corner points, with free
 edges; otherwise an edge is clamped when it holds a contact away from its ends or contacts at
@@ -129,7 +129,7 @@ def grasp_supports(cfg, reading: str = "table") -> tuple[str, tuple]:
 
     Parameters
     ----------
-    cfg : gam.gws.GraspConfig
+    cfg : gam.grasp.GraspConfig
         The grasp; its chip gives the half-extents and the rim.
     reading : str
         ``"table"`` or ``"text"``: only the face grasp depends on it.
@@ -165,7 +165,7 @@ def plate_for_grasp(cfg, reading: str = "table", **plate_kw) -> Plate:
 
     Parameters
     ----------
-    cfg : gam.gws.GraspConfig
+    cfg : gam.grasp.GraspConfig
     reading : str
         ``"table"`` or ``"text"``.
     **plate_kw

@@ -25,7 +25,14 @@ import numpy as np
 from scipy.integrate import simpson
 
 from ..errors import InputError
-from .model import FIELDS, Plate, PlateSolution, corner_forces_from_twist, stress_resultants
+from .model import (
+    FIELDS,
+    Plate,
+    PlateSolution,
+    corner_forces_from_twist,
+    stress_resultants,
+)
+
 
 def _edge_rows(kind: str, nu: float) -> list[np.ndarray]:
     """Boundary condition rows r (over derivative orders 0..3, in units of α^k) with

@@ -26,7 +26,7 @@ def front_figure(rows, front, thesis=None, eps="eps_FzTxTy_N", shear="shear_coef
     """Sampled designs (feasible and not), the feasible front, and the thesis designs.
 
     rows : all evaluated rows; front : the front rows (sorted by shear); thesis : rows of
-    :func:`gam.design.report.thesis_designs` (optional).
+    :func:`gam.reports.design.thesis_designs` (optional).
     """
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
     bad = rows[~rows["feasible"]]

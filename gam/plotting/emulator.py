@@ -7,12 +7,17 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Patch, Rectangle
 
-from ..emulator.machine import MM
-from ..facts import THESIS_GRIPPERS
+from ..facts import MM, THESIS_GRIPPERS
 from ..grippers import order_grippers
 from ..placement import PLACEMENT_AXES
-from . import (GREY, OKABE_ITO, REQUIREMENT_STYLE, add_data_label, gripper_colors,
-               gripper_label)
+from . import (
+    GREY,
+    OKABE_ITO,
+    REQUIREMENT_STYLE,
+    add_data_label,
+    gripper_colors,
+    gripper_label,
+)
 from .trials import AXIS_LABEL
 
 _EVENT_STYLE = {"pick": dict(marker="v", color=OKABE_ITO[2]),

@@ -15,7 +15,7 @@ from matplotlib.ticker import FixedLocator, MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
-from ..gws.quality import WRENCH_AXES, hull_quality, parse_axes
+from ..gws.quality import WRENCH_AXES, HullQuality, parse_axes
 from ..workspace import Wafer
 from . import OKABE_ITO, gripper_label
 
@@ -115,9 +115,9 @@ def _inner_ticks(lo: float, hi: float) -> list[float]:
     return [-t, t]
 
 
-def hull_3d(ax, W, axes, title=""):
-    """3-D convex hull of W[axes] (W 6×M) with the ε-ball (if ε > 0) on axis ``ax`` (3-D)."""
-    q = hull_quality(W, axes)
+def hull_3d(ax, q: HullQuality, axes: str, title: str = "") -> HullQuality:
+    """The 3-D hull ``q`` of a wrench set's ``axes`` rows (computed by the caller with
+    :func:`gam.gws.quality.hull_quality`) with the ε-ball (if ε > 0) on axis ``ax`` (3-D)."""
     P = q.points
     names = [WRENCH_AXES[i] for i in parse_axes(axes)]
     ax.scatter(P[:, 0], P[:, 1], P[:, 2], s=8, c="k", depthshade=False)
@@ -162,13 +162,14 @@ def _slice(q, ia: int, ib: int) -> np.ndarray | None:
         return None
 
 
-def projection_2d(ax, W, axes, pair, title=""):
-    """2-D projection of conv(W[axes]) onto the axes ``pair`` (two names out of ``axes``): the
+def projection_2d(ax, q: HullQuality, axes: str, pair: tuple[str, str],
+                  title: str = "") -> HullQuality:
+    """2-D projection of the hull ``q`` of rows ``axes`` onto the axes ``pair`` (two names out
+    of ``axes``; ``q`` from :func:`gam.gws.quality.hull_quality`): the
     hull polygon, its slice through the origin in the same plane (dashed; the ε-ball's great
     circle lies inside it), the ε-ball's circle (ε of the 3-D subspace) and the failure
     direction arrow (the facet normal attaining ε, projected onto the plane, drawn to length
     ε) — or, when that direction lies mostly out of the plane, a note saying so."""
-    q = hull_quality(W, axes)
     names = [WRENCH_AXES[i] for i in parse_axes(axes)]
     ia, ib = names.index(pair[0]), names.index(pair[1])
     P2 = q.points[:, [ia, ib]]
@@ -209,21 +210,22 @@ def projection_2d(ax, W, axes, pair, title=""):
     return q
 
 
-def grasp_hulls_figure(W, name, subspaces=("FxFyFz", "FzTyTz")):
-    """Figs. 3.6/3.8/3.10: 3-D hulls of W in two subspaces, side by side, with ε-balls."""
+def grasp_hulls_figure(hulls: dict[str, HullQuality], name: str):
+    """Figs. 3.6/3.8/3.10: the 3-D hulls ``{subspace: HullQuality}`` side by side, with ε-balls."""
     fig = plt.figure(figsize=(10, 4.6))
-    for i, s in enumerate(subspaces):
-        ax = fig.add_subplot(1, len(subspaces), i + 1, projection="3d")
-        hull_3d(ax, W, s, title=f"{gripper_label(name)}: {s}")
+    for i, (s, q) in enumerate(hulls.items()):
+        ax = fig.add_subplot(1, len(hulls), i + 1, projection="3d")
+        hull_3d(ax, q, s, title=f"{gripper_label(name)}: {s}")
     fig.tight_layout()
     return fig
 
 
-def grasp_projections_figure(W, name, panels=(("FxFyFz", ("Fx", "Fz")), ("FzTyTz", ("Tz", "Fz")))):
-    """Figs. 3.7/3.9/3.11: 2-D projections with the ε circle and the failure direction."""
+def grasp_projections_figure(hulls: dict[str, HullQuality], name: str, panels):
+    """Figs. 3.7/3.9/3.11: 2-D projections with the ε circle and the failure direction;
+    ``panels`` are ``(subspace, (axis, axis))`` pairs, each subspace a key of ``hulls``."""
     fig, axs = plt.subplots(1, len(panels), figsize=(11, 6.0))
-    for ax, (s, pair) in zip(np.atleast_1d(axs), panels):
-        projection_2d(ax, W, s, pair,
+    for ax, (s, pair) in zip(np.atleast_1d(axs), panels, strict=True):
+        projection_2d(ax, hulls[s], s, pair,
                       title=f"{gripper_label(name)}: {s} projected on {pair[0]}–{pair[1]}")
     fig.tight_layout()
     return fig

@@ -8,7 +8,6 @@ import numpy as np
 from matplotlib.ticker import NullLocator
 from matplotlib.tri import Triangulation
 
-from ..plate.analysis import mesh_size_for
 from . import OKABE_ITO
 
 _EDGE_STYLE = {"S": dict(color=OKABE_ITO[0], lw=2.5, ls="--"),
@@ -131,12 +130,9 @@ def plot_shear_maps(solutions: dict, clip: dict | None = None):
     return fig
 
 
-def _crossing(ax, st, coef, name: str, color) -> None:
-    """Mark where the growing (singular) maximum of ``name`` reaches ``coef``, a thesis value;
-    when that lies beyond the meshes computed, say so in the panel instead."""
-    if st.rates[name] < 0.1:        # converged maximum: no mesh size "reaches" a value
-        return
-    h = mesh_size_for(st, coef, name)
+def _crossing(ax, st, coef: float, h: float, color) -> None:
+    """Mark the mesh size ``h`` (m) where the growing (singular) maximum reaches ``coef``, a
+    thesis value; when that lies beyond the meshes computed, say so in the panel instead."""
     if not (np.isfinite(h) and h <= 2 * st.h_min.max()):   # far outside: no statement
         return
     if st.h_min.min() <= h <= st.h_min.max():
@@ -150,12 +146,14 @@ def _crossing(ax, st, coef, name: str, color) -> None:
                     textcoords="offset points", fontsize=7, color="k")
 
 
-def plot_refinement(studies: dict, thesis: dict | None = None, qa_N_per_mm: float | None = None):
+def plot_refinement(studies: dict, thesis: dict | None = None, qa_N_per_mm: float | None = None,
+                    crossings: dict | None = None):
     """max |Qx| / (q a) (left) and max |Qy| / (q a) (right) against the smallest element h_min
     (mm), log–log, each with its own fitted growth rate p (max ∝ h_min^−p), the finite
     substitute (max at distance ≥ radius from the singular points) dashed, and thesis values
     (``thesis[name]`` in N/mm divided by ``qa_N_per_mm``) dotted, with a star where a growing
-    maximum reaches it. The legend sits below the panels, off the data."""
+    maximum reaches it (``crossings[(name, comp)]``, the mesh size in m, from
+    :func:`gam.reports.plate.thesis_crossings`). The legend sits below the panels, off the data."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True, sharex=True)
     for ax, comp in zip(axes, ("Qx", "Qy")):
         for k, (name, st) in enumerate(studies.items()):
@@ -175,7 +173,9 @@ def plot_refinement(studies: dict, thesis: dict | None = None, qa_N_per_mm: floa
                 coef = thesis[name] / qa_N_per_mm
                 ax.axhline(coef, color=c, ls=":", lw=1.2,
                            label=f"{label}: thesis Table 3.4 / (q a)" if comp == "Qx" else None)
-                _crossing(ax, st, coef, comp, c)
+                h_cross = (crossings or {}).get((name, comp))
+                if h_cross is not None:
+                    _crossing(ax, st, coef, h_cross, c)
         ax.set_xlabel("smallest element h_min (mm)")
         ax.set_title(f"max |{comp}| under mesh refinement (p: fitted growth rate)")
     h = np.unique(np.concatenate([st.h_min for st in studies.values()])) * 1e3

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats as sst
 
-from ..facts import PLACEMENT_REQUIREMENT, PULL_LEVER, THESIS_GRIPPERS, Requirement
+from ..facts import PLACEMENT_REQUIREMENT, PULL_LEVER, Requirement
 from ..grippers import order_grippers
 from ..placement import PLACEMENT_AXES, gripper_seed_index, rms
 

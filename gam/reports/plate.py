@@ -13,10 +13,10 @@ import numpy as np
 import pandas as pd
 
 from .. import ledger
-from ..gws.report import is_thesis_run, load_designs
-from .analysis import mesh_size_for, shear_table
-from .grasps import READINGS, plate_for_grasp
-from .singular import refinement_study
+from ..plate.analysis import mesh_size_for, shear_table
+from ..plate.grasps import READINGS, plate_for_grasp
+from ..plate.singular import refinement_study
+from .designs import is_thesis_run, load_designs
 
 #: The thesis' chip and load (§3.1.1, §3.4, App. A.2's 0.75 N bound): a run with other values
 #: is not on the thesis' inputs.
@@ -158,3 +158,29 @@ def findings_markdown(t34: pd.DataFrame, studies: dict, thesis: dict, reading: s
     lines.append(f"- **Stresses:** finite τ = 3Q/(2t) between {stress['tau_edge_mid_kPa'].min():.0f} "
                  f"and {stress['tau_far_kPa'].max():.0f} kPa.")
     return "\n".join(lines)
+
+
+def thesis_crossings(studies: dict, thesis: dict, qa_N_per_mm: float) -> dict:
+    """Mesh size h_min (m) at which each growing (singular) maximum reaches its thesis value.
+
+    Parameters
+    ----------
+    studies : dict of str to RefinementStudy
+    thesis : dict of str to float
+        Table 3.4 values, N/mm, by design name.
+    qa_N_per_mm : float
+        The load scale q a, N/mm, that turns a thesis value into a coefficient.
+
+    Returns
+    -------
+    dict of (str, str) to float
+        ``{(design, "Qx" | "Qy"): h}``, for the maxima that grow under refinement (rate ≥ 0.1).
+    """
+    out = {}
+    for name, st in studies.items():
+        if name not in thesis:
+            continue
+        for comp in ("Qx", "Qy"):
+            if st.rates[comp] >= 0.1:        # a converged maximum reaches no value by meshing
+                out[(name, comp)] = mesh_size_for(st, thesis[name] / qa_N_per_mm, comp)
+    return out

@@ -17,12 +17,12 @@ import numpy as np
 import pandas as pd
 
 from .. import ledger
+from ..emulator.gcode import parse
+from ..emulator.machine import MachineProfile, Workspace
+from ..emulator.program import TargetGrid, pick_and_place_program, pick_place_grid
+from ..emulator.runner import emulate
 from ..errors import InputError
 from ..facts import MM
-from .gcode import parse
-from .machine import MachineProfile, Workspace
-from .program import TargetGrid, pick_and_place_program, pick_place_grid
-from .runner import emulate
 
 
 def _fmt(v: float, digits: int = 4) -> str:

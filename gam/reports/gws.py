@@ -9,25 +9,23 @@ goes through :func:`thesis_only`.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import pandas as pd
 
 from .. import ledger
-from ..errors import InputError
-from ..facts import THESIS_GRIPPERS
-from ..grippers import order_grippers, resolve_grasp_path
-from ..plotting import save_figure
+from ..grasp import GraspConfig
+from ..gws.evaluate import listing_wrench_set
+from ..gws.quality import hull_quality
+from ..gws.recover import TABLE32_KEY, single_parameter_changes
 from ..plotting import gws as gplt
-from .config import GraspConfig, load_grasp, replace
-from .evaluate import listing_wrench_set
-from .listing import LISTING_MU, LISTING_N_RAYS
-from .recover import TABLE32_KEY, single_parameter_changes
+from ..plotting import save_figure
 
 #: Figure numbers (hulls, projections) of the thesis designs, Figs. 3.6–3.11.
 THESIS_FIGURES = {"surface": (6, 7), "three_point": (8, 9), "four_point": (10, 11)}
 #: 2-D projections of each thesis design's figures (the thesis' captions); others get DEFAULT_PANELS.
 THESIS_PANELS = {"surface": (("FxFyFz", ("Fx", "Fz")), ("FzTyTz", ("Tz", "Fz")))}
+#: Subspaces of the 3-D hull figures (Figs. 3.6/3.8/3.10).
+HULL_SUBSPACES = ("FxFyFz", "FzTyTz")
 DEFAULT_PANELS = (("FxFyFz", ("Fy", "Fz")), ("FzTyTz", ("Ty", "Fz")))
 
 
@@ -81,82 +79,6 @@ THESIS_TEXT = {
         'three-point value was presumably copied from Table 3.2.'
     ),
 }
-
-
-def grasp_paths(grasp_files, data_dir) -> list[Path]:
-    """The grasp files of a run, resolved.
-
-    Parameters
-    ----------
-    grasp_files : list of str or Path
-        Paths ending in ``.toml``, or gripper names looked up in ``<data_dir>/grasps``.
-    data_dir : str or Path
-        The compendium's ``data`` directory.
-
-    Returns
-    -------
-    list of Path
-    """
-    if isinstance(grasp_files, (str, Path)) or not len(grasp_files):
-        raise InputError("expected a non-empty list of grasp files", field="grasp_files")
-    return [resolve_grasp_path(g, Path(data_dir) / "grasps", field="grasp_files")
-            for g in grasp_files]
-
-
-def load_designs(grasp_files, data_dir, mu: float | None = None,
-                 n_rays: int | None = None) -> dict[str, GraspConfig]:
-    """Load the designs of a run, in display order (gam.grippers.order_grippers).
-
-    Parameters
-    ----------
-    grasp_files : list of str or Path
-        See :func:`grasp_paths`.
-    data_dir : str or Path
-        The compendium's ``data`` directory.
-    mu : float, optional
-        Friction coefficient for every design (default: each file's).
-    n_rays : int, optional
-        Rays per friction cone for every design (default: each file's).
-
-    Returns
-    -------
-    dict of str to GraspConfig
-
-    Raises
-    ------
-    InputError
-        A bad file, or two files with the same gripper name.
-    """
-    cfgs = [load_grasp(p) for p in grasp_paths(grasp_files, data_dir)]
-    over = {k: v for k, v in (("mu", mu), ("n_rays", None if n_rays is None else int(n_rays)))
-            if v is not None}
-    by_name = {}
-    for cfg in cfgs:
-        if cfg.name in by_name:
-            raise InputError(f"gripper {cfg.name!r} is also defined in {by_name[cfg.name].path}",
-                             file=cfg.path, line=1, field="name")
-        by_name[cfg.name] = replace(cfg, **over) if over else cfg
-    return {n: by_name[n] for n in order_grippers(by_name)}
-
-
-def is_thesis_run(grasp_files, data_dir, mu: float = LISTING_MU,
-                  n_rays: int = LISTING_N_RAYS) -> bool:
-    """Whether a run's inputs are the thesis': the three thesis grasp files of ``data_dir``, in
-    any order, with Listing A.1's μ and number of rays.
-
-    >>> is_thesis_run(["surface", "three_point", "four_point"], "data", mu=0.5)
-    False
-    """
-    thesis = {(Path(data_dir) / "grasps" / f"{g}.toml").resolve() for g in THESIS_GRIPPERS}
-    given = [p.resolve() for p in grasp_paths(grasp_files, data_dir)]
-    return (len(given) == len(thesis) and set(given) == thesis and mu == LISTING_MU
-            and int(n_rays) == LISTING_N_RAYS)
-
-
-def thesis_only(text: str, thesis: bool) -> str:
-    """``text`` when the run's inputs are the thesis', else an empty string: for sentences
-    about the thesis' designs that a run on other inputs must not print."""
-    return text if thesis else ""
 
 
 def targets(refs: pd.DataFrame, names, prefix: str = "T3.2") -> dict[str, float]:
@@ -308,11 +230,14 @@ def save_hull_figures(cfgs: dict, results_dir) -> list[str]:
     names = []
     for name, cfg in cfgs.items():
         W = listing_wrench_set(cfg)
+        panels = THESIS_PANELS.get(name, DEFAULT_PANELS)
+        hulls = {s: hull_quality(W, s) for s in dict.fromkeys([*HULL_SUBSPACES, *(s for s, _ in panels)])}
         a, b = (f"ch3_fig3_{n}_{name}" for n in THESIS_FIGURES[name]) \
             if name in THESIS_FIGURES else (f"ch3_{name}", f"ch3_{name}")
-        save_figure(gplt.grasp_hulls_figure(W, name), results_dir, f"{a}_hulls")
-        save_figure(gplt.grasp_projections_figure(W, name, THESIS_PANELS.get(name, DEFAULT_PANELS)),
-                    results_dir, f"{b}_projections")
+        save_figure(gplt.grasp_hulls_figure({s: hulls[s] for s in HULL_SUBSPACES}, name),
+                    results_dir, f"{a}_hulls")
+        save_figure(gplt.grasp_projections_figure(hulls, name, panels), results_dir,
+                    f"{b}_projections")
         names += [f"{a}_hulls", f"{b}_projections"]
     return names
 

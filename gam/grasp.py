@@ -1,20 +1,17 @@
-"""Grasp configurations: TOML files in ``data/grasps/`` (format: data/grasps/README.md).
+"""The grasp design: one gripper file (``data/grasps/*.toml``, format: data/grasps/README.md).
 
-A configuration holds everything the wrench-space analysis (§3.3) and the machine emulator need:
-the chip (§3.1.1), contact positions, the contact-normal tilt of Listing A.1, μ, the number of
-friction-cone rays, the force bound, the torque reference, suction, the wrench model and the
-gripper footprint. :func:`load_grasp` validates every field and raises
-:class:`gam.errors.InputError` naming the file, the TOML line (when it can be found) and the
-field — missing field, wrong type, unknown key, out-of-range value, a contact in the no-go zone.
+A grasp file holds everything every step of GAM reads about a gripper: the chip (§3.1.1), the
+contact positions, the contact-normal tilt of Listing A.1, μ, the number of friction-cone rays,
+the force bound, the torque reference, suction, the wrench and contact models, and the gripper
+footprint and stopper clearance (the emulator's outcome model). It lives below the domains
+(gam.gws, gam.plate, gam.trials, gam.emulator), which all read it and none of which owns it.
+
+:func:`load_grasp` validates every field and raises :class:`gam.errors.InputError` naming the
+file, the TOML line (when it can be found) and the field — missing field, wrong type, unknown
+key, out-of-range value, a contact in the no-go zone.
 
 Units: the TOML file is in millimetres and degrees (keys say so: ``position_mm``,
 ``tilt_deg``); :class:`GraspConfig` is SI (m, rad, N).
-
-The corrected evaluation (:func:`evaluate`) uses the listing's contact and force model (tilt rule,
-cone rays, signed force ``−force_bound``, suction column ``Fz = −force_bound``) so that any
-difference to :func:`listing_values` comes from what we correct: the torque reference (centre
-of mass by default, §3.3), signed ε without jitter, subspaces labelled by the rows they hold,
-and the full 6-D ε.
 """
 
 from __future__ import annotations
@@ -26,18 +23,19 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import config
-from ..errors import InputError
-from ..facts import GRIPPER_NAME, MM
-from ..workspace import Chip, check_contacts
-from .contacts import CONTACT_MODELS
-from .wrenches import REFERENCES, WRENCH_MODELS
+from . import tomlreader
+from .errors import InputError
+from .facts import GRIPPER_NAME, MM
+from .workspace import Chip, check_contacts
 
 GRASP_STATUSES = ("published", "recovered", "assumed")
-#: Subspaces reported by :func:`evaluate`; keys name axes in the order Fx, Fy, Fz, Tx, Ty, Tz.
-SUBSPACES = ("FxFyFz", "TxTyTz", "FzTyTz", "FzTxTy", "all")
-#: The listing's three printed values, under its own labels (the third holds rows Ty, Tz, Fz).
-LISTING_KEYS = ("FxFyFz", "TxTyTz", "FzTxTy")
+#: Contact models a grasp file may name: point with friction, point without friction (§2.3.3).
+CONTACT_MODELS = ("PwF", "PWoF")
+#: Points torques are taken about: the chip's centre of mass (§3.3) or the contacts' centroid
+#: (Listing A.1).
+REFERENCES = ("com", "centroid")
+#: Wrench-set models: the union of the contact wrenches (L1, eq. 2.11) or their Minkowski sum (L∞).
+WRENCH_MODELS = ("L1", "Linf")
 
 
 @dataclass(frozen=True)
@@ -98,7 +96,7 @@ class GraspConfig:
 
 
 # --------------------------------------------------------------------------------------------
-# TOML loading and validation (gam.config's typed tables do the access and the error locations)
+# TOML loading and validation (gam.tomlreader's typed tables do the access and the error locations)
 
 # Allowed keys per table: {key: required}.
 _TOP = {"name": True, "status": True, "source": True, "description": False, "chip": True,
@@ -113,10 +111,10 @@ _GRIPPER = {"outer_size_mm": True, "stopper_clearance_mm": True, "note": False}
 
 def parse_grasp(text: str, path: str | Path = "<string>") -> GraspConfig:
     """Parse and validate a grasp configuration from TOML ``text`` (see :func:`load_grasp`)."""
-    return _from_document(config.parse(text, path))
+    return _from_document(tomlreader.parse(text, path))
 
 
-def _chip(t: config.Table) -> Chip:
+def _chip(t: tomlreader.Table) -> Chip:
     """The ``[chip]`` table, SI."""
     c = t.table("chip").keys(_CHIP)
     size = c.vec("size_mm", length=2, lo=0, lo_open=True)
@@ -129,7 +127,7 @@ def _chip(t: config.Table) -> Chip:
                 gap=gap * MM)
 
 
-def _torque_scale(g: config.Table):
+def _torque_scale(g: tomlreader.Table):
     """``"mean"`` or a length in m: the one field whose type decides its meaning."""
     if isinstance(g.data.get("torque_scale_mm"), str):
         g.str("torque_scale_mm", choices=("mean",))
@@ -137,7 +135,7 @@ def _torque_scale(g: config.Table):
     return g.float("torque_scale_mm", lo=0.0, lo_open=True) * MM
 
 
-def _grasp(t: config.Table) -> dict:
+def _grasp(t: tomlreader.Table) -> dict:
     """The ``[grasp]`` table as GraspConfig fields, SI."""
     g = t.table("grasp").keys(_GRASP)
     return dict(tilt=math.radians(g.float("tilt_deg", lo=-90.0, hi=90.0)),
@@ -149,7 +147,7 @@ def _grasp(t: config.Table) -> dict:
                 contact_model=g.str("contact_model", "PwF", choices=CONTACT_MODELS))
 
 
-def _contacts(t: config.Table, chip: Chip) -> tuple[np.ndarray, tuple]:
+def _contacts(t: tomlreader.Table, chip: Chip) -> tuple[np.ndarray, tuple]:
     """The ``[[contacts]]`` tables: (k, 3) positions, m, and their names; each contact is
     checked against the chip's zones (gam.workspace.check_contacts) at its own line."""
     views = [c.keys(_CONTACT) for c in t.tables("contacts")]
@@ -164,7 +162,7 @@ def _contacts(t: config.Table, chip: Chip) -> tuple[np.ndarray, tuple]:
     return positions, names
 
 
-def _from_document(doc: config.Document) -> GraspConfig:
+def _from_document(doc: tomlreader.Document) -> GraspConfig:
     t = doc.root().keys(_TOP)
     name = t.str("name")
     if not GRIPPER_NAME.fullmatch(name):
@@ -193,7 +191,7 @@ def load_grasp(path: str | Path) -> GraspConfig:
     field, wrong type, unknown key, out-of-range value, a contact in the no-go zone or beyond the
     gap. A nonexistent file raises InputError ("no such file").
     """
-    return _from_document(config.load(path))
+    return _from_document(tomlreader.load(path))
 
 
 def replace(cfg: GraspConfig, **changes) -> GraspConfig:

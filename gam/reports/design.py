@@ -10,13 +10,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..design.candidates import Candidates
+from ..design.objectives import evaluate_batch, objectives_matrix, placement_base
+from ..design.pareto import pareto_mask
+from ..design.search import dask_client, sweep
+from ..design.space import DesignSpace
 from ..facts import MM, THESIS_GRIPPERS
-from ..gws.config import load_grasp
-from .candidates import Candidates
-from .objectives import evaluate_batch, objectives_matrix, placement_base
-from .pareto import pareto_mask
-from .search import dask_client, surrogate_for, sweep
-from .space import DesignSpace
+from ..grasp import load_grasp
 
 
 def variant(space: DesignSpace, **changes) -> DesignSpace:
@@ -156,7 +156,7 @@ def best_rows(front: pd.DataFrame, eps: str, count: int = 3) -> pd.DataFrame:
 
 def best_configs(space: DesignSpace, best: pd.DataFrame) -> dict:
     """{name: GraspConfig} of chosen rows (names ``design_<pick>``)."""
-    from .candidates import from_row, grasp_config
+    from ..design.candidates import from_row, grasp_config
 
     out = {}
     for _, r in best.iterrows():
@@ -170,8 +170,8 @@ def best_configs(space: DesignSpace, best: pd.DataFrame) -> dict:
 def write_and_recheck(space: DesignSpace, best: pd.DataFrame, out_dir) -> pd.DataFrame:
     """Write the chosen designs as grasp files and re-evaluate them with gam.gws (the code
     behind ``gam gws``): one row per design and subspace, sweep ε beside re-evaluated ε."""
+    from ..design.candidates import write_grasp
     from ..gws import evaluate
-    from .candidates import write_grasp
 
     rows = []
     for (name, cfg), (_, r) in zip(best_configs(space, best).items(), best.iterrows()):

@@ -13,11 +13,12 @@ from pathlib import Path
 import pandas as pd
 
 from .. import ledger
-from ..gws import load_grasp, resistance
-from ..grippers import order_grippers, resolve_grasp_path
 from ..facts import MM
-from .provenance import TrialData
-from .stats import implied_epsilon, implied_peak, percent_difference
+from ..grasp import load_grasp
+from ..grippers import order_grippers, resolve_grasp_path
+from ..gws import resistance
+from ..trials.provenance import TrialData
+from ..trials.stats import implied_epsilon, implied_peak, percent_difference
 
 #: Table 4.1's % difference is printed to two decimals; the thesis truncated (4.636 → 4.63).
 PCT_TOLERANCE = 0.005

@@ -12,9 +12,9 @@ import pandas as pd
 
 from .. import ledger
 from ..facts import Requirement
-from .provenance import TrialData
-from .reconstruct import AXES, STATS, rms_bounds
-from .stats import PLACEMENT_AXES, min_failures
+from ..trials.provenance import TrialData
+from ..trials.reconstruct import AXES, STATS, rms_bounds
+from ..trials.stats import PLACEMENT_AXES, min_failures
 
 #: Ledger tolerances: half the thesis' last printed digit (mm for x and y, deg for θ).
 TOLERANCE = {"mm": {"n": 0, "min": 0.005, "max": 0.005, "median": 0.005, "rms": 0.0005},
@@ -101,7 +101,7 @@ def _axis_sentence(tests: pd.DataFrame, axis: str, candidate: str) -> str:
     largest = bool((testable["rms_candidate"] > testable["rms_other"]).all())
     head = (f"{candidate}'s errors are significantly smaller than every other gripper's"
             if smaller else f"{candidate}'s errors are not shown smaller than every other's"
-            + (f"; its RMS is the largest" if largest else ""))
+            + ("; its RMS is the largest" if largest else ""))
     tail = f"; not testable: {', '.join(untested)}" if untested else ""
     return (f"- **{axis}** ({PLACEMENT_AXES[axis][1]}): {head} — {candidate} RMS "
             f"{testable['rms_candidate'].iloc[0]:.3g} vs {'; '.join(parts)}{tail}.")

@@ -1,10 +1,10 @@
-"""gam.config: typed TOML access whose errors name file, line and field."""
+"""gam.tomlreader: typed TOML access whose errors name file, line and field."""
 
 import math
 
 import pytest
 
-from gam import config
+from gam import tomlreader as config
 from gam.errors import InputError
 
 # line numbers are written next to each line so the expected values are read off, not computed
