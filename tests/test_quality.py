@@ -147,7 +147,7 @@ def test_outside_distance_of_a_grasp_is_stable_under_noise():
 
 
 def test_min_norm_point_hand_case():
-    from gam.gws.quality import min_norm_point
+    from gam.gws.nearest import min_norm_point
 
     # segment from (1, −1) to (1, 3): nearest point (1, 0), weights 3/4, 1/4
     x, lam = min_norm_point(np.array([[1.0, -1.0], [1.0, 3.0]]))
@@ -169,7 +169,7 @@ def test_fallback_routes_are_exact_and_certified():
     ε exactly on ordinary 6-D grasp sets, and the joggled one is a closed surface."""
     from scipy.spatial import ConvexHull
 
-    from gam.gws.quality import _joggled, _whitened, closed_surface
+    from gam.gws.certificate import _joggled, _whitened, closed_surface
 
     p = RNG.uniform(-2.5e-3, 2.5e-3, (4, 4, 3))
     p[:, :, 2] = 0.25e-3
@@ -362,7 +362,7 @@ def test_origin_in_hull_lp_agrees_with_signed_epsilon():
 
 
 def test_hull_vertex_columns_keeps_vertices_in_order():
-    from gam.gws.quality import hull_vertex_columns
+    from gam.gws.certificate import hull_vertex_columns
 
     cube = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
     inner = RNG.uniform(-0.5, 0.5, (10, 3))

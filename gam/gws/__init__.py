@@ -4,7 +4,9 @@ One module per job:
 
 - :mod:`~gam.gws.contacts` — contact normals (the listing's tilt rule) and friction cones;
 - :mod:`~gam.gws.wrenches` — grasp matrix, L1 / L∞ wrench sets (eq. 2.7–2.13);
-- :mod:`~gam.gws.quality` — convex hull, signed ε, failure direction, volume (§2.3.4);
+- :mod:`~gam.gws.certificate` — certified exact convex hulls, rank and boundary tolerances;
+- :mod:`~gam.gws.nearest` — distance from the origin to a hull (nearest point, Wolfe);
+- :mod:`~gam.gws.quality` — signed ε, failure direction, volume; axis selections (§2.3.4);
 - :mod:`~gam.gws.config` — grasp configurations (TOML files in ``data/grasps``);
 - :mod:`~gam.gws.evaluate` — a configuration's wrench set, corrected ε and listing values;
 - :mod:`~gam.gws.listing` — faithful ports of Listing A.1 and Appendix A.2;

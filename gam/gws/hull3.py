@@ -10,8 +10,8 @@ each set in compiled code (numba) with a plain incremental algorithm and then *c
   side of every facet plane, within ``tol``.
 
 A closed surface of supporting facets through points of the set is the hull's whole boundary
-(the same certificate as :func:`gam.gws.quality.certify_surface`), so ε = min over facets of the
-plane distance is exact to round-off. A set whose hull does not certify (near-degenerate
+(the same certificate as :func:`gam.gws.certificate.certify_surface`), so ε = min over facets
+of the plane distance is exact to round-off. A set whose hull does not certify (near-degenerate
 geometry, capacity exceeded) gets status ``FALLBACK`` and the caller uses qhull for it — no
 jitter, no approximation. Planes pass through the original points, never through merged or
 joggled ones.

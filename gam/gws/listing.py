@@ -48,9 +48,10 @@ import numba as nb
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from .certificate import BOUNDARY_RTOL
 from .contacts import friction_cone, ray_angles, tilted_normals
 from .hull3 import hull3
-from .quality import BOUNDARY_RTOL, epsilon
+from .quality import epsilon
 from .wrenches import contact_wrenches, reference_point, torque_scale, wrench_set
 
 # Listing A.1 lines 75–77 (MATLAB 1-based rows [1,2,3], [4,5,6], [5,6,3]).

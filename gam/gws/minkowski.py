@@ -26,7 +26,7 @@ Certificates and fallbacks. The minimiser is checked to be a facet normal (the f
 selects is (d−1)-dimensional) and refined to the normal of that face. If a summand spans more
 than three dimensions, or a certificate fails, the value comes from qhull on the sum's vertices
 instead (:func:`minkowski_vertices`, then :func:`gam.gws.quality.hull_quality`), which raises
-:class:`gam.gws.quality.HullError` if even that cannot be certified. The origin outside W
+:class:`gam.gws.certificate.HullError` if even that cannot be certified. The origin outside W
 (possible only when the summands do not contain it, e.g. the listing's unbounded variant):
 ε = −dist(0, W), from the minimum-norm point of W found by column generation over the sum's
 points, certified for the whole of W through its support function. A flat sum (affine rank
@@ -44,8 +44,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .quality import (BOUNDARY_RTOL, RANK_RTOL, HullError, hull_quality, hull_vertex_columns,
-                      min_norm_point, parse_axes)
+from .certificate import BOUNDARY_RTOL, RANK_RTOL, HullError, hull_vertex_columns
+from .nearest import min_norm_point
+from .quality import hull_quality, parse_axes
 
 # Points closer than this (relative to the summand's size) to a face plane of the summand lie
 # on it: the cone rays of one contact are coplanar in exact arithmetic and only round-off apart.
@@ -340,7 +341,7 @@ def _face_directions(P, u, tol):
 
 def _outside(points, scale):
     """(−dist(0, W), unit direction from the nearest point towards the origin): the
-    minimum-norm point of a growing subset of W's points (gam.gws.quality.min_norm_point),
+    minimum-norm point of a growing subset of W's points (gam.gws.nearest.min_norm_point),
     until no point of W is on the origin's side of it (checked via the support function)."""
     C = np.sum([P[np.argmin(np.linalg.norm(P, axis=1))] for P in points], axis=0)[None]
     for _ in range(10_000):
@@ -377,7 +378,7 @@ def minkowski_quality(summands, axes=None) -> MinkowskiQuality:
 
     Raises
     ------
-    gam.gws.quality.HullError
+    gam.gws.certificate.HullError
         Only from the qhull fallback, when that cannot certify a hull either.
     """
     points = summand_points(summands, axes)
