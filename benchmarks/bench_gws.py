@@ -238,7 +238,7 @@ def main(argv=None):
         print(f"{name:40s} {rate:10.0f}  {unit:9s}  {tgt}")
     e = np.array(eps3)
     print("sanity: eps>0 fraction per subspace:",
-          dict(zip(SUBSPACES, np.round((e > 0).mean(axis=1), 3).tolist())),
+          dict(zip(SUBSPACES, np.round((e > 0).mean(axis=1), 3).tolist(), strict=True)),
           "6-D:", round(float((eps6 > 0).mean()), 3),
           "listing FzTxTy mean (N):", round(float(np.mean(lst["FzTxTy"])), 4))
 

@@ -1,3 +1,5 @@
+"""``python -m gam``: the ``gam`` command."""
+
 import sys
 
 from .cli import main

@@ -12,22 +12,8 @@ import importlib
 import sys
 
 from . import __version__
+from .commands import COMMANDS
 from .errors import InputError
-
-#: Sub-commands and their one-line help. Only the command being run is imported (each pulls in
-#: its domain: scipy, pandas, pandera, matplotlib…), so ``gam emulate`` does not pay for
-#: ``gam design``; ``gam --help`` lists them all from this table.
-COMMANDS = {
-    "gws": "grasp wrench space of a grasp file: corrected ε per subspace (and the listing's)",
-    "plate": "Kirchhoff plate shear for a chip and its supports (series or FEM)",
-    "trials": "statistics of pull-test and placement CSVs (thesis §4.1–4.2)",
-    "emulate": "run a G-code program on the emulated pick-and-place machine",
-    "ledger": "collate the reproduction ledger",
-    "gcode": "write G-code programs (pick-and-place grids)",
-    "serve": "a virtual machine on a pseudo-terminal that host software can drive",
-    "design": "search grasp designs (ε, plate shear, placement)",
-}
-
 
 def _requested(argv: list[str]) -> str | None:
     """The sub-command named on the command line (the first word that is one), if any."""
@@ -53,6 +39,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``gam``; returns the exit status (0 ok, 2 bad input, with one line on stderr)."""
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser(argv)
     args = parser.parse_args(argv)

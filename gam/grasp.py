@@ -92,6 +92,7 @@ class GraspConfig:
 
     @property
     def k(self) -> int:
+        """The number of contacts."""
         return int(len(self.positions))
 
 
@@ -153,7 +154,7 @@ def _contacts(t: tomlreader.Table, chip: Chip) -> tuple[np.ndarray, tuple]:
     views = [c.keys(_CONTACT) for c in t.tables("contacts")]
     positions = np.array([c.vec("position_mm", length=3) * MM for c in views])
     names = tuple(c.str("name", f"contacts[{i}]") for i, c in enumerate(views))
-    for c, p in zip(views, positions):
+    for c, p in zip(views, positions, strict=True):
         try:
             check_contacts(chip, p[None, :], names=[c.name], file=t.doc.path)
         except InputError as exc:

@@ -62,10 +62,10 @@ def check_gripper_name(name, field: str = "gripper", *, file=None, line=None) ->
     InputError
         ``name`` does not match :data:`gam.facts.GRIPPER_NAME`.
 
-    >>> check_gripper_name("3point")
+    >>> check_gripper_name("3point")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    gam.errors.InputError: field 'gripper': gripper name '3point' must be a letter followed by letters, digits, '_' or '-'
+    gam.errors.InputError: field 'gripper': gripper name '3point' must be a letter followed by ...
     """
     if not isinstance(name, str) or not GRIPPER_NAME.fullmatch(name):
         raise InputError(f"gripper name {name!r} must be a letter followed by letters, digits, "

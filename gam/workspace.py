@@ -86,7 +86,7 @@ class Chip:
 
     @property
     def top_z(self) -> float:
-        """z of the top surface in the chip frame (m)."""
+        """Z of the top surface in the chip frame (m)."""
         return self.thickness / 2
 
     @property
@@ -166,7 +166,7 @@ def check_contacts(chip: Chip, positions, names=None, file=None, field_suffix=".
         names = [f"contacts[{i}]" for i in range(len(p))]
     ngx, ngy = chip.no_go
     rx, ry = chip.reach
-    for name, q in zip(names, p):
+    for name, q in zip(names, p, strict=True):
         fld = f"{name}{field_suffix}"
         if not np.all(np.isfinite(q)):
             raise InputError(f"{name} position {q.tolist()} is not finite", file=file, field=fld)

@@ -141,7 +141,7 @@ def rendered(book, tmp_path_factory) -> dict[Path, _Page]:
     with ThreadPoolExecutor(max_workers=2) as pool:
         doms = pool.map(lambda ip: _render(ip[1], html_root, profiles[ip[0] % 2]),
                         enumerate(pages))
-        return dict(zip(pages, doms))
+        return dict(zip(pages, doms, strict=True))
 
 
 def test_images_load(rendered, book):

@@ -4,6 +4,7 @@ import doctest
 
 import pytest
 
+import gam.datadir
 import gam.grippers
 import gam.gws.contacts
 import gam.gws.wrenches
@@ -11,7 +12,8 @@ import gam.placement
 import gam.reports.designs
 import gam.workspace
 
-MODULES = [gam.grippers, gam.placement, gam.gws.contacts, gam.reports.designs, gam.gws.wrenches, gam.workspace]
+MODULES = [gam.grippers, gam.placement, gam.gws.contacts, gam.reports.designs, gam.gws.wrenches,
+           gam.workspace, gam.datadir]
 
 
 @pytest.mark.parametrize("module", MODULES, ids=lambda m: m.__name__)

@@ -79,8 +79,8 @@ def test_choose_tilts(four):
     # the file's tilt is kept when it reproduces, and when nothing does
     keep = recover.choose_tilts({"four_point": four}, targets, sols)
     assert keep["choice"].iloc[0] == "file tilt reproduces" and keep["tilt_deg"].iloc[0] == pytest.approx(-12)
-    none = recover.choose_tilts({"four_point": off}, {"four_point": 10.0},
-                                recover.tilt_solutions_table({"four_point": off}, {"four_point": 10.0}, step_deg=2.0))
+    sols_off = recover.tilt_solutions_table({"four_point": off}, {"four_point": 10.0}, step_deg=2.0)
+    none = recover.choose_tilts({"four_point": off}, {"four_point": 10.0}, sols_off)
     assert none["choice"].iloc[0] == "no solution" and none["tilt_deg"].iloc[0] == pytest.approx(-20)
     assert "no admissible tilt" in report.tilt_choice_text(none, 0.3)
 

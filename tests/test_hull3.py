@@ -96,7 +96,7 @@ def test_flat_and_tiny_sets_are_not_built():
 
 
 def _design_sets(n, seed):
-    """n random four-to-six-contact rim grasps with suction, as wrench sets (batched)."""
+    """N random four-to-six-contact rim grasps with suction, as wrench sets (batched)."""
     rng = np.random.default_rng(seed)
     out = []
     for k in (4, 6):
@@ -189,7 +189,7 @@ def test_extreme_scales_never_raise_a_stray_exception(unit):
     P = np.random.default_rng(0).normal(size=(3, 30, 3)) * unit
     Ws = np.stack([_w(p) for p in P])
     got = epsilon_batch(Ws, "FxFyFz", failed="nan")
-    for g, W in zip(got, Ws):
+    for g, W in zip(got, Ws, strict=True):
         try:
             ref = hull_quality(W, "FxFyFz").epsilon
         except Exception:           # HullError: qhull cannot either

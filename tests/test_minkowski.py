@@ -39,7 +39,7 @@ def full_sum(summands):
 
 
 def random_summand(rng, dim, m, ambient=6):
-    """m points spanning a random dim-dimensional linear subspace of R^6, plus the origin."""
+    """M points spanning a random dim-dimensional linear subspace of R^6, plus the origin."""
     B = np.linalg.qr(rng.normal(size=(ambient, dim)))[0]
     return np.column_stack([np.zeros(ambient), B @ rng.normal(size=(dim, m))])
 

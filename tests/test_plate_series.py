@@ -53,7 +53,7 @@ def test_navier_agrees_with_levy():
     p = Plate(**SQUARE, nu=0.3, edges="SSSS")
     pts = np.array([0.5, 0.3, 0.1]), np.array([0.5, 0.2, 0.7])
     n = navier(p, 60, *pts)
-    g = {k: np.array([levy_grid(p, [x], [y])[k][0, 0] for x, y in zip(*pts)])
+    g = {k: np.array([levy_grid(p, [x], [y])[k][0, 0] for x, y in zip(*pts, strict=True)])
          for k in ("w", "Mx", "Mxy")}
     np.testing.assert_allclose(n["w"], g["w"], rtol=1e-6)
     np.testing.assert_allclose(n["Mx"], g["Mx"], rtol=2e-3)

@@ -145,8 +145,8 @@ def test_listing_false_positive(norm):
     assert np.all(W[2] < 0) or np.all(W[2] > 0)
     assert ex["listing"] > 0.05
     assert ex["signed"] < 0
-    assert listing.listing_a1(**{k: ex[k] for k in
-                                ("t_pts", "angle", "mu", "F_norm", "n_rays", "norm")})["FxFyFz"] == ex["listing"]
+    args = {k: ex[k] for k in ("t_pts", "angle", "mu", "F_norm", "n_rays", "norm")}
+    assert listing.listing_a1(**args)["FxFyFz"] == ex["listing"]
 
 
 @pytest.mark.parametrize("norm", ["L1", "Linf"])

@@ -105,7 +105,7 @@ def test_pull_sorted_by_key(tmp_path):
     p = _write(tmp_path, "gripper,trial,sample,displacement_mm,force_N\n"
                "four_point,2,0,0,0\nfour_point,1,1,0.01,0.02\nfour_point,1,0,0,0\n")
     df = schemas.load_pull(p)
-    assert list(zip(df.trial, df["sample"])) == [(1, 0), (1, 1), (2, 0)]
+    assert list(zip(df.trial, df["sample"], strict=True)) == [(1, 0), (1, 1), (2, 0)]
 
 
 def test_header_named_twice(tmp_path):

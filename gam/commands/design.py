@@ -17,9 +17,9 @@ from __future__ import annotations
 import importlib
 import sys
 
-from ..cli import COMMANDS
 from ..errors import InputError
 from ..io import output_path, to_json
+from . import COMMANDS
 
 
 def _design(name):
@@ -40,6 +40,7 @@ def _common(p):
 
 
 def register(sub) -> None:
+    """Add ``gam design`` (sweep, optimize) to the sub-command parser ``sub``."""
     p = sub.add_parser("design", help=COMMANDS["design"],
                        description="Search a design space of contact layouts: Sobol sweeps or "
                        "NSGA-II, evaluated on Dask, written to Parquet.")
@@ -95,6 +96,7 @@ def _progress(args) -> bool:
 
 
 def run_sweep(args) -> int:
+    """``gam design sweep``: a Sobol sweep of the space, streamed to Parquet; exit status."""
     if args.n < 1:
         raise InputError(f"--n must be at least 1, got {args.n}", field="--n")
     space = _check(args)
@@ -106,6 +108,7 @@ def run_sweep(args) -> int:
 
 
 def run_optimize(args) -> int:
+    """``gam design optimize``: NSGA-II on the space's objectives; exit status."""
     if args.generations < 1 or args.population < 4:
         raise InputError("--generations must be ≥ 1 and --population ≥ 4", field="--population")
     space = _check(args)

@@ -16,16 +16,17 @@ import math
 import sys
 from pathlib import Path
 
-from ..cli import COMMANDS
 from ..emulator import default_profile_path, outcome, run_program
 from ..emulator.machine import MAX_CHIPS_PER_AXIS
 from ..errors import InputError
 from ..facts import MM
 from ..grippers import resolve_grasp_path
 from ..io import output_path, to_json, write_csv
+from . import COMMANDS
 
 
 def register(sub) -> None:
+    """Add ``gam emulate`` to the sub-command parser ``sub``."""
     p = sub.add_parser(
         "emulate", help=COMMANDS["emulate"],
         description="Run a Hyrel-style pick-and-place G-code program (thesis Appendix A.3) on "
@@ -130,6 +131,7 @@ def _report(program, res, as_json: bool) -> None:
 
 
 def run(args) -> int:
+    """``gam emulate``: run a program on the machine profile and print the report; exit status."""
     program = Path(args.program)                 # run_program reports a missing file
     machine = Path(args.machine) if args.machine else default_profile_path()
     if not machine.is_file():

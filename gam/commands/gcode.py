@@ -17,13 +17,12 @@ import math
 import sys
 from pathlib import Path
 
-from ..cli import COMMANDS
 from ..emulator.machine import default_profile_path, load_profile, load_workspace
 from ..emulator.program import TargetGrid, pick_place_grid
 from ..errors import InputError
 from ..facts import MM
 from ..io import output_path, write_text
-from . import option_float
+from . import COMMANDS, option_float
 from .emulate import _gripper as gripper_option
 
 
@@ -35,6 +34,7 @@ def _one_line_error(prog: str):
 
 
 def register(sub) -> None:
+    """Add ``gam gcode`` to the sub-command parser ``sub``."""
     p = sub.add_parser("gcode", help=COMMANDS["gcode"],
                        description="Write G-code programs in the Appendix A.3 dialect.")
     p.error = _one_line_error("gam gcode")
@@ -88,6 +88,7 @@ def _float(text: str | None, option: str):
 
 
 def run(args) -> int:
+    """``gam gcode pick-place``: write a program for a chip grid; exit status."""
     machine = args.machine or default_profile_path()
     out = output_path(args.output, "-o") if args.output else None
     x0, y0, nx, ny = _numbers(args.wafer, 4, (2, 3), "--from", "X0,Y0,NX,NY")

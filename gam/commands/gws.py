@@ -14,14 +14,15 @@ from __future__ import annotations
 
 import math
 
-from ..cli import COMMANDS
 from ..grasp import WRENCH_MODELS, load_grasp
 from ..grippers import resolve_grasp_path
 from ..gws import LISTING_KEYS, SUBSPACES, evaluate, listing_values
 from ..io import to_json
+from . import COMMANDS
 
 
 def register(sub) -> None:
+    """Add ``gam gws`` to the sub-command parser ``sub``."""
     p = sub.add_parser(
         "gws", help=COMMANDS["gws"],
         description="Grasp wrench space quality of a grasp configuration (data/grasps/*.toml): "
@@ -53,6 +54,7 @@ def _fmt_dir(d) -> str:
 
 
 def run(args) -> int:
+    """``gam gws``: ε per subspace of one grasp file, as text or JSON; exit status."""
     path = resolve_grasp_path(args.config, field="NAME|CONFIG.toml")
     cfg = load_grasp(path)
     doc = result(cfg, model=args.model, listing=args.listing)

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from ..cli import COMMANDS
 from ..ledger import collate, summary
+from . import COMMANDS
 
 
 def register(sub) -> None:
+    """Add ``gam ledger`` to the sub-command parser ``sub``."""
     p = sub.add_parser("ledger", help=COMMANDS["ledger"])
     p.add_argument("action", choices=["collate"])
     p.add_argument("results_dir", nargs="?", default="results")
@@ -14,6 +15,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    """``gam ledger collate``: merge the ledger parts of a results directory; exit status."""
     df = collate(args.results_dir)
     print(f"ledger: {len(df)} rows -> {args.results_dir}/ledger.csv, ledger.md: {summary(df)}")
     return 0

@@ -19,11 +19,11 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..cli import COMMANDS
 from ..errors import InputError
 from ..facts import MM
 from ..io import to_json
 from ..plate import Plate, dimensional, plate_maxima
+from . import COMMANDS
 
 #: key -> label of the text output, coefficient and (with a load) unit
 _LABELS = {"w_max": ("w D/(q a^4)", "um"), "Mx_max": ("Mx/(q a^2)", "N mm/mm"),
@@ -54,6 +54,7 @@ def _points(text: str | None, a: float, b: float) -> tuple:
 
 
 def register(sub) -> None:
+    """Add ``gam plate`` to the sub-command parser ``sub``."""
     p = sub.add_parser(
         "plate", help=COMMANDS["plate"],
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -138,6 +139,7 @@ def _text(plate: Plate, res: dict, dim: dict | None) -> list[str]:
 
 
 def run(args) -> int:
+    """``gam plate``: solve one plate and print its maxima; exit status."""
     a, b = (float(v) * MM for v in args.size)
     if not (a > 0 and b > 0):
         raise InputError(f"--size must be two positive lengths (mm), got {args.size}",

@@ -18,21 +18,22 @@ import signal
 import sys
 from pathlib import Path
 
-from ..cli import COMMANDS
 from ..emulator.machine import default_profile_path, load_profile, load_workspace
 from ..emulator.runner import Emulator
 from ..emulator.serve import Session, open_pty, open_tcp, parse_tcp
 from ..emulator.serve import run as serve_loop
 from ..errors import InputError
 from ..io import output_path, to_json, write_text
-from . import option_float
+from . import COMMANDS, option_float
 from .emulate import _gripper as gripper_option
 from .emulate import parse_wafer
 
 
 def register(sub) -> None:
+    """Add ``gam serve`` to the sub-command parser ``sub``."""
     p = sub.add_parser(
-        "serve", help=COMMANDS["serve"], description="Emulate the pick-and-place machine behind a serial line: "
+        "serve", help=COMMANDS["serve"],
+        description="Emulate the pick-and-place machine behind a serial line: "
         "host software (Printrun, …) connects to the --link path and streams G-code; the "
         "report is gam emulate's.")
     p.add_argument("--link", metavar="PATH", help="symlink to create, pointing at the pty")
@@ -70,6 +71,7 @@ def _terminate(signum, frame):
 
 
 def run(args) -> int:
+    """``gam serve``: emulate the machine behind a pty or TCP link until the host stops; exit status."""
     if not args.link and not args.tcp:
         raise InputError("give --link PATH (a pseudo-terminal) and/or --tcp 127.0.0.1:PORT",
                          field="--link")

@@ -8,15 +8,16 @@ from __future__ import annotations
 
 import pandas as pd
 
-from ..cli import COMMANDS
 from ..errors import InputError
 from ..facts import MM, PLACEMENT_REQUIREMENT, PULL_LEVER, Requirement
 from ..grippers import check_gripper_name
 from ..io import to_json
 from ..trials import schemas, stats
+from . import COMMANDS
 
 
 def register(sub) -> None:
+    """Add ``gam trials`` (pull, placement) to the sub-command parser ``sub``."""
     p = sub.add_parser("trials", help=COMMANDS["trials"],
                        description="Validate a trial CSV (schemas in data/README.md) and print "
                        "its statistics.")
@@ -104,6 +105,7 @@ def _comparison_text(tests: pd.DataFrame, candidate: str) -> str:
 
 
 def run(args) -> int:
+    """``gam trials pull|placement``: validate a trial CSV and print its statistics; exit status."""
     out, text = (_pull if args.trials_command == "pull" else _placement)(args)
     if args.json:
         print(to_json(out))

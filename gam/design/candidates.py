@@ -138,7 +138,7 @@ def grasp_toml(cfg: GraspConfig) -> str:
              else f"torque_scale_mm = {_f(cfg.torque_scale / MM)}",
              f"suction = {'true' if cfg.suction else 'false'}",
              f"wrench_model = {q(cfg.wrench_model)}", f"contact_model = {q(cfg.contact_model)}"]
-    for name, p in zip(cfg.contact_names, cfg.positions):
+    for name, p in zip(cfg.contact_names, cfg.positions, strict=True):
         lines += ["", "[[contacts]]", f"name = {q(name)}",
                   "position_mm = [" + ", ".join(_f(v / MM) for v in p) + "]"]
     lines += ["", "[gripper]", f"outer_size_mm = [{_f(cfg.outer_width / MM)}, {_f(cfg.outer_height / MM)}]",

@@ -113,6 +113,7 @@ class ResultSink:
         self.writer = pq.ParquetWriter(str(tmp), self.schema)
 
     def add(self, cols: dict, tmp) -> None:
+        """Append one batch of result columns to the Parquet file being written at ``tmp``."""
         import pyarrow as pa
 
         if self.writer is None:
@@ -134,6 +135,7 @@ class ResultSink:
         self.front = {k: v[keep] for k, v in rows.items()}
 
     def close(self):
+        """Close the Parquet writer (if any batch was written)."""
         if self.writer is not None:
             self.writer.close()
 

@@ -93,6 +93,7 @@ class DesignSpace:
 
     @property
     def k_max(self) -> int:
+        """The largest number of contacts a candidate may have."""
         return int(self.count[1])
 
     @property

@@ -273,14 +273,14 @@ def _mm3(t: tomlreader.Table, key: str, **kw) -> tuple:
 
 def _axes(t: tomlreader.Table) -> dict:
     lo, hi = _mm3(t, "min_mm"), _mm3(t, "max_mm")
-    if any(a >= b for a, b in zip(lo, hi)):
+    if any(a >= b for a, b in zip(lo, hi, strict=True)):
         t.fail("axes.min_mm must be below axes.max_mm on every axis", "max_mm")
     home = _mm3(t, "home_mm")
     for i, h in enumerate(home):
         if not lo[i] - 1e-12 <= h <= hi[i] + 1e-12:
             t.fail(f"home {AXES[i]} {h / MM:g} mm is outside the travel limits "
                    f"[{lo[i] / MM:g}, {hi[i] / MM:g}] mm", "home_mm")
-    return dict(limits=tuple(zip(lo, hi)), home=home,
+    return dict(limits=tuple(zip(lo, hi, strict=True)), home=home,
                 max_feed=_mm3(t, "max_feed_mm_s", lo=0, lo_open=True),
                 max_accel=_mm3(t, "max_accel_mm_s2", lo=0, lo_open=True),
                 homing_time=t.float("homing_time_s", 0.0, lo=0.0))
@@ -439,7 +439,7 @@ def load_workspace(profile_path: str | Path | None = None, *, gripper: str | Non
     s = t["workspace.substrate"]
     smin = tuple(float(v) * MM for v in s.vec("min_mm", length=2))
     smax = tuple(float(v) * MM for v in s.vec("max_mm", length=2))
-    if any(a >= b for a, b in zip(smin, smax)):
+    if any(a >= b for a, b in zip(smin, smax, strict=True)):
         s.fail("substrate min_mm must be below max_mm in x and y", "max_mm")
     g = t["workspace.gripper"]
     name = gripper if gripper is not None else check_gripper_name(

@@ -334,7 +334,7 @@ def compare_with_trials(models: dict, emulated: pd.DataFrame, trials: pd.DataFra
     tr = placement_rms(trials).rename(columns={"rms": "rms_trials", "n": "n_trials"})
     out = em.merge(tr[["gripper", "axis", "rms_trials", "n_trials"]], on=["gripper", "axis"],
                    how="left")
-    out["rms_predicted"] = [predicted_rms(models[g])[a] for g, a in zip(out["gripper"], out["axis"])]
+    out["rms_predicted"] = [predicted_rms(models[g])[a] for g, a in zip(out["gripper"], out["axis"], strict=True)]
     out["trials_over_predicted"] = out["rms_trials"] / out["rms_predicted"]
     out["data"] = label
     return out
@@ -377,7 +377,7 @@ def monte_carlo_check(models: dict, campaign_df: pd.DataFrame) -> pd.DataFrame:
     """Monte-Carlo RMS of a (large) campaign against the closed form, per (gripper, axis)."""
     out = placement_rms(campaign_df).rename(columns={"rms": "rms_monte_carlo"})
     out["rms_closed_form"] = [predicted_rms(models[g])[a]
-                              for g, a in zip(out["gripper"], out["axis"])]
+                              for g, a in zip(out["gripper"], out["axis"], strict=True)]
     out["relative_difference"] = out["rms_monte_carlo"] / out["rms_closed_form"] - 1
     return out
 

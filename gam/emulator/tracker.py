@@ -82,7 +82,7 @@ class Placed:
         lo_j = np.clip(np.floor((y - ry) / self.cell[1]), b[2] - 1, b[3] + 1).astype(np.int64)
         hi_j = np.clip(np.floor((y + ry) / self.cell[1]), b[2] - 1, b[3] + 1).astype(np.int64)
         cells = set()
-        for a, b_, c, d in set(zip(lo_i.tolist(), hi_i.tolist(), lo_j.tolist(), hi_j.tolist())):
+        for a, b_, c, d in set(zip(lo_i.tolist(), hi_i.tolist(), lo_j.tolist(), hi_j.tolist(), strict=True)):
             cells.update((i, j) for i in range(a, b_ + 1) for j in range(c, d + 1))
         ks = [k for cell in cells for k in self.grid.get(cell, ())]
         return np.array([self.items[k][:2] for k in ks], dtype=float).reshape(-1, 2)
@@ -114,7 +114,7 @@ class ChipTracker:
         # where a released chip can touch the wafer: its chips' area grown by a chip
         self._box = tuple(zip(*[(self.origin[i] - 2 * self.half[i],
                                  self.origin[i] + (self.n[i] - 1) * self.pitch[i]
-                                 + 2 * self.half[i]) for i in range(2)]))
+                                 + 2 * self.half[i]) for i in range(2)], strict=True))
         self.holding: tuple[str, int] | None = None
 
     def chip_id(self, k: int) -> str:
@@ -177,7 +177,7 @@ class ChipTracker:
                 continue
             if not self.picked:
                 return s0 + int(np.argmax(both.any(axis=(1, 2))))
-            for s, a, b in zip(*np.nonzero(both)):
+            for s, a, b in zip(*np.nonzero(both), strict=True):
                 if int(iy[s0 + s, b]) * self.n[0] + int(ix[s0 + s, a]) not in self.picked:
                     return s0 + int(s)
         return None

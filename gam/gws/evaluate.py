@@ -223,7 +223,7 @@ def contacts_table(cfgs) -> pd.DataFrame:
     for cfg in cfgs:
         zones = np.atleast_1d(cfg.chip.zone_of(cfg.positions[:, :2]))
         side = np.atleast_1d(cfg.chip.on_side_face(cfg.positions[:, :2]))
-        for name, p, z, f in zip(cfg.contact_names, cfg.positions, zones, side):
+        for name, p, z, f in zip(cfg.contact_names, cfg.positions, zones, side, strict=True):
             rows.append(dict(grasp=cfg.name, status=cfg.status, contact=name,
                              x_mm=p[0] / MM, y_mm=p[1] / MM, z_mm=p[2] / MM, zone=str(z),
                              side_face=bool(f)))

@@ -28,10 +28,10 @@ Known departures of the listing, reproduced on purpose:
   random orientation: when the flat set's plane/line contains the origin they pass (nearly)
   through it and the listing prints a tiny ε (~1e-12); when it does not (e.g. Linf FxFyFz at
   −90°, where every sum has the same Fz) it prints an arbitrary value between 0 and the
-  distance to the plane. Either way the value changes from run to run instead of being 0. We port that branch with a
-  seeded generator (``seed``), so our port is deterministic; MATLAB's is not. Which sets make
-  qhull throw is decided by the same qhull library (``Qt``, MATLAB's ``convhulln`` default for
-  3-D), so borderline-flat sets may differ from MATLAB's build.
+  distance to the plane. Either way the value changes from run to run instead of being 0. We
+  port that branch with a seeded generator (``seed``), so our port is deterministic; MATLAB's
+  is not. Which sets make qhull throw is decided by the same qhull library (``Qt``, MATLAB's
+  ``convhulln`` default for 3-D), so borderline-flat sets may differ from MATLAB's build.
 * MATLAB's ``min`` skips NaN (degenerate triangle facets, zero normal); so does the port.
 * Transcription note: line 26 reads ``r = t_pts(c,:) - cen`` with ``cen`` a column; taken
   literally, MATLAB's implicit expansion would make ``r`` a 3×3 matrix, which is not what
@@ -49,9 +49,10 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from ..facts import LISTING_MU, LISTING_N_RAYS
+from .certificate import BOUNDARY_RTOL
 from .contacts import friction_cone, ray_angles, tilted_normals
 from .hull3 import hull3
-from .quality import BOUNDARY_RTOL, epsilon
+from .quality import epsilon
 from .wrenches import contact_wrenches, reference_point, torque_scale, wrench_set
 
 # Listing A.1 lines 75–77 (MATLAB 1-based rows [1,2,3], [4,5,6], [5,6,3]).
@@ -76,7 +77,7 @@ LISTING_F_NORM = -0.75
 
 @lru_cache(maxsize=16)
 def _ray_trig(n_rays):
-    """cos θ_j, sin θ_j of lines 46–47 (read-only, shared between calls)."""
+    """Cos θ_j, sin θ_j of lines 46–47 (read-only, shared between calls)."""
     th = ray_angles(n_rays)
     c, s = np.cos(th), np.sin(th)
     c.flags.writeable = s.flags.writeable = False
@@ -205,7 +206,6 @@ def _assemble(t, angle, mu, F_norm, n_rays, norm):
     Linf: Minkowski sum of the contacts' rays (every contact at full force) translated by the
     suction column — :func:`gam.gws.wrenches.wrench_set` with ``bounded=False``.
     """
-
     if norm not in ("L1", "Linf"):
         raise ValueError(f"norm must be 'L1' or 'Linf', got {norm!r}")
     n = t.shape[-2]
@@ -308,7 +308,7 @@ def listing_a1(t_pts=LISTING_T_PTS, angle=LISTING_ANGLE, mu=LISTING_MU, F_norm=L
         ``{"FxFyFz": ε, "TxTyTz": ε, "FzTxTy": ε}``, N; the last holds rows [Ty, Tz, Fz].
     """
     W = listing_a1_wrench_set(t_pts, angle, mu, F_norm, n_rays, norm)
-    return dict(zip(LISTING_SUBSPACES, _listing_eps_all(W, seed)))
+    return dict(zip(LISTING_SUBSPACES, _listing_eps_all(W, seed), strict=True))
 
 
 def listing_a1_batch(t_pts, angle=LISTING_ANGLE, mu=LISTING_MU, F_norm=LISTING_F_NORM,
@@ -316,8 +316,9 @@ def listing_a1_batch(t_pts, angle=LISTING_ANGLE, mu=LISTING_MU, F_norm=LISTING_F
     """:func:`listing_a1` for B grasps at once: t_pts (B, n, 3) m; angle scalar or (B,) rad.
 
     Wrench sets are built for all grasps in one compiled loop; the hulls (compiled, or qhull
-    where that does not certify) run one by one. Result i equals ``listing_a1(t_pts[i], angle[i], ..., seed=seed)`` exactly (each
-    grasp restarts the seeded jitter stream). Returns a dict of (B,) arrays.
+    where that does not certify) run one by one. Result i equals
+    ``listing_a1(t_pts[i], angle[i], ..., seed=seed)`` exactly (each grasp restarts the
+    seeded jitter stream). Returns a dict of (B,) arrays.
     """
     t = np.asarray(t_pts, dtype=float)
     if t.ndim != 3 or t.shape[2] != 3:
@@ -343,7 +344,6 @@ def appendix_a2(reference="com") -> np.ndarray:
     the mean contact distance from that reference. Columns: contact then ray (θ = 0°, 90°,
     180°, 270°). Built with the corrected method's building blocks (gam.gws.contacts/wrenches).
     """
-
     p = A2_POSITIONS
     ref = reference_point(p, reference, com=A2_COM)
     n = tilted_normals(p, None, A2_ANGLE)
@@ -367,7 +367,6 @@ def listing_false_positive_example(norm="L1") -> dict:
     subspace name, the listing's wrench set ``W`` (6, M), the listing's printed value
     ``listing`` (N) and the signed ε of :func:`gam.gws.quality.epsilon` ``signed`` (N, < 0).
     """
-
     angle = np.deg2rad(30.0) if norm == "L1" else np.deg2rad(-60.0)
     args = dict(t_pts=LISTING_T_PTS.copy(), angle=float(angle), mu=LISTING_MU,
                 F_norm=LISTING_F_NORM, n_rays=LISTING_N_RAYS, norm=norm)

@@ -26,7 +26,7 @@ Certificates and fallbacks. The minimiser is checked to be a facet normal (the f
 selects is (d−1)-dimensional) and refined to the normal of that face. If a summand spans more
 than three dimensions, or a certificate fails, the value comes from qhull on the sum's vertices
 instead (:func:`minkowski_vertices`, then :func:`gam.gws.quality.hull_quality`), which raises
-:class:`gam.gws.quality.HullError` if even that cannot be certified. The origin outside W
+:class:`gam.gws.certificate.HullError` if even that cannot be certified. The origin outside W
 (possible only when the summands do not contain it, e.g. the listing's unbounded variant):
 ε = −dist(0, W), from the minimum-norm point of W found by column generation over the sum's
 points, certified for the whole of W through its support function. A flat sum (affine rank
@@ -44,15 +44,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .quality import (
-    BOUNDARY_RTOL,
-    RANK_RTOL,
-    HullError,
-    hull_quality,
-    hull_vertex_columns,
-    min_norm_point,
-    parse_axes,
-)
+from .certificate import BOUNDARY_RTOL, RANK_RTOL, HullError, hull_vertex_columns
+from .nearest import min_norm_point
+from .quality import hull_quality, parse_axes
 
 # Points closer than this (relative to the summand's size) to a face plane of the summand lie
 # on it: the cone rays of one contact are coplanar in exact arithmetic and only round-off apart.
@@ -141,7 +135,7 @@ def minkowski_vertices(points) -> np.ndarray:
 
 
 def _scale(points) -> float:
-    """max |coordinate| over all points of the sum (the scale gam.gws.quality uses), from the
+    """Max |coordinate| over all points of the sum (the scale gam.gws.quality uses), from the
     support function in ±e_k."""
     d = points[0].shape[1]
     E = np.vstack([np.eye(d), -np.eye(d)])
@@ -296,12 +290,12 @@ def candidate_blocks(faces, d):
     """Blocks (n, d) of candidate facet normals of the sum: one unit vector orthogonal to each
     direct-sum choice of summand faces with dimensions adding to d − 1 (module docstring)."""
     for ks in _compositions([f.rank for f in faces], d - 1):
-        parts = [(f.options[k]) for f, k in zip(faces, ks) if k]
+        parts = [(f.options[k]) for f, k in zip(faces, ks, strict=True) if k]
         sizes = [len(p) for p in parts]
         total = math.prod(sizes)
         for start in range(0, total, BLOCK):
             idx = np.unravel_index(np.arange(start, min(total, start + BLOCK)), sizes)
-            V = np.concatenate([p[i] for p, i in zip(parts, idx)], axis=1)
+            V = np.concatenate([p[i] for p, i in zip(parts, idx, strict=True)], axis=1)
             u = _null_vectors(V)
             yield u[np.all(np.isfinite(u), axis=1)]
 
@@ -347,7 +341,7 @@ def _face_directions(P, u, tol):
 
 def _outside(points, scale):
     """(−dist(0, W), unit direction from the nearest point towards the origin): the
-    minimum-norm point of a growing subset of W's points (gam.gws.quality.min_norm_point),
+    minimum-norm point of a growing subset of W's points (gam.gws.nearest.min_norm_point),
     until no point of W is on the origin's side of it (checked via the support function)."""
     C = np.sum([P[np.argmin(np.linalg.norm(P, axis=1))] for P in points], axis=0)[None]
     for _ in range(10_000):
@@ -361,7 +355,7 @@ def _outside(points, scale):
 
 
 def _hull_route(points, scale) -> MinkowskiQuality:
-    """qhull on the pruned vertex set (gam.gws.quality.hull_quality): the existing exact path."""
+    """Qhull on the pruned vertex set (gam.gws.quality.hull_quality): the existing exact path."""
     V = minkowski_vertices(points)
     W = np.zeros((6, len(V)))
     W[:V.shape[1]] = V.T
@@ -384,7 +378,7 @@ def minkowski_quality(summands, axes=None) -> MinkowskiQuality:
 
     Raises
     ------
-    gam.gws.quality.HullError
+    gam.gws.certificate.HullError
         Only from the qhull fallback, when that cannot certify a hull either.
     """
     points = summand_points(summands, axes)

@@ -107,7 +107,7 @@ def scan_solutions(values, grid, target, tol=ROUNDING_TOL, keys=None, xtol=1e-10
         def h(x, key=key):
             return abs(float(values(float(x))[key]) - target) - tol
 
-        def edge(i, step):
+        def edge(i, step, f=f):
             """Walk from grid index i in direction step while |f| ≤ tol; refine the crossing."""
             j = i
             while 0 <= j + step < len(grid) and abs(f[j + step]) <= tol:
@@ -440,7 +440,7 @@ def choose_tilts(cfgs: dict, targets: dict, solutions: pd.DataFrame, key: str = 
 
 def apply_tilts(cfgs: dict, choice: pd.DataFrame) -> dict:
     """The designs with the tilts of :func:`choose_tilts` (``{name: GraspConfig}``, same order)."""
-    tilt = dict(zip(choice["grasp"], choice["tilt_deg"]))
+    tilt = dict(zip(choice["grasp"], choice["tilt_deg"], strict=True))
     return {name: cfg if tilt[name] == math.degrees(cfg.tilt)
             else replace(cfg, tilt=math.radians(tilt[name])) for name, cfg in cfgs.items()}
 

@@ -72,6 +72,7 @@ class PullResistance:
     contact_forces : (k, 3) contact forces at the optimum, N. suction : s, N.
     bound : "L1" or "Linf". status : linprog's message.
     """
+
     force: float
     torque: float
     contact_forces: np.ndarray

@@ -39,7 +39,8 @@ def choose_method(plate: Plate, method: str = "auto") -> str:
 
     Examples
     --------
-    >>> choose_method(Plate(edges="SSFF")), choose_method(Plate(edges="FFFF", points=((0, 0), (5e-3, 0), (0, 5e-3))))
+    >>> free3 = Plate(edges="FFFF", points=((0, 0), (5e-3, 0), (0, 5e-3)))
+    >>> choose_method(Plate(edges="SSFF")), choose_method(free3)
     ('series', 'fem')
     """
     if method not in ("auto", "series", "fem"):
@@ -55,7 +56,7 @@ def choose_method(plate: Plate, method: str = "auto") -> str:
 
 
 def edge_midpoint_shear(sol: PlateSolution) -> float:
-    """max |Q_n| over the four edge midpoints (SI, N/m): Qx at x = 0, a; Qy at y = 0, b.
+    """Max |Q_n| over the four edge midpoints (SI, N/m): Qx at x = 0, a; Qy at y = 0, b.
 
     A finite number that exists for every layout here (the midpoints are far from corners).
     """

@@ -108,7 +108,7 @@ class ElementTriArgyris3(ElementTriArgyris):
         n[:, 1, :][ix] *= signs1
         w["n"] = n
         for itr in range(N):
-            F = {key: (lambda *x, f=self._pbasis[key][itr], s=h ** (-len(key)): f(*x) * s)
+            F = {key: (lambda *x, f=self._pbasis[key][itr], s=h ** (-len(key)): f(*x) * s)  # noqa: B008 (bound per key)
                  for key in self._pbasis}
             for jtr in range(N):
                 V[:, jtr, itr] = self.gdof(F, w, jtr)
@@ -145,6 +145,7 @@ class ElementTriArgyris3(ElementTriArgyris):
         return mono
 
     def gbasis(self, mapping, X, i, tind=None):
+        """Global basis function ``i`` at the points ``X`` (scikit-fem's element interface)."""
         if tind is None:
             tind = np.arange(mapping.mesh.t.shape[1])
         if self.V is None:
@@ -178,7 +179,7 @@ def node_lines(length: float, breaks, n: int, grading: float = GRADING) -> np.nd
     seg = np.diff(pts)
     counts = np.maximum(2, np.round(n * seg / length).astype(int))
     out = [pts[:1]]
-    for x0, L, k in zip(pts[:-1], seg, counts):
+    for x0, L, k in zip(pts[:-1], seg, counts, strict=True):
         s = np.linspace(0, 1, k + 1)[1:]
         out.append(x0 + L * (s - grading * np.sin(2 * np.pi * s) / (2 * np.pi)))
     x = np.concatenate(out)
@@ -328,7 +329,7 @@ def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution
     fields = {k: np.asarray(fields[k]).ravel() for k in FIELDS}
     x, y = xy[0].ravel(), xy[1].ravel()
     corners = corner_forces_from_twist(plate, x, y, fields["Mxy"])
-    for (px, py), r in zip(plate.points, point_reactions):
+    for (px, py), r in zip(plate.points, point_reactions, strict=True):
         for i, (cx, cy) in enumerate(plate.corners):
             if np.hypot(px - cx, py - cy) < 1e-9 * plate.a:
                 corners[i] = r

@@ -47,6 +47,7 @@ class InfluenceParams:
     pins: tuple
 
     def plate(self) -> Plate:
+        """The free plate with point supports at the pins, under unit load (q = 1 Pa)."""
         return Plate(a=self.a, b=self.b, t=self.t, nu=self.nu, q=1.0, edges="FFFF",
                      points=tuple(map(tuple, self.sites)))
 

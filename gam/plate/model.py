@@ -129,6 +129,8 @@ class Plate:
         return np.array(pts).reshape(-1, 2)
 
     def is_supported(self) -> bool:
+        """Whether the supports hold the plate against rigid motion (a clamped edge, or enough non-
+        collinear points and edges)."""
         if "C" in self.edges:
             return True
         pts = self.support_points()
@@ -172,8 +174,9 @@ class PlateSolution:
     ``triangles`` (k, 3) indexes them for plotting (None for a grid). ``fields`` maps the names in
     ``FIELDS`` to SI arrays at the sample points. ``corner_forces`` (4,) are the concentrated
     forces at the corners (N, positive resisting the load: ±2 Mxy where a supported edge ends,
-    zero between two free edges, the point reaction where a point support sits); ``point_reactions`` (N) one per point support; ``total_reaction`` (N) the
-    sum of all support forces (equals q a b by equilibrium).
+    zero between two free edges, the point reaction where a point support sits);
+    ``point_reactions`` (N) one per point support; ``total_reaction`` (N) the sum
+    of all support forces (equals q a b by equilibrium).
     """
 
     plate: Plate
@@ -188,10 +191,11 @@ class PlateSolution:
     info: dict = field(default_factory=dict)
 
     def max_abs(self, name: str) -> float:
-        """max |field| over the sample points (SI)."""
+        """Max |field| over the sample points (SI)."""
         return float(np.max(np.abs(self.fields[name])))
 
     def argmax_abs(self, name: str) -> tuple[float, float]:
+        """(x, y), m, of the node where ``|fields[name]|`` is largest."""
         i = int(np.argmax(np.abs(self.fields[name])))
         return float(self.x[i]), float(self.y[i])
 

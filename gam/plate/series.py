@@ -74,7 +74,7 @@ def levy_coefficients(plate: Plate, n_terms: int) -> tuple[np.ndarray, np.ndarra
     where = (B0, B0, B1, B1)
     A = np.zeros((len(m), 4, 4))
     rhs = np.zeros((len(m), 4))
-    for i, (r, B) in enumerate(zip(rows, where)):
+    for i, (r, B) in enumerate(zip(rows, where, strict=True)):
         A[:, i, :] = np.einsum("k,kfm->mf", r, B)
         rhs[:, i] = -r[0]  # the strip part contributes c_m to W only (k = 0), per unit c_m
     coef = np.linalg.solve(A, rhs[..., None])[..., 0] * c[:, None]

@@ -61,6 +61,7 @@ class RefinementStudy:
 
     @property
     def finest(self) -> PlateSolution:
+        """The solution on the finest mesh."""
         return self.solutions[-1]
 
     def table(self):
@@ -86,7 +87,7 @@ def candidate_points(plate: Plate) -> np.ndarray:
 
 
 def growth_rate(h: np.ndarray, values: np.ndarray) -> float:
-    """p in values ∝ h^(−p) from the last two entries (0 if values do not grow)."""
+    """P in values ∝ h^(−p) from the last two entries (0 if values do not grow)."""
     h, v = np.asarray(h, float), np.abs(np.asarray(values, float))
     if len(h) < 2 or v[-2] <= 0 or v[-1] <= 0:
         return 0.0
@@ -135,9 +136,9 @@ def refinement_study(plate: Plate, meshes=(8, 16, 32), radius: float | None = No
     # distance of every sample point to every candidate (P, k), once per mesh
     dist = [np.hypot(s.x[:, None] - cand[None, :, 0], s.y[:, None] - cand[None, :, 1])
             for s in sols]
-    near = [d <= local_radius * s.info["h_min"] for d, s in zip(dist, sols)]
+    near = [d <= local_radius * s.info["h_min"] for d, s in zip(dist, sols, strict=True)]
     lmax = {q: np.array([(np.abs(s.fields[q])[:, None] * nr).max(axis=0)
-                         for s, nr in zip(sols, near)]) for q in QUANTITIES}
+                         for s, nr in zip(sols, near, strict=True)]) for q in QUANTITIES}
     rates, spoints = {}, {}
     for q in QUANTITIES:
         r = np.array([growth_rate(h, lmax[q][:, k]) for k in range(len(cand))])
@@ -150,7 +151,7 @@ def refinement_study(plate: Plate, meshes=(8, 16, 32), radius: float | None = No
     far = {}
     for q in QUANTITIES:
         out = []
-        for s, d in zip(sols, dist):
+        for s, d in zip(sols, dist, strict=True):
             keep = np.all(d[:, list(spoints[q])] >= radius, axis=1)
             out.append(float(np.max(np.abs(s.fields[q][keep]))) if keep.any() else np.nan)
         far[q] = np.array(out)

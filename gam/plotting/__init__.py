@@ -36,7 +36,7 @@ GREY = "#7F7F7F"
 REQUIREMENT_COLOR = OKABE_ITO[3]
 REQUIREMENT_STYLE = dict(color=REQUIREMENT_COLOR, ls="--", lw=1.0)
 #: The thesis' grippers keep one colour each in every figure.
-_THESIS_COLORS = dict(zip(THESIS_GRIPPERS, (GREY, OKABE_ITO[1], OKABE_ITO[0])))
+_THESIS_COLORS = dict(zip(THESIS_GRIPPERS, (GREY, OKABE_ITO[1], OKABE_ITO[0]), strict=True))
 #: Colours for further grippers, in display order (none of them reused by a thesis gripper).
 _OTHER_COLORS = (OKABE_ITO[2], OKABE_ITO[4], OKABE_ITO[5], OKABE_ITO[3], OKABE_ITO[6], "#000000")
 #: Text size of the data label, pt.

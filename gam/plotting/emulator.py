@@ -115,7 +115,7 @@ def _findings_row(ax, result, severity: str, y: float, style: dict) -> None:
                zorder=3, **style)
     span = max(float(result.cycle_time_s), 1e-9)
     level, last = 0, -np.inf
-    for f, t in sorted(zip(fs, ts), key=lambda p: p[1]):
+    for f, t in sorted(zip(fs, ts, strict=True), key=lambda p: p[1]):
         level = (level + 1) % 3 if t - last < 0.04 * span else 0
         last = t
         ax.annotate(f"L{f.line}", (t, y), textcoords="offset points", xytext=(0, 6 + 8 * level),
@@ -132,7 +132,7 @@ def timeline(result, title: str = "", *, data_label: str | None = None):
     for kind, c in colours.items():
         s = m[m["kind"] == kind]
         if len(s):
-            ax.broken_barh(list(zip(s["t0_s"], s["duration_s"])), (2.6, 0.8), color=c,
+            ax.broken_barh(list(zip(s["t0_s"], s["duration_s"], strict=True)), (2.6, 0.8), color=c,
                            label=names[kind])
     for kind, st in _EVENT_STYLE.items():
         ev = [e for e in result.events if e.kind == kind]
@@ -169,17 +169,17 @@ def campaign(df, measured=None, grippers=THESIS_GRIPPERS, *, data_label: str | N
         sets.append((measured, measured_label, dict(alpha=1.0, hatch="///", fill=False)))
     width = 0.8 / len(sets)
     fig, axes = plt.subplots(1, 3, figsize=(12, 4.0))
-    for ax, (a, (col, _)) in zip(axes, PLACEMENT_AXES.items()):
+    for ax, (a, (col, _)) in zip(axes, PLACEMENT_AXES.items(), strict=True):
         for k, (frame, _, style) in enumerate(sets):
             pos = np.arange(len(gs)) + (k - (len(sets) - 1) / 2) * width
             data = [frame.loc[frame["gripper"] == g, col].to_numpy() for g in gs]
             bp = ax.boxplot(data, positions=pos, widths=0.8 * width, patch_artist=True,
                             manage_ticks=False, medianprops=dict(color="k"),
                             flierprops=dict(marker=""))
-            for patch, g in zip(bp["boxes"], gs):
+            for patch, g in zip(bp["boxes"], gs, strict=True):
                 patch.set(facecolor=colors[g], edgecolor=colors[g] if "hatch" in style else "k",
                           **style)
-            for p, v in zip(pos, data):
+            for p, v in zip(pos, data, strict=True):
                 ax.plot(np.full(v.size, p) + np.linspace(-0.2, 0.2, v.size) * width, v, ".",
                         color="k", ms=2.5, alpha=0.6)
         ax.set_xticks(np.arange(len(gs)), [gripper_label(g) for g in gs])

@@ -53,9 +53,9 @@ def workspace_figure(chip, designs: dict, wafer=None):
     fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 4.6), squeeze=False)
     hx, hy = (1e3 * v for v in chip.half)
     gx, gy = (1e3 * v for v in chip.no_go)
-    for ax, (name, cfg) in zip(axes[0], designs.items() or [("chip", None)]):
+    for ax, (name, cfg) in zip(axes[0], designs.items() or [("chip", None)], strict=True):
         ax.set_facecolor(ZONE_COLOURS["gap"])
-        for (cx, cy), cid in zip(1e3 * wafer.centres(), wafer.chip_ids()):
+        for (cx, cy), cid in zip(1e3 * wafer.centres(), wafer.chip_ids(), strict=True):
             here = abs(cx) < 1e-9 and abs(cy) < 1e-9
             ax.add_patch(Rectangle((cx - hx, cy - hy), 2 * hx, 2 * hy, lw=0.8, ec="k",
                                    fc=ZONE_COLOURS["rim"] if here else ZONE_COLOURS["neighbour"]))
@@ -132,10 +132,10 @@ def hull_3d(ax, q: HullQuality, axes: str, title: str = "") -> HullQuality:
     ax.set_box_aspect(np.maximum(hi - lo, 1e-9))
     # Few ticks on short axes (the hulls are tall and thin), labels pushed off the ticks.
     extent = (hi - lo) / max(float(np.max(hi - lo)), 1e-12)
-    for axis, nm, e, pad, l, h in zip((ax.xaxis, ax.yaxis, ax.zaxis), names, extent,
-                                      (8, 8, 16), lo, hi):
+    for axis, nm, e, pad, low, high in zip((ax.xaxis, ax.yaxis, ax.zaxis), names, extent,
+                                      (8, 8, 16), lo, hi, strict=True):
         if e < 0.45:   # short axis: ticks well inside, so labels do not meet at a corner
-            axis.set_major_locator(FixedLocator(_inner_ticks(l, h)))
+            axis.set_major_locator(FixedLocator(_inner_ticks(low, high)))
         else:
             axis.set_major_locator(MaxNLocator(nbins=4, symmetric=True))
         axis.set_label_text(_label(nm), fontsize=8)
@@ -196,7 +196,7 @@ def projection_2d(ax, q: HullQuality, axes: str, pair: tuple[str, str],
                         arrowprops=dict(arrowstyle="-|>", color="k", lw=1.5))
             ax.plot([], [], color="k", lw=1.5, label="failure direction (to the facet at ε)")
         else:
-            comps = ", ".join(f"{n} {v:+.2f}" for n, v in zip(names, u))
+            comps = ", ".join(f"{n} {v:+.2f}" for n, v in zip(names, u, strict=True))
             ax.plot([], [], ls="none", label=f"failure direction ({comps}) lies out of this "
                     f"plane (in-plane part {100 * share:.0f} %):\nthe facet at distance ε is "
                     "not seen edge-on, so the circle touches neither outline here")
@@ -257,7 +257,7 @@ def ray_convergence_figure(df, columns, ylabel="ε (N)"):
                             squeeze=False)
     styles = [dict(ls="-", marker="o", ms=6), dict(ls="--", marker="s", ms=4, mfc="none"),
               dict(ls=":", marker="^", ms=5)]
-    for ax, g in zip(axs[0], grasps):
+    for ax, g in zip(axs[0], grasps, strict=True):
         sub = df[df["grasp"] == g]
         for j, c in enumerate(columns):
             ax.plot(sub["n_rays"], sub[c], color=OKABE_ITO[j % len(OKABE_ITO)],
@@ -300,7 +300,7 @@ def tilt_curve_figure(curves: dict, targets: dict | None = None, tilts_deg=None,
     panel's says so (the listing's values depend only on the contact positions and the tilt)."""
     names = list(curves)
     fig, axs = plt.subplots(1, len(names), figsize=(4.6 * len(names), 4.0), squeeze=False)
-    for i, (ax, name) in enumerate(zip(axs[0], names)):
+    for i, (ax, name) in enumerate(zip(axs[0], names, strict=True)):
         t, vals = curves[name]
         for j, (k, v) in enumerate(vals.items()):
             ax.plot(t, v, color=OKABE_ITO[j], label=f"listing '{k}'")
@@ -327,7 +327,7 @@ def tilt_curve_figure(curves: dict, targets: dict | None = None, tilts_deg=None,
         ax.set_title(f"{gripper_label(name)} grasp")
     legend = {}
     for ax in axs[0]:
-        for h, lab in zip(*ax.get_legend_handles_labels()):
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             legend.setdefault(lab, h)
     fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=len(legend),
                frameon=False)

@@ -23,7 +23,7 @@ def draw_plate(ax, plate, title: str = "", legend: bool = True) -> None:
     segs = (((0, 0), (0, b)), ((a, 0), (a, b)), ((0, 0), (a, 0)), ((0, b), (a, b)))
     ax.add_patch(plt.Rectangle((0, 0), a, b, color="0.93", zorder=0))
     seen = set()
-    for kind, (p0, p1) in zip(plate.edges, segs):
+    for kind, (p0, p1) in zip(plate.edges, segs, strict=True):
         label = _EDGE_NAME[kind] if kind not in seen else None
         seen.add(kind)
         ax.plot([p0[0], p1[0]], [p0[1], p1[1]], label=label, **_EDGE_STYLE[kind])
@@ -57,14 +57,14 @@ def plot_supports(panels, ncols: int = 3):
     """``panels``: list of (title, Plate). Returns the figure."""
     nrows = int(np.ceil(len(panels) / ncols))
     fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 3.9 * nrows), squeeze=False)
-    for ax, (title, plate) in zip(axes.flat, panels):
+    for ax, (title, plate) in zip(axes.flat, panels, strict=False):
         draw_plate(ax, plate, title, legend=False)
         ax.grid(False)
     for ax in list(axes.flat)[len(panels):]:
         ax.set_visible(False)
     legend = {}                      # one legend for every kind of support drawn
     for ax in axes.flat:
-        for h, lab in zip(*ax.get_legend_handles_labels()):
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             legend.setdefault(lab, h)
     fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=len(legend),
                frameon=False)
@@ -148,14 +148,14 @@ def _crossing(ax, st, coef: float, h: float, color) -> None:
 
 def plot_refinement(studies: dict, thesis: dict | None = None, qa_N_per_mm: float | None = None,
                     crossings: dict | None = None):
-    """max |Qx| / (q a) (left) and max |Qy| / (q a) (right) against the smallest element h_min
+    """Max |Qx| / (q a) (left) and max |Qy| / (q a) (right) against the smallest element h_min
     (mm), log–log, each with its own fitted growth rate p (max ∝ h_min^−p), the finite
     substitute (max at distance ≥ radius from the singular points) dashed, and thesis values
     (``thesis[name]`` in N/mm divided by ``qa_N_per_mm``) dotted, with a star where a growing
     maximum reaches it (``crossings[(name, comp)]``, the mesh size in m, from
     :func:`gam.reports.plate.thesis_crossings`). The legend sits below the panels, off the data."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True, sharex=True)
-    for ax, comp in zip(axes, ("Qx", "Qy")):
+    for ax, comp in zip(axes, ("Qx", "Qy"), strict=True):
         for k, (name, st) in enumerate(studies.items()):
             c = f"C{k}"
             label = name.replace("_", "-")

@@ -43,9 +43,9 @@ def pull_curves(df, trials=None, *, data_label: str | None = None):
     gs = _grippers(df["gripper"])
     colors = gripper_colors(gs)
     fig, axes = plt.subplots(1, len(gs), figsize=(4.2 * len(gs), 3.6), sharey=True, squeeze=False)
-    for ax, g in zip(axes[0], gs):
+    for ax, g in zip(axes[0], gs, strict=True):
         s = df[df["gripper"] == g]
-        for k, (t, c) in enumerate(s.groupby("trial")):
+        for k, (_, c) in enumerate(s.groupby("trial")):
             ax.plot(c["displacement_mm"], c["force_N"], lw=1, color=colors[g], alpha=0.75,
                     label="one trial" if k == 0 else None)
         if trials is not None:
@@ -67,7 +67,7 @@ def rms_bars(intervals, axes=("x", "y"), thesis=None, *, data_label: str | None 
     colors = gripper_colors(gs)
     fig, axs = plt.subplots(1, len(axes), figsize=(max(4.2, 1.2 * len(gs) + 1.5) * len(axes), 3.6),
                             squeeze=False)
-    for ax, a in zip(axs[0], axes):
+    for ax, a in zip(axs[0], axes, strict=True):
         s = intervals[intervals["axis"] == a].set_index("gripper").loc[gs]
         x = np.arange(len(gs))
         err = np.vstack([s["rms"] - s["ci_low"], s["ci_high"] - s["rms"]])
@@ -95,12 +95,12 @@ def error_boxes(df, axes=("x", "y"), tolerance=None, *, data_label: str | None =
     colors = gripper_colors(gs)
     fig, axs = plt.subplots(1, len(axes), figsize=(max(4.2, 1.2 * len(gs) + 1.5) * len(axes), 3.8),
                             squeeze=False)
-    for ax, a in zip(axs[0], axes):
+    for ax, a in zip(axs[0], axes, strict=True):
         col, unit = PLACEMENT_AXES[a]
         data = [df.loc[df["gripper"] == g, col].to_numpy() for g in gs]
         ax.boxplot(data, tick_labels=[gripper_label(g) for g in gs], widths=0.5,
                    medianprops=dict(color="k"), flierprops=dict(marker=""))
-        for i, (g, v) in enumerate(zip(gs, data), start=1):
+        for i, (g, v) in enumerate(zip(gs, data, strict=True), start=1):
             ax.plot(np.full(v.size, i) + np.linspace(-0.12, 0.12, v.size), v, "o",
                     color=colors[g], ms=4, alpha=0.8, label="one placement" if i == 1 else None)
         if tolerance and a in tolerance:

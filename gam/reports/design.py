@@ -174,7 +174,7 @@ def write_and_recheck(space: DesignSpace, best: pd.DataFrame, out_dir) -> pd.Dat
     from ..gws import evaluate
 
     rows = []
-    for (name, cfg), (_, r) in zip(best_configs(space, best).items(), best.iterrows()):
+    for (name, cfg), (_, r) in zip(best_configs(space, best).items(), best.iterrows(), strict=True):
         path = write_grasp(cfg, Path(out_dir) / f"{name}.toml")
         ev = evaluate(load_grasp(path), subspaces=space.epsilon)["epsilon"]
         for key in space.epsilon:

@@ -65,7 +65,7 @@ def program_sites(text: str, profile: MachineProfile) -> tuple[np.ndarray, np.nd
             pos = [h / MM for h in profile.home]
         if "G0" in b.commands or "G1" in b.commands:
             pos = [(w[k] if absolute else p + w[k]) if isinstance(w.get(k), float) else p
-                   for k, p in zip("XYZ", pos)]
+                   for k, p in zip("XYZ", pos, strict=True)]
         dwell = w.get("P", 0.0) / 1e3 if isinstance(w.get("P"), float) else w.get("S", 0.0)
         low = min(abs(pos[2] * MM - profile.pick_height), abs(pos[2] * MM - profile.place_height))
         if "G4" in b.commands and (dwell or 0.0) >= profile.pick_dwell_min - 1e-12 and low <= tol:

@@ -130,6 +130,7 @@ def _random_point(a, b, m, n, rng) -> np.ndarray:
 @dataclass(frozen=True)
 class SampleFit:
     """Result of :func:`fit_sample`: sorted values and whether the RMS target was attainable."""
+
     values: np.ndarray
     rms_target: float
     rms_bounds: tuple[float, float]
@@ -137,7 +138,7 @@ class SampleFit:
 
 
 def fit_sample(a: float, b: float, m: float, rms: float, n: int, rng) -> SampleFit:
-    """n sorted values with min a, max b, median m and RMS ``rms`` (clipped to what is attainable).
+    """N sorted values with min a, max b, median m and RMS ``rms`` (clipped to what is attainable).
 
     ``rng`` is a ``numpy.random.Generator``; the result is a deterministic function of its state.
     """
@@ -203,6 +204,7 @@ class PullShape:
 
     d_peak_mm : mean displacement at the peak (mm); exponent : F ∝ d^p before the peak.
     """
+
     d_peak_mm: float
     exponent: float
 
@@ -210,6 +212,7 @@ class PullShape:
 @dataclass(frozen=True)
 class PullAssumptions:
     """Everything about the pull reconstruction that the thesis does not state."""
+
     n_trials: int = 5
     cv_peak: float = 0.08          # trial-to-trial sd of the peak / mean
     cv_disp: float = 0.10          # trial-to-trial sd of the peak displacement / mean
@@ -339,6 +342,7 @@ def check_markdown(check: pd.DataFrame) -> str:
 
 
 def main(argv=None) -> int:
+    """``python -m gam.trials.reconstruct [DATA_DIR] [--seed S]``: rewrite the trial CSVs."""
     p = argparse.ArgumentParser(prog="python -m gam.trials.reconstruct",
                                 description="Rebuild data/trials/*.csv from the thesis' summaries.")
     p.add_argument("data_dir", nargs="?", default="data")

@@ -266,6 +266,8 @@ def validate_placement(df: pd.DataFrame, source: str = "<data frame>") -> pd.Dat
 
 
 def validate_pull(df: pd.DataFrame, source: str = "<data frame>") -> pd.DataFrame:
+    """The pull table ``df`` checked against :data:`PULL_SCHEMA` (InputError names ``source``,
+    the row and the column)."""
     df = df.reset_index(drop=True)
     return _validate(PULL_SCHEMA, df, PULL_SPEC, PULL_KEY, source, "pull table")
 
