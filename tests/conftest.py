@@ -7,6 +7,8 @@ notebook wrote from there. ``regenerated`` runs every notebook that way and coll
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import os
 from pathlib import Path
 
@@ -31,22 +33,41 @@ def execute_notebook(nb: Path, results_dir: Path, **parameters) -> Path:
     return out
 
 
+@contextlib.contextmanager
+def _locked(path: Path):
+    """An exclusive lock on ``path`` (created), held for the block: pytest-xdist's workers share
+    the executed notebooks, and the first to ask runs each one."""
+    with open(path, "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
 @pytest.fixture(scope="session")
 def session_results(tmp_path_factory) -> Path:
-    return tmp_path_factory.mktemp("results")
+    """The results directory of this test run, shared by every xdist worker."""
+    base = tmp_path_factory.getbasetemp()
+    shared = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    out = shared / "shared-results"
+    out.mkdir(exist_ok=True)
+    return out
 
 
 @pytest.fixture(scope="session")
 def executed(session_results):
-    """``executed("03_plate_shear")`` -> results dir after running that notebook (once)."""
-    done: set[str] = set()
+    """``executed("03_plate_shear")`` -> results dir after running that notebook (once per test
+    run, whichever worker asks first)."""
 
     def run(stem: str) -> Path:
-        if stem not in done:
-            nb = ROOT / "notebooks" / f"{stem}.ipynb"
-            assert nb.exists(), f"no notebook {nb}"
-            execute_notebook(nb, session_results)
-            done.add(stem)
+        nb = ROOT / "notebooks" / f"{stem}.ipynb"
+        assert nb.exists(), f"no notebook {nb}"
+        done = session_results / f".{stem}.done"
+        with _locked(session_results / f".{stem}.lock"):
+            if not done.exists():
+                execute_notebook(nb, session_results)
+                done.touch()
         return session_results
 
     return run
@@ -59,8 +80,19 @@ def regenerated(executed, session_results) -> Path:
 
     for nb in NOTEBOOKS:
         executed(nb.stem)
-    collate(session_results)
+    with _locked(session_results / ".ledger.lock"):
+        if not (session_results / ".ledger.done").exists():
+            collate(session_results)
+            (session_results / ".ledger.done").touch()
     return session_results
+
+
+def pytest_collection_modifyitems(config, items):
+    """Tests that execute notebooks (through the fixtures above) carry the ``notebooks``
+    marker, so ``make check`` can leave them out without a list to keep in step."""
+    for item in items:
+        if {"executed", "regenerated"} & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.notebooks)
 
 
 @pytest.fixture(scope="session")

@@ -46,8 +46,9 @@ window.addEventListener("load", function () {
 });
 </script>"""
 
-pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed "
-                                "(apt-get install chromium; .ci/run does this in CI)")
+pytestmark = [pytest.mark.book,
+              pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed "
+                                 "(apt-get install chromium; .ci/run does this in CI)")]
 
 
 def _builder():

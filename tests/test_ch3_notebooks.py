@@ -9,6 +9,8 @@ import pytest
 from conftest import ROOT, execute_notebook
 from test_grasp_config import GOOD
 
+pytestmark = pytest.mark.notebooks
+
 NB01, NB02 = "01_workspace_wrench_matrix", "02_grasp_wrench_space"
 
 

@@ -10,6 +10,8 @@ import pandas as pd
 import pytest
 from conftest import ROOT, execute_notebook
 
+pytestmark = pytest.mark.notebooks
+
 TABLE = 1e-5   # results tables are written with 6 significant digits (gam.io)
 
 

@@ -16,6 +16,8 @@ from gam.design import load_space
 from gam.design.search import dask_client, sweep
 from gam.grasp import load_grasp
 
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "tests" / "data" / "design" / "tiny.toml"
 DASK = Path(sys.executable).parent / "dask"

@@ -9,6 +9,8 @@ from conftest import ROOT, execute_notebook
 from gam import gws
 from gam.grasp import load_grasp
 
+pytestmark = pytest.mark.notebooks
+
 NB = ROOT / "notebooks" / "07_design_space.ipynb"
 
 KNOWN = """name = "known_best"

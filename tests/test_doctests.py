@@ -10,10 +10,11 @@ import gam.gws.contacts
 import gam.gws.wrenches
 import gam.placement
 import gam.reports.designs
+import gam.trials.schemas
 import gam.workspace
 
 MODULES = [gam.grippers, gam.placement, gam.gws.contacts, gam.reports.designs, gam.gws.wrenches,
-           gam.workspace, gam.datadir]
+           gam.workspace, gam.datadir, gam.trials.schemas]
 
 
 @pytest.mark.parametrize("module", MODULES, ids=lambda m: m.__name__)

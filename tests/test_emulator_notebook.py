@@ -11,6 +11,8 @@ import pandas as pd
 import pytest
 from conftest import ROOT, execute_notebook
 
+pytestmark = pytest.mark.notebooks
+
 STEM = "06_machine_emulator"
 NB = ROOT / "notebooks" / f"{STEM}.ipynb"
 

@@ -10,6 +10,7 @@ import pytest
 from gam.errors import InputError
 from gam.grasp import load_grasp, replace
 from gam.gws import listing_values, recover
+from gam.reports import designs
 from gam.reports import gws as report
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -19,25 +20,25 @@ THESIS = ["surface", "three_point", "four_point"]
 
 def test_is_thesis_run():
     files = [str(DATA / "grasps" / f"{g}.toml") for g in reversed(THESIS)]
-    assert report.is_thesis_run(files, DATA)
-    assert report.is_thesis_run(THESIS, DATA)                       # names resolve in data_dir
-    assert not report.is_thesis_run(files, DATA, mu=0.5)
-    assert not report.is_thesis_run(files, DATA, n_rays=16)
-    assert not report.is_thesis_run(files[:2], DATA)
-    assert not report.is_thesis_run(files[:2] + files[:1], DATA)
+    assert designs.is_thesis_run(files, DATA)
+    assert designs.is_thesis_run(THESIS, DATA)                       # names resolve in data_dir
+    assert not designs.is_thesis_run(files, DATA, mu=0.5)
+    assert not designs.is_thesis_run(files, DATA, n_rays=16)
+    assert not designs.is_thesis_run(files[:2], DATA)
+    assert not designs.is_thesis_run(files[:2] + files[:1], DATA)
 
 
 def test_load_designs_order_and_duplicates(tmp_path):
     mine = tmp_path / "zz.toml"
     mine.write_text((DATA / "grasps" / "four_point.toml").read_text()
                     .replace('name = "four_point"', 'name = "Zz"'))
-    d = report.load_designs([mine, "four_point", "surface"], DATA, mu=0.5, n_rays=4)
+    d = designs.load_designs([mine, "four_point", "surface"], DATA, mu=0.5, n_rays=4)
     assert list(d) == ["surface", "four_point", "Zz"]
     assert {c.mu for c in d.values()} == {0.5} and {c.n_rays for c in d.values()} == {4}
     with pytest.raises(InputError, match="also defined"):
-        report.load_designs(["four_point", DATA / "grasps" / "four_point.toml"], DATA)
+        designs.load_designs(["four_point", DATA / "grasps" / "four_point.toml"], DATA)
     with pytest.raises(InputError, match="grasp_files"):
-        report.load_designs("four_point", DATA)
+        designs.load_designs("four_point", DATA)
 
 
 def test_ranking_and_reversals():
@@ -52,7 +53,7 @@ def test_ranking_and_reversals():
 
 
 def test_thesis_only():
-    assert report.thesis_only("x", True) == "x" and report.thesis_only("x", False) == ""
+    assert designs.thesis_only("x", True) == "x" and designs.thesis_only("x", False) == ""
 
 
 @pytest.fixture(scope="module")

@@ -6,6 +6,7 @@ from __future__ import annotations
 import ast
 import io
 import json
+import re
 import tokenize
 from pathlib import Path
 
@@ -65,11 +66,52 @@ def _guard(nb: Path):
         pytest.xfail(GUARD_XFAIL[nb.name])
 
 
+COMPREHENSIONS = (ast.ListComp, ast.SetComp, ast.DictComp, ast.GeneratorExp)
+#: Calls that write files or run whole computations: inside a comprehension they are a loop
+#: spelled as an expression.
+ACTING = re.compile(r"(save|write|run)_\w*|sweep|optimize|display|print")
+
+
+def _called_name(call: ast.Call) -> str:
+    f = call.func
+    return f.attr if isinstance(f, ast.Attribute) else f.id if isinstance(f, ast.Name) else ""
+
+
+def _is_truth(node: ast.AST) -> bool:
+    """An operand that is a truth value: a comparison, and/or, not, True/False."""
+    return (isinstance(node, (ast.Compare, ast.BoolOp))
+            or (isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.Not))
+            or (isinstance(node, ast.Constant) and isinstance(node.value, bool)))
+
+
+def _disguised(n: ast.AST) -> str | None:
+    """Why ``n`` is control flow in disguise (None if it is not)."""
+    if isinstance(n, ast.Expr) and isinstance(n.value, COMPREHENSIONS):
+        return "comprehension run for its side effects"
+    if isinstance(n, COMPREHENSIONS):
+        parts = [n.key, n.value] if isinstance(n, ast.DictComp) else [n.elt]
+        acting = [_called_name(c) for p in parts for c in ast.walk(p)
+                  if isinstance(c, ast.Call) and ACTING.fullmatch(_called_name(c))]
+        if acting:
+            return f"comprehension calling {acting[0]}()"
+    if isinstance(n, ast.BinOp) and isinstance(n.op, ast.Mult) and (
+            _is_truth(n.left) or _is_truth(n.right)):
+        return "multiplication by a truth value (an if)"
+    if isinstance(n, ast.Call) and _called_name(n) == "range" and any(
+            isinstance(b, ast.BinOp) and isinstance(b.op, ast.Mult)
+            for a in n.args for b in ast.walk(a)):
+        return "range() of a product (a count switched by a factor)"
+    return None
+
+
 def forbidden_statements(src: str) -> list[str]:
-    """'<keyword> at line <n>' for every forbidden statement in a cell."""
+    """'<keyword> at line <n>' for every forbidden statement in a cell, and every loop or branch
+    disguised as an expression."""
     tree = ast.parse(_python(src))
-    return [f"{FORBIDDEN[type(n)]} at line {n.lineno}" for n in ast.walk(tree)
-            if type(n) in FORBIDDEN]
+    out = [f"{FORBIDDEN[type(n)]} at line {n.lineno}" for n in ast.walk(tree)
+           if type(n) in FORBIDDEN]
+    return out + [f"{why} at line {n.lineno}" for n in ast.walk(tree)
+                  if (why := _disguised(n)) is not None]
 
 
 def parameter_problems(src: str) -> list[str]:
@@ -103,6 +145,12 @@ def test_guard_rejects_control_flow_and_accepts_expressions():
                       ("class A:\n    pass", "class"), ("async def f():\n    pass", "async def"),
                       ("%matplotlib inline\nx = 1\nif x:\n    pass", "if")):
         assert [p.split()[0] for p in forbidden_statements(src)] == [word.split()[0]], src
+    assert forbidden_statements("t = {k: round(v, 3) for k, v in d.items()}\nn = 2 * x") == []
+    for src, word in (("[save_figure(f, d, 'x') for f in figs]", "comprehension"),
+                      ("r = {m: dr.run_sweep(s, m) for m in mus}", "comprehension"),
+                      ("s = f(range(n * data.reconstructed))", "range()"),
+                      ("s = f(n * (x > 0))", "multiplication")):
+        assert {p.split()[0] for p in forbidden_statements(src)} == {word}, src
     assert parameter_problems('a = 1  # mm\nb = "x"   # note, no equals sign\n') == []
     assert len(parameter_problems("a, b = 1, 2")) == 1
     assert len(parameter_problems("a = 1; b = 2")) == 1

@@ -5,6 +5,8 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
+pytestmark = pytest.mark.notebooks
+
 STEM = "03_plate_shear"
 
 

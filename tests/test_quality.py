@@ -333,10 +333,10 @@ def _pyramid_epsilon(base5, z0, apex5, za):
 def test_wide_merge_pyramid_is_exact():
     """Many wrenches sharing one Fz plus a suction apex (the surface grasp at μ 0.5, 64 rays)
     make qhull's default run fail with a 'wide merge' error; ε must still be exact."""
-    from gam import grasp
+    from gam import grasp, gws
 
     cfg = grasp.replace(grasp.load_grasp(DATA / "grasps" / "surface.toml"), mu=0.5, n_rays=64)
-    W = grasp.config_wrench_set(cfg)
+    W = gws.config_wrench_set(cfg)
     P = W.T
     top = P[:, 2] > 0
     assert np.unique(P[top, 2]).size == 1 and (~top).sum() == 1   # the pyramid structure

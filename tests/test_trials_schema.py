@@ -155,3 +155,15 @@ def test_schema_columns_are_the_shared_placement_record():
     from gam.placement import PLACEMENT_COLUMNS
 
     assert list(schemas.PLACEMENT_SPEC) == PLACEMENT_COLUMNS
+
+
+def test_data_readme_documents_the_schemas_as_enforced():
+    """data/README.md's column tables are the schema specifications themselves (regenerating
+    them changes nothing), and a README without a table's markers is refused."""
+    from gam.trials.schemas import readme_with_schemas
+
+    readme = (Path(__file__).resolve().parents[1] / "data" / "README.md").read_text(encoding="utf-8")
+    assert readme_with_schemas(readme) == readme
+    assert "| `force_N` | float | N |" in readme
+    with pytest.raises(ValueError, match="schema:pull"):
+        readme_with_schemas(readme.replace("<!-- /schema:pull -->", ""))

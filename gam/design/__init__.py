@@ -9,10 +9,10 @@
 """
 
 from .candidates import Candidates, decode, grasp_config, sobol_points, write_grasp
-from .objectives import evaluate_batch, objective_columns
+from .objectives import evaluate_batch
 from .pareto import pareto_mask
 from .space import DesignSpace, load_space, parse_space
 
 __all__ = ["Candidates", "DesignSpace", "decode", "evaluate_batch", "grasp_config",
-           "load_space", "objective_columns", "parse_space", "pareto_mask", "sobol_points",
+           "load_space", "parse_space", "pareto_mask", "sobol_points",
            "write_grasp"]

@@ -30,11 +30,6 @@ from .candidates import Candidates
 from .space import DesignSpace
 
 
-def objective_columns(space: DesignSpace) -> list:
-    """Result columns that are minimised (−ε per subspace, then shear)."""
-    return [f"eps_{k}_N" for k in space.epsilon] + (["shear_coef"] if space.shear else [])
-
-
 def placement_base(space: DesignSpace) -> OutcomeModel:
     """The outcome model every candidate shares except for its play (the clearance)."""
     if space.placement_model is not None:

@@ -144,17 +144,18 @@ def _scale(points) -> float:
 
 def _affine(points):
     """(affine rank, unit direction of least spread) of the sum: the centred Gram matrix of all
-    sums is a positive multiple of Σ_i Cov(S_i), so its eigenvalues decide the rank."""
+    sums is a positive multiple of Σ_i Cov(S_i), so the singular values of the stacked, centred
+    summands decide the rank. (Their SVD, not the Gram matrix's eigenvalues: a square root of an
+    eigenvalue keeps only half the digits, and a null direction's round-off ~1e-8 of the scale
+    would pass for extent.)"""
     d = points[0].shape[1]
-    C = np.zeros((d, d))
-    for P in points:
-        X = P - P.mean(axis=0)
-        C += X.T @ X / len(P)
-    lam, vec = np.linalg.eigh(C)
-    s = np.sqrt(np.clip(lam, 0.0, None))
-    if s[-1] <= 1e-13 * max(_scale(points), 1e-300):
-        return 0, vec[:, 0]
-    return int(np.count_nonzero(s > RANK_RTOL * s[-1])), vec[:, 0]
+    X = np.vstack([(P - P.mean(axis=0)) / math.sqrt(len(P)) for P in points])
+    _, s, Vt = np.linalg.svd(X, full_matrices=X.shape[0] < d)
+    s = np.concatenate([s, np.zeros(d - s.size)])
+    null = Vt[-1]
+    if s[0] <= 1e-13 * max(_scale(points), 1e-300):
+        return 0, null
+    return int(np.count_nonzero(s > RANK_RTOL * s[0])), null
 
 
 @dataclass(frozen=True)

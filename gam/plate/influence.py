@@ -232,21 +232,6 @@ def build_surrogate(p: InfluenceParams, radius: float | None = None, client=None
     return assemble(p, client.gather(futures), radius)
 
 
-def direct_shear(p: InfluenceParams, idx, mesh: int | None = None,
-                 radius: float | None = None) -> float:
-    """The same finite substitute from a direct FEM solve of the candidate alone
-    (gam.plate.fem on its own mesh) — the reference the surrogate is checked against."""
-    from .fem import fem
-
-    s = p.sites[np.asarray(idx, dtype=int)]
-    plate = Plate(a=p.a, b=p.b, t=p.t, nu=p.nu, q=1.0, edges="FFFF", points=tuple(map(tuple, s)))
-    sol = fem(plate, mesh=mesh or p.mesh)
-    r = p.t if radius is None else float(radius)
-    pts = np.vstack([plate.corners, s])
-    keep = np.all(np.hypot(sol.x[:, None] - pts[:, 0], sol.y[:, None] - pts[:, 1]) >= r, axis=1)
-    return float(sol.shear_force()[keep].max() / p.a)
-
-
 def same_mesh_shear(p: InfluenceParams, candidates, radius: float | None = None) -> np.ndarray:
     """The finite substitute from a direct constrained solve of each candidate (a list of site
     index arrays) on the surrogate's own mesh: w = 0 at its supports, no pins, no

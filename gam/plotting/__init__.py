@@ -107,6 +107,18 @@ def gripper_label(name: str) -> str:
     return name.replace("_", "-")
 
 
+def shared_legend(fig, axes) -> dict:
+    """One legend below the panels for every distinct label drawn on ``axes`` (first handle of
+    each label wins); returns {label: handle}."""
+    legend: dict = {}
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            legend.setdefault(lab, h)
+    fig.legend(list(legend.values()), list(legend.keys()), loc="lower center",
+               ncol=max(1, len(legend)), frameon=False)
+    return legend
+
+
 def _panels(fig):
     """The data panels of ``fig``: visible axes that are not colour bars."""
     return [ax for ax in fig.axes if ax.get_visible() and not hasattr(ax, "_colorbar")]

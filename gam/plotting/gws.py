@@ -17,7 +17,7 @@ from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
 from ..gws.quality import WRENCH_AXES, HullQuality, parse_axes
 from ..workspace import Wafer
-from . import OKABE_ITO, gripper_label
+from . import OKABE_ITO, gripper_label, shared_legend
 
 # Light tints of Okabe-Ito vermillion and bluish green: the thesis' red no-go zone and green
 # rim, told apart with any colour vision (the no-go zone is hatched as well).
@@ -325,12 +325,7 @@ def tilt_curve_figure(curves: dict, targets: dict | None = None, tilts_deg=None,
         ax.set_xlabel("contact tilt α (deg)")
         ax.set_ylabel("ε (N)")
         ax.set_title(f"{gripper_label(name)} grasp")
-    legend = {}
-    for ax in axs[0]:
-        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
-            legend.setdefault(lab, h)
-    fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=len(legend),
-               frameon=False)
+    shared_legend(fig, axs[0])
     fig.tight_layout(rect=(0, 0.1, 1, 1))
     return fig
 

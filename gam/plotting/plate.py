@@ -8,7 +8,7 @@ import numpy as np
 from matplotlib.ticker import NullLocator
 from matplotlib.tri import Triangulation
 
-from . import OKABE_ITO
+from . import OKABE_ITO, shared_legend
 
 _EDGE_STYLE = {"S": dict(color=OKABE_ITO[0], lw=2.5, ls="--"),
                "C": dict(color="black", lw=4.0, ls="-"),
@@ -62,12 +62,7 @@ def plot_supports(panels, ncols: int = 3):
         ax.grid(False)
     for ax in list(axes.flat)[len(panels):]:
         ax.set_visible(False)
-    legend = {}                      # one legend for every kind of support drawn
-    for ax in axes.flat:
-        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
-            legend.setdefault(lab, h)
-    fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=len(legend),
-               frameon=False)
+    shared_legend(fig, axes.flat)    # one legend for every kind of support drawn
     fig.tight_layout(rect=(0, 0.05, 1, 1))
     return fig
 

@@ -36,6 +36,43 @@ def run_sweep(space: DesignSpace, n: int, out, seed: int = 0, workers: int = 0,
     return pd.read_parquet(out)
 
 
+#: How a variant's front is labelled, by the design-space field it varies.
+VARIANT_LABELS = {"mu": "μ = {:g}", "count": "{} contacts"}
+
+
+def variant_fronts(space: DesignSpace, field: str, values, n: int, out_dir, eps: str, *,
+                   seed: int = 0, workers: int = 0, scheduler: str | None = None) -> dict:
+    """The (max ε, min shear) front of ``space`` with ``field`` fixed at each of ``values``.
+
+    Parameters
+    ----------
+    space : DesignSpace
+    field : str
+        ``"mu"`` (friction coefficient) or ``"count"`` (number of contacts).
+    values : iterable
+        The fixed values; each becomes the range ``(v, v)`` of ``field``.
+    n : int
+        Candidates per sweep.
+    out_dir : str or Path
+        Where each sweep's Parquet file goes (``<field>_<value>.parquet``).
+    eps : str
+        The ε column of the front.
+    seed, workers, scheduler
+        As :func:`run_sweep`.
+
+    Returns
+    -------
+    dict of str to DataFrame
+        {label: front}, labelled by :data:`VARIANT_LABELS`.
+    """
+    fronts = {}
+    for v in values:
+        rows = run_sweep(variant(space, **{field: (v, v)}), n, Path(out_dir) / f"{field}_{v:g}.parquet",
+                         seed=seed, workers=workers, scheduler=scheduler or None)
+        fronts[VARIANT_LABELS[field].format(v)] = front_2d(rows, eps)
+    return fronts
+
+
 def front(space: DesignSpace, rows: pd.DataFrame) -> pd.DataFrame:
     """The feasible non-dominated rows (all objectives of the space), sorted by shear."""
     feas = rows[rows["feasible"]]

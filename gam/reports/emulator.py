@@ -21,8 +21,11 @@ from ..emulator.gcode import parse
 from ..emulator.machine import MachineProfile, Workspace
 from ..emulator.program import TargetGrid, pick_and_place_program, pick_place_grid
 from ..emulator.runner import emulate
+from ..emulator import run_program
 from ..errors import InputError
 from ..facts import MM
+from ..plotting import emulator as eplot
+from ..plotting import save_figure
 
 
 def _fmt(v: float, digits: int = 4) -> str:
@@ -205,6 +208,25 @@ def corrections(text: str, profile: MachineProfile, workspace: Workspace) -> dic
     except InputError:
         pass        # the program's place area cannot hold a valid grid: no generated program
     return out
+
+
+def run_variants(variants: dict, machine_path) -> dict:
+    """Each program text of ``variants`` ({name: G-code}) run on the machine profile at
+    ``machine_path``; {name: EmulationResult}, in the same order."""
+    return {name: run_program(text, machine_path) for name, text in variants.items()}
+
+
+def save_generated_toolpath(results: dict, results_dir) -> list[str]:
+    """The toolpath of the first generated correction in ``results`` (names starting
+    ``generated``), saved as ``emulator_generated_toolpath``; the names saved (none when the
+    program admitted no correction)."""
+    generated = [k for k in results if k.startswith("generated")]
+    if not generated:
+        return []
+    r = results[generated[0]]
+    fig = eplot.toolpath(r, title=f"{generated[0]}: {len(r.places)} chip(s) placed")
+    save_figure(fig, results_dir, "emulator_generated_toolpath")
+    return ["emulator_generated_toolpath"]
 
 
 def summarise(results: dict) -> pd.DataFrame:

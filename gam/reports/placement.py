@@ -13,7 +13,7 @@ import pandas as pd
 from .. import ledger
 from ..facts import Requirement
 from ..trials.provenance import TrialData
-from ..trials.reconstruct import AXES, STATS, rms_bounds
+from ..trials.reconstruct import AXES, STATS, reconstruction_sensitivity, rms_bounds
 from ..trials.stats import PLACEMENT_AXES, min_failures
 
 #: Ledger tolerances: half the thesis' last printed digit (mm for x and y, deg for θ).
@@ -139,3 +139,12 @@ def conclusion_markdown(tests: pd.DataFrame, passes: pd.DataFrame, guaranteed: p
                      f"{int(theta.loc[g, 'n'])} ({g})" for g in theta.index)
                  + f" placements; {pos_text}.")
     return "\n".join(lines)
+
+
+def sensitivity(targets: pd.DataFrame, data: TrialData, n_reconstructions: int,
+                candidate: str) -> pd.DataFrame:
+    """How the candidate's tests depend on the reconstruction (:func:`gam.trials.reconstruct.
+    reconstruction_sensitivity` over seeds 0 … n − 1) — for reconstructed data only: a lab's
+    own CSV is one data set, and the table is empty (with its columns)."""
+    seeds = range(n_reconstructions) if data.reconstructed else range(0)
+    return reconstruction_sensitivity(targets, seeds, candidate)
