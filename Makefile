@@ -1,7 +1,10 @@
 # gam compendium pipeline. `make help` lists the targets.
 #   make all   — create .venv if needed, execute every notebook with papermill, collate the
 #                ledger, build the HTML book (results/book/index.html)
-#   make test  — create .venv if needed, run pytest (which also executes every notebook)
+#   make check — the fast tier: lint (ruff), types (mypy), import contracts, the unit tests
+#                that execute no notebook and build no book (both cores)
+#   make test  — create .venv if needed, the static checks, then every test on both cores
+#                (which also executes every notebook and builds the book)
 SHELL := /bin/bash
 .DEFAULT_GOAL := all
 .DELETE_ON_ERROR:
@@ -35,9 +38,22 @@ export SOURCE_DATE_EPOCH := 0
 export PYTHONHASHSEED := 0
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
-.PHONY: all test help clean distclean venv benchmarks notebooks ledger book
+.PHONY: all test check lint types contracts help clean distclean venv benchmarks notebooks ledger book
 
 all: notebooks ledger book ## regenerate every figure, table, the ledger, then the book
+
+# The fast tier first in `make help`: what to run before every commit.
+check: lint types contracts $(STAMP) ## lint, types, import contracts and the unit tests (no notebook, no book), < 90 s
+	$(BIN)/python -m pytest -q -n 2 --dist loadscope -m "not notebooks and not book and not slow"
+
+lint: $(STAMP) ## ruff (pyflakes, pycodestyle, bugbear, numpydoc rules; config in pyproject.toml)
+	$(BIN)/ruff check gam tests benchmarks mk book
+
+types: $(STAMP) ## mypy on gam/ (config in pyproject.toml)
+	$(BIN)/mypy
+
+contracts: $(STAMP) ## the package layers (import-linter; contracts in pyproject.toml)
+	$(BIN)/lint-imports --no-cache
 
 notebooks: $(EXECUTED)
 
@@ -66,6 +82,7 @@ build/notebook-deps.mk: mk/nbdeps.py $(NOTEBOOKS) $(GAM_SRC)
 	@mkdir -p $(@D)
 	@$(PYTHON) mk/nbdeps.py $(NOTEBOOKS) > $@
 -include build/notebook-deps.mk
+-include mk/mutants.mk
 
 # ... and on the data it reads (table above).
 $(foreach s,$(STEMS),$(eval results/notebooks/$(s).ipynb: $(call data_files,$(s))))
@@ -99,8 +116,8 @@ results/book/index.html: $(EXECUTED) results/ledger.csv $(BOOK_SRC) $(DATA_DOCS)
 	@$(BIN)/python book/build.py --results results --out results/book --stage build/book-src
 	@touch $@
 
-test: $(STAMP) ## run the tests (executes every notebook through papermill, opens the book in Chromium)
-	$(BIN)/python -m pytest
+test: lint types contracts $(STAMP) ## everything CI runs: static checks, then all tests on both cores (notebooks, book in Chromium)
+	$(BIN)/python -m pytest -n 2 --dist loadscope
 
 benchmarks: $(STAMP) ## run the benchmark scripts (figures quoted in README.md)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
