@@ -20,6 +20,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 
@@ -76,7 +77,7 @@ class GraspConfig:
     n_rays: int
     force_bound: float
     torque_reference: str = "com"
-    torque_scale: object = "mean"
+    torque_scale: float | Literal["mean"] = "mean"
     suction: bool = True
     wrench_model: str = "L1"
     contact_model: str = "PwF"
@@ -128,7 +129,7 @@ def _chip(t: tomlreader.Table) -> Chip:
                 gap=gap * MM)
 
 
-def _torque_scale(g: tomlreader.Table):
+def _torque_scale(g: tomlreader.Table) -> float | Literal["mean"]:
     """``"mean"`` or a length in m: the one field whose type decides its meaning."""
     if isinstance(g.data.get("torque_scale_mm"), str):
         g.str("torque_scale_mm", choices=("mean",))

@@ -124,8 +124,7 @@ def entry(refs: pd.DataFrame, ref_id: str, computed: float | None, tolerance: fl
         raise KeyError(f"no reference value with id {ref_id!r} in data/thesis_values")
     ref = refs.loc[ref_id]
     thesis = float(ref["thesis_value"])
-    missing = computed is None or math.isnan(float(computed))
-    computed = math.nan if missing else float(computed)
+    computed = math.nan if computed is None else float(computed)     # missing: NaN
     if not thesis_inputs:
         verdict, note = "other-inputs", note or OTHER_INPUTS_NOTE
     else:

@@ -24,11 +24,13 @@ here is either.
 
 from __future__ import annotations
 
+import builtins
 import math
 import re
 import sys
 import tomllib
 from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
 
@@ -94,47 +96,50 @@ class Table:
 
     Every getter takes ``default`` (returned when the key is absent; :data:`REQUIRED`, the
     default, makes absence an error) and raises InputError at ``file:line: field 'name.key'``.
+
+    The getters ``str``, ``bool``, ``int`` and ``float`` shadow the builtins inside this class
+    body, so its annotations spell the types ``builtins.str`` etc.
     """
 
-    def __init__(self, doc: "Document", data: dict, name: str | None = None,
-                 header: str | None = None, index: int | None = None,
-                 parent: "Table | None" = None, key: str | None = None):
+    def __init__(self, doc: "Document", data: dict, name: builtins.str | None = None,
+                 header: builtins.str | None = None, index: builtins.int | None = None,
+                 parent: "Table | None" = None, key: builtins.str | None = None):
         self.doc, self.data, self.name = doc, data, name
         self.header = name if header is None and index is None else header
         self.index, self.parent, self.key = index, parent, key
         # a table under an array element ([[a]] then [a.b]) cannot be told apart from the
         # other elements' by its header: its lines are found through its parent
-        self._findable = parent is None or index is not None or (
+        self._findable: builtins.bool = parent is None or index is not None or (
             parent._findable and parent.index is None)
 
     # ------------------------------------------------------------------------ places
-    def __contains__(self, key: str) -> bool:
+    def __contains__(self, key: builtins.str) -> builtins.bool:
         return key in self.data
 
     def __iter__(self):
         return iter(self.data)
 
-    def __len__(self) -> int:
+    def __len__(self) -> builtins.int:
         return len(self.data)
 
-    def field(self, key: str | None = None) -> str:
+    def field(self, key: builtins.str | None = None) -> builtins.str:
         """Dotted field name of ``key`` in this table (the table's own name when None)."""
         if key is None:
             return self.name or ""
         return key if not self.name else f"{self.name}.{key}"
 
-    def line(self, key: str | None = None) -> int | None:
+    def line(self, key: builtins.str | None = None) -> builtins.int | None:
         """1-based line of ``key`` (or of the table's header), None when it cannot be found."""
         ln = self.doc.line_of(self.header, key, self.index) if self._findable else None
         if ln is None and self.parent is not None:
             ln = self.parent.line(self.key)
         return ln
 
-    def fail(self, message: str, key: str | None = None):
+    def fail(self, message: builtins.str, key: builtins.str | None = None) -> NoReturn:
         """Raise InputError at ``key`` of this table (the table itself when None)."""
         raise InputError(message, file=self.doc.path, line=self.line(key), field=self.field(key))
 
-    def _missing(self, key: str):
+    def _missing(self, key: builtins.str) -> NoReturn:
         where = f"[{self.name}]" if self.name else "top level"
         # the key is not in the text: point at the table's header
         raise InputError(f"missing required field (in {where})", file=self.doc.path,
@@ -151,7 +156,7 @@ class Table:
         return self
 
     # ------------------------------------------------------------------------ sub-tables
-    def table(self, key: str, default=REQUIRED) -> "Table":
+    def table(self, key: builtins.str, default=REQUIRED) -> "Table":
         """The sub-table ``key``; when absent, ``default`` (REQUIRED: an error; any other value,
         e.g. ``None``: an empty view, so its fields give their defaults)."""
         name = self.field(key)
@@ -165,7 +170,7 @@ class Table:
             self.fail(f"expected a table [{name}], got {type_name(v)}", key)
         return Table(self.doc, v, name, parent=self, key=key)
 
-    def tables(self, key: str, default=REQUIRED, *, min_len: int = 1) -> list:
+    def tables(self, key: builtins.str, default=REQUIRED, *, min_len: builtins.int = 1) -> list:
         """The array of tables ``[[key]]`` as a list of views (``default`` when absent)."""
         if key not in self.data:
             if default is REQUIRED:
@@ -188,7 +193,7 @@ class Table:
             return REQUIRED
         return self.data[key]
 
-    def str(self, key: str, default=REQUIRED, *, choices=None) -> str:
+    def str(self, key: builtins.str, default=REQUIRED, *, choices=None) -> builtins.str:
         """A string (one of ``choices`` when given)."""
         v = self._value(key, default)
         if v is REQUIRED:
@@ -199,7 +204,7 @@ class Table:
             self.fail(f"{v!r} is not one of {', '.join(map(repr, choices))}", key)
         return v
 
-    def strs(self, key: str, default=REQUIRED) -> tuple:
+    def strs(self, key: builtins.str, default=REQUIRED) -> tuple:
         """A string or an array of strings, as a tuple of strings."""
         v = self._value(key, default)
         if v is REQUIRED:
@@ -209,7 +214,7 @@ class Table:
             self.fail(f"expected a string or an array of strings, got {type_name(v)} {v!r}", key)
         return tuple(v)
 
-    def bool(self, key: str, default=REQUIRED) -> bool:
+    def bool(self, key: builtins.str, default=REQUIRED) -> builtins.bool:
         """``true`` or ``false``."""
         v = self._value(key, default)
         if v is REQUIRED:
@@ -218,7 +223,7 @@ class Table:
             self.fail(f"expected true or false, got {type_name(v)} {v!r}", key)
         return v
 
-    def int(self, key: str, default=REQUIRED, *, lo=None, hi=None) -> int:
+    def int(self, key: builtins.str, default=REQUIRED, *, lo=None, hi=None) -> builtins.int:
         """An integer in [lo, hi]."""
         v = self._value(key, default)
         if v is REQUIRED:
@@ -230,8 +235,8 @@ class Table:
             self.fail(f"must be {_range_text(lo, hi, False, False)}, got {v!r}", key)
         return v
 
-    def float(self, key: str, default=REQUIRED, *, lo=None, hi=None, lo_open: bool = False,
-              hi_open: bool = False) -> float:
+    def float(self, key: builtins.str, default=REQUIRED, *, lo=None, hi=None,
+              lo_open: builtins.bool = False, hi_open: builtins.bool = False) -> builtins.float:
         """A finite, normal (or zero) number in the bounds (integers accepted)."""
         v = self._value(key, default)
         if v is REQUIRED:
@@ -246,8 +251,9 @@ class Table:
             self.fail(f"must be {_range_text(lo, hi, lo_open, hi_open)}, got {v!r}", key)
         return x
 
-    def vec(self, key: str, default=REQUIRED, *, length: int | None = None, lo=None, hi=None,
-            lo_open: bool = False, hi_open: bool = False) -> np.ndarray:
+    def vec(self, key: builtins.str, default=REQUIRED, *, length: builtins.int | None = None,
+            lo=None, hi=None, lo_open: builtins.bool = False,
+            hi_open: builtins.bool = False) -> np.ndarray:
         """An array of finite, normal numbers as a float ndarray; bounds apply per element."""
         v = self._value(key, default)
         if v is REQUIRED:
@@ -307,7 +313,9 @@ class Document:
                 index: int | None = None) -> int | None:
         """1-based line of ``key`` in ``[table]`` (the ``index``-th ``[[table]]``), or of the
         table's header when ``key`` is None or not found; None when neither is found."""
-        current, count, header_line = None, {}, None
+        current: str | None = None       # None: keys above the first header
+        count: dict[str | None, int] = {}
+        header_line = None
         for i, raw in enumerate(self.lines, start=1):
             s = raw.split("#", 1)[0].strip()
             m = _HEADER.match(s)

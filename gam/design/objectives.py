@@ -80,7 +80,8 @@ def evaluate_batch(space: DesignSpace, cand: Candidates, surrogate=None, base=No
     minimises shear). ``base`` : outcome model (default :func:`placement_base`).
     """
     B = len(cand)
-    cols = {"index": np.asarray(cand.index, dtype=np.int64), "k": cand.k.astype(np.int64)}
+    cols: dict[str, np.ndarray] = {"index": np.asarray(cand.index, dtype=np.int64),
+                                   "k": cand.k.astype(np.int64)}
     for i in range(space.k_max):
         cols[f"site{i}"] = cand.sites[:, i]
     cols.update(tilt_deg=np.degrees(cand.tilt), mu=cand.mu.copy(),

@@ -14,7 +14,7 @@ def pareto_mask(F) -> np.ndarray:
     keep = np.zeros(n, dtype=bool)
     idx = np.flatnonzero(ok)
     order = idx[np.lexsort(F[idx].T[::-1])]        # lexicographic: a dominator comes first
-    front = []
+    front: list[np.intp] = []      # indices into F, best first
     for i in order:
         f = F[i]
         if front:

@@ -21,6 +21,7 @@ import sys
 import time
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,6 +32,10 @@ from .candidates import decode, sobol_points
 from .objectives import evaluate_batch, objectives_matrix, placement_base
 from .pareto import pareto_mask
 from .space import DesignSpace
+
+if TYPE_CHECKING:
+    # annotations only: pyarrow itself is imported where a batch is written
+    import pyarrow.parquet as pq
 
 BATCH = 256
 
@@ -99,25 +104,25 @@ class ResultSink:
 
     def __init__(self, space: DesignSpace, out: str | Path, meta: dict):
         self.space, self.out, self.meta = space, Path(out), meta
-        self.writer = None
-        self.front = None
+        self.writer: pq.ParquetWriter | None = None
+        self.front: dict[str, np.ndarray] | None = None
         self.evaluated = self.failed = 0
 
-    def _open(self, cols, tmp):
+    def _open(self, cols, tmp) -> pq.ParquetWriter:
         import pyarrow as pa
         import pyarrow.parquet as pq
 
         schema = pa.Table.from_pydict(cols).schema
         md = {f"gam.{k}": json.dumps(v) for k, v in self.meta.items()}
         self.schema = schema.with_metadata(md)
-        self.writer = pq.ParquetWriter(str(tmp), self.schema)
+        return pq.ParquetWriter(str(tmp), self.schema)
 
     def add(self, cols: dict, tmp) -> None:
         """Append one batch of result columns to the Parquet file being written at ``tmp``."""
         import pyarrow as pa
 
         if self.writer is None:
-            self._open(cols, tmp)
+            self.writer = self._open(cols, tmp)
         self.writer.write_table(pa.Table.from_pydict(cols, schema=self.schema))
         self.evaluated += len(cols["index"])
         self.failed += int(np.sum(cols["failed"]))
@@ -131,7 +136,8 @@ class ResultSink:
         rows = {k: np.asarray(v)[feas] for k, v in cols.items()}
         if self.front is not None:
             rows = {k: np.concatenate([self.front[k], rows[k]]) for k in rows}
-        keep = pareto_mask(objectives_matrix(self.space, rows)) if len(rows["index"]) else []
+        keep: np.ndarray | list[int] = (pareto_mask(objectives_matrix(self.space, rows))
+                                        if len(rows["index"]) else [])
         self.front = {k: v[keep] for k, v in rows.items()}
 
     def close(self):

@@ -61,6 +61,7 @@ def run_program(program, profile=None, workspace=None, *, lenient: bool = False,
     EmulationResult. Malformed lines (invalid UTF-8 included) become ``malformed`` findings
     with their line; a bad profile or a missing file raises InputError.
     """
+    prof_path: str | Path | None
     if isinstance(profile, MachineProfile):
         prof, prof_path = profile, profile.source
     else:

@@ -41,7 +41,7 @@ from __future__ import annotations
 import re
 import sys
 from pathlib import Path
-from typing import NamedTuple
+from typing import NamedTuple, NoReturn
 
 from ..errors import InputError
 
@@ -87,7 +87,7 @@ def checksum(text: str) -> int:
     return c
 
 
-def _fail(message: str, line, file, field=None):
+def _fail(message: str, line, file, field=None) -> NoReturn:
     raise InputError(message, file=file, line=line, field=field)
 
 
@@ -157,7 +157,7 @@ def _command_name(letter: str, value: str, line, file) -> str:
     return name
 
 
-def _malformed(s: str, line, file):
+def _malformed(s: str, line, file) -> NoReturn:
     for m in _TOKEN.finditer(s):
         if m.group(3) is not None:
             bad = s[m.start(3):]
@@ -180,7 +180,8 @@ def _words(s: str, line, file) -> tuple:
     tokens = _TOKEN.findall(s)
     # s is only words now, so any 'M' is an M word's letter
     has_m = "M" in s or "m" in s
-    commands, words = [], {}
+    commands: list[str] = []
+    words: dict[str, float | None] = {}     # None: a letter without a number
     for letter, value, bad in tokens:
         if bad:
             _malformed(s, line, file)

@@ -258,7 +258,7 @@ _PROFILE_KEYS = {
 def _tables(root: tomlreader.Table) -> dict:
     """{dotted name: Table} of every profile table (absent ones empty), unknown keys refused:
     a misspelt optional key would otherwise silently fall back to its default."""
-    out = {None: root.keys(_PROFILE_KEYS[None])}
+    out: dict[str | None, tomlreader.Table] = {None: root.keys(_PROFILE_KEYS[None])}
     for name, allowed in _PROFILE_KEYS.items():
         if name is None:
             continue

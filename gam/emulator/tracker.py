@@ -40,12 +40,13 @@ class Placed:
     half : (2,) chip half-size, m.
     """
 
-    def __init__(self, half):
+    def __init__(self, half) -> None:
         self.half = half
         self.cell = (2 * half[0], 2 * half[1])
         self.items: list[tuple[float, float, str, int]] = []
         self.grid: dict[tuple[int, int], list[int]] = {}
-        self._bounds = None          # (min i, max i, min j, max j) of the occupied cells
+        # (min i, max i, min j, max j) of the occupied cells; None while there are none
+        self._bounds: tuple[int, int, int, int] | None = None
 
     def _key(self, x, y):
         return (math.floor(x / self.cell[0]), math.floor(y / self.cell[1]))
@@ -74,14 +75,14 @@ class Placed:
 
     def near(self, x, y, rx: float, ry: float) -> np.ndarray:
         """(m, 2) centres of placed chips in the cells any sample's (±rx, ±ry) box touches."""
-        if not self.items:
-            return np.empty((0, 2))
         b = self._bounds
+        if b is None:               # no chips placed yet
+            return np.empty((0, 2))
         lo_i = np.clip(np.floor((x - rx) / self.cell[0]), b[0] - 1, b[1] + 1).astype(np.int64)
         hi_i = np.clip(np.floor((x + rx) / self.cell[0]), b[0] - 1, b[1] + 1).astype(np.int64)
         lo_j = np.clip(np.floor((y - ry) / self.cell[1]), b[2] - 1, b[3] + 1).astype(np.int64)
         hi_j = np.clip(np.floor((y + ry) / self.cell[1]), b[2] - 1, b[3] + 1).astype(np.int64)
-        cells = set()
+        cells: set[tuple[int, int]] = set()
         for a, b_, c, d in set(zip(lo_i.tolist(), hi_i.tolist(), lo_j.tolist(), hi_j.tolist(), strict=True)):
             cells.update((i, j) for i in range(a, b_ + 1) for j in range(c, d + 1))
         ks = [k for cell in cells for k in self.grid.get(cell, ())]

@@ -144,7 +144,9 @@ def evaluate(cfg: GraspConfig, model: str | None = None, reference: str | None =
         jittered value.
     """
     quality = _quality(cfg, model, reference, n_rays)
-    eps, fdir, vol = {}, {}, {}
+    eps: dict[str, float] = {}
+    fdir: dict[str, list[float] | None] = {}
+    vol: dict[str, float] = {}
     for s in subspaces:
         try:
             q = quality(None if s == "all" else s)

@@ -22,8 +22,16 @@ class Facets(Protocol):
     """A hull's facets: ``equations`` (F, d + 1) unit outward planes, n·x + offset ≤ 0
     inside, and ``simplices`` (F, d) vertex indices into the points."""
 
-    equations: np.ndarray
-    simplices: np.ndarray
+    # read-only, so that frozen dataclasses and qhull's ConvexHull both qualify
+    @property
+    def equations(self) -> np.ndarray:
+        """(F, d + 1) unit outward facet planes."""
+        ...
+
+    @property
+    def simplices(self) -> np.ndarray:
+        """(F, d) vertex indices of each facet."""
+        ...
 
 
 def min_norm_point(P: np.ndarray, tol: float = 1e-12,

@@ -63,7 +63,7 @@ def parse_axes(axes: Axes = None) -> tuple[int, ...]:
     if isinstance(axes, str):
         if len(axes) % 2 or not axes:
             raise InputError(f"cannot read axes {axes!r}; use names like 'FzTyTz'", field="axes")
-        names = [axes[i:i + 2] for i in range(0, len(axes), 2)]
+        names: list[str | int] = [axes[i:i + 2] for i in range(0, len(axes), 2)]
     else:
         names = list(axes)
     idx = []
@@ -189,6 +189,7 @@ def hull_quality(W: ArrayLike, axes: Axes = None) -> HullQuality:
     scale = float(np.abs(P).max()) if M else 0.0
     rank, null = _affine_rank(P) if M else (0, np.eye(d)[-1])
     if rank < d:
+        assert null is not None      # _affine_rank gives the null direction whenever rank < d
         return _flat_quality(P, rank, null)
     if d == 1:
         return _interval_quality(P, scale)

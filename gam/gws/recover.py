@@ -267,7 +267,7 @@ def surface_candidates(tilt_rad=-math.pi / 2, layouts=None, **kw) -> pd.DataFram
 
 def single_parameter_changes(cfg: GraspConfig, target, key="FzTxTy", tol=ROUNDING_TOL,
                              rays=(8, 12, 16, 24, 32, 48, 64, 128, 256),
-                             tilt_window_deg=(-30.0, 0.0)) -> pd.DataFrame:
+                             tilt_window_deg: tuple[float, float] = (-30.0, 0.0)) -> pd.DataFrame:
     """Which single change of the listing's inputs moves ``cfg``'s listing value ``key`` to
     ``target`` (N)? Columns: change, parameter, setting, epsilon_N, reproduces.
 
@@ -282,8 +282,9 @@ def single_parameter_changes(cfg: GraspConfig, target, key="FzTxTy", tol=ROUNDIN
     base = lv[key]
     rows = [dict(change="none (recovered config)", parameter="-", setting=float("nan"),
                  epsilon_N=base)]
-    tilt = tilt_solutions(cfg.positions, target, *tilt_window_deg, step_deg=0.25, tol=tol,
-                          keys=[key], **listing_kwargs(cfg))
+    lo_deg, hi_deg = tilt_window_deg
+    tilt = tilt_solutions(cfg.positions, target, lo_deg=lo_deg, hi_deg=hi_deg, step_deg=0.25,
+                          tol=tol, keys=[key], **listing_kwargs(cfg))
     for r in tilt.itertuples():
         if r.kind == "root":
             rows.append(dict(change="tilt", parameter="tilt_deg", setting=r.tilt_deg,

@@ -142,16 +142,21 @@ def plate_maxima(plate: Plate, method: str = "auto", mesh: int = 16, n_terms: in
 
 def _singular_report(study: RefinementStudy) -> dict:
     p = study.plate
-    out = {"singular": [], "singular_points": {}, "rates": {}, "far": {}}
+    singular: list[str] = []
+    points: dict[str, list[list[float]]] = {}
+    rates: dict[str, float] = {}
+    far: dict[str, float] = {}
+    out: dict[str, object] = {"singular": singular, "singular_points": points, "rates": rates,
+                              "far": far}
     for q in QUANTITIES:
         if q in study.singular:
             key = f"{q}_max"
             out[key] = None
-            out["singular"].append(key)
-            out["singular_points"][key] = [[float(v) * 1e3 for v in study.candidates[k]]
-                                           for k in study.singular_points[q]]
-            out["rates"][key] = study.rates[q]
-            out["far"][key] = float(study.far_max[q][-1] / p.scale(q))
+            singular.append(key)
+            points[key] = [[float(v) * 1e3 for v in study.candidates[k]]
+                           for k in study.singular_points[q]]
+            rates[key] = study.rates[q]
+            far[key] = float(study.far_max[q][-1] / p.scale(q))
     out["far_radius_mm"] = study.radius * 1e3
     return out
 
@@ -268,15 +273,17 @@ def dimensional(res: dict, plate: Plate) -> dict:
     (0.75, 0.338)
     """
     q = plate.q
-    out = {"load": {"q_N_per_mm2": q * 1e-6, "q_kPa": q * 1e-3, "qa_N_per_mm": q * plate.a * 1e-3,
-                    "total_N": q * plate.a * plate.b}}
-    for key, (unit, _, _) in _UNITS.items():
-        out[f"{key}_{unit}"] = _scaled(res[key], plate, key)
+    out: dict[str, object] = {"load": {"q_N_per_mm2": q * 1e-6, "q_kPa": q * 1e-3,
+                                       "qa_N_per_mm": q * plate.a * 1e-3,
+                                       "total_N": q * plate.a * plate.b}}
+    scaled = {f"{key}_{unit}": _scaled(res[key], plate, key) for key, (unit, _, _) in _UNITS.items()}
+    out.update(scaled)
     for key in _SHEAR:
-        v = out[f"{key}_N_per_mm"]
+        v = scaled[f"{key}_N_per_mm"]
         out[f"tau_{key}_kPa"] = None if v is None else 1.5 * v * 1e3 / plate.t * 1e-3
-    out["far"] = {f"{k}_{_UNITS[k][0]}": _scaled(v, plate, k) for k, v in res["far"].items()}
-    out["far"].update({f"tau_{k}_kPa": 1.5 * _scaled(v, plate, k) / plate.t
-                       for k, v in res["far"].items() if k in _SHEAR})
+    far = {f"{k}_{_UNITS[k][0]}": _scaled(v, plate, k) for k, v in res["far"].items()}
+    far.update({f"tau_{k}_kPa": 1.5 * _scaled(v, plate, k) / plate.t
+                for k, v in res["far"].items() if k in _SHEAR})
+    out["far"] = far
     out["point_reactions_N"] = [round_off(r) * plate.scale("R") for r in res["point_reactions"]]
     return out

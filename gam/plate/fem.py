@@ -199,8 +199,8 @@ def structured_mesh(plate: Plate, n: int, grading: float = GRADING):
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     p = np.vstack([X.ravel(), Y.ravel()])
     idx = np.arange(nx * ny).reshape(nx, ny)
-    i, j = np.meshgrid(np.arange(nx - 1), np.arange(ny - 1), indexing="ij")
-    i, j = i.ravel(), j.ravel()
+    ci, cj = np.meshgrid(np.arange(nx - 1), np.arange(ny - 1), indexing="ij")
+    i, j = ci.ravel(), cj.ravel()       # lower-left node of each cell
     v00, v10, v01, v11 = idx[i, j], idx[i + 1, j], idx[i, j + 1], idx[i + 1, j + 1]
     # mirror the diagonal direction across the plate's centre lines
     xc = 0.5 * (xs[i] + xs[i + 1]) < 0.5 * plate.a

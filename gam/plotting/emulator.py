@@ -3,6 +3,8 @@ campaign and clearance sweep. Inputs are gam.emulator results and tables; axes i
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Patch, Rectangle
@@ -20,8 +22,12 @@ from . import (
 )
 from .trials import AXIS_LABEL
 
-_EVENT_STYLE = {"pick": dict(marker="v", color=OKABE_ITO[2]),
-                "place": dict(marker="^", color=OKABE_ITO[0])}
+if TYPE_CHECKING:
+    import pandas as pd
+
+# keyword arguments of Axes.scatter, per event kind
+_EVENT_STYLE: dict[str, dict[str, Any]] = {"pick": dict(marker="v", color=OKABE_ITO[2]),
+                                           "place": dict(marker="^", color=OKABE_ITO[0])}
 
 
 def _at_lines(result, lines) -> np.ndarray:
@@ -164,7 +170,8 @@ def campaign(df, measured=None, grippers=THESIS_GRIPPERS, *, data_label: str | N
     gripper's colour."""
     gs = [g for g in order_grippers(grippers) if (df["gripper"] == g).any()]
     colors = gripper_colors(gs)
-    sets = [(df, emulated_label, dict(alpha=0.45))]
+    # (frame, label, keyword arguments of the box patches)
+    sets: list[tuple[pd.DataFrame, str, dict[str, Any]]] = [(df, emulated_label, dict(alpha=0.45))]
     if measured is not None:
         sets.append((measured, measured_label, dict(alpha=1.0, hatch="///", fill=False)))
     width = 0.8 / len(sets)

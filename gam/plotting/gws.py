@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib import pyplot as plt
+from matplotlib.artist import Artist
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
 from matplotlib.ticker import FixedLocator, MaxNLocator
@@ -85,9 +86,10 @@ def workspace_figure(chip, designs: dict, wafer=None):
         ax.set_ylabel("y (mm)")
         ax.set_title(f"{gripper_label(name)} grasp" if cfg is not None else name)
         ax.grid(False)
-    handles = [Rectangle((0, 0), 1, 1, fc=ZONE_COLOURS["no-go"], ec="k", hatch="//"),
-               Rectangle((0, 0), 1, 1, fc=ZONE_COLOURS["rim"], ec="k"),
-               Rectangle((0, 0), 1, 1, fc=ZONE_COLOURS["neighbour"], ec="k")]
+    handles: list[Artist] = [
+        Rectangle((0, 0), 1, 1, fc=ZONE_COLOURS["no-go"], ec="k", hatch="//"),
+        Rectangle((0, 0), 1, 1, fc=ZONE_COLOURS["rim"], ec="k"),
+        Rectangle((0, 0), 1, 1, fc=ZONE_COLOURS["neighbour"], ec="k")]
     labels = ["no-go zone (graphene drums)", "green rim (safe to touch)", "neighbouring chip"]
     for name in designs:
         handles.append(Line2D([], [], ls="none", marker=_design_marker(name),
@@ -325,7 +327,7 @@ def tilt_curve_figure(curves: dict, targets: dict | None = None, tilts_deg=None,
         ax.set_xlabel("contact tilt α (deg)")
         ax.set_ylabel("ε (N)")
         ax.set_title(f"{gripper_label(name)} grasp")
-    legend = {}
+    legend: dict[str, Artist] = {}
     for ax in axs[0]:
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             legend.setdefault(lab, h)

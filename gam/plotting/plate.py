@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.ticker import NullLocator
 from matplotlib.tri import Triangulation
 
@@ -62,7 +63,7 @@ def plot_supports(panels, ncols: int = 3):
         ax.grid(False)
     for ax in list(axes.flat)[len(panels):]:
         ax.set_visible(False)
-    legend = {}                      # one legend for every kind of support drawn
+    legend: dict[str, Artist] = {}   # one legend for every kind of support drawn
     for ax in axes.flat:
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             legend.setdefault(lab, h)

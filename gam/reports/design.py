@@ -146,7 +146,7 @@ def best_rows(front: pd.DataFrame, eps: str, count: int = 3) -> pd.DataFrame:
     e, s = front[eps].to_numpy(), front["shear_coef"].to_numpy()
     en = (e - e.min()) / (np.ptp(e) or 1.0)
     sn = (s - s.min()) / (np.ptp(s) or 1.0)
-    picks = {}
+    picks: dict[int, str] = {}         # row position: the first pick that chose it
     for name, i in (("largest ε", int(e.argmax())), ("least shear", int(s.argmin())),
                     ("knee", int(np.hypot(1 - en, sn).argmin()))):
         picks.setdefault(i, name)

@@ -61,7 +61,7 @@ def load_designs(grasp_files, data_dir, mu: float | None = None,
     cfgs = [load_grasp(p) for p in grasp_paths(grasp_files, data_dir)]
     over = {k: v for k, v in (("mu", mu), ("n_rays", None if n_rays is None else int(n_rays)))
             if v is not None}
-    by_name = {}
+    by_name: dict[str, GraspConfig] = {}
     for cfg in cfgs:
         if cfg.name in by_name:
             raise InputError(f"gripper {cfg.name!r} is also defined in {by_name[cfg.name].path}",

@@ -294,14 +294,13 @@ def ledger_rows(refs: pd.DataFrame, result, *, thesis: bool) -> list:
     fails = {code: sorted({f.line for f in result.errors if f.code == code})
              for code in ("pick-no-chip", "place-empty", "place-overlap")}
     why = "; ".join(f"{code} at {_lines(ls)}" for code, ls in fails.items() if ls)
-    kw = {"thesis_inputs": thesis}
     return [
         ledger.entry(refs, "A3.release_height", places[0].z / MM if places else None, 1e-9,
-                     note="" if places else "the program places no chip", **kw),
+                     note="" if places else "the program places no chip", thesis_inputs=thesis),
         ledger.entry(refs, "A3.dwell", float(dwells_ms.max()) if len(dwells_ms) else None, 1e-9,
                      note="dwells of the program: " + ", ".join(
                          _fmt(float(v)) for v in sorted(set(np.round(dwells_ms, 6)))) + " ms"
-                     if len(dwells_ms) else "the program has no dwell", **kw),
+                     if len(dwells_ms) else "the program has no dwell", thesis_inputs=thesis),
         ledger.entry(refs, "A3.chips", float(len(places)), 1e-9,
                      note=f"{len(places)} chip(s) picked and placed on the emulated wafer"
-                     + (f" ({why})" if why else ""), **kw)]
+                     + (f" ({why})" if why else ""), thesis_inputs=thesis)]

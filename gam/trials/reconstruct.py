@@ -104,6 +104,7 @@ def extreme_samples(a: float, b: float, m: float, n: int) -> tuple[np.ndarray, n
         s = float(x @ x)
         if s > best_s:
             best, best_s = x, s
+    assert best is not None     # d = 0 is a candidate, and every S ≥ 0 beats −1
     return lo, best
 
 
@@ -178,18 +179,21 @@ def placement_targets(refs: pd.DataFrame) -> pd.DataFrame:
 def reconstruct_placement(targets: pd.DataFrame, seed: int = 0) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Placement table (the CSV contract) and a per-(gripper, axis) fit report."""
     rng = np.random.default_rng(seed)
-    cols, report = {}, []
+    n_trials: dict[str, int] = {}                       # gripper: trials (its first row's n)
+    cols: dict[str, dict[str, np.ndarray]] = {}         # gripper: {column: values}
+    report = []
     for t in targets.itertuples(index=False):
         col = AXES[t.axis][1]
         fit = fit_sample(t.min, t.max, t.median, t.rms, t.n, rng)
         vals = np.round(fit.values[rng.permutation(t.n)], DECIMALS[col])
-        cols.setdefault(t.gripper, {"n": t.n})[col] = vals
+        n_trials.setdefault(t.gripper, t.n)
+        cols.setdefault(t.gripper, {})[col] = vals
         report.append({"gripper": t.gripper, "axis": t.axis, "rms_target": t.rms,
                        "rms_attainable_min": fit.rms_bounds[0],
                        "rms_attainable_max": fit.rms_bounds[1], "rms_feasible": fit.feasible})
     frames = []
     for g, c in cols.items():
-        frames.append(pd.DataFrame({"gripper": g, "trial": np.arange(1, c["n"] + 1),
+        frames.append(pd.DataFrame({"gripper": g, "trial": np.arange(1, n_trials[g] + 1),
                                     **{AXES[a][1]: c[AXES[a][1]] for a in AXES}}))
     df = validate_placement(pd.concat(frames, ignore_index=True), "reconstruction")
     return df, pd.DataFrame(report)

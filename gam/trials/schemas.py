@@ -131,9 +131,9 @@ def _row(index) -> int | None:
 def _problems(exc: SchemaErrors, df: pd.DataFrame, columns: dict, key: tuple) -> list[tuple]:
     """(row, column, message) for every failure case, in file order."""
     fc = exc.failure_cases
-    out = []
+    out: list[tuple[int | None, str | None, str]] = []
     expected = list(columns)
-    dup_done = set()
+    dup_done: set[int | None] = set()
     for r in fc.itertuples(index=False):
         check = str(r.check)
         if check == "column_in_schema":           # a column the schema does not know
