@@ -1,22 +1,34 @@
 """gam — Grasp Analysis Methodology compendium.
 
-SI units inside the package (m, N, N·m, Pa); millimetres only at the edges (configs, plots,
-CLI) where the thesis uses them. One job per module:
+SI units inside the package (m, N, N·m, Pa); millimetres only at the edges (grasp files, CSVs,
+plots, CLI) where the thesis uses them. The package is layered; each layer imports only from the
+layers below it (checked by ``make contracts``, ``[tool.importlinter]`` in pyproject.toml):
 
-contacts   contact models, friction cones, the listing's normal-tilt rule (§2.3.3)
-wrenches   grasp matrix, L1 / L∞ wrench sets (§2.3.3, eq. 2.7–2.11)
-quality    convex hull, signed ε-metric, failure direction (§2.3.4)
-workspace  chip, safe zones, wafer (§3.1.1)
-grasp      grasp configurations from TOML (data/grasps)
-thesis     faithful ports of the thesis' own procedures (Listing A.1, Appendix A.2)
-plate      Kirchhoff plate solvers (§3.4–3.5)
-trials     trial CSV schemas and statistics (Chapter 4)
-emulator   G-code pick-and-place machine emulator (Appendix A.3)
-plotting   figures
-ledger     the reproduction ledger
-io         atomic, deterministic result writing
-errors     input errors that name the file, line/row and field
-cli        the `gam` command
+Entry points
+    cli           the ``gam`` command; commands/ holds one module per sub-command
+    jit           compiles the numba kernels ahead of use (``python -m gam.jit``)
+Reports (what notebooks say, computed from their runs)
+    reports       designs, gws, plate, pull, placement, emulator, design
+Above the domains
+    design        grasp design search: spaces, candidates, objectives, sweeps on Dask, NSGA-II
+    plotting      figures, in one style; draws what it is given
+Domains (none imports another)
+    gws           grasp wrench space: contacts, wrenches, exact hulls, signed ε, Listing A.1 (§2.3, §3.3)
+    plate         Kirchhoff plate bending and edge shear (§3.4–3.5)
+    trials        trial CSV schemas, provenance, statistics, reconstruction (Chapter 4)
+    emulator      G-code pick-and-place machine emulator (Appendix A.3)
+Shared below every domain
+    grasp         the grasp design: one gripper file (data/grasps/*.toml)
+    ledger        the reproduction ledger
+    grippers      gripper names and their grasp files
+    placement     the placement record Chapter 4 and the emulator share
+    notebook      one-line errors in notebooks
+    tomlreader    TOML reading with errors naming file, line and field
+    workspace     chip, safe zones, wafer (§3.1.1)
+    io            atomic, deterministic result writing
+    datadir       where the compendium's data/ directory is
+    errors        input errors that name the file, line/row and field
+    facts         units, the thesis' grippers, the §3.1.2 requirement, the §4.1 lever
 """
 
 __version__ = "0.1.0"
