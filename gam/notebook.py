@@ -30,3 +30,56 @@ def one_line_errors() -> bool:
         return False
     shell.set_custom_exc((InputError,), _one_line)
     return True
+
+
+def parameter_list(value, field: str) -> list:
+    """A list parameter of a notebook as a list, also when papermill passed it as text.
+
+    ``papermill -p name VALUE`` hands every value over as a string, so ``-p grasp_files
+    '["a.toml", "b.toml"]'`` arrives as the text of a list; ``-y`` (YAML) and Python callers
+    pass a real list. Both give the same list here.
+
+    Parameters
+    ----------
+    value : list, tuple or str
+        The parameter as the notebook received it.
+    field : str
+        The parameter's name, for the error message.
+
+    Returns
+    -------
+    list
+
+    Raises
+    ------
+    InputError
+        ``value`` is neither a list nor the text of one (JSON or Python literal syntax).
+
+    >>> parameter_list('["a.toml", "b.toml"]', "grasp_files")
+    ['a.toml', 'b.toml']
+    >>> parameter_list(("a.toml",), "grasp_files")
+    ['a.toml']
+    """
+    if isinstance(value, (list, tuple)):
+        return list(value)
+    if isinstance(value, str):
+        parsed = _literal(value)
+        if isinstance(parsed, (list, tuple)):
+            return list(parsed)
+    raise InputError(f"expected a list (e.g. '[\"a.toml\", \"b.toml\"]'), got {value!r}",
+                     field=field)
+
+
+def _literal(text: str):
+    """``text`` read as JSON, else as a Python literal; None when it is neither."""
+    import ast
+    import json
+
+    try:
+        return json.loads(text)
+    except ValueError:
+        pass
+    try:
+        return ast.literal_eval(text.strip())
+    except (ValueError, SyntaxError, MemoryError, RecursionError):
+        return None

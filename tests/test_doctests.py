@@ -6,6 +6,7 @@ import pytest
 
 import gam.datadir
 import gam.grippers
+import gam.notebook
 import gam.gws.contacts
 import gam.gws.wrenches
 import gam.placement
@@ -13,7 +14,7 @@ import gam.reports.designs
 import gam.trials.schemas
 import gam.workspace
 
-MODULES = [gam.grippers, gam.placement, gam.gws.contacts, gam.reports.designs, gam.gws.wrenches,
+MODULES = [gam.grippers, gam.notebook, gam.placement, gam.gws.contacts, gam.reports.designs, gam.gws.wrenches,
            gam.workspace, gam.datadir, gam.trials.schemas]
 
 

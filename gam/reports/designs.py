@@ -12,6 +12,7 @@ from ..errors import InputError
 from ..facts import LISTING_MU, LISTING_N_RAYS, THESIS_GRIPPERS
 from ..grasp import GraspConfig, load_grasp, replace
 from ..grippers import order_grippers, resolve_grasp_path
+from ..notebook import parameter_list
 
 
 def grasp_paths(grasp_files, data_dir) -> list[Path]:
@@ -28,7 +29,10 @@ def grasp_paths(grasp_files, data_dir) -> list[Path]:
     -------
     list of Path
     """
-    if isinstance(grasp_files, (str, Path)) or not len(grasp_files):
+    if isinstance(grasp_files, Path):
+        grasp_files = [grasp_files]
+    grasp_files = parameter_list(grasp_files, "grasp_files")
+    if not grasp_files:
         raise InputError("expected a non-empty list of grasp files", field="grasp_files")
     return [resolve_grasp_path(g, Path(data_dir) / "grasps", field="grasp_files")
             for g in grasp_files]
