@@ -89,3 +89,16 @@ def test_requirement_lines_are_labelled(placement):
     texts = [t.get_text() for t in fig.axes[0].texts]
     assert any("+1 deg" in t for t in texts) and any("−1 deg" in t for t in texts)
     plt.close(fig)
+
+
+def test_every_gripper_keeps_one_distinct_colour_marker_and_its_own_name():
+    """Two designs of a user get different markers and colours, none a thesis design's; a
+    user's name is shown as written (gap_rim and gap-rim are two grippers), the thesis' as the
+    thesis writes them."""
+    from gam.plotting import gripper_colors, gripper_label, gripper_markers
+
+    names = ["rim5", "gap_rim", "four_point", "surface", "three_point"]
+    markers, colours = gripper_markers(names), gripper_colors(names)
+    assert len(set(markers.values())) == len(names) and len(set(colours.values())) == len(names)
+    assert gripper_markers(["rim5", "gap_rim"]) == {k: markers[k] for k in ("gap_rim", "rim5")}
+    assert gripper_label("gap_rim") == "gap_rim" and gripper_label("three_point") == "three-point"

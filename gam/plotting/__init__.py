@@ -39,6 +39,9 @@ REQUIREMENT_STYLE = dict(color=REQUIREMENT_COLOR, ls="--", lw=1.0)
 _THESIS_COLORS = dict(zip(THESIS_GRIPPERS, (GREY, OKABE_ITO[1], OKABE_ITO[0]), strict=True))
 #: Colours for further grippers, in display order (none of them reused by a thesis gripper).
 _OTHER_COLORS = (OKABE_ITO[2], OKABE_ITO[4], OKABE_ITO[5], OKABE_ITO[3], OKABE_ITO[6], "#000000")
+#: The thesis' grippers keep one marker each; further grippers take the others in display order.
+_THESIS_MARKERS = dict(zip(THESIS_GRIPPERS, ("s", "^", "o"), strict=True))
+_OTHER_MARKERS = ("D", "v", "P", "X", "<", ">", "h", "*", "p", "d")
 #: Text size of the data label, pt.
 DATA_LABEL_SIZE = 7.5
 
@@ -102,9 +105,21 @@ def gripper_colors(names) -> dict[str, str]:
     return out
 
 
+def gripper_markers(names) -> dict[str, str]:
+    """{gripper: matplotlib marker}, assigned like :func:`gripper_colors`: the thesis grippers'
+    fixed markers, then distinct markers for the others in display order."""
+    names = order_grippers(names)
+    others = [n for n in names if n not in _THESIS_MARKERS]
+    out = {n: _THESIS_MARKERS[n] for n in names if n in _THESIS_MARKERS}
+    out.update({n: _OTHER_MARKERS[i % len(_OTHER_MARKERS)] for i, n in enumerate(others)})
+    return out
+
+
 def gripper_label(name: str) -> str:
-    """Display name of a gripper: "three_point" -> "three-point"."""
-    return name.replace("_", "-")
+    """Display name of a gripper: the thesis' designs as the thesis writes them
+    ("three_point" -> "three-point"); any other name exactly as given ("gap_rim" and "gap-rim"
+    are two different grippers)."""
+    return name.replace("_", "-") if name in THESIS_GRIPPERS else name
 
 
 def shared_legend(fig, axes) -> dict:

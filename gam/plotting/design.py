@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from matplotlib import pyplot as plt
 
-from . import OKABE_ITO, gripper_colors, gripper_label
-from .gws import DESIGN_MARKERS, workspace_figure
+from . import OKABE_ITO, gripper_colors, gripper_label, gripper_markers
+from .gws import workspace_figure
 
 SAMPLE_COLOUR = "0.75"
 INFEASIBLE_COLOUR = "0.9"
@@ -38,8 +38,9 @@ def front_figure(rows, front, thesis=None, eps="eps_FzTxTy_N", shear="shear_coef
     ax.plot(front[shear], front[eps], "o", color=OKABE_ITO[0], ms=4, label="front")
     if thesis is not None:
         colours = gripper_colors(list(thesis["design"]))
+        markers = gripper_markers(list(thesis["design"]))
         for _, r in thesis.iterrows():
-            ax.plot(r[shear], r[eps], DESIGN_MARKERS.get(r["design"], "D"), ms=10,
+            ax.plot(r[shear], r[eps], markers[r["design"]], ms=10,
                     mfc=colours[r["design"]] if r["feasible"] else "white",
                     mec=colours[r["design"]], mew=2,
                     label=f"{gripper_label(r['design'])} (thesis{'' if r['feasible'] else ', infeasible'})")

@@ -18,12 +18,11 @@ from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
 from ..gws.quality import WRENCH_AXES, HullQuality, parse_axes
 from ..workspace import Wafer
-from . import OKABE_ITO, gripper_label, shared_legend
+from . import OKABE_ITO, gripper_label, gripper_markers, shared_legend
 
 # Light tints of Okabe-Ito vermillion and bluish green: the thesis' red no-go zone and green
 # rim, told apart with any colour vision (the no-go zone is hatched as well).
 ZONE_COLOURS = {"no-go": "#eeb08f", "rim": "#8fd3bd", "gap": "#ffffff", "neighbour": "#d9d9d9"}
-DESIGN_MARKERS = {"surface": "s", "three_point": "^", "four_point": "o"}
 CONTACT_COLOUR = "#000000"
 HULL_COLOUR = OKABE_ITO[0]
 BALL_COLOUR = OKABE_ITO[3]
@@ -34,10 +33,6 @@ IN_PLANE_MIN = 0.5
 
 def _label(axis: str) -> str:
     return f"{axis} (N)" if axis.startswith("F") else f"{axis}/R (N)"
-
-
-def _design_marker(name: str) -> str:
-    return DESIGN_MARKERS.get(name, "D")
 
 
 def workspace_figure(chip, designs: dict, wafer=None):
@@ -51,6 +46,7 @@ def workspace_figure(chip, designs: dict, wafer=None):
     """
     wafer = wafer or Wafer(chip=chip, nx=3, ny=3, origin=(-chip.pitch[0], -chip.pitch[1]))
     n = max(1, len(designs))
+    markers = gripper_markers(designs)
     fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 4.6), squeeze=False)
     hx, hy = (1e3 * v for v in chip.half)
     gx, gy = (1e3 * v for v in chip.no_go)
@@ -71,7 +67,7 @@ def workspace_figure(chip, designs: dict, wafer=None):
                         clip_on=True)
         if cfg is not None:
             p = 1e3 * np.asarray(cfg.positions)
-            ax.plot(p[:, 0], p[:, 1], _design_marker(name), color=CONTACT_COLOUR, ms=8,
+            ax.plot(p[:, 0], p[:, 1], markers[name], color=CONTACT_COLOUR, ms=8,
                     mfc="white", mew=1.8)
             ow, oh = 1e3 * cfg.outer_width, 1e3 * cfg.outer_height
             ax.add_patch(Rectangle((-ow / 2, -oh / 2), ow, oh, fill=False, ls="--", lw=1.2,
@@ -92,7 +88,7 @@ def workspace_figure(chip, designs: dict, wafer=None):
         Rectangle((0, 0), 1, 1, fc=ZONE_COLOURS["neighbour"], ec="k")]
     labels = ["no-go zone (graphene drums)", "green rim (safe to touch)", "neighbouring chip"]
     for name in designs:
-        handles.append(Line2D([], [], ls="none", marker=_design_marker(name),
+        handles.append(Line2D([], [], ls="none", marker=markers[name],
                               color=CONTACT_COLOUR, mfc="white", mew=1.8, ms=8))
         labels.append(f"{gripper_label(name)} contacts")
     handles.append(Rectangle((0, 0), 1, 1, fill=False, ls="--", lw=1.2, ec=OKABE_ITO[0]))

@@ -8,7 +8,7 @@ import numpy as np
 from matplotlib.ticker import NullLocator
 from matplotlib.tri import Triangulation
 
-from . import OKABE_ITO, shared_legend
+from . import OKABE_ITO, gripper_label, shared_legend
 
 _EDGE_STYLE = {"S": dict(color=OKABE_ITO[0], lw=2.5, ls="--"),
                "C": dict(color="black", lw=4.0, ls="-"),
@@ -153,7 +153,7 @@ def plot_refinement(studies: dict, thesis: dict | None = None, qa_N_per_mm: floa
     for ax, comp in zip(axes, ("Qx", "Qy"), strict=True):
         for k, (name, st) in enumerate(studies.items()):
             c = f"C{k}"
-            label = name.replace("_", "-")
+            label = gripper_label(name)
             scale = st.plate.q * st.plate.a
             ax.loglog(st.h_min * 1e3, st.global_max[comp] / scale, "o-", color=c,
                       label=f"{label}: maximum over the plate" if comp == "Qx" else None)
