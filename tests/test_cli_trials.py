@@ -91,7 +91,7 @@ def test_compare_json_keys_and_known_p(tmp_path, capsys):
     comps = json.loads(capsys.readouterr().out)["comparisons"]
     assert len(comps) == 6 and all(list(c) == [
         "axis", "candidate", "other", "n_candidate", "n_other", "rms_candidate", "rms_other",
-        "p_permutation", "p_holm", "significant"] for c in comps)
+        "p_permutation", "p_holm", "significant", "note"] for c in comps)
     by = {(c["axis"], c["other"]): c for c in comps}
     assert by[("theta", "theirs")]["p_permutation"] == pytest.approx(1 / 184756)
     assert by[("theta", "theirs")]["significant"] is True
@@ -107,9 +107,9 @@ def test_compare_text_names_untestable_and_bad_name(tmp_path, capsys):
                  "mine,2,0.2,0,0\n")
     assert main(["trials", "placement", str(f), "--compare", "mine", "--bootstrap", "0"]) == 0
     assert "no other gripper" in capsys.readouterr().out
-    # a candidate with no data: every comparison is not testable, none significant
-    assert main(["trials", "placement", str(f), "--compare", "other", "--bootstrap", "0"]) == 0
-    assert "not testable: a group has no data" in capsys.readouterr().out
+    # a candidate with no data in the file: refused, naming the grippers there
+    assert main(["trials", "placement", str(f), "--compare", "other", "--bootstrap", "0"]) == 2
+    assert "grippers present: mine" in capsys.readouterr().err
     assert main(["trials", "placement", str(f), "--compare", "2bad"]) == 2
     assert "--compare" in capsys.readouterr().err
 
@@ -138,3 +138,29 @@ def test_cli_bootstrap_default_is_the_shared_constant(tmp_path, capsys):
     ci = rms_intervals(load_placement(f)).set_index("axis")
     for r in out["summary"]:
         assert r["ci_low"] == pytest.approx(ci.loc[r["axis"], "ci_low"], abs=1e-12)
+
+
+def test_compare_with_a_gripper_not_in_the_file_is_an_error(tmp_path):
+    """--compare names the candidate; one absent from the file is refused (exit 2) with the
+    grippers that are there, instead of a table of untestable NaN rows."""
+    from gam.cli import main
+
+    csv = tmp_path / "lab.csv"
+    csv.write_text("gripper,trial,x_error_mm,y_error_mm,theta_error_deg\n"
+                   "mine,1,0.1,0.0,0.5\nmine,2,-0.1,0.1,0.2\nother,1,0.2,0.1,0.1\nother,2,0,0,0\n")
+    assert main(["trials", "placement", str(csv), "--compare", "nosuch", "--bootstrap", "0"]) == 2
+
+
+def test_json_comparisons_keep_the_note(tmp_path, capsys):
+    """The JSON comparison rows carry the note the text table shows (why a row is untestable)."""
+    import json
+
+    from gam.cli import main
+
+    csv = tmp_path / "lab.csv"
+    csv.write_text("gripper,trial,x_error_mm,y_error_mm,theta_error_deg\n"
+                   "mine,1,0.1,0.0,0.5\nother,1,0.2,0.1,0.1\nother,2,0,0,0\n")
+    assert main(["trials", "placement", str(csv), "--compare", "mine", "--bootstrap", "0",
+                 "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["comparisons"]
+    assert rows and all("note" in r for r in rows) and all(r["note"] for r in rows)

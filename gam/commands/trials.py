@@ -10,7 +10,7 @@ import pandas as pd
 
 from ..errors import InputError
 from ..facts import MM, PLACEMENT_REQUIREMENT, PULL_LEVER, Requirement
-from ..grippers import check_gripper_name
+from ..grippers import check_gripper_name, order_grippers
 from ..io import to_json
 from ..trials import schemas, stats
 from . import COMMANDS
@@ -90,6 +90,10 @@ def _placement(args) -> tuple[dict, list]:
             f"pass/fail: |x|, |y| ≤ {args.position_tol_mm:g} mm and |θ| ≤ "
             f"{args.rotation_tol_deg:g} deg", passes.to_string(index=False)]
     if args.compare is not None:
+        present = order_grippers(df["gripper"].unique())
+        if args.compare not in present:
+            raise InputError(f"gripper {args.compare!r} has no placements in this file; grippers "
+                             f"present: {', '.join(present)}", file=args.file, field="--compare")
         tests = stats.compare_grippers(df, args.compare)
         out["comparisons"] = stats.comparison_records(tests)
         text += ["", f"is {args.compare} more accurate? one-sided permutation test on squared "
@@ -100,8 +104,7 @@ def _placement(args) -> tuple[dict, list]:
 def _comparison_text(tests: pd.DataFrame, candidate: str) -> str:
     if tests.empty:
         return f"  no other gripper in the file to compare {candidate} with"
-    cols = [*stats.COMPARISON_KEYS, "note"]
-    return tests[cols].to_string(index=False)
+    return tests[list(stats.COMPARISON_KEYS)].to_string(index=False)
 
 
 def run(args) -> int:

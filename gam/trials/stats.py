@@ -29,7 +29,7 @@ DEFAULT_BOOTSTRAP = 9999
 MIN_GROUP = 2
 #: Keys of one comparison in ``gam trials placement --compare ... --json``.
 COMPARISON_KEYS = ("axis", "candidate", "other", "n_candidate", "n_other", "rms_candidate",
-                   "rms_other", "p_permutation", "p_holm", "significant")
+                   "rms_other", "p_permutation", "p_holm", "significant", "note")
 
 
 def _order(df: pd.DataFrame) -> pd.DataFrame:
