@@ -167,3 +167,17 @@ def test_data_readme_documents_the_schemas_as_enforced():
     assert "| `force_N` | float | N |" in readme
     with pytest.raises(ValueError, match="schema:pull"):
         readme_with_schemas(readme.replace("<!-- /schema:pull -->", ""))
+
+
+def test_a_misspelt_column_says_the_expected_one_is_missing(tmp_path):
+    """One misspelt header gives two problems: the unknown column (first, with the suggestion)
+    and the expected column now missing — the second is named as missing, not just listed."""
+    from gam.errors import InputError
+    from gam.trials.schemas import load_placement
+
+    f = tmp_path / "mis.csv"
+    f.write_text("gripper,trial,x_eror_mm,y_error_mm,theta_error_deg\nmine,1,0.1,0,0\n")
+    with pytest.raises(InputError) as e:
+        load_placement(f)
+    msg = str(e.value)
+    assert "did you mean 'x_error_mm'" in msg and "column 'x_error_mm': missing column" in msg

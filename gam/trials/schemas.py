@@ -174,11 +174,17 @@ def _problems(exc: SchemaErrors, df: pd.DataFrame, columns: dict, key: tuple) ->
     return out
 
 
+def _short(message: str, width: int = 60) -> str:
+    """A further problem's message, cut to ``width`` characters (the first is given whole)."""
+    message = message.split(" (expected:")[0]
+    return message if len(message) <= width else message[: width - 1] + "…"
+
+
 def _raise(problems: list[tuple], path, label: str):
     row, col, msg = problems[0]
     more = ""
     if len(problems) > 1:
-        rest = "; ".join(f"row {r} '{c}'" for r, c, _ in problems[1:4])
+        rest = "; ".join(f"row {r} column '{c}': {_short(m)}" for r, c, m in problems[1:4])
         more = f" [{len(problems) - 1} more problem(s): {rest}{' ...' if len(problems) > 4 else ''}]"
     raise InputError(f"{label}: {msg}{more}", file=path, line=row, field=col)
 
