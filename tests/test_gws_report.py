@@ -9,6 +9,7 @@ import pytest
 
 from gam.errors import InputError
 from gam.grasp import load_grasp, replace
+from gam.ledger import load_references
 from gam.gws import listing_values, recover
 from gam.reports import designs
 from gam.reports import gws as report
@@ -94,3 +95,51 @@ def test_fitted_entry_and_empty_inversion():
     assert report.fitted_entry(refs, "T3.2.x", 0.1, 5e-5, "n", False)["status"] == "other-inputs"
     assert "nothing to invert" in report.solutions_text(recover.tilt_solutions_table({}, {}), 0.3)
     assert report.table41_rows(refs, report.table41_changes({}, refs, 5e-5), {}, 5e-5, True) == []
+
+
+def _printed(text: str, before: str) -> str:
+    """The number printed right after ``before`` in ``text`` (e.g. 'α ≈ −16.73')."""
+    import re
+
+    m = re.search(re.escape(before) + r"\s*([−-]?\d+(?:\.\d+)?)", text)
+    assert m, f"{before!r} not in the text"
+    return m.group(1).replace("−", "-")
+
+
+def _same_to_printed_digits(printed: str, value: float) -> bool:
+    digits = len(printed.split(".")[1]) if "." in printed else 0
+    return round(value, digits) == float(printed)
+
+
+def test_every_number_the_thesis_text_states_is_what_the_inversion_computes():
+    """THESIS_TEXT's tilts and ray count are computed here from the grasp files and Table 3.2
+    / 4.1 by gam.gws.recover, and must equal what the text prints, digit for digit."""
+    refs = load_references(DATA)
+    t32 = {n: float(refs.loc[f"T3.2.{n}", "thesis_value"]) for n in ("surface", "three_point",
+                                                                      "four_point")}
+
+    def roots(name, subspace, kind="root"):
+        c = load_grasp(DATA / "grasps" / f"{name}.toml")
+        sol = recover.tilt_solutions(c.positions, t32[name], step_deg=0.5)
+        return sol[sol.admissible & (sol.subspace == subspace) & (sol.kind == kind)]
+
+    four = report.THESIS_TEXT["four_point"]
+    third = sorted(roots("four_point", "FzTxTy").tilt_deg)
+    assert _same_to_printed_digits(_printed(four, "α ≈ "), third[1])          # −12.00
+    assert _same_to_printed_digits(_printed(four, "and α ≈ "), third[0])      # −16.73
+    assert _same_to_printed_digits(_printed(four, "FxFyFz (α ≈ "),
+                                   roots("four_point", "FxFyFz").tilt_deg.iloc[0])
+    assert _same_to_printed_digits(_printed(four, "TxTyTz (α ≈ "),
+                                   roots("four_point", "TxTyTz").tilt_deg.iloc[0])
+    surface = report.THESIS_TEXT["surface"]
+    assert _same_to_printed_digits(_printed(surface, "−90° to about "),
+                                   roots("surface", "FzTxTy", "touch").tilt_hi_deg.iloc[0])
+    three = report.THESIS_TEXT["three_point"]
+    assert _same_to_printed_digits(_printed(three, "tilt root is α ≈ "),
+                                   roots("three_point", "FzTxTy").tilt_deg.iloc[0])
+    changes = recover.single_parameter_changes(
+        load_grasp(DATA / "grasps" / "four_point.toml"),
+        float(refs.loc["T4.1.four_point.epsilon", "thesis_value"]))
+    rays = changes[(changes.change == "rays") & changes.reproduces].setting
+    assert int(_printed(report.THESIS_TEXT["table41"], "≥ ")) == int(rays.min())
+    assert changes[(changes.change == "rays") & (changes.setting > rays.min())].reproduces.all()
