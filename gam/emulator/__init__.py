@@ -1,11 +1,12 @@
 """A pick-and-place machine emulator for the thesis' G-code (Appendix A.3).
 
 Run a program with no hardware: parse it (:mod:`.gcode`), execute it on a machine profile
-over the workspace (:mod:`.machine`, :mod:`.runner`, :mod:`.tracker`), check it
-(:mod:`.checks`), time it (trapezoidal motion), record pick and place events, and turn
-placements into trial data with a per-gripper outcome model (:mod:`.outcome`). Programs are
-streamed line by line (:class:`Emulator`), so memory does not grow with their length when the
-moves table is not kept.
+over the workspace (:mod:`.machine`, :mod:`.tracker`; :mod:`.runner` composes :mod:`.modal`,
+:mod:`.heads`, :mod:`.motion` and :mod:`.pickplace`), check it (:mod:`.checks`), time it
+(trapezoidal motion), record pick and place events (:mod:`.result`), and turn placements into
+trial data with a per-gripper outcome model (:mod:`.outcome`). Programs are streamed line by
+line (:class:`Emulator`), so memory does not grow with their length when the moves table is
+not kept.
 
 >>> from gam.emulator import run_program
 >>> res = run_program(Path("data/gcode/appendix_a3.gcode"))      # doctest: +SKIP
@@ -22,7 +23,8 @@ from .machine import (MachineProfile, Workspace, default_profile_path, find_data
                       load_profile, load_workspace, trapezoid_position, trapezoid_time,
                       trapezoid_time_at)
 from .program import pick_and_place_program
-from .runner import MOVE_COLUMNS, EmulationResult, Emulator, Event, emulate
+from .result import MOVE_COLUMNS, EmulationResult, Event
+from .runner import Emulator, emulate
 
 __all__ = ["run_program", "parse", "parse_line", "Block", "load_profile", "load_workspace",
            "default_profile_path", "find_data_dir", "MachineProfile", "Workspace",
