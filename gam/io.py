@@ -78,7 +78,7 @@ def write_text(path: str | Path, text: str) -> Path:
 
 
 def write_csv(df: pd.DataFrame, path: str | Path, float_format: str = FLOAT_FORMAT) -> Path:
-    r"""Write ``df`` as CSV (no index, ``\\n`` line ends, fixed float format), atomically."""
+    r"""Write ``df`` as CSV (no index, ``\n`` line ends, fixed float format), atomically."""
     with atomic_path(path) as tmp:
         df.to_csv(tmp, index=False, float_format=float_format, lineterminator="\n")
     return Path(path)

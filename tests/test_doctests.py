@@ -5,6 +5,7 @@ import doctest
 import pytest
 
 import gam.datadir
+import gam.emulator
 import gam.grippers
 import gam.notebook
 import gam.gws.contacts
@@ -15,7 +16,7 @@ import gam.trials.schemas
 import gam.workspace
 
 MODULES = [gam.grippers, gam.notebook, gam.placement, gam.gws.contacts, gam.reports.designs, gam.gws.wrenches,
-           gam.workspace, gam.datadir, gam.trials.schemas]
+           gam.workspace, gam.datadir, gam.trials.schemas, gam.emulator]
 
 
 @pytest.mark.parametrize("module", MODULES, ids=lambda m: m.__name__)

@@ -3,7 +3,8 @@
 Every ```bash block of README.md that is not the pipeline itself (``make ...``, which CI runs)
 is executed with ``bash -euo pipefail`` in a scratch copy of the checkout (data/, notebooks/, a
 link to .venv), with the files the text says a user brings: ``lab.csv`` (the shipped placement
-CSV with the four-point gripper renamed ``mine``) and ``prog.gcode`` (the corrected Appendix A.3 program, which runs without errors).
+CSV with the four-point gripper renamed ``mine``) and ``prog.gcode`` (the corrected Appendix A.3
+program, which runs without errors).
 """
 
 from __future__ import annotations
@@ -12,7 +13,6 @@ import os
 import re
 import shutil
 import subprocess
-from pathlib import Path
 
 import pytest
 from conftest import ROOT
@@ -59,4 +59,5 @@ def test_readme_examples_run_verbatim(checkout):
     for block in blocks:
         run = subprocess.run(["bash", "-euo", "pipefail", "-c", block], cwd=checkout, env=env,
                              capture_output=True, text=True, timeout=900)
-        assert run.returncode == 0, f"README block failed:\n{block}\n--- stderr:\n{run.stderr[-3000:]}"
+        assert run.returncode == 0, (f"README block failed:\n{block}\n--- stderr:\n"
+                                     f"{run.stderr[-3000:]}")

@@ -219,6 +219,7 @@ class Workspace:
     footprint_source: str = "profile"
 
     def on_substrate(self, x: float, y: float) -> bool:
+        """Whether (x, y), m, lies on the substrate (the place area)."""
         return (self.substrate_min[0] <= x <= self.substrate_max[0]
                 and self.substrate_min[1] <= y <= self.substrate_max[1])
 

@@ -79,6 +79,7 @@ class OutcomeModel:
     play_source: str = ""
 
     def with_(self, **changes) -> "OutcomeModel":
+        """A copy of the model with fields changed."""
         return replace(self, **changes)
 
     @property
@@ -334,7 +335,8 @@ def compare_with_trials(models: dict, emulated: pd.DataFrame, trials: pd.DataFra
     tr = placement_rms(trials).rename(columns={"rms": "rms_trials", "n": "n_trials"})
     out = em.merge(tr[["gripper", "axis", "rms_trials", "n_trials"]], on=["gripper", "axis"],
                    how="left")
-    out["rms_predicted"] = [predicted_rms(models[g])[a] for g, a in zip(out["gripper"], out["axis"], strict=True)]
+    out["rms_predicted"] = [predicted_rms(models[g])[a]
+                            for g, a in zip(out["gripper"], out["axis"], strict=True)]
     out["trials_over_predicted"] = out["rms_trials"] / out["rms_predicted"]
     out["data"] = label
     return out

@@ -240,7 +240,8 @@ def pick_place_grid(profile: MachineProfile, workspace: Workspace, target: Targe
     _check_geometry(pf, workspace, target, picks, places)
     o = wafer.origin
     head_lines = (
-        f"; gam gcode pick-place: {n} chip{'s' if n > 1 else ''} of a {wafer.nx} x {wafer.ny} wafer (chip r0c0 at "
+        f"; gam gcode pick-place: {n} chip{'s' if n > 1 else ''} of a {wafer.nx} x {wafer.ny} wafer "
+        f"(chip r0c0 at "
         f"X{_mm(o[0])} Y{_mm(o[1])}, pitch {_mm(wafer.pitch[0])} x {_mm(wafer.pitch[1])} mm)\n"
         f"; onto a {target.nx} x {target.ny} grid from X{_mm(target.origin[0])} "
         f"Y{_mm(target.origin[1])}, pitch {_mm(target.pitch)} mm; machine {pf.name}, head {head}\n"

@@ -134,6 +134,8 @@ class HostProtocol:
                             f"Resend: {self.last_n + 1}", "ok"]
 
     def accept(self, line: str):
+        """Handle one line from the host (RepRap host protocol: line numbers, checksums, resends); returns
+        the reply lines."""
         f = split_frame(line)
         if not f.body and f.number is None and f.given is None:
             return None, None, []
@@ -194,6 +196,7 @@ class Session:
 
     @property
     def done(self) -> bool:
+        """Whether the program has ended (M2/M30)."""
         return bool(self.emulator.done)
 
     def _query(self, cmd: str) -> list | None:
@@ -257,6 +260,7 @@ class Channel:
         self.received = 0
 
     def close(self) -> None:
+        """Send what is pending and close the link."""
         self.flush()
         try:
             os.close(self.fd)
@@ -265,10 +269,12 @@ class Channel:
         self.closed = True
 
     def send(self, lines) -> None:
+        """Queue reply lines for the host (sent by :meth:`flush`)."""
         if lines:
             self.outbuf += "".join(f"{s}\n" for s in lines).encode("utf-8")
 
     def flush(self) -> None:
+        """Write queued replies as far as the link takes them without blocking."""
         while self.outbuf and not self.closed:
             try:
                 n = os.write(self.fd, self.outbuf)
@@ -280,7 +286,7 @@ class Channel:
             self.outbuf = self.outbuf[n:]
 
     def lines(self, data: bytes) -> list:
-        """Complete lines in ``data`` plus what was buffered (``\\n`` or ``\\r`` ends a line;
+        r"""Complete lines in ``data`` plus what was buffered (``\n`` or ``\r`` ends a line;
         an overlong line becomes the marker None)."""
         buf = self.inbuf + data
         parts = re.split(rb"[\r\n]", buf)
@@ -297,6 +303,7 @@ class Channel:
         return out
 
     def read(self) -> list:
+        """The complete lines the host has sent since the last call (non-blocking)."""
         try:
             data = os.read(self.fd, 65536)
         except BlockingIOError:
@@ -356,6 +363,7 @@ def parse_tcp(text: str) -> tuple[str, int]:
 
 
 def open_tcp(host: str, port: int) -> socket.socket:
+    """A listening TCP socket on ``host:port`` (loopback; port 0 takes any free port)."""
     fam = socket.AF_INET6 if host == "::1" else socket.AF_INET
     s = socket.socket(fam, socket.SOCK_STREAM)
     s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)

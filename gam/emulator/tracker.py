@@ -66,6 +66,7 @@ class Placed:
         return out
 
     def add(self, x, y, chip, line):
+        """Record a chip placed at (x, y), m, by the G-code ``line``."""
         self.items.append((x, y, chip, line))
         key = self._key(x, y)
         self.grid.setdefault(key, []).append(len(self.items) - 1)
@@ -119,10 +120,12 @@ class ChipTracker:
         self.holding: tuple[str, int] | None = None
 
     def chip_id(self, k: int) -> str:
+        """The id ``r<row>c<col>`` of wafer chip ``k`` (row-major)."""
         row, col = divmod(k, self.n[0])
         return f"r{row}c{col}"
 
     def centre(self, k: int) -> tuple[float, float]:
+        """Centre (x, y), m, of wafer chip ``k``."""
         row, col = divmod(k, self.n[0])
         return self.origin[0] + col * self.pitch[0], self.origin[1] + row * self.pitch[1]
 
