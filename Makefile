@@ -46,7 +46,7 @@ ledger: results/ledger.csv
 book: results/book/index.html ## build the HTML book from results/notebooks (no re-execution)
 
 help: ## list the targets
-	@grep -hE '^[a-z][a-zA-Z_-]*:.*## ' $(firstword $(MAKEFILE_LIST)) | sed -E 's/:.*## /\t/' | expand -t 14
+	@grep -hE '^[a-z][a-zA-Z_-]*:.*## ' $(firstword $(MAKEFILE_LIST)) mk/mutants.mk | sed -E 's/:.*## /\t/' | expand -t 14
 	@echo "one notebook:  make results/notebooks/NN_name.ipynb"
 	@echo "notebooks:     $(notdir $(NOTEBOOKS))"
 
@@ -66,6 +66,7 @@ build/notebook-deps.mk: mk/nbdeps.py $(NOTEBOOKS) $(GAM_SRC)
 	@mkdir -p $(@D)
 	@$(PYTHON) mk/nbdeps.py $(NOTEBOOKS) > $@
 -include build/notebook-deps.mk
+include mk/mutants.mk
 
 # ... and on the data it reads (table above).
 $(foreach s,$(STEMS),$(eval results/notebooks/$(s).ipynb: $(call data_files,$(s))))

@@ -33,6 +33,28 @@ def test_pull_json_on_hand_made_file(tmp_path, capsys):
     assert [t["displacement_at_peak_mm"] for t in out["trials"]] == [0.1, 0.1]
 
 
+def test_pull_default_lever_is_the_thesis_2_5_mm(tmp_path, capsys):
+    """Without --lever-mm the torque is peak force × 2.5 mm: thesis §4.1 applies the pull "at
+    a distance of 2.5mm from the object's centre of mass". Hand-computed: 0.2 N × 2.5 mm =
+    0.5 N·mm and 0.4 N × 2.5 mm = 1.0 N·mm."""
+    from gam.trials import schemas, stats
+
+    f = tmp_path / "p.csv"
+    f.write_text("gripper,trial,sample,displacement_mm,force_N\n"
+                 "four_point,1,0,0,0\nfour_point,1,1,0.1,0.2\nfour_point,1,2,0.2,0.1\n"
+                 "four_point,2,0,0,0\nfour_point,2,1,0.1,0.4\n")
+    assert main(["trials", "pull", str(f), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["lever_mm"] == pytest.approx(2.5)
+    assert [t["torque_N_mm"] for t in out["trials"]] == pytest.approx([0.5, 1.0])
+    assert out["summary"][0]["torque_mean_N_mm"] == pytest.approx(0.75)
+    assert main(["trials", "pull", str(f)]) == 0
+    assert "lever 2.5 mm" in capsys.readouterr().out
+    # the library's default is the same lever
+    trials = stats.pull_trials(schemas.load_pull(f))
+    assert list(trials["torque_N_mm"]) == pytest.approx([0.5, 1.0])
+
+
 def test_placement_json_on_hand_made_file(tmp_path, capsys):
     f = tmp_path / "pl.csv"
     f.write_text("gripper,trial,x_error_mm,y_error_mm,theta_error_deg\n"

@@ -177,6 +177,40 @@ def test_pick_no_chip_and_capture_range():
     assert not bad.picks and [(f.code, f.line) for f in bad.errors] == [("pick-no-chip", 7)]
 
 
+def test_pick_at_the_capture_range_is_captured_one_beyond_is_not():
+    """The capture bound is inclusive (data/machines/README.md: "largest distance from a chip
+    centre at which a pick captures it"). Reference: hyrel.toml's 0.25 mm capture range and chip
+    r0c0 centred at X 250 mm; a pick at X 250.25 is exactly 0.25 mm off (250.25 and 0.25 are
+    exact in binary), one at X 250.251 is 1 µm beyond it."""
+    tail = "G0 Z0.5\nG4 P500\nG0 Z10\nG0 X200 Y200\nG0 Z0.5\nG4 P500\nG0 Z10\n"
+    at = run(wafer_head() + "G0 X250.25\n" + tail)
+    assert [e.chip for e in at.picks] == ["r0c0"] and [e.chip for e in at.places] == ["r0c0"]
+    assert not at.errors
+    beyond = run(wafer_head() + "G0 X250.251\n" + tail)
+    assert not beyond.picks and not beyond.places
+    assert [(f.code, f.line) for f in beyond.errors] == [("pick-no-chip", 7), ("place-empty", 11)]
+
+
+def test_pick_exactly_on_the_rounded_capture_bound_is_captured():
+    """A distance equal to the bound itself, bit for bit, is inside it (≤, not <). The runner
+    compares the pick's distance with the capture range plus 1 nm (room for mm → m rounding),
+    so the bound is built to be exactly representable: capture range 2⁻¹² m − 1 nm, whose sum
+    with 1 nm is 2⁻¹² m in binary (checked below). The pick at X 250 + 2⁻¹²·10³ mm =
+    250.244140625 mm is 2⁻¹² m from chip r0c0's centre exactly: 250.244140625 is a binary
+    fraction, its product with 10⁻³ rounds to 0.25 + 2⁻¹², and the difference with 0.25 is exact
+    (Sterbenz)."""
+    bound = 2.0 ** -12
+    capture = bound - 1e-9
+    assert capture + 1e-9 == bound and 250.244140625 * 1e-3 - 0.25 == bound
+    prof = load_profile(PROFILE).with_(capture_range=capture)
+    res = run_program(wafer_head() + "G0 X250.244140625\nG0 Z0.5\nG4 P500\n", prof,
+                      load_workspace(PROFILE))
+    assert [e.chip for e in res.picks] == ["r0c0"] and "pick-no-chip" not in codes(res)
+    far = run_program(wafer_head() + "G0 X250.2441407\nG0 Z0.5\nG4 P500\n", prof,
+                      load_workspace(PROFILE))
+    assert not far.picks and codes(far, "error") == ["pick-no-chip"]
+
+
 def test_short_dwell_is_not_a_pick():
     res = run(wafer_head() + "G0 Z0.5\nG4 P100\nG0 Z10\n")
     assert not res.events

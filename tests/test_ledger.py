@@ -98,3 +98,51 @@ def test_summary_counts_every_status(tmp_path):
            "1 not-reproducible, 1 other-inputs" in md
     ledger.write_part(rows[:1] * 2, tmp_path, "x")
     assert ledger.summary(ledger.collate(tmp_path)).startswith("2 reproduced, 0 fitted")
+
+
+def _write_refs(tmp_path, name, text):
+    d = tmp_path / "thesis_values"
+    d.mkdir(exist_ok=True)
+    (d / name).write_text(text)
+    return d / name
+
+
+def test_references_keep_text_as_written(tmp_path):
+    # reference: the CSV written here; a section such as 4.1 stays text, an empty unit stays ''
+    _write_refs(tmp_path, "ch4.csv", "id,section,quantity,unit,thesis_value\n"
+                "lever,4.1,pull lever,,2.5\nNA,3.2,n,N,1\n")
+    refs = ledger.load_references(tmp_path)
+    assert list(refs.index) == ["lever", "NA"]
+    assert refs.loc["lever", "section"] == "4.1" and refs.loc["lever", "unit"] == ""
+    assert refs.loc["lever", "thesis_value"] == 2.5 and refs.loc["lever", "file"] == "ch4.csv"
+
+
+def test_reference_errors_name_file_row_and_field(tmp_path):
+    """Rows are counted with the header as row 1 (gam.errors.InputError)."""
+    p = _write_refs(tmp_path, "a.csv", "id,section,quantity,unit\nx,1,q,N\n")
+    with pytest.raises(ledger.InputError) as e:
+        ledger.load_references(tmp_path)
+    assert (e.value.file, e.value.line, e.value.field) == (str(p), 1, "thesis_value")
+    p.write_text("id,section,quantity,unit,thesis_value\nx,1,q,N,1.0\ny,1,q,N,one\n")
+    with pytest.raises(ledger.InputError) as e:
+        ledger.load_references(tmp_path)
+    assert (e.value.file, e.value.line, e.value.field) == (str(p), 3, "thesis_value")
+    assert "'one'" in e.value.message
+    p.write_text("id,section,quantity,unit,thesis_value\nx,1,q,N,1.0\n")
+    _write_refs(tmp_path, "b.csv", "id,section,quantity,unit,thesis_value\nx,2,q,N,2.0\n")
+    with pytest.raises(ledger.InputError) as e:
+        ledger.load_references(tmp_path)
+    assert (e.value.file, e.value.field) == (str(tmp_path / "thesis_values"), "id")
+    assert "'x'" in e.value.message
+    with pytest.raises(ledger.InputError) as e:
+        ledger.load_references(tmp_path / "elsewhere")
+    assert e.value.file == str(tmp_path / "elsewhere" / "thesis_values")
+
+
+def test_tolerance_bounds_are_inclusive(refs):
+    """|computed − thesis| = tolerance is within it (module docstring: ≤); 1.25 − 1.0 = 0.25
+    and 1.55 truncated to one decimal = 1.5 (1.5 − 1.0 = 0.5) are exact in binary."""
+    assert ledger.entry(refs, "a", 1.25, 0.25)["status"] == "reproduced"
+    row = ledger.entry(refs, "a", 1.55, 0.5, note="the thesis truncates",
+                       rounding=("truncate", 1))
+    assert row["status"] == "rounding" and row["thesis_value"] == 1.0

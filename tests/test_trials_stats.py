@@ -311,3 +311,92 @@ def test_directional_extent_square():
     assert rs.directional_extent(P, [1, 0]) == pytest.approx(1.0)
     assert rs.directional_extent(P, [1, 1]) == pytest.approx(math.sqrt(2))
     assert rs.directional_extent(P + 5, [1, 0]) == -math.inf     # ray misses the hull
+
+
+# ----------------------------------------------------------------------------- edges and keys
+
+def test_describe_small_samples_by_hand():
+    """Empty: n 0, every statistic NaN; one value: no sd (ddof 1 needs two); two values
+    1 and 3: mean 2, sd = sqrt(((1 − 2)² + (3 − 2)²) / 1) = sqrt(2)."""
+    empty = st.describe([])
+    assert empty["n"] == 0 and all(math.isnan(empty[k]) for k in empty if k != "n")
+    one = st.describe([-5.0])
+    assert (one["n"], one["mean"], one["rms"], one["max_abs"]) == (1, -5.0, 5.0, 5.0)
+    assert math.isnan(one["sd"])
+    two = st.describe([1.0, 3.0])
+    assert (two["n"], two["mean"]) == (2, 2.0) and two["sd"] == pytest.approx(math.sqrt(2))
+
+
+def test_pull_summary_single_trial_has_no_sd_and_counts_samples():
+    """One trial: n_trials 1 and sd NaN (ddof 1); n_samples counts that trial's rows (3)."""
+    t = st.pull_trials(_pull([("three_point", 7, i, 0.1 * i, f) for i, f in
+                              enumerate([0.0, 0.3, 0.1])]), lever=1e-3)
+    assert list(t["trial"]) == [7] and list(t["n_samples"]) == [3]
+    s = st.pull_summary(t).iloc[0]
+    assert s["n_trials"] == 1 and s["peak_force_mean_N"] == pytest.approx(0.3)
+    assert math.isnan(s["peak_force_sd_N"]) and math.isnan(s["torque_sd_N_mm"])
+
+
+def test_min_failures_boundaries_by_hand():
+    """Errors on the tolerance pass (bounds inclusive, §3.1.2). Even n = 4 with the median
+    beyond ±tol: [0, 0.3, 0.6, 0.6] has median 0.45 and exactly 2 failures — the bound n/2 is
+    met. RMS bound: −0.5 ×3, −0.4 ×2, 0.4 ×2, 0.5 ×3 (tol 0.4, median 0) has RMS² = 0.214 and
+    6 failures; n·(RMS² − tol²) / (M² − tol²) = 10·0.054 / 0.09 = 6, met exactly."""
+    assert st.min_failures(-0.4, 0.4, 0.4, 0.4, 5, 0.4) == 0
+    x = np.array([0.0, 0.3, 0.6, 0.6])
+    k = st.min_failures(x.min(), x.max(), float(np.median(x)), st.rms(x), 4, 0.4)
+    assert k == 2 and isinstance(k, int) and k == int(np.sum(np.abs(x) > 0.4))
+    y = np.array([-0.5] * 3 + [-0.4] * 2 + [0.4] * 2 + [0.5] * 3)
+    assert st.rms(y) ** 2 == pytest.approx(0.214)
+    assert st.min_failures(y.min(), y.max(), float(np.median(y)), st.rms(y), 10, 0.4) == 6
+    assert int(np.sum(np.abs(y) > 0.4)) == 6
+
+
+def test_holm_of_one_p_value_is_itself():
+    """A family of one: Holm's adjustment is p × 1 (Holm 1979)."""
+    assert st.holm([0.03]).tolist() == [0.03]
+    assert st.holm([float("nan"), 0.2]).tolist()[1] == 0.2
+
+
+def test_permutation_exact_up_to_max_splits_and_untestable_record():
+    """C(4, 2) = 6 splits with max_splits = 6 are still enumerated (exact); the docstring's
+    p = 1/6. A group of one: not exact, C(3, 1) = 3 splits."""
+    r = st.mse_permutation_test([0.0, 0.0], [1.0, -1.0], max_splits=6)
+    assert r["exact"] is True and r["n_splits"] == 6 and r["p_value"] == pytest.approx(1 / 6)
+    u = st.mse_permutation_test([0.1], [0.2, 0.3])
+    assert u["exact"] is False and u["n_splits"] == 3 and math.isnan(u["p_value"])
+
+
+def test_bootstrap_level_sets_the_width():
+    """A 50 % interval lies inside the 95 % one of the same resamples (percentile method:
+    quantiles 25–75 % inside 2.5–97.5 % of one bootstrap distribution)."""
+    x = [0.1, -0.3, 0.2, 0.5, -0.1, 0.05, 0.4, -0.2]
+    lo95, hi95 = st.bootstrap_rms_ci(x, 2000, seed=3, level=0.95, method="percentile")
+    lo50, hi50 = st.bootstrap_rms_ci(x, 2000, seed=3, level=0.5, method="percentile")
+    assert lo95 < lo50 < hi50 < hi95
+
+
+def test_summaries_carry_their_keys_and_hand_values():
+    """Column names are the CLI's JSON keys; values by hand: RMS of (0.3, −0.4) =
+    sqrt(0.125); pass rate 1/2; Mann–Whitney with |a| = (0.1, 0.2, 0.3) all below
+    |b| = (1, 2, 3): exact one-sided p = 1/C(6, 3) = 0.05; ms_difference = mean(b²) − mean(a²)."""
+    pl = pd.DataFrame({"gripper": ["four_point"] * 2, "trial": [1, 2],
+                       "x_error_mm": [0.3, -0.4], "y_error_mm": [0.0, 0.0],
+                       "theta_error_deg": [0.5, -1.5]})
+    s = st.placement_summary(pl).set_index("axis")
+    assert s.loc["x", "unit"] == "mm" and s.loc["theta", "unit"] == "deg"
+    assert s.loc["x", "mean"] == pytest.approx(-0.05)
+    ps = st.pass_summary(st.pass_fail(pl)).iloc[0]
+    assert (ps["n"], ps["n_pass"], ps["pass_rate"], ps["all_pass"]) == (2, 1, 0.5, False)
+    ci = st.rms_intervals(pl, n_resamples=200).set_index("axis")
+    assert ci.loc["x", "rms"] == pytest.approx(math.sqrt(0.125))
+    assert (ci.loc["x", "n"], ci.loc["x", "unit"], ci.loc["x", "level"]) == (2, "mm", 0.95)
+    a, b = [0.1, -0.2, 0.3], [1.0, -2.0, 3.0]
+    df = pd.DataFrame({"gripper": ["mine"] * 3 + ["theirs"] * 3, "trial": [1, 2, 3] * 2,
+                       "x_error_mm": a + b, "y_error_mm": a + b, "theta_error_deg": a + b})
+    c = st.compare_grippers(df, "mine").set_index("axis").loc["x"]
+    assert (c["unit"], c["candidate"], c["other"]) == ("mm", "mine", "theirs")
+    assert c["rms_candidate"] == pytest.approx(math.sqrt(0.14 / 3))
+    assert c["rms_other"] == pytest.approx(math.sqrt(14 / 3))
+    assert c["ms_difference"] == pytest.approx(14 / 3 - 0.14 / 3)
+    assert c["p_mann_whitney"] == pytest.approx(0.05)
