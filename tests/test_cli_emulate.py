@@ -105,3 +105,21 @@ def test_bad_inputs_exit_2_without_traceback(tmp_path, capsys):
     assert "invalid TOML" in err and err.count("\n") == 1
     assert main(["emulate", str(tmp_path)]) == 2
     assert "not a file" in capsys.readouterr().err
+
+
+def test_placements_for_a_user_gripper_without_a_model_table(tmp_path, capsys):
+    rim5 = ROOT / "tests" / "data" / "grasps" / "rim5.toml"
+    model = tmp_path / "model.toml"            # a model file outside data/
+    model.write_text((ROOT / "data" / "machines" / "placement_model.toml").read_text())
+    pl = tmp_path / "p.csv"
+    rc = main(["emulate", str(good_program(tmp_path)), "--gripper", str(rim5),
+               "--placements", str(pl), "--model", str(model)])
+    out = capsys.readouterr().out
+    assert rc == 0
+    assert "outcome model of rim5: no table of its own" in out and "rim5.toml" in out
+    rows = pl.read_text().splitlines()
+    assert rows[0] == "gripper,trial,x_error_mm,y_error_mm,theta_error_deg"
+    assert len(rows) == 4 and all(r.startswith("rim5,") for r in rows[1:])
+    # the draws are rim5's play, 0.03 mm, plus the release term: within a few sd of zero
+    x = np.array([float(r.split(",")[2]) for r in rows[1:]])
+    assert np.all(np.abs(x) < 0.03 + 5 * 0.0505)

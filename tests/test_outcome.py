@@ -42,7 +42,9 @@ def test_closed_form_by_hand():
     assert r["y"] == pytest.approx(0.3 / math.sqrt(3)) and r["theta"] == 0.0
 
 
-def test_any_gripper_name_with_its_own_grasp_file(tmp_path):
+def test_any_gripper_name_with_its_own_grasp_file(tmp_path, monkeypatch):
+    # a user's own data tree (machines/, grasps/) is named by $GAM_DATA_DIR
+    monkeypatch.setenv("GAM_DATA_DIR", str(tmp_path))
     p = write(tmp_path, "[defaults]\nrelease_velocity_mm_s = 0.0\n[my-gripper_2]\n[wide]\n"
               "play_mm = 0.2\n[surface]\nplay_mm = 0.25\nrotation_pocket = false\n",
               grasps={"my-gripper_2": "four_point"})
@@ -94,3 +96,50 @@ def test_bad_models_name_file_line_and_field(tmp_path, text, line, field):
 def test_empty_model_file_is_an_input_error(tmp_path):
     with pytest.raises(InputError, match="no gripper tables"):
         outcome.load_models(write(tmp_path, "release_height_mm = 0.5\n"))
+
+
+# ------------------------------------------------------------- a gripper the model file lacks
+RIM5 = ROOT / "tests" / "data" / "grasps" / "rim5.toml"
+
+
+def test_gripper_without_a_table_takes_its_grasp_file():
+    # rim5.toml: stopper_clearance_mm = 0.03, outer_size_mm = [5.8, 5.8], 5 mm chip; the
+    # release terms are the model file's [defaults] (5 mm/s, 50 deg/s over a 0.5 mm fall)
+    m = outcome.models_for(MODEL, [str(RIM5)])["rim5"]
+    assert m.from_grasp_file and m.play == pytest.approx(30e-6)
+    assert m.footprint == pytest.approx((5.8e-3, 5.8e-3)) and m.chip_size == pytest.approx(5e-3)
+    tf = math.sqrt(2 * 0.5e-3 / 9.81)
+    assert m.sigma_drop == pytest.approx(5e-3 * tf)
+    r = outcome.predicted_rms(m)
+    assert r["x"] == pytest.approx(math.hypot(30e-6 / math.sqrt(3), 5e-3 * tf) / 1e-3)
+    note = outcome.source_note(m)
+    assert "no table of its own" in note and "rim5.toml" in note and "5.8 × 5.8 mm" in note
+    assert "rim5" in outcome.model_markdown({"rim5": m})
+
+
+def test_models_for_by_name_keeps_tables_and_adds_the_rest():
+    models = outcome.models_for(MODEL, None, also=[str(RIM5), None, "four_point"])
+    assert list(models) == ["surface", "three_point", "four_point", "rim5"]
+    assert not models["four_point"].from_grasp_file
+    assert models["surface"].play == pytest.approx(0.25e-3)        # its own play_mm
+    named = outcome.models_for(MODEL, ["rim5"], grasp_dir=RIM5.parent)
+    assert list(named) == ["rim5"] and named["rim5"].play == pytest.approx(30e-6)
+    assert outcome.gripper_key(str(RIM5)) == "rim5" and outcome.gripper_key("x") == "x"
+
+
+def test_unknown_gripper_without_grasp_file_is_one_line(tmp_path):
+    with pytest.raises(InputError) as e:
+        outcome.models_for(MODEL, ["nosuch"], grasp_dir=tmp_path)
+    assert "nosuch" in str(e.value) and "no grasp file" in str(e.value)
+    assert "\n" not in str(e.value)
+
+
+def test_model_file_outside_data_finds_the_thesis_grasp_files(tmp_path, monkeypatch):
+    p = tmp_path / "elsewhere" / "model.toml"
+    p.parent.mkdir()
+    p.write_text(MODEL.read_text())
+    monkeypatch.chdir(tmp_path)
+    models = outcome.load_models(p)
+    # four_point.toml's stopper_clearance_mm = 0.05, found in the compendium's data/grasps
+    assert models["four_point"].play == pytest.approx(50e-6)
+    assert Path(models["four_point"].play_source).parent == ROOT / "data" / "grasps"

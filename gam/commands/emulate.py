@@ -94,38 +94,43 @@ def parse_wafer(text: str):
 _wafer = parse_wafer
 
 
-def _gripper(name: str | None, machine: Path) -> str | None:
+def _gripper(name: str | None) -> str | None:
     """The ``--gripper`` value as load_workspace takes it; a named grasp file must exist."""
     if name is None:
         return None
-    path = resolve_grasp_path(name, machine.parent.parent / "grasps", field="--gripper")
+    path = resolve_grasp_path(name, field="--gripper")
     if not path.is_file():
         raise InputError("no such grasp file (a gripper name is found as "
                          "data/grasps/<NAME>.toml)", file=path, field="--gripper")
     return str(path) if name.endswith(".toml") else name
 
 
-def _write_outputs(args, res, machine: Path) -> None:
+def _write_outputs(args, res, machine: Path) -> str | None:
+    """Write ``--log`` and ``--placements``; where the outcome model came from (or None)."""
     if args.log:
         write_csv(res.log_frame(), args.log)
-    if args.placements:
-        model_path = Path(args.model) if args.model else machine.parent / "placement_model.toml"
-        models = outcome.load_models(model_path)
-        g = res.workspace.gripper
-        if g not in models:
-            raise InputError(f"no outcome model for gripper {g!r}", file=model_path, field=g)
-        outcome.write_placement_csv(outcome.from_result(res, models[g], args.seed),
-                                    args.placements)
+    if not args.placements:
+        return None
+    model_path = Path(args.model) if args.model else machine.parent / "placement_model.toml"
+    g = args.gripper if args.gripper is not None else res.workspace.gripper
+    models = outcome.models_for(model_path, [g])
+    model = models[outcome.gripper_key(g)]
+    outcome.write_placement_csv(outcome.from_result(res, model, args.seed), args.placements)
+    return f"outcome model of {model.gripper}: {outcome.source_note(model)}"
 
 
-def _report(program, res, as_json: bool) -> None:
+def _report(program, res, as_json: bool, model_note: str | None = None) -> None:
     summary = res.summary()
+    if model_note is not None:
+        summary["outcome_model"] = model_note
     if as_json:
         print(to_json(summary))
         return
     tpc = res.time_per_chip_s
     print(f"{program}: {summary['picks']} picks, {summary['places']} places, cycle time "
           f"{res.cycle_time_s:.3f} s" + (f", {tpc:.3f} s per chip" if tpc == tpc else ""))
+    if model_note is not None:
+        print(f"{program}: placements: {model_note}")
     for f in res.findings:
         print(f"{program}:{f.line}: {f.severity}: [{f.code}] {f.message}")
 
@@ -143,13 +148,13 @@ def run(args) -> int:
             output_path(path, opt)
     origin, counts = parse_wafer(args.wafer) if args.wafer else (None, None)
     res = run_program(program, machine, lenient=args.lenient,
-                      gripper=_gripper(args.gripper, machine), wafer_origin=origin,
+                      gripper=_gripper(args.gripper), wafer_origin=origin,
                       wafer_counts=counts, record_moves=False)
     try:
-        _write_outputs(args, res, machine)
+        note = _write_outputs(args, res, machine)
     except OSError as exc:
         raise InputError(f"cannot write: {exc.strerror or exc}", file=exc.filename) from None
-    _report(program, res, args.json)
+    _report(program, res, args.json, note)
     problem = res.error_summary()
     if problem:
         print(f"gam emulate: error: {program}:{problem}", file=sys.stderr)

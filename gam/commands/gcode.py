@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 import sys
-from pathlib import Path
 
 from ..emulator.machine import default_profile_path, load_profile, load_workspace
 from ..emulator.program import TargetGrid, pick_place_grid
@@ -110,7 +109,7 @@ def run(args) -> int:
     dwell = _float(args.dwell_ms, "--dwell-ms")
     travel = _float(args.travel_z, "--travel-z")
     profile = load_profile(machine)
-    ws = load_workspace(machine, gripper=gripper_option(args.gripper, Path(machine)),
+    ws = load_workspace(machine, gripper=gripper_option(args.gripper),
                         wafer_origin=(x0 * MM, y0 * MM), wafer_counts=(nx, ny))
     text = pick_place_grid(profile, ws, TargetGrid((tx * MM, ty * MM), tnx, tny, pitch * MM),
                            head=head, dwell_ms=dwell, n_chips=chips,

@@ -85,7 +85,7 @@ def run(args) -> int:
     # refuse a report path that cannot be written before serving, not after
     report_path = output_path(args.report, "--report") if args.report else None
     profile = load_profile(machine)
-    ws = load_workspace(machine, gripper=gripper_option(args.gripper, machine),
+    ws = load_workspace(machine, gripper=gripper_option(args.gripper),
                         wafer_origin=origin, wafer_counts=counts)
     # no moves table: a session may stream millions of lines; the report does not need it
     session = Session(Emulator(profile, ws, lenient=args.lenient, record_moves=False),

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from ..emulator.outcome import OutcomeModel, load_models, predicted_rms
+from ..emulator.outcome import OutcomeModel, gripper_key, models_for, predicted_rms
 from ..facts import MM
 from ..gws.quality import epsilon_batch
 from ..gws.wrenches import grasp_wrench_set
@@ -33,7 +33,9 @@ from .space import DesignSpace
 def placement_base(space: DesignSpace) -> OutcomeModel:
     """The outcome model every candidate shares except for its play (the clearance)."""
     if space.placement_model is not None:
-        base = load_models(space.placement_model)[space.placement_gripper]
+        # any gripper name or grasp file: without a table its grasp file gives the play
+        g = space.placement_gripper
+        base = models_for(space.placement_model, [g])[gripper_key(g)]
     else:
         base = OutcomeModel(gripper=space.placement_gripper, play=0.0)
     return base.with_(chip_size=min(space.chip.size_x, space.chip.size_y), rotation_pocket=True)

@@ -1,5 +1,7 @@
-"""Heads and their tool offsets: ``T<n>`` selects a head, ``M660 H<n> Z<mm>`` sets its
-offset, and a head that moves before its offset is known is an ``offset-unset`` error.
+"""Heads and their tool offsets: ``T<n>`` selects head n, ``M660 H<n + b> Z<mm>`` sets its
+offset (b is the profile's ``m660_h_base``: 0 when H counts like T, 1 when H counts heads from
+1), and a head that moves before its offset is known is an ``offset-unset`` error. Heads are
+named by their ``T`` number in every message.
 
 That error is recorded at the first such move but worded when the program ends, so that its
 message can name the M660 lines of the whole program, including those after the move.
@@ -25,7 +27,7 @@ class Heads:
 
     def __init__(self, profile: MachineProfile, state: MachineState, log: Findings) -> None:
         self.profile, self.state, self.log = profile, state, log
-        self._m660: dict[int, int] = {}                    # head -> first M660 line
+        self._m660: dict[int, int] = {}                    # head (T number) -> first M660 line
         self._unset: list[tuple[int, int, int, str]] = []  # (finding index, head, line, sel)
         self._unset_heads: set[int] = set()
 
@@ -41,19 +43,25 @@ class Heads:
             return
         self.state.head, self.state.head_line = int(n), line
 
+    def _h(self, head: int) -> str:
+        """The ``M660 H`` word that addresses ``head`` (a T number) on this machine."""
+        return f"H{head + self.profile.m660_h_base}"
+
     def tool_offset(self, c: str, line: int, w: Words) -> None:
-        """``M660 H<head> Z<offset mm>``: set a head's tool offset (stored in m)."""
+        """``M660 H<head + m660_h_base> Z<offset mm>``: set a head's tool offset (in m)."""
         h, z = w.get("H"), w.get("Z")
+        base = self.profile.m660_h_base
         if h is not None and h == int(h):
-            self._m660.setdefault(int(h), line)
+            self._m660.setdefault(int(h) - base, line)
         if h is None or z is None or h != int(h):
             self.log.problem(line, "M660 needs H<head> (integer) and Z<offset mm>")
             return
-        if not 0 <= h < self.profile.heads:
+        if not 0 <= h - base < self.profile.heads:
             self.log.add(line, "unknown-head", ERROR,
-                         f"M660 H{int(h)}: the machine has heads 0 … {self.profile.heads - 1}")
+                         f"M660 H{int(h)}: the machine's M660 addresses heads H{base} … "
+                         f"H{self.profile.heads - 1 + base}")
             return
-        self.state.offsets[int(h)] = z * MM
+        self.state.offsets[int(h) - base] = z * MM
 
     def check_offset(self, line: int) -> None:
         """Before a move: ``offset-unset`` once per head whose offset is not known yet.
@@ -79,10 +87,10 @@ class Heads:
         note = ""
         if others:
             note = "; the program sets " + ", ".join(
-                f"head {h}'s (M660 H{h}, line {ln})" for h, ln in sorted(others.items()))
+                f"head {h}'s (M660 {self._h(h)}, line {ln})" for h, ln in sorted(others.items()))
             note += " offset instead" if head not in self._m660 else " offset too"
         if head in self._m660:
-            note += f"; M660 H{head} comes only at line {self._m660[head]}"
+            note += f"; M660 {self._h(head)} comes only at line {self._m660[head]}"
         return f"head {head} ({sel}) moves before its tool offset is set{note}"
 
     def finish(self) -> None:

@@ -156,6 +156,9 @@ class MachineProfile:
     heads : number of heads (T0 … T<heads-1>).
     default_head : head selected before any T command.
     preset_offsets : {head: Z offset m} known before the program (from the machine's own table).
+    m660_h_base : how ``M660 H`` numbers the heads relative to ``T``: ``M660 H<n + base>`` sets
+        the offset of the head ``T<n>`` selects (0: H counts like T; 1: H counts from 1, so
+        ``H7`` is ``T6``'s head).
     vacuum_on, vacuum_off : command words (e.g. ``("M7",)``) switching the pick vacuum.
     dwell_is_pick : in programs that never switch the vacuum, a dwell at pick height counts as
         the pick (or, holding a chip, as the release) — A.3 "dwells to simulate pickup".
@@ -179,6 +182,7 @@ class MachineProfile:
     heads: int = 1
     default_head: int = 0
     preset_offsets: dict = field(default_factory=dict)
+    m660_h_base: int = 0
     vacuum_on: tuple = ()
     vacuum_off: tuple = ()
     dwell_is_pick: bool = True
@@ -242,7 +246,7 @@ _PROFILE_KEYS = {
     None: _keys("name", "axes", "heads", "vacuum", "events", "safety", "dialect", "workspace"),
     "axes": _keys("min_mm", "max_mm", "max_feed_mm_s", "max_accel_mm_s2", "home_mm",
                   "homing_time_s"),
-    "heads": _keys("count", "default", "offsets_mm"),
+    "heads": _keys("count", "default", "offsets_mm", "m660_h_base"),
     "vacuum": _keys("on", "off"),
     "events": _keys("dwell_is_pick", "pick_dwell_min_s", "pick_height_mm", "place_height_mm",
                     "height_tolerance_mm", "capture_range_mm"),
@@ -296,7 +300,7 @@ def _heads(t: tomlreader.Table) -> dict:
             offs.fail(f"head {k!r} is not one of 0 … {n - 1}", k)
         preset[int(k)] = offs.float(k) * MM
     return dict(heads=n, default_head=t.int("default", 0, lo=0, hi=n - 1),
-                preset_offsets=preset)
+                preset_offsets=preset, m660_h_base=t.int("m660_h_base", 0, lo=0, hi=1))
 
 
 def _command_words(t: tomlreader.Table, key: str, default) -> tuple:
@@ -419,8 +423,8 @@ def load_workspace(profile_path: str | Path | None = None, *, gripper: str | Non
         ``footprint_mm`` fallback.
     wafer_origin : (x0, y0) m of chip r0c0's centre, overriding the profile.
     wafer_counts : (nx, ny), overriding the profile.
-    grasp_dir : where names are looked up; default ``data/grasps`` beside the profile's
-        ``data/machines``.
+    grasp_dir : where names are looked up; default :func:`gam.grippers.default_grasp_dir`
+        (the one data-directory lookup, wherever the profile is).
     """
     path = Path(profile_path) if profile_path is not None else default_profile_path()
     t = _tables(tomlreader.load(path).root())
@@ -446,8 +450,7 @@ def load_workspace(profile_path: str | Path | None = None, *, gripper: str | Non
     name = gripper if gripper is not None else check_gripper_name(
         g.str("design", "four_point"), "workspace.gripper.design", file=path,
         line=g.line("design"))
-    gdir = Path(grasp_dir) if grasp_dir is not None else path.parent.parent / "grasps"
-    fp, source = _footprint(g, name, gdir)
+    fp, source = _footprint(g, name, grasp_dir)
     label = Path(name).stem if str(name).endswith(".toml") else name
     return Workspace(wafer=wafer, substrate_min=smin, substrate_max=smax, footprint=fp,
                      gripper=label, footprint_source=source)

@@ -30,6 +30,7 @@ stream depends on its name only, not on the other grippers. Any gripper name is 
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -65,6 +66,9 @@ class OutcomeModel:
     release_height : drop height, m.
     chip_size : chip edge, m (square chip).
     play_source : where ``play`` came from.
+    footprint : (2,) outer size of the gripper tip from its grasp file, m (None when unread).
+    from_grasp_file : True when the model file has no table of this gripper, so the play,
+        chip and footprint are its grasp file's and the release terms ``[defaults]``'.
     """
 
     gripper: str
@@ -77,6 +81,8 @@ class OutcomeModel:
     release_height: float = 0.5e-3
     chip_size: float = 5e-3
     play_source: str = ""
+    footprint: tuple | None = None
+    from_grasp_file: bool = False
 
     def with_(self, **changes) -> "OutcomeModel":
         """A copy of the model with fields changed."""
@@ -117,20 +123,26 @@ _MODEL_KEYS = dict.fromkeys(("play_mm", "rotation_pocket", "release_velocity_mm_
 _TOP = "release_height_mm", "defaults"
 
 
-def _model(name: str, own, defaults, h: float, chip_size: float, grasp_dir, path) -> OutcomeModel:
+def _model(name: str, own, defaults, h: float, chip_size: float, gpath: Path | None,
+           path, from_grasp_file: bool = False) -> OutcomeModel:
     """One gripper's model: its own table overrides ``[defaults]``; a value is read where it
-    is written, so that an error names that table and line."""
+    is written, so that an error names that table and line. ``play_mm`` missing → the grasp
+    file ``gpath``'s stopper clearance, and its chip and footprint."""
 
     def at(key):
         return own if key in own else defaults
 
+    footprint, grasp = None, None
+    if gpath is not None and gpath.is_file():
+        grasp = load_grasp(gpath)
+        footprint = (float(grasp.outer_width), float(grasp.outer_height))
+        chip_size = float(min(grasp.chip.size_x, grasp.chip.size_y))
     if "play_mm" in own or "play_mm" in defaults:
         play, src = at("play_mm").float("play_mm", lo=0.0) * MM, str(path)
+    elif grasp is None:
+        own.fail(f"no play_mm, and the grasp file {gpath} does not exist", None)
     else:
-        gpath = resolve_grasp_path(name, grasp_dir, field=f"{name}.play_mm")
-        if not gpath.exists():
-            own.fail(f"no play_mm, and the grasp file {gpath} does not exist", None)
-        play, src = float(load_grasp(gpath).stopper_clearance), str(gpath)
+        play, src = float(grasp.stopper_clearance), str(gpath)
     bias = at("bias_mm").vec("bias_mm", (0.0, 0.0), length=2)
     return OutcomeModel(
         gripper=name, play=play, rotation_pocket=at("rotation_pocket").bool("rotation_pocket", True),
@@ -138,7 +150,23 @@ def _model(name: str, own, defaults, h: float, chip_size: float, grasp_dir, path
         release_rate=math.radians(at("release_rate_deg_s").float("release_rate_deg_s", 50.0, lo=0.0)),
         bias=(float(bias[0]) * MM, float(bias[1]) * MM),
         bias_theta=math.radians(at("bias_deg").float("bias_deg", 0.0)),
-        release_height=h, chip_size=chip_size, play_source=src)
+        release_height=h, chip_size=chip_size, play_source=src, footprint=footprint,
+        from_grasp_file=from_grasp_file)
+
+
+def _read(path):
+    """(document, root table, release height m, [defaults] table, gripper table names)."""
+    doc = tomlreader.load(path)
+    root = doc.root()
+    h = root.float("release_height_mm", 0.5, lo=0.0) * MM
+    defaults = root.table("defaults", None).keys(_MODEL_KEYS)
+    names = [k for k in root if k not in _TOP]
+    for k in names:
+        if not isinstance(root.data[k], dict):
+            root.fail(f"unknown key {k!r} (allowed: {', '.join(_TOP)}, and one [table] per "
+                      "gripper design)", k)
+        check_gripper_name(k, k, file=doc.path, line=root.table(k).line())
+    return doc, root, h, defaults, names
 
 
 def load_models(path: str | Path, grasp_dir: str | Path | None = None,
@@ -148,27 +176,81 @@ def load_models(path: str | Path, grasp_dir: str | Path | None = None,
     Every top-level table other than ``[defaults]`` is a gripper design (any name matching
     :data:`gam.facts.GRIPPER_NAME`). ``play_mm`` missing for a gripper → the
     ``stopper_clearance`` of its grasp file (:func:`gam.grippers.resolve_grasp_path`; default
-    directory ``data/grasps`` beside the TOML's folder). Bad values raise InputError naming the
-    file, line and field (``four_point.play_mm``).
+    directory :func:`gam.grippers.default_grasp_dir`, the compendium's ``data/grasps`` wherever
+    the model file is). Bad values raise InputError naming the file, line and field
+    (``four_point.play_mm``).
     """
-    doc = tomlreader.load(path)
-    root = doc.root()
-    h = root.float("release_height_mm", 0.5, lo=0.0) * MM
-    defaults = root.table("defaults", None).keys(_MODEL_KEYS)
-    gdir = Path(grasp_dir) if grasp_dir is not None else doc.path.parent.parent / "grasps"
-    names = [k for k in root if k not in _TOP]
-    for k in names:
-        if not isinstance(root.data[k], dict):
-            root.fail(f"unknown key {k!r} (allowed: {', '.join(_TOP)}, and one [table] per "
-                      "gripper design)", k)
-        check_gripper_name(k, k, file=doc.path, line=root.table(k).line())
+    doc, root, h, defaults, names = _read(path)
     models = {}
     for g in order_grippers(names):
         own = root.table(g).keys(_MODEL_KEYS)
-        models[g] = _model(g, own, defaults, h, chip_size, gdir, doc.path)
+        gpath = resolve_grasp_path(g, grasp_dir, field=f"{g}.play_mm")
+        models[g] = _model(g, own, defaults, h, chip_size, gpath, doc.path)
     if not models:
         raise InputError("no gripper tables (e.g. [four_point])", file=doc.path)
     return models
+
+
+def gripper_key(gripper: str | Path) -> str:
+    """The gripper name a name or grasp-file path stands for (a file's ``name`` field).
+
+    Parameters
+    ----------
+    gripper : a gripper name, or a path ending in ``.toml``.
+
+    Returns
+    -------
+    str
+        The name that keys placement rows and outcome models.
+    """
+    path = resolve_grasp_path(gripper)
+    return load_grasp(path).name if os.fspath(gripper).endswith(".toml") else str(gripper)
+
+
+def models_for(path: str | Path, grippers=None, *, also=(), grasp_dir: str | Path | None = None,
+               chip_size: float = 5e-3) -> dict:
+    """Outcome models of any grippers, {name: OutcomeModel} in display order (§3.1, §4.2).
+
+    A gripper with a table in the model file ``path`` gets that table's model; any other
+    gripper (a name found in the grasp directory, or a grasp-file path) gets its grasp file's
+    stopper clearance as play, its chip and footprint, and the file's ``[defaults]`` release
+    terms (``from_grasp_file`` is True, and :func:`model_markdown` says so).
+
+    Parameters
+    ----------
+    path : the placement-model TOML.
+    grippers : names or grasp-file paths; None means every table of the model file.
+    also : further grippers added when absent (None entries are skipped), e.g. the one whose
+        clearance a notebook sweeps.
+    grasp_dir : where names are looked up; default :func:`gam.grippers.default_grasp_dir`.
+    chip_size : chip edge, m, of a model whose grasp file is not read.
+
+    Returns
+    -------
+    dict
+    """
+    doc, root, h, defaults, names = _read(path)
+    wanted = list(names if grippers is None else grippers)
+    wanted += [g for g in also if g is not None]
+    if not wanted:
+        raise InputError("no grippers: the model file has no gripper tables and none were "
+                         "named", file=doc.path)
+    models: dict = {}
+    for g in wanted:
+        gpath = resolve_grasp_path(g, grasp_dir, field="gripper")
+        key = gripper_key(g) if os.fspath(g).endswith(".toml") else str(g)
+        if key in models:
+            continue
+        if key in names:
+            own = root.table(key).keys(_MODEL_KEYS)
+            models[key] = _model(key, own, defaults, h, chip_size, gpath, doc.path)
+            continue
+        if not gpath.is_file():
+            raise InputError(f"gripper {key!r} has no table in the outcome model {doc.path} "
+                             "and no grasp file", file=gpath, field="gripper")
+        models[key] = _model(key, defaults, defaults, h, chip_size, gpath, doc.path,
+                             from_grasp_file=True)
+    return {g: models[g] for g in order_grippers(models)}
 
 
 def predicted_rms(model: OutcomeModel) -> dict:
@@ -290,8 +372,22 @@ def parameter_table(models: dict) -> pd.DataFrame:
                      "sigma_drop_mm": m.sigma_drop / MM,
                      "sigma_theta_deg": math.degrees(m.sigma_theta),
                      "rms_x_mm": r["x"], "rms_y_mm": r["y"], "rms_theta_deg": r["theta"],
-                     "play_source": Path(m.play_source).name})
+                     "play_source": Path(m.play_source).name,
+                     "model_source": "grasp file" if m.from_grasp_file else "model table"})
     return pd.DataFrame(rows)
+
+
+def source_note(model: OutcomeModel) -> str:
+    """Where a model's parameters come from, in words: its own table of the model file, or —
+    for a gripper the model file does not name — its grasp file's stopper clearance and
+    footprint with the file's ``[defaults]`` release terms."""
+    if not model.from_grasp_file:
+        return f"its own table in the outcome model; play from `{Path(model.play_source).name}`"
+    fp = ("" if model.footprint is None else
+          f", footprint {_g(model.footprint[0] / MM)} × {_g(model.footprint[1] / MM)} mm")
+    return (f"no table of its own in the outcome model: stopper clearance "
+            f"{_g(model.play / MM * 1e3)} µm{fp} and chip {_g(model.chip_size / MM)} mm from its "
+            f"grasp file `{Path(model.play_source).name}`, release terms from `[defaults]`")
 
 
 def calibrated(models: dict, measured: pd.DataFrame) -> dict:
@@ -319,8 +415,8 @@ def model_markdown(models: dict) -> str:
     for r in parameter_table(models).itertuples():
         rot = (f"θ_p = {_g(r.theta_play_deg)}°" if models[r.gripper].rotation_pocket
                else "no pocket bounds its rotation")
-        out.append(f"- **{r.gripper}**: play p = {_g(r.play_mm * 1e3)} µm per side (from "
-                   f"`{r.play_source}`), {rot}; fall from {_g(r.release_height_mm)} mm takes "
+        out.append(f"- **{r.gripper}** ({source_note(models[r.gripper])}): play p = "
+                   f"{_g(r.play_mm * 1e3)} µm per side, {rot}; fall from {_g(r.release_height_mm)} mm takes "
                    f"t_f = {_g(r.fall_time_ms)} ms, so σ_d = {_g(r.sigma_drop_mm * 1e3)} µm and "
                    f"σ_θ = {_g(r.sigma_theta_deg)}°; predicted RMS x {_g(r.rms_x_mm)} mm, "
                    f"y {_g(r.rms_y_mm)} mm, θ {_g(r.rms_theta_deg)}°.")

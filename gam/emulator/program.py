@@ -52,7 +52,7 @@ def pick_and_place_program(picks, places, *, head: int = 6, safe_z: float = 10e-
                            dwell_ms: float = 500.0, set_offset: bool = True,
                            combined_descent: bool = False, vacuum: tuple | None = None,
                            home: bool = True, home_last: bool | None = None,
-                           end: str | None = None) -> str:
+                           end: str | None = None, m660_h_base: int = 0) -> str:
     """G-code that picks at ``picks`` and places at ``places``.
 
     Parameters
@@ -61,14 +61,16 @@ def pick_and_place_program(picks, places, *, head: int = 6, safe_z: float = 10e-
     head : the head selected with ``T<head>``.
     safe_z, pick_z, place_z : travel, pick and place heights, m.
     dwell_ms : dwell at each site, ms (the pick/release in dwell mode).
-    set_offset : write ``M660 H<head> Z0`` right after ``T<head>`` — the selected head's
-        offset (A.3 sets head 7's for head 6).
+    set_offset : write ``M660 H<head + m660_h_base> Z0`` right after ``T<head>`` — the
+        selected head's offset.
     combined_descent : move XY and descend in one ``G0`` (A.3's habit) instead of travelling
         at ``safe_z`` and descending over the site.
     vacuum : (on_word, off_word): switch the vacuum at the sites, each followed by the dwell.
     home : home with ``G28`` before the first move; ``home_last`` (default ``home``) also at
         the end.
     end : a program-end word written last (``"M2"``), or None.
+    m660_h_base : the machine's ``M660 H`` numbering relative to ``T`` (the profile's
+        ``m660_h_base``: 0 or 1).
 
     Returns
     -------
@@ -84,7 +86,7 @@ def pick_and_place_program(picks, places, *, head: int = 6, safe_z: float = 10e-
             ) if vacuum else ([f"G4 P{_num(dwell_ms, 3)}"],) * 2
     out = [f"T{head} ; select head {head}"]
     if set_offset:
-        out.append(f"M660 H{head} Z0 ; tool offset of head {head}")
+        out.append(f"M660 H{head + m660_h_base} Z0 ; tool offset of head {head}")
     if home:
         out.append("G28 ; home")
     out.append(f"G0 Z{z} ; lift to the travel height")
@@ -248,4 +250,4 @@ def pick_place_grid(profile: MachineProfile, workspace: Workspace, target: Targe
         f"; emulate: gam emulate FILE --wafer {_mm(o[0])},{_mm(o[1])},{wafer.nx},{wafer.ny}\n")
     return head_lines + pick_and_place_program(
         picks, places, head=int(head), safe_z=z, pick_z=pf.pick_height, place_z=pf.place_height,
-        dwell_ms=dwell_ms, vacuum=vacuum, end=end)
+        dwell_ms=dwell_ms, vacuum=vacuum, end=end, m660_h_base=pf.m660_h_base)

@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Patch, Rectangle
 
-from ..facts import MM, THESIS_GRIPPERS
+from ..facts import MM
 from ..grippers import order_grippers
 from ..placement import PLACEMENT_AXES
 from . import (
@@ -162,13 +162,14 @@ def timeline(result, title: str = "", *, data_label: str | None = None):
     return fig
 
 
-def campaign(df, measured=None, grippers=THESIS_GRIPPERS, *, data_label: str | None = None,
+def campaign(df, measured=None, grippers=None, *, data_label: str | None = None,
              measured_label: str = "Chapter 4 data", emulated_label: str = "emulated"):
     """Box plots of x, y (mm) and θ (deg) errors per gripper (every placement overlaid as a
     point): the emulated campaign filled, the comparison data (``measured``, named by
     ``measured_label`` — say "reconstruction" when it is one) hatched beside it, each in the
-    gripper's colour."""
-    gs = [g for g in order_grippers(grippers) if (df["gripper"] == g).any()]
+    gripper's colour. ``grippers``: which to show (default: every gripper of ``df``)."""
+    names = df["gripper"].unique() if grippers is None else grippers
+    gs = [g for g in order_grippers(names) if (df["gripper"] == g).any()]
     colors = gripper_colors(gs)
     # (frame, label, keyword arguments of the box patches)
     sets: list[tuple[pd.DataFrame, str, dict[str, Any]]] = [(df, emulated_label, dict(alpha=0.45))]

@@ -147,18 +147,39 @@ def _fmt(x, nd=3):
     return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{nd}f}"
 
 
+def _finite(x) -> bool:
+    return x is not None and not (isinstance(x, float) and math.isnan(x))
+
+
+def _count(n: int, one: str, many: str | None = None) -> str:
+    """``n`` with the noun in the number it takes ("1 design", "3 designs")."""
+    return f"{n} {one if n == 1 else (many or one + 's')}"
+
+
+def _standing_line(r, eps: str, label: str) -> str:
+    """One thesis design against the front, in words (no 'n/a' where a value is missing)."""
+    state = "feasible" if r["feasible"] else "infeasible"
+    if not _finite(r["shear_coef"]):
+        return (f"- **{r['design']}** (ε_{label} = {_fmt(r[eps])} N, {state}): no shear "
+                "coefficient, so it cannot be placed against the front.")
+    head = (f"- **{r['design']}** (ε_{label} = {_fmt(r[eps])} N, Q/(q a) = "
+            f"{_fmt(r['shear_coef'])}, {state}): dominated by "
+            f"{_count(int(r['dominated_by']), 'front design')}; ")
+    at_shear = (f"the front reaches ε_{label} = {_fmt(r['best_eps_at_same_shear'])} N at no "
+                "more shear" if _finite(r["best_eps_at_same_shear"])
+                else "no front design has as little shear")
+    at_eps = (f"Q/(q a) = {_fmt(r['least_shear_at_same_eps'])} at no less ε"
+              if _finite(r["least_shear_at_same_eps"]) else f"none reaches its ε_{label}")
+    return head + at_shear + ", and " + at_eps + "."
+
+
 def standing_markdown(st: pd.DataFrame, eps: str, n: int, front_size: int) -> str:
     """Sentences stating where the thesis designs stand against the front."""
     label = eps[4:-2]
-    lines = [f"Of {n} sampled designs, {front_size} are on the feasible front of ε_{label} "
-             f"against the shear coefficient Q/(q a)."]
-    for _, r in st.iterrows():
-        s = (f"- **{r['design']}** (ε_{label} = {_fmt(r[eps])} N, Q/(q a) = "
-             f"{_fmt(r['shear_coef'])}, {'feasible' if r['feasible'] else 'infeasible'}): "
-             f"dominated by {r['dominated_by']} front designs; the front reaches ε_{label} = "
-             f"{_fmt(r['best_eps_at_same_shear'])} N at no more shear, and Q/(q a) = "
-             f"{_fmt(r['least_shear_at_same_eps'])} at no less ε.")
-        lines.append(s)
+    verb = "is" if front_size == 1 else "are"
+    lines = [f"Of {_count(n, 'sampled design')}, {front_size} {verb} on the feasible front of "
+             f"ε_{label} against the shear coefficient Q/(q a)."]
+    lines += [_standing_line(r, eps, label) for _, r in st.iterrows()]
     return "\n".join(lines)
 
 
@@ -168,8 +189,8 @@ def fronts_markdown(fronts: dict, eps: str) -> str:
     out = []
     for name, f in fronts.items():
         if len(f):
-            out.append(f"- {name}: {len(f)} front designs, ε_{label} up to {_fmt(f[eps].max())} N, "
-                       f"Q/(q a) from {_fmt(f['shear_coef'].min())}.")
+            out.append(f"- {name}: {_count(len(f), 'front design')}, ε_{label} up to "
+                       f"{_fmt(f[eps].max())} N, Q/(q a) from {_fmt(f['shear_coef'].min())}.")
         else:
             out.append(f"- {name}: no feasible design in the sample.")
     return "\n".join(out)
@@ -184,8 +205,8 @@ def best_rows(front: pd.DataFrame, eps: str, count: int = 3) -> pd.DataFrame:
     en = (e - e.min()) / (np.ptp(e) or 1.0)
     sn = (s - s.min()) / (np.ptp(s) or 1.0)
     picks: dict[int, str] = {}         # row position: the first pick that chose it
-    for name, i in (("largest ε", int(e.argmax())), ("least shear", int(s.argmin())),
-                    ("knee", int(np.hypot(1 - en, sn).argmin()))):
+    for name, i in zip(PICKS, (int(e.argmax()), int(s.argmin()),
+                                int(np.hypot(1 - en, sn).argmin())), strict=True):
         picks.setdefault(i, name)
     idx = list(picks)[:count]
     return front.iloc[idx].assign(pick=[picks[i] for i in idx])
@@ -223,10 +244,33 @@ def write_and_recheck(space: DesignSpace, best: pd.DataFrame, out_dir) -> pd.Dat
 
 def recheck_markdown(df: pd.DataFrame) -> str:
     """One sentence: how far the re-evaluated ε of the written designs is from the sweep's."""
-    d = (df["gam_gws_epsilon_N"] - df["sweep_epsilon_N"]).abs().max() if len(df) else math.nan
-    return (f"The {df['design'].nunique()} chosen designs were written as grasp files and "
-            f"re-evaluated by `gam gws`'s code: the largest difference to the sweep's ε over "
-            f"{len(df)} values is {d:.3g} N.")
+    k = df["design"].nunique() if len(df) else 0
+    if k == 0:
+        return "No design was chosen (the front is empty), so none was written or re-evaluated."
+    d = (df["gam_gws_epsilon_N"] - df["sweep_epsilon_N"]).abs().max()
+    what = "The chosen design was" if k == 1 else f"The {k} chosen designs were"
+    return (f"{what} written as grasp files and re-evaluated by `gam gws`'s code: the largest "
+            f"difference to the sweep's ε over {_count(len(df), 'value')} is {d:.3g} N.")
+
+
+#: The picks of :func:`best_rows`, in the order they are tried.
+PICKS = ("largest ε", "least shear", "knee")
+
+
+def best_markdown(best: pd.DataFrame, front_size: int) -> str:
+    """Which front designs the three picks chose, and which picks coincide, in words."""
+    if not len(best):
+        return "The front is empty: there is no design to draw."
+    if len(best) == len(PICKS):
+        return (f"The three picks are three different designs of the {front_size}-design "
+                "front, drawn below.")
+    chosen = ", ".join(f"*{p}*" for p in best["pick"])
+    merged = [p for p in PICKS if p not in set(best["pick"])]
+    return (f"The front has {_count(front_size, 'design')}; the three picks choose "
+            f"{_count(len(best), 'distinct design')} ({chosen}): the "
+            f"{' and '.join(merged)} {'pick is' if len(merged) == 1 else 'picks are'} the same "
+            f"design as an earlier pick, so {_count(len(best), 'design')} "
+            f"{'is' if len(best) == 1 else 'are'} drawn below.")
 
 
 def fronts_table(fronts: dict, eps: str) -> pd.DataFrame:

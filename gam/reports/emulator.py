@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +19,7 @@ import pandas as pd
 
 from .. import ledger
 from ..emulator.gcode import parse
-from ..emulator.machine import MachineProfile, Workspace
+from ..emulator.machine import MachineProfile, Workspace, load_workspace
 from ..emulator.program import TargetGrid, pick_and_place_program, pick_place_grid
 from ..emulator.runner import emulate
 from ..emulator import run_program
@@ -44,12 +45,15 @@ def _same_file(a, b) -> bool:
         return False
 
 
-def thesis_inputs(program_path, machine_path, data_dir) -> bool:
-    """True when the program is the shipped Appendix A.3 and the machine the shipped profile:
-    only then are A.3-specific statements and scored ledger rows shown."""
+def thesis_inputs(program_path, machine_path, data_dir, gripper=None) -> bool:
+    """True when the program is the shipped Appendix A.3, the machine the shipped profile and
+    the gripper's footprint the profile's own: only then are A.3-specific statements and
+    scored ledger rows shown."""
     d = Path(data_dir)
-    return (_same_file(program_path, d / "gcode" / "appendix_a3.gcode")
+    same = (_same_file(program_path, d / "gcode" / "appendix_a3.gcode")
             and _same_file(machine_path, d / "machines" / "hyrel.toml"))
+    return same and (gripper is None or load_workspace(machine_path, gripper=gripper).footprint
+                     == load_workspace(machine_path).footprint)
 
 
 # --------------------------------------------------------------------------------------------
@@ -197,7 +201,7 @@ def corrections(text: str, profile: MachineProfile, workspace: Workspace) -> dic
         out["picks on consecutive chips, own places"] = pick_and_place_program(
             chips, places[:n], head=profile.default_head, safe_z=_travel_height(text, profile),
             pick_z=profile.pick_height, place_z=profile.place_height,
-            dwell_ms=_dwell_ms(text, profile))
+            dwell_ms=_dwell_ms(text, profile), m660_h_base=profile.m660_h_base)
     grid = _target_grid(places[0], n, workspace)
     try:
         out["generated, same travel height and dwell"] = pick_place_grid(
@@ -210,10 +214,12 @@ def corrections(text: str, profile: MachineProfile, workspace: Workspace) -> dic
     return out
 
 
-def run_variants(variants: dict, machine_path) -> dict:
+def run_variants(variants: dict, machine_path, gripper=None) -> dict:
     """Each program text of ``variants`` ({name: G-code}) run on the machine profile at
-    ``machine_path``; {name: EmulationResult}, in the same order."""
-    return {name: run_program(text, machine_path) for name, text in variants.items()}
+    ``machine_path`` with ``gripper``'s footprint (a name or grasp file; None: the profile's);
+    {name: EmulationResult}, in the same order."""
+    return {name: run_program(text, machine_path, gripper=gripper)
+            for name, text in variants.items()}
 
 
 def save_generated_toolpath(results: dict, results_dir) -> list[str]:
@@ -326,3 +332,105 @@ def ledger_rows(refs: pd.DataFrame, result, *, thesis: bool) -> list:
         ledger.entry(refs, "A3.chips", float(len(places)), 1e-9,
                      note=f"{len(places)} chip(s) picked and placed on the emulated wafer"
                      + (f" ({why})" if why else ""), thesis_inputs=thesis)]
+
+
+#: A comment line that names one chip of the program ("; First chip", "; chip 3").
+_CHIP_COMMENT = re.compile(r"^\s*;\s*(?:(\w+)\s+chip|chip\s+(\w+))\s*$", re.IGNORECASE)
+
+
+def chip_comments(text: str) -> list[str]:
+    """The chips a program's own comment lines name, in order ("First", "Second", …)."""
+    out = []
+    for ln in text.splitlines():
+        m = _CHIP_COMMENT.match(ln)
+        if m:
+            out.append(m.group(1) or m.group(2))
+    return out
+
+
+def ledger_markdown(text: str, *, thesis: bool) -> str:
+    """What the notebook's ledger rows compare, for this run's program (Appendix A.3, §4.2).
+
+    Parameters
+    ----------
+    text : the program's G-code.
+    thesis : whether the run is the shipped A.3 on the shipped profile (rows scored).
+
+    Returns
+    -------
+    str
+        Markdown: the three claims, the chips the program's comments name (if any), and
+        whether the rows are scored or ``other-inputs``.
+    """
+    named = chip_comments(text)
+    chips = (f"the {len(named)} chip(s) its comments name ({', '.join(named)})" if named else
+             "the chips it moves (its comments name none)")
+    claims = f"the release height, the dwell per pick and place, and {chips}"
+    if thesis:
+        return (f"Three claims of Appendix A.3 and §4.2 are compared: {claims}. The program is "
+                "A.3 on the shipped profile, so the rows are scored. The pick and place steps "
+                "the §3.1.1 geometry requires are checks (above), not thesis claims.")
+    return (f"The three ledger rows read from this program: {claims}. The program, the "
+            "machine or the gripper's footprint is not the thesis' own, so the rows are "
+            "`other-inputs`: kept, not scored. The site steps the chip geometry requires are "
+            "checks (above), not ledger rows.")
+
+
+# --------------------------------------------------------------------------------------------
+# M660 head numbering
+
+#: The two readings of ``M660 H`` relative to ``T`` (the profile's ``heads.m660_h_base``).
+HEAD_READINGS = {0: "M660 H counts like T", 1: "M660 H counts heads from 1"}
+
+
+def head_numbering_study(text: str, profile: MachineProfile, workspace: Workspace
+                         ) -> pd.DataFrame:
+    """The program under both readings of ``M660 H`` (App. A.3; the profile's setting is an
+    assumption no source documents).
+
+    Returns
+    -------
+    DataFrame
+        One row per reading: m660_h_base, reading, profile_default, first_move_line (first
+        line with a G0/G1 move), first_m660_line (0: none), offset_unset_lines, offset_unset_message
+        (the first), n_errors, picks, places.
+    """
+    blocks, problems = parse(text, errors="collect")
+    moving = [b.line for b in blocks if {"G0", "G1"} & set(b.commands)]
+    m660 = [b.line for b in blocks if "M660" in b.commands]
+    rows = []
+    for base, reading in HEAD_READINGS.items():
+        r = emulate(blocks, profile.with_(m660_h_base=base), workspace, problems=problems)
+        unset = [f for f in r.errors if f.code == "offset-unset"]
+        rows.append({"m660_h_base": base, "reading": reading,
+                     "profile_default": base == profile.m660_h_base,
+                     "first_move_line": moving[0] if moving else 0,
+                     "first_m660_line": m660[0] if m660 else 0,
+                     "offset_unset_lines": " ".join(str(f.line) for f in unset),
+                     "offset_unset_message": unset[0].message if unset else "",
+                     "n_errors": len(r.errors), "picks": len(r.picks), "places": len(r.places)})
+    return pd.DataFrame(rows)
+
+
+def head_numbering_markdown(table: pd.DataFrame) -> str:
+    """What holds under each reading of ``M660 H``, and what holds under both, in words."""
+    out = []
+    for r in table.itertuples():
+        mark = " (the profile's setting)" if r.profile_default else ""
+        got = (f"offset-unset at {_lines(r.offset_unset_lines.split())}: "
+               f"{r.offset_unset_message}" if r.offset_unset_lines else "no offset-unset finding")
+        out.append(f"- *{r.reading}*{mark}: {got}; {r.n_errors} error(s), {r.places} chip(s) "
+                   "placed.")
+    first = table.iloc[0]
+    move, m660 = int(first["first_move_line"]), int(first["first_m660_line"])
+    if move and m660 and move < m660:
+        out.append(f"- In either reading, line {move} moves before line {m660} sets any tool "
+                   "offset.")
+    elif move and not m660:
+        out.append("- The program sets no tool offset with M660 in either reading.")
+    cols = ["offset_unset_lines", "offset_unset_message", "n_errors"]
+    same = bool((table[cols].nunique() == 1).all())
+    out.append("- The two readings give the same findings." if same else
+               "- The readings differ in which head's offset M660 sets: a statement about "
+               "that holds only under the reading it is made in.")
+    return "\n".join(out)
