@@ -19,6 +19,7 @@ Domains (none imports another)
     emulator      G-code pick-and-place machine emulator (Appendix A.3)
 Shared below every domain
     grasp         the grasp design: one gripper file (data/grasps/*.toml)
+    uncertainty   what is uncertain about a grasp (data/uncertainty/*.toml, §2.3.3)
     ledger        the reproduction ledger
     grippers      gripper names and their grasp files
     placement     the placement record Chapter 4 and the emulator share

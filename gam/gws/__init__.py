@@ -14,6 +14,8 @@ One module per job:
 - :mod:`~gam.gws.recover` — inversion of Table 3.2's unpublished parameters;
 - :mod:`~gam.gws.tables` — Chapter 3 tables built from the above;
 - :mod:`~gam.gws.resistance` — resistance of a grasp to the §4.1 pull (linear program);
+- :mod:`~gam.gws.robust` — ε under an uncertainty model (gam.uncertainty): quantiles,
+  P(force closure), sensitivities to the contact positions (§2.3.3);
 The grasp design it evaluates is :mod:`gam.grasp` (one gripper file); gripper names and grasp
 files are resolved by :mod:`gam.grippers`. What notebooks 01/02 say is built in
 :mod:`gam.reports.gws`.

@@ -1,0 +1,196 @@
+"""The uncertainty model of a grasp: one file ``data/uncertainty/*.toml`` (format:
+data/uncertainty/README.md).
+
+§2.3.3 ("Practical implications") names the sensitivity of a grasp to positional errors as part
+of its stability assessment. This module says *which* errors: each contact's in-plane position
+error and tilt error, the friction coefficient as a distribution, and the chip's offset and
+rotation in the gripper's pocket. Every field is optional and absent means zero: an empty file
+is the nominal grasp. It lives in the bottom layer beside :mod:`gam.grasp` so that every domain
+can read it (gam.gws samples ε under it).
+
+:func:`load_uncertainty` validates every field (finite, in range, known keys) and raises
+:class:`gam.errors.InputError` naming the file, the TOML line and the field.
+
+Units: the file is in millimetres and degrees (the key names say so); :class:`Uncertainty` is
+SI (m, rad).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+from . import tomlreader
+from .datadir import data_subdir
+from .errors import InputError
+from .facts import MM
+
+#: Distributions of a contact's position error: Gaussian with σ per axis, or uniform in a
+#: square of half-width √3 σ (the same σ).
+POSITION_DISTRIBUTIONS = ("gaussian", "uniform")
+#: Distributions of μ: uniform on ``mu_range``, or lognormal with ``mu_range`` its central 95 %.
+MU_DISTRIBUTIONS = ("uniform", "lognormal")
+#: Largest position σ a file may state, mm: the green rim's width (§3.1.1); a larger error puts
+#: a contact anywhere on the chip and is no tolerance.
+MAX_POSITION_SIGMA_MM = 0.5
+#: Largest tilt σ and pocket rotation a file may state, deg.
+MAX_ANGLE_DEG = 10.0
+#: Largest pocket offset, mm: the dicing gap (§3.1.1), the most the chip can move before it
+#: touches a neighbour.
+MAX_OFFSET_MM = 0.5
+#: Largest friction coefficient a range may reach.
+MAX_MU = 2.0
+
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]*")
+
+_TOP = {"name": False, "source": False, "description": False, "contacts": False,
+        "friction": False, "pocket": False}
+_CONTACTS = {"position_sigma_mm": False, "position_distribution": False, "tilt_sigma_deg": False,
+             "source": False}
+_FRICTION = {"mu_range": False, "distribution": False, "source": False}
+_POCKET = {"offset_mm": False, "rotation_deg": False, "source": False}
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """What is uncertain about a grasp, and how much (SI units).
+
+    Attributes
+    ----------
+    position_sigma : σ of each contact's in-plane position error, per axis, m; each contact
+        independently.
+    position_distribution : ``"gaussian"`` or ``"uniform"`` (square of half-width √3 σ).
+    tilt_sigma : σ of each contact's Gaussian tilt error, rad (added to the grasp's tilt α).
+    mu_range : (lo, hi) of μ, one draw per sample shared by all contacts; None = the grasp's μ.
+    mu_distribution : ``"uniform"`` on the range, or ``"lognormal"`` with the range as its
+        central 95 %.
+    pocket_offset : half-width of the square the chip's offset in the pocket is uniform in, m,
+        or ``"clearance"`` (the grasp file's stopper clearance).
+    pocket_rotation : the chip's rotation in the pocket is uniform in ±this, rad.
+    name, source : a label and where the values come from, in words.
+    path : the file it was loaded from (None when built in code).
+    """
+
+    position_sigma: float = 0.0
+    position_distribution: str = "gaussian"
+    tilt_sigma: float = 0.0
+    mu_range: tuple[float, float] | None = None
+    mu_distribution: str = "uniform"
+    pocket_offset: float | Literal["clearance"] = 0.0
+    pocket_rotation: float = 0.0
+    name: str = "nominal"
+    source: str = ""
+    path: str | None = None
+
+    def offset(self, stopper_clearance: float) -> float:
+        """The pocket offset half-width, m, for a grasp with this stopper clearance (m)."""
+        return stopper_clearance if self.pocket_offset == "clearance" else float(self.pocket_offset)
+
+    def is_zero(self, stopper_clearance: float = 0.0) -> bool:
+        """Whether nothing is uncertain: every sample is the nominal grasp."""
+        mu_fixed = self.mu_range is None or self.mu_range[0] == self.mu_range[1]
+        return (self.position_sigma == 0.0 and self.tilt_sigma == 0.0 and mu_fixed
+                and self.offset(stopper_clearance) == 0.0 and self.pocket_rotation == 0.0)
+
+
+NOMINAL = Uncertainty()
+
+
+def _contacts(t: tomlreader.Table) -> dict:
+    c = t.table("contacts", None).keys(_CONTACTS)
+    c.str("source", "")
+    sigma = c.float("position_sigma_mm", 0.0, lo=0.0, hi=MAX_POSITION_SIGMA_MM)
+    tilt = c.float("tilt_sigma_deg", 0.0, lo=0.0, hi=MAX_ANGLE_DEG)
+    return dict(position_sigma=sigma * MM, tilt_sigma=math.radians(tilt),
+                position_distribution=c.str("position_distribution", "gaussian",
+                                            choices=POSITION_DISTRIBUTIONS))
+
+
+def _friction(t: tomlreader.Table) -> dict:
+    f = t.table("friction", None).keys(_FRICTION)
+    f.str("source", "")
+    dist = f.str("distribution", "uniform", choices=MU_DISTRIBUTIONS)
+    rng = f.vec("mu_range", None, length=2, lo=0.0, hi=MAX_MU)
+    if rng is None:
+        return dict(mu_range=None, mu_distribution=dist)
+    lo, hi = float(rng[0]), float(rng[1])
+    if lo > hi:
+        f.fail(f"mu_range must be [low, high] with low ≤ high, got [{lo:g}, {hi:g}]", "mu_range")
+    if dist == "lognormal" and lo <= 0.0:
+        f.fail(f"a lognormal mu_range needs low > 0, got {lo:g}", "mu_range")
+    return dict(mu_range=(lo, hi), mu_distribution=dist)
+
+
+def _pocket(t: tomlreader.Table) -> dict:
+    p = t.table("pocket", None).keys(_POCKET)
+    p.str("source", "")
+    offset: float | Literal["clearance"]
+    if isinstance(p.data.get("offset_mm"), str):
+        p.str("offset_mm", choices=("clearance",))
+        offset = "clearance"
+    else:
+        offset = p.float("offset_mm", 0.0, lo=0.0, hi=MAX_OFFSET_MM) * MM
+    rot = p.float("rotation_deg", 0.0, lo=0.0, hi=MAX_ANGLE_DEG)
+    return dict(pocket_offset=offset, pocket_rotation=math.radians(rot))
+
+
+def _from_document(doc: tomlreader.Document) -> Uncertainty:
+    t = doc.root().keys(_TOP)
+    name = t.str("name", doc.path.stem)
+    source = t.str("source", "")
+    t.str("description", "")
+    return Uncertainty(name=name, source=source, path=str(doc.path), **_contacts(t),
+                       **_friction(t), **_pocket(t))
+
+
+def parse_uncertainty(text: str, path: str | Path = "<string>") -> Uncertainty:
+    """Parse and validate an uncertainty model from TOML ``text`` (see :func:`load_uncertainty`)."""
+    return _from_document(tomlreader.parse(text, path))
+
+
+def load_uncertainty(path: str | Path) -> Uncertainty:
+    """Load and validate ``data/uncertainty/<name>.toml``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    Uncertainty
+        SI; absent fields are zero (no uncertainty), an absent ``mu_range`` the grasp's μ.
+
+    Raises
+    ------
+    InputError
+        Naming the file, line and field: unreadable file, TOML syntax, unknown key, wrong type,
+        a value that is not finite or out of range (σ above the rim width, angles above
+        ``MAX_ANGLE_DEG``, an offset above the gap, μ outside [0, ``MAX_MU``], low > high).
+    """
+    return _from_document(tomlreader.load(path))
+
+
+def resolve_uncertainty_path(name_or_path, *, field: str = "uncertainty") -> Path:
+    """The uncertainty file for a name (``data/uncertainty/NAME.toml``, found by
+    :func:`gam.datadir.data_subdir`) or a path ending in ``.toml`` (used as given).
+
+    Raises
+    ------
+    InputError
+        The value is neither a name nor a ``.toml`` path.
+
+    >>> resolve_uncertainty_path("a/u.toml").as_posix()
+    'a/u.toml'
+    """
+    text = os.fspath(name_or_path) if isinstance(name_or_path, (str, os.PathLike)) else None
+    if text is not None and text.endswith(".toml"):
+        return Path(text)
+    if text is not None and _NAME.fullmatch(text):
+        return data_subdir("uncertainty") / f"{text}.toml"
+    raise InputError(f"{name_or_path!r} is neither an uncertainty model name nor a path to a "
+                     ".toml file", field=field)
