@@ -72,6 +72,7 @@ class Uncertainty:
         or ``"clearance"`` (the grasp file's stopper clearance).
     pocket_rotation : the chip's rotation in the pocket is uniform in ±this, rad.
     name, source : a label and where the values come from, in words.
+    sources : ((table, text), ...) the ``source`` each table states, in file order.
     path : the file it was loaded from (None when built in code).
     """
 
@@ -84,6 +85,7 @@ class Uncertainty:
     pocket_rotation: float = 0.0
     name: str = "nominal"
     source: str = ""
+    sources: tuple = ()
     path: str | None = None
 
     def offset(self, stopper_clearance: float) -> float:
@@ -102,7 +104,6 @@ NOMINAL = Uncertainty()
 
 def _contacts(t: tomlreader.Table) -> dict:
     c = t.table("contacts", None).keys(_CONTACTS)
-    c.str("source", "")
     sigma = c.float("position_sigma_mm", 0.0, lo=0.0, hi=MAX_POSITION_SIGMA_MM)
     tilt = c.float("tilt_sigma_deg", 0.0, lo=0.0, hi=MAX_ANGLE_DEG)
     return dict(position_sigma=sigma * MM, tilt_sigma=math.radians(tilt),
@@ -112,7 +113,6 @@ def _contacts(t: tomlreader.Table) -> dict:
 
 def _friction(t: tomlreader.Table) -> dict:
     f = t.table("friction", None).keys(_FRICTION)
-    f.str("source", "")
     dist = f.str("distribution", "uniform", choices=MU_DISTRIBUTIONS)
     rng = f.vec("mu_range", None, length=2, lo=0.0, hi=MAX_MU)
     if rng is None:
@@ -127,7 +127,6 @@ def _friction(t: tomlreader.Table) -> dict:
 
 def _pocket(t: tomlreader.Table) -> dict:
     p = t.table("pocket", None).keys(_POCKET)
-    p.str("source", "")
     offset: float | Literal["clearance"]
     if isinstance(p.data.get("offset_mm"), str):
         p.str("offset_mm", choices=("clearance",))
@@ -138,13 +137,23 @@ def _pocket(t: tomlreader.Table) -> dict:
     return dict(pocket_offset=offset, pocket_rotation=math.radians(rot))
 
 
+def _sources(t: tomlreader.Table) -> tuple:
+    """((table, text), ...) of the tables that state a ``source``."""
+    out = []
+    for key in ("contacts", "friction", "pocket"):
+        text = t.table(key, None).str("source", "")
+        if text:
+            out.append((key, text))
+    return tuple(out)
+
+
 def _from_document(doc: tomlreader.Document) -> Uncertainty:
     t = doc.root().keys(_TOP)
     name = t.str("name", doc.path.stem)
     source = t.str("source", "")
     t.str("description", "")
-    return Uncertainty(name=name, source=source, path=str(doc.path), **_contacts(t),
-                       **_friction(t), **_pocket(t))
+    return Uncertainty(name=name, source=source, sources=_sources(t), path=str(doc.path),
+                       **_contacts(t), **_friction(t), **_pocket(t))
 
 
 def parse_uncertainty(text: str, path: str | Path = "<string>") -> Uncertainty:

@@ -294,3 +294,28 @@ def test_cli_bad_uncertainty_file_names_its_line(capsys, tmp_path):
     assert main(["gws", "four_point", "--uncertainty", str(bad)]) == 2
     err = capsys.readouterr().err.strip()
     assert f"{bad}:3: field 'contacts.tilt_sigma_deg'" in err and len(err.splitlines()) == 1
+
+
+# ------------------------------------------------------------------ the notebook's sentences
+
+def _table(p05, ci_half):
+    import pandas as pd
+
+    from gam.reports import robust as rr
+    rows = [dict(grasp=g, subspace="all", nominal_N=nom, mean_N=p, median_N=p, p05_N=p,
+                 p05_ci_low_N=p - ci_half, p05_ci_high_N=p + ci_half, p_force_closure=1.0,
+                 samples=64, failed=0)
+            for g, nom, p in zip(("surface", "three_point", "four_point"), (0.3, 0.2, 0.1), p05,
+                                 strict=True)]
+    return rr, pd.DataFrame(rows)
+
+
+def test_ranking_sentence_says_when_the_robust_order_differs():
+    rr, same = _table((0.25, 0.15, 0.05), 0.01)
+    assert "is the nominal one in every subspace" in rr.ranking_markdown(same)
+    rr, swapped = _table((0.10, 0.15, 0.05), 0.01)
+    text = rr.ranking_markdown(swapped)
+    assert "differs from the nominal one in all" in text and "do not overlap" in text
+    assert "robust ε₀.₀₅: three-point (0.1500 N) > surface (0.1000 N)" in text
+    rr, close = _table((0.10, 0.105, 0.05), 0.01)
+    assert "three-point and surface overlap" in rr.ranking_markdown(close)

@@ -1,0 +1,95 @@
+"""Figures of notebook 08: nominal against robust ε, and each contact's sensitivity drawn on
+the chip (§2.3.3). They draw the tables gam.reports.robust computes; nothing is computed here."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib import pyplot as plt
+from matplotlib.patches import Rectangle
+
+from . import gripper_colors, gripper_label
+
+#: Colour of the sensitivity arrows.
+ARROW_COLOUR = "#D55E00"
+
+
+def robust_figure(table, subspaces=None):
+    """Nominal ε (open marker), ε₀.₀₅ with its bootstrap interval (filled) and the mean (cross)
+    per grasp, one panel per subspace.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        gam.reports.robust.robust_table.
+    subspaces : sequence of str, optional
+        Panels (default: every subspace in the table).
+    """
+    subspaces = list(subspaces or table.subspace.unique())
+    grasps = list(table.grasp.unique())
+    colours = gripper_colors(grasps)
+    fig, axes = plt.subplots(1, len(subspaces), figsize=(2.3 * len(subspaces) + 0.6, 3.4),
+                             sharey=True, squeeze=False)
+    for ax, s in zip(axes[0], subspaces, strict=True):
+        d = table[table.subspace == s].set_index("grasp")
+        for i, g in enumerate(grasps):
+            r, c = d.loc[g], colours[g]
+            ax.plot(i - 0.12, r.nominal_N, "o", mfc="white", mec=c, mew=1.6,
+                    label="nominal" if i == 0 else None)
+            ax.errorbar(i + 0.12, r.p05_N, yerr=[[r.p05_N - r.p05_ci_low_N],
+                                                 [r.p05_ci_high_N - r.p05_N]],
+                        fmt="o", color=c, capsize=3, label="ε₀.₀₅ (95 % CI)" if i == 0 else None)
+            ax.plot(i + 0.12, r.mean_N, "x", color=c, label="mean" if i == 0 else None)
+        ax.set_xticks(range(len(grasps)), [gripper_label(g) for g in grasps], rotation=30)
+        ax.set_title(s)
+        ax.axhline(0.0, color="0.5", lw=0.6)
+    axes[0, 0].set_ylabel("ε (N)")
+    axes[0, 0].legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    return fig
+
+
+def _chip(ax, chip) -> None:
+    hx, hy = (1e3 * v for v in chip.half)
+    gx, gy = (1e3 * v for v in chip.no_go)
+    ax.add_patch(Rectangle((-hx, -hy), 2 * hx, 2 * hy, lw=0.8, ec="k", fc="#D9F0D3"))
+    ax.add_patch(Rectangle((-gx, -gy), 2 * gx, 2 * gy, lw=0.5, ec="k", fc="0.85", hatch="//"))
+
+
+def sensitivity_figure(configs: dict, sens, subspace: str = "all"):
+    """Each contact's ∇ε (∂ε/∂x, ∂ε/∂y of the nominal ε) as an arrow at the contact on the
+    chip, one panel per grasp, arrows of all panels on one scale; labels give |∇ε| in N/mm.
+
+    Parameters
+    ----------
+    configs : {name: GraspConfig}
+        The grasps (their chips are drawn).
+    sens : pandas.DataFrame
+        gam.reports.robust.sensitivity_table.
+    subspace : str
+        Which ε.
+    """
+    d = sens[sens.subspace == subspace]
+    big = float(d.grad_N_per_mm.max()) or 1.0
+    scale = 1.5 / big          # mm of arrow per N/mm: the largest gradient is 1.5 mm long
+    fig, axes = plt.subplots(1, len(configs), figsize=(3.3 * len(configs), 3.6), squeeze=False)
+    for ax, (name, cfg) in zip(axes[0], configs.items(), strict=True):
+        _chip(ax, cfg.chip)
+        g = d[d.grasp == name]
+        ax.plot(g.x_mm, g.y_mm, "o", color="k", ms=5)
+        ax.quiver(g.x_mm, g.y_mm, g.d_eps_dx_N_per_mm * scale, g.d_eps_dy_N_per_mm * scale,
+                  angles="xy", scale_units="xy", scale=1, color=ARROW_COLOUR, width=0.012)
+        for x, y, m in zip(g.x_mm, g.y_mm, g.grad_N_per_mm, strict=True):
+            ax.annotate(f"{m:.3f}", (x, y), xytext=(np.sign(x) * 18, (np.sign(y) or 1.0) * 12 - 3),
+                        textcoords="offset points", ha="center", fontsize=7)
+        lim = 1e3 * max(cfg.chip.half) + 1.6
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (mm)")
+        ax.set_title(f"{gripper_label(name)}: ∇ε {subspace}", fontsize=9)
+        ax.grid(False)
+    axes[0, 0].set_ylabel("y (mm)")
+    fig.text(0.5, 0.01, f"arrows: ∇ε of the nominal ε, {1 / scale:.3f} N/mm per 1 mm of "
+             "arrow; labels |∇ε| in N/mm", ha="center", fontsize=8)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    return fig

@@ -1,0 +1,148 @@
+"""Robustness results for notebook 08: ε of the thesis' designs under an uncertainty model,
+their sensitivities, and the sentences that state them (every number computed here, none typed
+in; §2.3.3 "Practical implications", §2.3.4).
+"""
+
+from __future__ import annotations
+
+import math
+
+import pandas as pd
+
+from ..facts import MM, THESIS_GRIPPERS
+from ..gws import robust as rb
+from ..gws.evaluate import SUBSPACES
+from ..uncertainty import Uncertainty
+
+#: The subspace the sentences lead with: the full 6-D ε.
+LEAD = "all"
+
+
+def display_name(name: str) -> str:
+    """A gripper name as prose writes it: the thesis' designs as the thesis does
+    (``three_point`` → ``three-point``), any other exactly as given."""
+    return name.replace("_", "-") if name in THESIS_GRIPPERS else name
+
+
+def _quantity(unc: Uncertainty, cfg_clearance_mm: str) -> list[tuple[str, str]]:
+    """(quantity, value) rows of what the model makes uncertain."""
+    off = (f"uniform in a square of half-width = the grasp file's stopper clearance "
+           f"({cfg_clearance_mm})" if unc.pocket_offset == "clearance"
+           else f"uniform in a square of half-width {float(unc.pocket_offset) / MM:g} mm")
+    mu = ("the grasp file's μ" if unc.mu_range is None else
+          f"{unc.mu_distribution} on [{unc.mu_range[0]:g}, {unc.mu_range[1]:g}]"
+          + (" (central 95 %)" if unc.mu_distribution == "lognormal" else ""))
+    return [("contact position", f"{unc.position_distribution}, σ = {unc.position_sigma / MM:g} mm "
+             "per in-plane axis, each contact independently"),
+            ("contact tilt", f"Gaussian, σ = {math.degrees(unc.tilt_sigma):g}°, each contact"),
+            ("friction μ", mu + ", one per sample"),
+            ("chip offset in the pocket", off),
+            ("chip rotation in the pocket", f"uniform in ±{math.degrees(unc.pocket_rotation):g}°")]
+
+
+def assumptions_markdown(unc: Uncertainty, configs: dict) -> str:
+    """The uncertainty model as a Markdown table, with the sources its file states."""
+    clear = ", ".join(f"{display_name(n)} {c.stopper_clearance / MM:g} mm" for n, c in configs.items())
+    rows = "\n".join(f"| {q} | {v} |" for q, v in _quantity(unc, clear))
+    src = "\n".join(f"- **{t}**: {text}" for t, text in unc.sources)
+    return (f"**Uncertainty model `{unc.name}`** ({unc.path}): {unc.source}\n\n"
+            f"| uncertain quantity | model |\n|---|---|\n{rows}\n\nSources stated in the file:\n\n{src}")
+
+
+def robust_table(configs: dict, unc: Uncertainty, n: int, seed: int = 0,
+                 subspaces=SUBSPACES) -> pd.DataFrame:
+    """One row per (grasp, subspace): nominal and robust ε (N), P(force closure), samples.
+
+    Parameters
+    ----------
+    configs : {name: GraspConfig}
+    unc : Uncertainty
+    n, seed : samples per grasp and their seed (gam.gws.robust.robust_epsilon).
+    subspaces : axes keys.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns grasp, subspace, nominal_N, mean_N, median_N, p05_N, p05_ci_low_N,
+        p05_ci_high_N, p_force_closure, samples, failed, rank_nominal, rank_p05 (1 = largest
+        ε among the grasps in that subspace).
+    """
+    rows = []
+    for name, cfg in configs.items():
+        for s, r in rb.robust_epsilon(cfg, unc, n, seed, subspaces).items():
+            rows.append(dict(grasp=name, subspace=s, nominal_N=r.nominal, mean_N=r.mean,
+                             median_N=r.median, p05_N=r.p05, p05_ci_low_N=r.p05_ci[0],
+                             p05_ci_high_N=r.p05_ci[1], p_force_closure=r.p_force_closure,
+                             samples=r.samples, failed=r.failed))
+    df = pd.DataFrame(rows)
+    by = df.groupby("subspace", sort=False)
+    df["rank_nominal"] = by["nominal_N"].rank(ascending=False, method="min").astype(int)
+    df["rank_p05"] = by["p05_N"].rank(ascending=False, method="min").astype(int)
+    return df
+
+
+def _order(df: pd.DataFrame, column: str) -> str:
+    d = df.sort_values(column, ascending=False, kind="stable")
+    return " > ".join(f"{display_name(g)} ({v:.4f} N)" for g, v in zip(d.grasp, d[column],
+                                                                        strict=True))
+
+
+def _resolved(d: pd.DataFrame, subspace: str) -> str:
+    """Whether the robust order of a subspace's grasps is resolved: a clause naming the
+    neighbours in it whose ε₀.₀₅ bootstrap intervals overlap (empty when none do)."""
+    d = d.sort_values("p05_N", ascending=False, kind="stable")
+    pairs = [f"{display_name(a)} and {display_name(b)}"
+             for a, b, lo_a, hi_b in zip(d.grasp, d.grasp[1:], d.p05_ci_low_N, d.p05_ci_high_N[1:],
+                                         strict=False) if lo_a <= hi_b]
+    return (f" (in {subspace} the ε₀.₀₅ intervals of {', '.join(pairs)} overlap: that order is "
+            "not resolved at this sample count)" if pairs else f" (in {subspace} the ε₀.₀₅ "
+            "intervals do not overlap)")
+
+
+def ranking_markdown(table: pd.DataFrame, lead: str = LEAD) -> str:
+    """Whether the robust ranking (by ε₀.₀₅) differs from the nominal one, per subspace."""
+    d = table[table.subspace == lead]
+    same = [s for s, g in table.groupby("subspace", sort=False)
+            if list(g.sort_values("nominal_N", ascending=False, kind="stable").grasp)
+            == list(g.sort_values("p05_N", ascending=False, kind="stable").grasp)]
+    differ = [s for s in table.subspace.unique() if s not in same]
+    drop = ", ".join(f"{display_name(g)} {100 * (1 - p / n):.0f} %"
+                     for g, n, p in zip(d.grasp, d.nominal_N, d.p05_N, strict=True))
+    pfc = ", ".join(f"{display_name(g)} {p:.3f}" for g, p in zip(d.grasp, d.p_force_closure,
+                                                                  strict=True))
+    verdict = ("the robust ranking is the nominal one in every subspace" if not differ else
+               f"the robust ranking differs from the nominal one in {', '.join(differ)}"
+               + (f" and is the same in {', '.join(same)}" if same else "")
+               + "".join(_resolved(table[table.subspace == s], s) for s in differ))
+    failed = int(table.failed.sum())
+    return (f"In 6-D ({lead}), nominal: {_order(d, 'nominal_N')}; robust ε₀.₀₅: "
+            f"{_order(d, 'p05_N')}. Under this model ε₀.₀₅ lies below the nominal ε by {drop}; "
+            f"P(force closure) is {pfc}. Over the subspaces, {verdict}. "
+            f"{failed} of {int(table.samples.sum())} sampled hulls failed to certify.")
+
+
+def sensitivity_table(configs: dict, subspaces=SUBSPACES) -> pd.DataFrame:
+    """One row per (grasp, contact, subspace): the contact's position (mm) and ∂ε/∂x, ∂ε/∂y
+    of the nominal ε (N/mm, gam.gws.robust.sensitivity), and the gradient's length."""
+    rows = []
+    for name, cfg in configs.items():
+        for i, s in enumerate(rb.sensitivity(cfg, subspaces)):
+            for k in subspaces:
+                dx, dy = s.d_eps_dx[k] * MM, s.d_eps_dy[k] * MM
+                rows.append(dict(grasp=name, contact=s.contact, subspace=k,
+                                 x_mm=cfg.positions[i, 0] / MM, y_mm=cfg.positions[i, 1] / MM,
+                                 d_eps_dx_N_per_mm=dx, d_eps_dy_N_per_mm=dy,
+                                 grad_N_per_mm=math.hypot(dx, dy)))
+    return pd.DataFrame(rows)
+
+
+def sensitivity_markdown(sens: pd.DataFrame, unc: Uncertainty, lead: str = LEAD) -> str:
+    """Which contact's position matters most per grasp, and what its σ costs to first order."""
+    parts = []
+    for g, d in sens[sens.subspace == lead].groupby("grasp", sort=False):
+        top = d.loc[d.grad_N_per_mm.idxmax()]
+        parts.append(f"{display_name(g)}: {top.contact} ({top.grad_N_per_mm:.4f} N/mm, "
+                     f"{top.grad_N_per_mm * unc.position_sigma / MM:.2g} N per σ)")
+    return (f"Largest |∇ε| of the nominal 6-D ε per grasp (central differences, "
+            f"±{rb.FD_STEP / MM:g} mm; one σ = {unc.position_sigma / MM:g} mm of that contact "
+            f"along the gradient, to first order): " + "; ".join(parts) + ".")
