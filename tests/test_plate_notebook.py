@@ -1,4 +1,6 @@
-"""What 03_plate_shear computes: Table 3.4 under both readings, the ledger rows, the figures."""
+"""What 03_plate_shear computes: every design's point-support model, Table 3.4 under both
+readings for the thesis' designs, the ledger rows, the figures; and the same on a user's own
+designs, whose values are those of ``gam plate --grasp``."""
 
 from __future__ import annotations
 
@@ -17,7 +19,13 @@ def out(executed):
 
 def test_table_3_4_recomputed(out):
     df = pd.read_csv(out / "tables" / "table_3_4_recomputed.csv")
-    assert set(df["reading"]) == {"table", "text"} and len(df) == 6
+    assert set(df["reading"]) == {"points", "table", "text"} and len(df) == 9
+    points = df[df["reading"] == "points"].set_index("grasp")
+    # the face grasp keeps the text reading; point contacts are point supports on a free plate
+    assert points.loc["surface", "edges"] == "SSSS"
+    assert points.loc["surface", "Q_max_coef"] == pytest.approx(0.338, rel=5e-3)
+    assert list(points.loc[["three_point", "four_point"], "point_supports"]) == [3, 4]
+    assert (points.loc[["three_point", "four_point"], "edges"] == "FFFF").all()
     text = df[df["reading"] == "text"].set_index("grasp")
     # simply supported plate: Timoshenko & Woinowsky-Krieger Table 8, Q max = 0.338 q a
     assert text.loc["surface", "Q_max_coef"] == pytest.approx(0.338, rel=5e-3)
@@ -53,37 +61,61 @@ def test_figures_written(out):
 
 @pytest.fixture(scope="module")
 def own_designs(tmp_path_factory):
-    """Notebook 03 on a face grasp of one's own (the simply supported plate under the text
-    reading) beside the thesis' four-point file, on a 4 × 4 × 0.4 mm chip with 1.6 N, ν = 0.25."""
+    """Notebook 03 on a user's designs: a face grasp of one's own (the simply supported plate),
+    five rim contacts, two side-face contacts in the gap plus two on the rim, beside the
+    thesis' four-point file; ν = 0.25, 1.6 N, meshes ending at gam plate's default 24."""
     from conftest import ROOT, execute_notebook
 
     d = tmp_path_factory.mktemp("own_designs")
     text = (ROOT / "data" / "grasps" / "surface.toml").read_text(encoding="utf-8")
     (d / "flat.toml").write_text(text.replace('name = "surface"', 'name = "flat"'), encoding="utf-8")
+    own = ROOT / "tests" / "data" / "grasps"
     out = d / "results"
     execute_notebook(ROOT / "notebooks" / f"{STEM}.ipynb", out,
-                     grasp_files=[str(d / "flat.toml"), str(ROOT / "data" / "grasps" / "four_point.toml")],
-                     a_mm=4.0, b_mm=4.0, t_mm=0.4, nu=0.25, total_force_N=1.6, meshes=[4, 8],
-                     refine_meshes=[4, 8])
+                     grasp_files=[str(d / "flat.toml"), str(own / "rim5.toml"),
+                                  str(own / "gap_rim.toml"),
+                                  str(ROOT / "data" / "grasps" / "four_point.toml")],
+                     nu=0.25, total_force_N=1.6, meshes=[8, 16, 24])
     return out
 
 
 def test_own_design_gets_the_textbook_answer(own_designs):
     df = pd.read_csv(own_designs / "tables" / "table_3_4_recomputed.csv")
-    assert set(df["grasp"]) == {"flat", "four_point"} and len(df) == 4
+    assert set(df["grasp"]) == {"flat", "rim5", "gap_rim", "four_point"}
+    # the face grasp and the thesis design under all three readings, the others as points only
+    assert df.groupby("grasp").size().to_dict() == {"flat": 3, "four_point": 3, "gap_rim": 1,
+                                                    "rim5": 1}
     flat = df[(df["grasp"] == "flat") & (df["reading"] == "text")].iloc[0]
-    # simply supported square: Q max = 0.338 q a (T&WK Table 8; independent of ν), q a = 0.4 N/mm
+    # simply supported square: Q max = 0.338 q a (T&WK Table 8; independent of ν), q a = 0.32 N/mm
     assert flat["edges"] == "SSSS" and not flat["singular"]
     assert flat["Q_max_coef"] == pytest.approx(0.338, rel=5e-3)
-    assert flat["qa_N_per_mm"] == pytest.approx(0.4)
-    assert flat["Q_max_N_per_mm"] == pytest.approx(0.338 * 0.4, rel=5e-3)
-    assert flat["tau_far_kPa"] == pytest.approx(1.5 * 0.338 * 0.4 / 0.4 * 1e3, rel=5e-3)  # 3Q/(2t)
+    assert flat["qa_N_per_mm"] == pytest.approx(1.6 / 5)
+    assert flat["Q_max_N_per_mm"] == pytest.approx(0.338 * 0.32, rel=5e-3)
+    assert flat["tau_far_kPa"] == pytest.approx(1.5 * 0.338 * 0.32 / 0.5 * 1e3, rel=5e-3)  # 3Q/(2t)
     table = df[(df["grasp"] == "flat") & (df["reading"] == "table")].iloc[0]
     assert table["edges"] == "CCFF" and table["singular"]
     rank = pd.read_csv(own_designs / "tables" / "table_3_4_ranking.csv")
-    assert list(rank["rank"]) == [1, 2]
+    assert set(rank["reading"]) == {"points"} and len(rank) == 4
     assert rank["ranking_shear_N_per_mm"].is_monotonic_increasing
     assert rank.set_index("grasp").loc["flat", "ranked_by"] == "Q_max"
+
+
+def test_own_designs_match_gam_plate(own_designs, capsys):
+    """The notebook's finite shear of each point-support design is gam plate --grasp's."""
+    import json
+
+    from conftest import ROOT
+
+    from gam.cli import main
+
+    df = pd.read_csv(own_designs / "tables" / "table_3_4_recomputed.csv")
+    rows = df[df["reading"] == "points"].set_index("grasp")
+    for name in ("rim5", "gap_rim"):
+        path = ROOT / "tests" / "data" / "grasps" / f"{name}.toml"
+        assert main(["plate", "--grasp", str(path), "--nu", "0.25", "--json"]) == 0
+        res = json.loads(capsys.readouterr().out)
+        assert rows.loc[name, "edges"] == "FFFF" and rows.loc[name, "singular"]
+        assert rows.loc[name, "Q_far_coef"] == pytest.approx(res["Q_far"], rel=1e-9), name
 
 
 def test_own_designs_are_not_scored(own_designs):

@@ -11,7 +11,8 @@ import pytest
 
 from gam.errors import InputError
 from gam.grasp import GraspConfig, load_grasp
-from gam.plate import grasp_plate, grasp_supports, plate_for_grasp
+from gam.plate import grasp_plate, plate_for_grasp, supports_for_grasp
+from gam.plate.grasps import readings_of
 from gam.reports import plate as report
 from gam.workspace import Chip
 
@@ -32,27 +33,28 @@ def test_thesis_grasp_files_give_table_3_3(root, name, reading):
     assert plate_for_grasp(cfg, reading) == grasp_plate(name, reading)
 
 
-def test_rule_on_hand_made_grasps():
-    # face contact (normals along -z): the surface row under each reading
-    assert grasp_supports(_grasp([(2.2, 2.2), (-2.2, -2.2), (2.2, -2.2)], -90.0), "text") == ("SSSS", ())
-    assert grasp_supports(_grasp([(2.2, 2.2), (-2.2, -2.2), (2.2, -2.2)], -90.0), "table") == ("CCFF", ())
-    # three corner contacts: point supports at those corners, free edges
-    # (corners in Plate.corners order: (0,0)=(-x,-y), (a,0)=(+x,-y), (0,b)=(-x,+y), (a,b)=(+x,+y))
-    assert grasp_supports(_grasp([(2.2, 2.2), (-2.2, -2.2), (2.2, -2.2)])) == ("FFFF", (0, 1, 3))
-    # one contact in the middle of each y-edge: those two edges clamped
-    assert grasp_supports(_grasp([(0.0, 2.3), (0.0, -2.3), (1.0, 2.3)])) == ("FFCC", ())
-    # a contact on the side face in the dicing gap (|x| = 2.5 mm) belongs to that edge
-    assert grasp_supports(_grasp([(2.5, 0.0), (-2.5, 0.5), (-2.5, -0.5)])) == ("CCFF", ())
+def test_point_model_on_hand_made_grasps():
+    # face contact (normals along -z): the surface row under each reading; 'points' = text
+    face = _grasp([(2.2, 2.2), (-2.2, -2.2), (2.2, -2.2)], -90.0)
+    assert [supports_for_grasp(face, r).edges for r in ("points", "table", "text")] == \
+        ["SSSS", "CCFF", "SSSS"]
+    # point contacts: point supports at their (x, y), free edges, whatever edge they are near
+    s = supports_for_grasp(_grasp([(0.0, 2.3), (0.0, -2.3), (1.0, 2.3)]))
+    assert s.edges == "FFFF" and np.allclose(s.points, [(0.0, 2.3e-3), (0.0, -2.3e-3),
+                                                         (1e-3, 2.3e-3)], rtol=0, atol=1e-12)
+    assert readings_of(_grasp([(0.0, 2.3), (0.0, -2.3), (1.0, 2.3)])) == ("points",)
 
 
-def test_contact_off_the_rim_is_an_error():
-    with pytest.raises(InputError, match="off the rim"):
-        grasp_supports(_grasp([(0.0, 0.0), (2.2, 2.2), (-2.2, 2.2)]))
+def test_plate_for_grasp_places_point_supports_on_the_chip():
+    p = plate_for_grasp(_grasp([(2.2, 2.2), (-2.2, -2.2), (2.2, -2.2)]))
+    assert p.edges == "FFFF" and np.allclose(sorted(p.points), [
+        (0.3 * MM, 0.3 * MM), (4.7 * MM, 0.3 * MM), (4.7 * MM, 4.7 * MM)], rtol=0, atol=1e-12)
 
 
-def test_plate_for_grasp_places_corner_supports():
-    p = plate_for_grasp(_grasp([(2.2, 2.2), (-2.2, -2.2), (2.2, -2.2)]), a=4 * MM, b=6 * MM)
-    assert p.edges == "FFFF" and sorted(p.points) == [(0.0, 0.0), (4 * MM, 0.0), (4 * MM, 6 * MM)]
+def test_a_chip_other_than_the_files_is_refused(root):
+    with pytest.raises(InputError, match="chip"):
+        report.grasp_plates([str(root / "data" / "grasps" / "four_point.toml")], root / "data",
+                            "points", a=4 * MM, b=4 * MM)
 
 
 def _t34():
@@ -60,7 +62,8 @@ def _t34():
         "grasp": ["a", "b", "c"], "reading": "text", "edges": ["SSSS", "CCFF", "FFFF"],
         "point_supports": [0, 0, 4], "singular": [False, True, True],
         "Q_max_N_per_mm": [0.05, np.nan, np.nan], "Q_far_N_per_mm": [0.05, 0.09, 0.04],
-        "Q_edge_mid_N_per_mm": [0.05, 0.07, 0.03], "tau_far_kPa": [150.0, 270.0, 120.0]})
+        "Q_edge_mid_N_per_mm": [0.05, 0.07, 0.03], "tau_far_kPa": [150.0, 270.0, 120.0],
+        "supports": ["SSSS", "CCFF", "FFFF + points"]})
 
 
 def test_ranking_uses_the_finite_shear_lowest_first():
@@ -68,6 +71,15 @@ def test_ranking_uses_the_finite_shear_lowest_first():
     assert list(r["grasp"]) == ["c", "a", "b"] and list(r["rank"]) == [1, 2, 3]
     assert list(r["ranking_shear_N_per_mm"]) == [0.04, 0.05, 0.09]
     assert r.set_index("grasp").loc["a", "ranked_by"] == "Q_max"
+
+
+def test_a_tie_is_no_ranking():
+    t = _t34()
+    t.loc[2, "Q_far_N_per_mm"] = 0.09 * (1 + 1e-9)       # c and b: the same value
+    r = report.ranking(t, "text")
+    assert list(r["rank"]) == [1, 2, 2]
+    sentence = report.ranking_sentence(t, "text")
+    assert "a 0.0500 N/mm < b 0.0900 N/mm (singular; max at ≥ t) = c" in sentence
 
 
 def test_thesis_run_needs_thesis_files_and_chip(root):

@@ -3,6 +3,14 @@
     gam plate --size A B --nu NU --edges XXXX [--points corners | x:y,x:y,...]
               [--method auto|series|fem] [--mesh N] [--thickness T]
               [--q N_PER_MM2 | --total-load N] [--json]
+    gam plate --grasp NAME|FILE.toml [--reading points|table|text] [--nu NU] [--mesh N] ...
+
+With ``--grasp`` the supports come from the grasp file (gam.plate.grasps.supports_for_grasp):
+point contacts are point supports at their (x, y) on an otherwise free plate (``points``, the
+default); a face grasp keeps its edge reading; ``table`` / ``text`` are Table 3.3's and §3.4's
+readings of the thesis' three designs. The chip's size and thickness are the file's ``[chip]``;
+the supports used are printed (``supports`` in JSON). The value designs are compared by is the
+finite shear "Q_far": the largest max(|Qx|, |Qy|) at distance >= t from the corners and supports.
 
 Sizes, thickness and point coordinates are in millimetres, points measured from the corner
 (x, y) = (0, 0); edges are four letters S/C/F for x = 0, x = a, y = 0, y = b. Results are
@@ -21,8 +29,12 @@ import math
 
 from ..errors import InputError
 from ..facts import MM
+from ..grasp import load_grasp
+from ..grippers import resolve_grasp_path
 from ..io import to_json
 from ..plate import Plate, dimensional, plate_maxima
+from ..plate.analysis import MESH
+from ..plate.grasps import READINGS, plate_for_grasp, supports_for_grasp
 from . import COMMANDS
 
 #: key -> label of the text output, coefficient and (with a load) unit
@@ -58,20 +70,27 @@ def register(sub) -> None:
     p = sub.add_parser(
         "plate", help=COMMANDS["plate"],
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--size", nargs=2, type=float, metavar=("A", "B"), default=(5.0, 5.0),
+    p.add_argument("--grasp", default=None, metavar="NAME|FILE.toml",
+                   help="derive chip and supports from a grasp file (not with --size, "
+                   "--thickness, --edges, --points)")
+    p.add_argument("--reading", default="points", choices=READINGS,
+                   help="with --grasp: points (point supports at the contacts; default), or "
+                   "table / text (Table 3.3 / §3.4, thesis designs and face grasps)")
+    p.add_argument("--size", nargs=2, type=float, metavar=("A", "B"), default=None,
                    help="side lengths along x and y (mm); default 5 5, the thesis chip")
-    p.add_argument("--thickness", type=float, default=0.5, metavar="T",
+    p.add_argument("--thickness", type=float, default=None, metavar="T",
                    help="thickness (mm), for the shear stress; default 0.5")
     p.add_argument("--nu", type=float, default=0.3, help="Poisson's ratio; default 0.3")
-    p.add_argument("--edges", default="SSSS",
+    p.add_argument("--edges", default=None,
                    help="S/C/F for the edges x=0, x=a, y=0, y=b; default SSSS")
     p.add_argument("--points", default=None,
                    help="point supports: 'corners' or x:y,x:y,... in mm from the corner (0,0)")
     p.add_argument("--method", default="auto", choices=("auto", "series", "fem"),
                    help="auto: Lévy series when two opposite edges are simply supported and "
                    "there are no points, else finite elements")
-    p.add_argument("--mesh", type=int, default=16,
-                   help="finite-element mesh density (cells per side); default 16")
+    p.add_argument("--mesh", type=int, default=MESH,
+                   help="finite-element mesh density (cells per side) of the finest of the "
+                   f"three meshes solved (mesh/3, 2 mesh/3, mesh); default {MESH}")
     load = p.add_mutually_exclusive_group()
     load.add_argument("--q", type=float, default=None, metavar="N_PER_MM2",
                       help="uniform load, N/mm²: also report N/mm, kPa, N and µm")
@@ -102,7 +121,10 @@ def _line(key: str, res: dict, dim: dict | None) -> str:
     if v is None:
         far = res["far"][key]
         where = _points_text(res["singular_points"].get(key, []))
-        text = (f"  max |{label:<17}| singular at {where} mm (max ~ h^-{res['rates'][key]:.2f}); "
+        rate = res["rates"][key]
+        growth = (f"max ~ h^-{rate:.2f} +- {res['rate_spread'][key]:.2f}" if rate is not None
+                  else "grows under refinement; rate not converged")
+        text = (f"  max |{label:<17}| singular at {where} mm ({growth}); "
                 f"{far:.5g} at >= {res['far_radius_mm']:g} mm from there")
         if dim is not None:
             text += f" = {dim['far'][f'{key}_{_UNIT_KEY[unit]}']:.5g} {unit}"
@@ -117,8 +139,10 @@ def _line(key: str, res: dict, dim: dict | None) -> str:
     return text
 
 
-def _text(plate: Plate, res: dict, dim: dict | None) -> list[str]:
-    lines = [f"plate {plate.a / MM:g} x {plate.b / MM:g} mm, nu = {plate.nu:g}, edges "
+def _text(plate: Plate, res: dict, dim: dict | None, supports=None) -> list[str]:
+    lines = [] if supports is None else [
+        f"grasp {supports.grasp}, reading {supports.reading}: {supports.description}"]
+    lines += [f"plate {plate.a / MM:g} x {plate.b / MM:g} mm, nu = {plate.nu:g}, edges "
              f"{plate.edges} (x=0, x=a, y=0, y=b), {len(plate.points)} point support(s), "
              f"method {res['method']}"]
     if dim is not None:
@@ -131,6 +155,10 @@ def _text(plate: Plate, res: dict, dim: dict | None) -> list[str]:
         mid += (f"  = {dim['edge_mid_shear_N_per_mm']:.5g} N/mm, "
                 f"tau = {dim['tau_edge_mid_shear_kPa']:.5g} kPa")
     lines.append(mid)
+    far = f"  shear at >= {res['Q_far_radius_mm']:g} mm from corners and supports Q/(q a)  {res['Q_far']:.5g}"
+    if dim is not None:
+        far += f"  = {res['Q_far'] * dim['load']['qa_N_per_mm']:.5g} N/mm"
+    lines.append(far)
     if res["point_reactions"]:
         lines.append("  point reactions R/(q a^2)   "
                      + " ".join(f"{r:.5g}" for r in res["point_reactions"]))
@@ -138,20 +166,49 @@ def _text(plate: Plate, res: dict, dim: dict | None) -> list[str]:
     return lines
 
 
+def _grasp_plate(args, q_of):
+    """(Plate, Supports) from --grasp: chip and supports from the grasp file."""
+    given = [o for o, v in (("--size", args.size), ("--thickness", args.thickness),
+                            ("--edges", args.edges), ("--points", args.points)) if v is not None]
+    if given:
+        raise InputError(f"{', '.join(given)} cannot be combined with --grasp: the grasp file's "
+                         "[chip] and contacts define the plate", field="--grasp")
+    cfg = load_grasp(resolve_grasp_path(args.grasp, field="--grasp"))
+    supports = supports_for_grasp(cfg, args.reading)
+    q = q_of(cfg.chip.size_x, cfg.chip.size_y)
+    plate = plate_for_grasp(cfg, args.reading, nu=float(args.nu), q=1.0 if q is None else q)
+    return plate, supports, q
+
+
+def _plain_plate(args, q_of):
+    if args.reading != "points":
+        raise InputError("--reading needs --grasp", field="--reading")
+    size = args.size if args.size is not None else (5.0, 5.0)
+    a, b = (float(v) * MM for v in size)
+    if not (a > 0 and b > 0):
+        raise InputError(f"--size must be two positive lengths (mm), got {size}",
+                         field="--size")
+    q = q_of(a, b)
+    plate = Plate(a=a, b=b, t=float(0.5 if args.thickness is None else args.thickness) * MM,
+                  nu=float(args.nu), edges=str("SSSS" if args.edges is None else args.edges),
+                  points=_points(args.points, a, b), q=1.0 if q is None else q)
+    return plate, None, q
+
+
 def run(args) -> int:
     """``gam plate``: solve one plate and print its maxima; exit status."""
-    a, b = (float(v) * MM for v in args.size)
-    if not (a > 0 and b > 0):
-        raise InputError(f"--size must be two positive lengths (mm), got {args.size}",
-                         field="--size")
-    q = _load(args, a, b)
-    plate = Plate(a=a, b=b, t=float(args.thickness) * MM, nu=float(args.nu),
-                  edges=str(args.edges), points=_points(args.points, a, b),
-                  q=1.0 if q is None else q)
+    def q_of(a, b):
+        return _load(args, a, b)
+
+    build = _grasp_plate if args.grasp is not None else _plain_plate
+    plate, supports, q = build(args, q_of)
     res = plate_maxima(plate, method=args.method, mesh=args.mesh)
     dim = None if q is None else dimensional(res, plate)
     if args.json:
-        print(to_json(res if dim is None else {**res, "dimensional": dim}))
+        out = res if dim is None else {**res, "dimensional": dim}
+        if supports is not None:
+            out = {**out, "supports": supports.to_dict()}
+        print(to_json(out))
         return 0
-    print("\n".join(_text(plate, res, dim)))
+    print("\n".join(_text(plate, res, dim, supports)))
     return 0

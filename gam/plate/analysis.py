@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
+from .fem import graded_points
 from .model import Plate, PlateSolution
 from .series import levy
 from .singular import QUANTITIES, RefinementStudy, refinement_study
@@ -66,6 +67,24 @@ def edge_midpoint_shear(sol: PlateSolution) -> float:
     return float(np.max(np.abs(vals)))
 
 
+def finite_shear(sol: PlateSolution, radius: float | None = None) -> float:
+    """The finite substitute of the shear force: largest max(|Qx|, |Qy|) (N/m) at distance ≥
+    ``radius`` (default t) from every plate corner and point support.
+
+    The one value by which designs are compared (§3.4's Q, where Kirchhoff theory makes the
+    maximum itself unbounded): ``gam plate``, notebook 03 and the design surrogate
+    (:meth:`gam.plate.influence.ShearSurrogate.shear`) all report it.
+    """
+    p = sol.plate
+    r = p.t if radius is None else float(radius)
+    pts = graded_points(p)
+    keep = np.all(np.hypot(sol.x[:, None] - pts[:, 0], sol.y[:, None] - pts[:, 1]) >= r, axis=1)
+    if not keep.any():
+        raise InputError(f"no sample point lies {r * 1e3:g} mm from the corners and supports",
+                         field="radius")
+    return float(sol.shear_force()[keep].max())
+
+
 def round_off(value: float, tol: float = ROUND_OFF) -> float:
     """``value``, or 0.0 when |value| < ``tol`` (round-off of a zero).
 
@@ -75,12 +94,29 @@ def round_off(value: float, tol: float = ROUND_OFF) -> float:
     return 0.0 if abs(value) < tol else float(value)
 
 
-def plate_maxima(plate: Plate, method: str = "auto", mesh: int = 16, n_terms: int = 200,
+#: Default mesh density of :func:`plate_maxima` (the finest of its three meshes).
+MESH = 24
+
+
+def study_meshes(mesh: int) -> tuple:
+    """The refinement sequence of :func:`plate_maxima`: mesh/3, 2 mesh/3, mesh (≥ 6).
+
+    >>> study_meshes(24)
+    (8, 16, 24)
+    """
+    mesh = int(mesh)
+    if mesh < 6:
+        raise InputError(f"mesh density must be at least 6 (the refinement study solves "
+                         f"mesh/3, 2 mesh/3 and mesh), got {mesh}", field="mesh")
+    return (mesh // 3, (2 * mesh) // 3, mesh)
+
+
+def plate_maxima(plate: Plate, method: str = "auto", mesh: int = MESH, n_terms: int = 200,
                  radius: float | None = None) -> dict:
     """Solve ``plate`` and report dimensionless maxima, singular quantities and reactions.
 
     Series (Lévy) solutions are exact and never singular here. FEM solutions are computed on
-    meshes ``mesh // 2`` and ``mesh``; a quantity whose maximum grows with refinement near a
+    the three meshes of :func:`study_meshes`; a quantity whose maximum grows with refinement near a
     corner or point support (see :mod:`gam.plate.singular`) is reported as ``None`` and listed
     under ``singular``, with ``rates`` (p in max ∝ h^(−p)) and ``far`` (its maximum at distance ≥
     ``radius``, default t, from the singular points) as finite substitutes.
@@ -92,7 +128,7 @@ def plate_maxima(plate: Plate, method: str = "auto", mesh: int = 16, n_terms: in
     method : str
         ``"auto"``, ``"series"`` or ``"fem"`` (:func:`choose_method`).
     mesh : int
-        FEM mesh density (cells per side), ≥ 4.
+        FEM mesh density (cells per side) of the finest mesh, ≥ 6.
     n_terms : int
         Lévy series terms.
     radius : float, optional
@@ -103,7 +139,9 @@ def plate_maxima(plate: Plate, method: str = "auto", mesh: int = 16, n_terms: in
     dict
         ``SUMMARY_KEYS`` (coefficients w D/(q a⁴), M/(q a²), Q/(q a), R/(q a²); round-off of
         zero reported as 0), ``singular``, ``singular_points`` (per singular key, the points
-        [x, y] in mm), ``rates``, ``far``, ``edge_mid_shear`` (Q/(q a)), ``point_reactions``
+        [x, y] in mm), ``rates`` (None where the fit is not converged), ``rate_spread``,
+        ``far``, ``edge_mid_shear`` (Q/(q a)), ``Q_far`` (:func:`finite_shear` / (q a), the
+        value designs are compared by) with ``Q_far_radius_mm``, ``point_reactions``
         (R/(q a²)), ``equilibrium`` (total reaction / (q a b)), ``method`` and
         ``mesh``/``n_terms``.
 
@@ -119,21 +157,21 @@ def plate_maxima(plate: Plate, method: str = "auto", mesh: int = 16, n_terms: in
     if method == "series":
         sol = levy(plate, n_terms=n_terms)
         out = sol.summary()
-        out.update(singular=[], singular_points={}, rates={}, far={}, method="series",
+        out.update(singular=[], singular_points={}, rates={}, rate_spread={}, far={},
+                   method="series",
                    n_terms=n_terms)
     else:
-        mesh = int(mesh)
-        if mesh < 4:
-            raise InputError(f"mesh density must be at least 4, got {mesh}", field="mesh")
-        study = refinement_study(plate, meshes=(mesh // 2, mesh), radius=radius)
+        study = refinement_study(plate, meshes=study_meshes(mesh), radius=radius)
         sol = study.finest
         out = sol.summary()
         out.update(_singular_report(study))
         out.update(method="fem", mesh=mesh, n_dofs=sol.info["n_dofs"])
     out["edge_mid_shear"] = edge_midpoint_shear(sol) / plate.scale("Qx")
+    out["Q_far"] = finite_shear(sol, radius) / plate.scale("Qx")
+    out["Q_far_radius_mm"] = (plate.t if radius is None else float(radius)) * 1e3
     out["point_reactions"] = [float(r) / plate.scale("R") for r in sol.point_reactions]
     out["equilibrium"] = sol.total_reaction / (plate.q * plate.a * plate.b)
-    for key in (*SUMMARY_KEYS, "edge_mid_shear"):
+    for key in (*SUMMARY_KEYS, "edge_mid_shear", "Q_far"):
         if out[key] is not None:
             out[key] = round_off(out[key])
     out["point_reactions"] = [round_off(r) for r in out["point_reactions"]]
@@ -144,10 +182,11 @@ def _singular_report(study: RefinementStudy) -> dict:
     p = study.plate
     singular: list[str] = []
     points: dict[str, list[list[float]]] = {}
-    rates: dict[str, float] = {}
+    rates: dict[str, float | None] = {}
+    spread: dict[str, float] = {}
     far: dict[str, float] = {}
     out: dict[str, object] = {"singular": singular, "singular_points": points, "rates": rates,
-                              "far": far}
+                              "rate_spread": spread, "far": far}
     for q in QUANTITIES:
         if q in study.singular:
             key = f"{q}_max"
@@ -155,7 +194,8 @@ def _singular_report(study: RefinementStudy) -> dict:
             singular.append(key)
             points[key] = [[float(v) * 1e3 for v in study.candidates[k]]
                            for k in study.singular_points[q]]
-            rates[key] = study.rates[q]
+            rates[key] = study.rates[q] if study.rate_converged[q] else None
+            spread[key] = study.rate_spread[q]
             far[key] = float(study.far_max[q][-1] / p.scale(q))
     out["far_radius_mm"] = study.radius * 1e3
     return out
@@ -177,8 +217,10 @@ def shear_table(plates: dict, reading: str = "", meshes=(8, 16, 32)):
     -------
     (pandas.DataFrame, dict)
         One row per plate. Q is max(|Qx|, |Qy|). Columns: ``Q_max_coef`` (Q/(q a), NaN when
-        singular), ``singular``, ``rate_p``, ``Q_far_coef`` (max at distance ≥ t from the
-        singular points), ``Q_edge_mid_coef`` (largest edge-midpoint normal shear), the same in
+        singular), ``singular``, ``rate_p`` (NaN when the fit is not converged),
+        ``rate_converged``, ``Q_far_coef`` (:func:`finite_shear`: max at distance ≥ t from the
+        corners and point supports), ``supports``, ``Q_edge_mid_coef`` (largest edge-midpoint
+        normal shear), the same in
         N/mm for the plate's q, and the shear stress τ = 3Q/(2t) in kPa.
     """
     rows, studies = [], {}
@@ -194,21 +236,29 @@ def _shear_row(grasp: str, reading: str, plate: Plate, st: RefinementStudy) -> d
     qa = plate.q * plate.a
     sing = any(n in st.singular for n in ("Qx", "Qy"))
     qmax = max(sol.max_abs("Qx"), sol.max_abs("Qy"))
-    far = max(st.far_max["Qx"][-1], st.far_max["Qy"][-1])
+    far = finite_shear(sol, st.radius)
     mid = edge_midpoint_shear(sol)
+    conv = all(st.rate_converged[c] for c in ("Qx", "Qy") if c in st.singular)
     return {
         "grasp": grasp, "reading": reading, "edges": plate.edges,
         "point_supports": len(plate.points), "mesh": st.meshes[-1],
         "Q_max_coef": np.nan if sing else qmax / qa, "singular": sing,
-        "rate_p": max(st.rates["Qx"], st.rates["Qy"]),
+        "rate_p": max(st.rates["Qx"], st.rates["Qy"]) if conv else np.nan,
+        "rate_converged": conv,
         "Q_mesh_max_coef": qmax / qa,
         "Q_far_coef": far / qa, "Q_edge_mid_coef": mid / qa,
+        "supports": _support_text(plate),
         "far_radius_mm": st.radius * 1e3, "qa_N_per_mm": qa * 1e-3,
         "Q_max_N_per_mm": np.nan if sing else qmax * 1e-3,
         "Q_far_N_per_mm": far * 1e-3, "Q_edge_mid_N_per_mm": mid * 1e-3,
         "tau_far_kPa": 1.5 * far / plate.t * 1e-3,
         "tau_edge_mid_kPa": 1.5 * mid / plate.t * 1e-3,
     }
+
+
+def _support_text(plate: Plate) -> str:
+    pts = " ".join(f"({x * 1e3:g}, {y * 1e3:g})" for x, y in plate.points)
+    return plate.edges + (f" + points {pts} mm" if pts else "")
 
 
 def mesh_size_for(study: RefinementStudy, target_coef: float, name: str = "Q") -> float:

@@ -16,10 +16,12 @@ and a point support fixes u at its vertex. Shear forces need third derivatives: 
 the subclass below sets 3 and ``DiscreteField.grad3`` is exact for the quintic (Q is then a
 piecewise quadratic, discontinuous between elements — no projection or recovery needed).
 
-Meshes are structured: node lines in x and y pass through every point support, are graded
-towards the plate edges and the support lines (h_min = 0.4 × mean spacing, so h_min ∝ 1/N for
-the refinement study), and each quadrant's diagonals mirror the others', so a symmetric plate
-gets a symmetric mesh.
+Meshes (:func:`structured_mesh`) start from a tensor-product grid graded towards the plate edges
+whose node lines pass through every point support (a support replaces the grid line next to
+it, so a support 0.1 mm inside an edge leaves no sliver of elements), then bisect the elements
+around every corner and point support ``LOCAL_LEVELS`` times: isotropic elements that shrink
+towards the points where Kirchhoff shear is singular, and all of which halve when the density
+doubles (the refinement study of :mod:`gam.plate.singular`).
 """
 
 from __future__ import annotations
@@ -51,7 +53,9 @@ from .model import (
     stress_resultants,
 )
 
-GRADING = 0.6  # end spacing = (1 − GRADING) × mean spacing within each segment
+GRADING = 0.3  # end spacing of the grid = (1 − GRADING) × mean spacing
+# Levels of local refinement around corners and point supports (halving the element there).
+LOCAL_LEVELS = 2
 _LATTICE = 4   # sample points per element: the order-4 lattice (15 points, vertices included)
 
 
@@ -170,31 +174,39 @@ def _argyris3() -> ElementTriArgyris3:
 
 
 def node_lines(length: float, breaks, n: int, grading: float = GRADING) -> np.ndarray:
-    """Node coordinates on [0, length] with ~``n`` intervals, nodes at every break point,
-    clustered towards the segment ends by s − c sin(2πs)/(2π)."""
-    pts = np.unique(np.concatenate([[0.0, length], np.asarray(breaks, float)]))
-    pts = pts[(pts >= 0) & (pts <= length)]
-    keep = np.concatenate([[True], np.diff(pts) > 1e-9 * length])
-    pts = pts[keep]
-    seg = np.diff(pts)
-    counts = np.maximum(2, np.round(n * seg / length).astype(int))
-    out = [pts[:1]]
-    for x0, L, k in zip(pts[:-1], seg, counts, strict=True):
-        s = np.linspace(0, 1, k + 1)[1:]
-        out.append(x0 + L * (s - grading * np.sin(2 * np.pi * s) / (2 * np.pi)))
-    x = np.concatenate(out)
-    x[-1] = length
+    """Node coordinates on [0, length]: ``n`` intervals clustered towards both ends by
+    s − c sin(2πs)/(2π), with a node at every break point.
+
+    A break takes the place of the base nodes within half the local spacing of it, so a
+    support next to a grid line does not leave a sliver of elements along the whole plate;
+    only a break closer than that to a plate edge (or to another break) makes a narrow strip.
+
+    >>> x = node_lines(5.0, [0.15, 2.4], 8, grading=0.0)
+    >>> [float(v) for v in x[:6]]
+    [0.0, 0.15, 0.625, 1.25, 1.875, 2.4]
+    """
+    s = np.linspace(0.0, 1.0, int(n) + 1)
+    base = length * (s - grading * np.sin(2 * np.pi * s) / (2 * np.pi))
+    br = np.asarray(breaks, float).reshape(-1)
+    br = br[(br > 1e-9 * length) & (br < length * (1 - 1e-9))]
+    if br.size:
+        spacing = np.gradient(base)
+        d = np.min(np.abs(base[:, None] - br[None, :]), axis=1)
+        keep = d >= 0.5 * spacing
+        keep[[0, -1]] = True
+        base = base[keep]
+    x = np.unique(np.concatenate([base, br]))
+    x = x[np.concatenate([[True], np.diff(x) > 1e-9 * length])]
+    x[0], x[-1] = 0.0, length
     return x
 
 
-def structured_mesh(plate: Plate, n: int, grading: float = GRADING):
-    """A MeshTri of about n × n cells (× 2 triangles), nodes on every point support."""
-    if n < 2:
-        raise InputError(f"mesh density must be ≥ 2, got {n}", field="mesh")
-    px = [p[0] for p in plate.points]
-    py = [p[1] for p in plate.points]
-    xs = node_lines(plate.a, px, n, grading)
-    ys = node_lines(plate.b, py, max(2, int(round(n * plate.b / plate.a))), grading)
+def _grid(plate: Plate, n: int, grading: float) -> MeshTri:
+    """Tensor-product triangulation with node lines through every point support; each
+    quadrant's diagonals mirror the others', so a symmetric plate gets a symmetric grid."""
+    xs = node_lines(plate.a, [p[0] for p in plate.points], n, grading)
+    ys = node_lines(plate.b, [p[1] for p in plate.points],
+                    max(2, int(round(n * plate.b / plate.a))), grading)
     nx, ny = len(xs), len(ys)
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     p = np.vstack([X.ravel(), Y.ravel()])
@@ -202,13 +214,55 @@ def structured_mesh(plate: Plate, n: int, grading: float = GRADING):
     ci, cj = np.meshgrid(np.arange(nx - 1), np.arange(ny - 1), indexing="ij")
     i, j = ci.ravel(), cj.ravel()       # lower-left node of each cell
     v00, v10, v01, v11 = idx[i, j], idx[i + 1, j], idx[i, j + 1], idx[i + 1, j + 1]
-    # mirror the diagonal direction across the plate's centre lines
     xc = 0.5 * (xs[i] + xs[i + 1]) < 0.5 * plate.a
     yc = 0.5 * (ys[j] + ys[j + 1]) < 0.5 * plate.b
     main = xc == yc  # diagonal v00–v11 in the lower-left and upper-right quadrants
     t1 = np.where(main, [v00, v10, v11], [v00, v10, v01])
     t2 = np.where(main, [v00, v11, v01], [v10, v11, v01])
     return MeshTri(p, np.hstack([t1, t2]))
+
+
+def graded_points(plate: Plate) -> np.ndarray:
+    """(k, 2) points the mesh is graded towards, m: the plate corners and the point supports,
+    where Kirchhoff shear forces can be singular."""
+    pts = [tuple(c) for c in plate.corners]
+    pts += [tuple(p) for p in plate.points if tuple(p) not in pts]
+    return np.array(pts, float)
+
+
+def structured_mesh(plate: Plate, n: int, grading: float = GRADING,
+                    levels: int = LOCAL_LEVELS) -> MeshTri:
+    """A MeshTri of about n × n cells (× 2 triangles), nodes on every point support, refined
+    ``levels`` times around every corner and point support.
+
+    Each level bisects (conforming red–green–blue refinement) the elements touching those
+    points, so the elements there are 2^−levels of the grid's and the size grows by about 2
+    per ring outwards: a graded mesh in which doubling ``n`` halves every element.
+    """
+    if n < 2:
+        raise InputError(f"mesh density must be ≥ 2, got {n}", field="mesh")
+    m = _grid(plate, int(n), grading)
+    pts = graded_points(plate)
+    tol = 1e-9 * max(plate.a, plate.b)
+    for _ in range(int(levels)):
+        at = np.zeros(m.p.shape[1], dtype=bool)
+        for x, y in pts:
+            at |= np.hypot(m.p[0] - x, m.p[1] - y) < tol
+        m = m.refined(np.flatnonzero(at[m.t].any(axis=0)))
+    return m
+
+
+def local_size(m, points) -> float:
+    """Longest edge (m) of the elements touching any of ``points`` (k, 2): the element size
+    at the corners and supports, which the refinement study halves."""
+    tol = 1e-9 * float(np.ptp(m.p[0]))
+    out = 0.0
+    for x, y in np.asarray(points, float):
+        at = np.hypot(m.p[0] - x, m.p[1] - y) < tol
+        v = m.p[:, m.t[:, at[m.t].any(axis=0)]]            # (2, 3, k) vertices
+        e = v - v[:, [1, 2, 0]]
+        out = max(out, float(np.hypot(e[0], e[1]).max()))
+    return out
 
 
 def _constrained_dofs(basis, mesh, plate: Plate) -> tuple[np.ndarray, np.ndarray]:
@@ -277,7 +331,8 @@ def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution
     -------
     PlateSolution
         Fields in SI on the element lattices, with ``triangles`` for plotting, the corner and
-        point reactions (N) and ``info`` (mesh, n_dofs, n_elements, h_min in m, grading).
+        point reactions (N) and ``info`` (mesh, n_dofs, n_elements, h_min the shortest edge and
+        h_local the element size at the corners and supports (:func:`local_size`), m, grading).
 
     Examples
     --------
@@ -337,7 +392,9 @@ def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution
                          corner_forces=corners, point_reactions=point_reactions,
                          total_reaction=total, triangles=tri,
                          info={"mesh": mesh, "n_dofs": int(basis.N), "n_elements": int(nel),
-                               "h_min": float(_h_min(m)), "grading": grading})
+                               "h_min": float(_h_min(m)),
+                               "h_local": local_size(m, graded_points(plate)),
+                               "grading": grading})
 
 
 def _h_min(m) -> float:

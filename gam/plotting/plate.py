@@ -143,8 +143,9 @@ def _crossing(ax, st, coef: float, h: float, color) -> None:
 
 def plot_refinement(studies: dict, thesis: dict | None = None, qa_N_per_mm: float | None = None,
                     crossings: dict | None = None):
-    """Max |Qx| / (q a) (left) and max |Qy| / (q a) (right) against the smallest element h_min
-    (mm), log–log, each with its own fitted growth rate p (max ∝ h_min^−p), the finite
+    """Max |Qx| / (q a) (left) and max |Qy| / (q a) (right) against the element size h at the
+    corners and supports (mm), log–log, each with its fitted growth rate p (max ∝ h^−p; "not
+    converged" where the study says so), the finite
     substitute (max at distance ≥ radius from the singular points) dashed, and thesis values
     (``thesis[name]`` in N/mm divided by ``qa_N_per_mm``) dotted, with a star where a growing
     maximum reaches it (``crossings[(name, comp)]``, the mesh size in m, from
@@ -160,8 +161,9 @@ def plot_refinement(studies: dict, thesis: dict | None = None, qa_N_per_mm: floa
             ax.loglog(st.h_min * 1e3, st.far_max[comp] / scale, "s--", color=c, mfc="none",
                       label=(f"{label}: max at ≥ {st.radius * 1e3:g} mm from singular points"
                              if comp == "Qx" else None))
-            rate = st.rates[comp]
-            ax.annotate(f"p = {rate:.2f}", (st.h_min[-1] * 1e3, st.global_max[comp][-1] / scale),
+            fitted = st.rate_converged.get(comp, False) or comp not in st.singular
+            ax.annotate(f"p = {st.rates[comp]:.2f}" if fitted else "p not converged",
+                        (st.h_min[-1] * 1e3, st.global_max[comp][-1] / scale),
                         textcoords="offset points", xytext=(6, 0), va="center", fontsize=8,
                         color=c)
             if thesis and name in thesis and qa_N_per_mm:
@@ -171,7 +173,7 @@ def plot_refinement(studies: dict, thesis: dict | None = None, qa_N_per_mm: floa
                 h_cross = (crossings or {}).get((name, comp))
                 if h_cross is not None:
                     _crossing(ax, st, coef, h_cross, c)
-        ax.set_xlabel("smallest element h_min (mm)")
+        ax.set_xlabel("element size at the corners and supports h (mm)")
         ax.set_title(f"max |{comp}| under mesh refinement (p: fitted growth rate)")
     h = np.unique(np.concatenate([st.h_min for st in studies.values()])) * 1e3
     axes[0].set_xticks(h, [f"{v:.2g}" for v in h])

@@ -1,5 +1,7 @@
-"""Table 3.4 in tables and sentences: the grasps' plates under both readings of Table 3.3,
-their ranking, the ledger rows and the findings — the computations of notebook 03.
+"""Table 3.4 in tables and sentences: every design's plate model (point supports at its
+contacts, :func:`gam.plate.grasps.supports_for_grasp`) and, for the thesis' designs, Table 3.3's
+and §3.4's readings beside it; the ranking, the ledger rows and the findings — the computations
+of notebook 03.
 
 Sentences are built from the tables passed in. Statements about the thesis' own numbers
 (which reading reproduces a value, the load it implies, the element size at which a singular
@@ -14,7 +16,8 @@ import pandas as pd
 
 from .. import ledger
 from ..plate.analysis import mesh_size_for, shear_table
-from ..plate.grasps import READINGS, plate_for_grasp
+from ..errors import InputError
+from ..plate.grasps import READINGS, plate_for_grasp, readings_of
 from ..plate.singular import refinement_study
 from .designs import is_thesis_run, load_designs
 
@@ -25,10 +28,32 @@ THESIS_CHIP = {"a_mm": 5.0, "b_mm": 5.0, "t_mm": 0.5, "nu": 0.3, "total_force_N"
 TOLERANCE = 1e-4
 
 
+#: Relative difference below which two shear values are a tie (the same model, or mirror
+#: images of one layout, differ by round-off only).
+TIE = 1e-6
+
+
+def _check_chip(cfg, plate_kw) -> None:
+    """The notebook's chip must be the grasp file's: the contacts are placed on it."""
+    mine = (cfg.chip.size_x, cfg.chip.size_y, cfg.chip.thickness)
+    given = tuple(plate_kw.get(k, v) for k, v in zip("abt", mine, strict=True))
+    if not np.allclose(mine, given, rtol=1e-9, atol=0):
+        raise InputError(f"grasp {cfg.name!r} is on a {' × '.join(f'{v * 1e3:g}' for v in mine)} "
+                         f"mm chip, the run's chip is {' × '.join(f'{v * 1e3:g}' for v in given)} "
+                         "mm: set a_mm, b_mm, t_mm to the grasp file's [chip]",
+                         field="chip", file=cfg.path)
+
+
 def grasp_plates(grasp_files, data_dir, reading: str, **plate_kw) -> dict:
-    """{design name: Plate} of the grasp files under ``reading``, in display order."""
-    return {n: plate_for_grasp(cfg, reading, **plate_kw)
-            for n, cfg in load_designs(grasp_files, data_dir).items()}
+    """{design name: Plate} of the designs for which ``reading`` exists
+    (:func:`gam.plate.grasps.readings_of`), in display order; ``points`` covers every design,
+    and a design whose supports cannot be derived is an InputError naming the reason."""
+    out = {}
+    for n, cfg in load_designs(grasp_files, data_dir).items():
+        _check_chip(cfg, plate_kw)
+        if reading in readings_of(cfg):
+            out[n] = plate_for_grasp(cfg, reading, **plate_kw)
+    return out
 
 
 def is_thesis_plate_run(grasp_files, data_dir, **chip) -> bool:
@@ -39,15 +64,25 @@ def is_thesis_plate_run(grasp_files, data_dir, **chip) -> bool:
 
 
 def shear_tables(grasp_files, data_dir, meshes, **plate_kw):
-    """Table 3.4 under both readings: (one DataFrame, {reading: {design: RefinementStudy}})."""
+    """Table 3.4 under every reading that exists for each design: (one DataFrame,
+    {reading: {design: RefinementStudy}})."""
     out = {r: shear_table(grasp_plates(grasp_files, data_dir, r, **plate_kw), r, meshes)
            for r in READINGS}
     return pd.concat([out[r][0] for r in READINGS], ignore_index=True), {r: out[r][1] for r in out}
 
 
 def refinement_studies(plates: dict, meshes) -> dict:
-    """{design: RefinementStudy} on the longer refinement sequence."""
+    """{design: RefinementStudy} on the refinement sequence ``meshes``."""
     return {n: refinement_study(p, meshes=meshes) for n, p in plates.items()}
+
+
+def figure_studies(tables: dict, reading: str, thesis: dict, thesis_reading: str) -> dict:
+    """The refinement studies to draw: every design under ``reading`` (labelled
+    "design (reading)"), and the designs with a thesis value under ``thesis_reading``
+    (labelled by name, so thesis values and crossings attach to them)."""
+    out = {f"{n} ({reading})": st for n, st in tables[reading].items()}
+    out.update({n: st for n, st in tables.get(thesis_reading, {}).items() if n in thesis})
+    return out
 
 
 def refinement_long_table(studies: dict) -> pd.DataFrame:
@@ -76,11 +111,15 @@ def ranking(t34: pd.DataFrame, reading: str) -> pd.DataFrame:
     finite, else the maximum at distance ≥ t from the singular points."""
     r = t34[t34["reading"] == reading].copy()
     r["ranking_shear_N_per_mm"] = r["Q_max_N_per_mm"].fillna(r["Q_far_N_per_mm"])
-    r["ranked_by"] = np.where(r["singular"], "max at >= t from singular points", "Q_max")
+    if r.empty:
+        return r.assign(rank=[])
+    r["ranked_by"] = np.where(r["singular"], "max at >= t from corners and supports", "Q_max")
     r = r.sort_values("ranking_shear_N_per_mm", kind="stable").reset_index(drop=True)
-    r["rank"] = np.arange(1, len(r) + 1)
-    return r[["rank", "grasp", "edges", "point_supports", "singular", "ranking_shear_N_per_mm",
-              "ranked_by", "Q_edge_mid_N_per_mm", "tau_far_kPa"]]
+    v = r["ranking_shear_N_per_mm"].to_numpy(float)
+    # designs whose values differ by round-off share a rank
+    r["rank"] = [1 + int(np.sum(v < x * (1 - TIE))) for x in v]
+    return r[["rank", "grasp", "reading", "edges", "point_supports", "supports", "singular",
+              "ranking_shear_N_per_mm", "ranked_by", "Q_edge_mid_N_per_mm", "tau_far_kPa"]]
 
 
 def mesh_size_reaching(study, target_coef: float) -> float:
@@ -96,6 +135,19 @@ def _edge_match(row, thesis_value: float) -> str:
             if rel < 0.01 else "")
 
 
+def growth_text(study) -> str:
+    """How the maxima of Qx and Qy grow: fitted rates with their spread, or "not converged"."""
+    parts = []
+    for c in ("Qx", "Qy"):
+        if c not in study.singular:
+            parts.append(f"{c} converges")
+        elif study.rate_converged[c]:
+            parts.append(f"{c} grows as h^-{study.rates[c]:.2f} ± {study.rate_spread[c]:.2f}")
+        else:
+            parts.append(f"{c} grows, rate not converged")
+    return ", ".join(parts)
+
+
 def _value_and_note(row, study, thesis_value: float, qa_N_per_mm: float) -> tuple[float, str]:
     """The computed value entered for a design and the note saying what it is."""
     if not row.singular:
@@ -107,7 +159,7 @@ def _value_and_note(row, study, thesis_value: float, qa_N_per_mm: float) -> tupl
              f"{h * 1e3:.2f} mm" if np.isfinite(h) else _edge_match(row, thesis_value))
     return row.Q_edge_mid_N_per_mm, (
         f"edges {row.edges}, {row.point_supports} point support(s): max|Q| is singular "
-        f"(grows as h^-{study.rates['Qx']:.2f} for Qx, h^-{study.rates['Qy']:.2f} for Qy){where}. "
+        f"({growth_text(study)}){where}. "
         f"Computed value = edge-midpoint shear {row.Q_edge_mid_coef:.4f} q a; max at >= "
         f"{study.radius * 1e3:g} mm from the singular points = {row.Q_far_N_per_mm:.4f} N/mm")
 
@@ -125,23 +177,35 @@ def ledger_rows(t34: pd.DataFrame, studies: dict, refs, reading: str, qa_N_per_m
     return out
 
 
-def findings_markdown(t34: pd.DataFrame, studies: dict, thesis: dict, reading: str,
-                      qa_N_per_mm: float, a_mm: float) -> str:
-    """Markdown findings of the run: the ranking, each thesis value against what reproduces it
-    (and the load it implies), the finite substitutes of singular maxima, and the stresses."""
+def ranking_sentence(t34: pd.DataFrame, reading: str) -> str:
+    """The ranking as one sentence: ``<`` between different values, ``=`` between ties."""
     rank = ranking(t34, reading)
-    lines = [f"**Ranking ({reading} reading), lowest largest finite shear first:** " + " < ".join(
-        f"{r.grasp} {r.ranking_shear_N_per_mm:.4f} N/mm" + (" (singular; max at ≥ t)" if r.singular else "")
-        for r in rank.itertuples(index=False)) + "."]
+    if rank.empty:
+        return f"**Ranking ({reading} reading):** no design has this reading."
+    text = ""
+    for i, r in enumerate(rank.itertuples(index=False)):
+        if i:
+            text += " = " if r.rank == rank["rank"].iloc[i - 1] else " < "
+        text += (f"{r.grasp} {r.ranking_shear_N_per_mm:.4f} N/mm"
+                 + (" (singular; max at ≥ t)" if r.singular else ""))
+    return f"**Ranking ({reading} reading), lowest largest finite shear first:** {text}."
+
+
+def findings_markdown(t34: pd.DataFrame, studies: dict, thesis: dict, reading: str,
+                      qa_N_per_mm: float, a_mm: float, thesis_reading: str = "text") -> str:
+    """Markdown findings of the run: the ranking under ``reading``, each thesis value against
+    what reproduces it under ``thesis_reading`` (and the load it implies), the finite
+    substitutes of singular maxima, and the stresses."""
+    lines = [ranking_sentence(t34, reading)]
     by = t34.set_index(["reading", "grasp"])
     for g, v in thesis.items():
-        row = by.loc[(reading, g)]
+        row = by.loc[(thesis_reading, g)]
         if not row["singular"]:
             implied = v / row["Q_max_coef"]
-            lines.append(f"- **{g}** ({row['edges']}): Q_max = {row['Q_max_coef']:.4f} q a = "
-                         f"{row['Q_max_N_per_mm']:.4f} N/mm against the thesis' {v:g}; the thesis "
-                         f"value implies q·a = {implied:.4f} N/mm, a total force of "
-                         f"{implied * a_mm:.3f} N on the {a_mm:g} mm side.")
+            lines.append(f"- **{g}** ({thesis_reading} reading, {row['edges']}): Q_max = "
+                         f"{row['Q_max_coef']:.4f} q a = {row['Q_max_N_per_mm']:.4f} N/mm against "
+                         f"the thesis' {v:g}; the thesis value implies q·a = {implied:.4f} N/mm, "
+                         f"a total force of {implied * a_mm:.3f} N on the {a_mm:g} mm side.")
             continue
         h = mesh_size_reaching(studies[g], v / qa_N_per_mm)
         rel = abs(row["Q_edge_mid_N_per_mm"] / v - 1) * 100
@@ -149,14 +213,14 @@ def findings_markdown(t34: pd.DataFrame, studies: dict, thesis: dict, reading: s
                 f"{h * 1e3:.2f} mm)" if np.isfinite(h) else
                 f"no mesh maximum equals {v:g} N/mm (every one is larger); the edge-midpoint "
                 f"shear differs from it by {rel:.1f} %")
-        lines.append(f"- **{g}** ({row['edges']}): Q is singular (p = {row['rate_p']:.2f}), so "
-                     f"{what}; finite values: "
+        lines.append(f"- **{g}** ({thesis_reading} reading, {row['edges']}): Q is singular "
+                     f"({growth_text(studies[g])}), so {what}; finite values: "
                      f"{row['Q_edge_mid_N_per_mm']:.4f} N/mm at the edge midpoints, "
                      f"{row['Q_far_N_per_mm']:.4f} N/mm at ≥ {row['far_radius_mm']:g} mm from the "
-                     "singular points.")
+                     "corners and supports.")
     stress = t34[t34["reading"] == reading]
-    lines.append(f"- **Stresses:** finite τ = 3Q/(2t) between {stress['tau_edge_mid_kPa'].min():.0f} "
-                 f"and {stress['tau_far_kPa'].max():.0f} kPa.")
+    lines.append(f"- **Stresses ({reading} reading):** finite τ = 3Q/(2t) between "
+                 f"{stress['tau_edge_mid_kPa'].min():.0f} and {stress['tau_far_kPa'].max():.0f} kPa.")
     return "\n".join(lines)
 
 
@@ -181,6 +245,6 @@ def thesis_crossings(studies: dict, thesis: dict, qa_N_per_mm: float) -> dict:
         if name not in thesis:
             continue
         for comp in ("Qx", "Qy"):
-            if st.rates[comp] >= 0.1:        # a converged maximum reaches no value by meshing
+            if comp in st.singular:          # a converged maximum reaches no value by meshing
                 out[(name, comp)] = mesh_size_for(st, thesis[name] / qa_N_per_mm, comp)
     return out
