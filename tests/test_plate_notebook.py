@@ -115,7 +115,7 @@ def test_own_designs_match_gam_plate(own_designs, capsys):
         assert main(["plate", "--grasp", str(path), "--nu", "0.25", "--json"]) == 0
         res = json.loads(capsys.readouterr().out)
         assert rows.loc[name, "edges"] == "FFFF" and rows.loc[name, "singular"]
-        assert rows.loc[name, "Q_far_coef"] == pytest.approx(res["Q_far"], rel=1e-9), name
+        assert rows.loc[name, "Q_far_coef"] == pytest.approx(res["Q_far"], rel=1e-6), name  # CSV: 6 digits
 
 
 def test_own_designs_are_not_scored(own_designs):

@@ -161,7 +161,7 @@ def _value_and_note(row, study, thesis_value: float, qa_N_per_mm: float) -> tupl
         f"edges {row.edges}, {row.point_supports} point support(s): max|Q| is singular "
         f"({growth_text(study)}){where}. "
         f"Computed value = edge-midpoint shear {row.Q_edge_mid_coef:.4f} q a; max at >= "
-        f"{study.radius * 1e3:g} mm from the singular points = {row.Q_far_N_per_mm:.4f} N/mm")
+        f"{study.radius * 1e3:g} mm from the corners and supports = {row.Q_far_N_per_mm:.4f} N/mm")
 
 
 def ledger_rows(t34: pd.DataFrame, studies: dict, refs, reading: str, qa_N_per_mm: float,
