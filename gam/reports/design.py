@@ -17,6 +17,8 @@ from ..design.search import dask_client, sweep
 from ..design.space import DesignSpace
 from ..facts import MM, THESIS_GRIPPERS
 from ..grasp import load_grasp
+from ..plate import plate_maxima
+from ..plate.grasps import is_face_grasp, plate_for_grasp
 
 
 def variant(space: DesignSpace, **changes) -> DesignSpace:
@@ -97,9 +99,17 @@ def nearest_sites(space: DesignSpace, positions) -> tuple[np.ndarray, float]:
     return idx, float(d.min(axis=1).max())
 
 
+def face_grasp_shear(cfg) -> float:
+    """Q/(q a) of a face grasp (contact normals along −z: the thesis' surface grasp) under its
+    plate model, :func:`gam.plate.supports_for_grasp` — the value ``gam plate --grasp`` and
+    notebook 03 give it, not that of point supports at the few contacts that model its face."""
+    return float(plate_maxima(plate_for_grasp(cfg, "points", q=1.0))["Q_far"])
+
+
 def thesis_designs(space: DesignSpace, grasp_dir, surrogate=None) -> pd.DataFrame:
     """The thesis grippers (data/grasps) evaluated with the space's objectives: their own
-    contacts (on the nearest sites), tilt, μ and stopper clearance."""
+    contacts (on the nearest sites), tilt, μ and stopper clearance; a face grasp's shear from
+    its own plate model (:func:`face_grasp_shear`)."""
     rows = []
     for name in THESIS_GRIPPERS:
         cfg = load_grasp(Path(grasp_dir) / f"{name}.toml")
@@ -118,6 +128,8 @@ def thesis_designs(space: DesignSpace, grasp_dir, surrogate=None) -> pd.DataFram
         cols = evaluate_batch(sp, cand, surrogate if space.shear else None, placement_base(space))
         row = {c: v[0] for c, v in cols.items() if not c.startswith("site")}
         row.update(design=name, status=cfg.status, site_offset_mm=off / MM)
+        if space.shear and is_face_grasp(cfg):
+            row["shear_coef"] = face_grasp_shear(cfg)
         rows.append(row)
     return pd.DataFrame(rows)
 
