@@ -42,22 +42,28 @@ def format_pages() -> dict[str, Path]:
 #: Status -> (CSS class, what it means); the order is the legend's.
 STATUSES = {
     "reproduced": ("ok", "the computed value matches the thesis within the tolerance"),
+    "identified": ("ok", "matches from the thesis' printed inputs once identified (which input, "
+                         "which subspace); nothing fitted"),
     "rounding": ("ok", "matches after the thesis' own rounding or truncation"),
+    "check": ("info", "follows from other numbers the thesis prints (its arithmetic, its "
+                      "program): a consistency check, not a reproduction"),
     "fitted": ("warn", "matched only by fitting parameters the thesis does not publish"),
     "differs-explained": ("warn", "differs from the thesis; the note says why"),
     "not-reproducible": ("bad", "cannot be reproduced from what the thesis publishes"),
     "other-inputs": ("info", "computed on inputs that are not the thesis'; not scored"),
 }
 
-_CHAPTER = re.compile(r"(?<![\w.])(A|\d+)\.\d")
+_CHAPTER = re.compile(r"(?<![\w.])(A|\d+)\.\d|Chapter (\d+)")
 
 
 def chapter_of(section: str) -> str:
     """The thesis chapter a ledger section belongs to: "Table 3.2" -> "Chapter 3",
-    "A.2 step 6" -> "Appendix A", anything else -> "other"."""
+    "Chapter 5" -> "Chapter 5", "A.2 step 6" -> "Appendix A", anything else -> "other"."""
     m = _CHAPTER.search(str(section))
     if not m:
         return "other"
+    if m.group(2):
+        return f"Chapter {m.group(2)}"
     return "Appendix A" if m.group(1) == "A" else f"Chapter {m.group(1)}"
 
 
@@ -172,13 +178,32 @@ notebook that computed it.
 """
 
 
-def ledger_summary(ledger: pd.DataFrame) -> str:
-    """One sentence counting the ledger's rows per status, linked to the ledger page."""
-    counts = ledger["status"].value_counts()
+def _status_links(statuses: pd.Series) -> str:
+    counts = statuses.value_counts()
     order = [s for s in STATUSES if s in counts] + sorted(set(counts.index) - set(STATUSES))
-    parts = ", ".join(f'<a href="ledger.html#status={s}">{counts[s]} {s}</a>' for s in order)
-    return (f"The [reproduction ledger](ledger.md) has {len(ledger)} rows, one per numeric claim "
-            f"of the thesis: {parts}.\n")
+    return ", ".join(f'<a href="ledger.html#status={s}">{counts[s]} {s}</a>' for s in order)
+
+
+def _claims(ledger: pd.DataFrame) -> pd.DataFrame:
+    """One row per claim (the collated ledger's ``claim`` column, gam.ledger.claim_of; the id
+    where it is missing): its status, or "mixed" for a matrix whose cells differ."""
+    claim = ledger["claim"] if "claim" in ledger else ledger["id"]
+    per = ledger.assign(claim=claim.where(claim.astype(bool), ledger["id"]))
+    out = per.groupby("claim", sort=True).agg(
+        rows=("id", "size"), status=("status", lambda s: s.iloc[0] if s.nunique() == 1 else "mixed"))
+    out["matrix"] = ~out.index.isin(ledger["id"])
+    return out
+
+
+def ledger_summary(ledger: pd.DataFrame) -> str:
+    """Two counts, linked to the ledger page: claims per status (a printed matrix, entered cell
+    by cell, is one claim) and rows per status."""
+    claims = _claims(ledger)
+    matrices = claims[claims["matrix"]]
+    how = "".join(f" ({m}: {r.rows} cells, one claim)" for m, r in matrices.iterrows())
+    return (f"The [reproduction ledger](ledger.md) scores {len(claims)} claims of the thesis"
+            f"{how}: {_status_links(claims['status'])}. Row by row ({len(ledger)} rows, every "
+            f"matrix cell its own): {_status_links(ledger['status'])}.\n")
 
 
 def _named_by(stem: str, texts: dict[str, str]) -> str:

@@ -9,10 +9,16 @@ collates the parts into ``results/ledger.csv`` and ``results/ledger.md`` (:func:
 Status values
 -------------
 reproduced          |computed − thesis| ≤ tolerance, from inputs the thesis states
+identified          within the tolerance from inputs the thesis prints, once the compendium has
+                    identified what the value is (which printed input is which design, which
+                    printed subspace a table reports); nothing is fitted to the value
 fitted              within the tolerance, but only because unpublished parameters were fitted
                     to the thesis' value (e.g. Table 3.2's tilts, recovered by inversion)
 rounding            within the tolerance only after the thesis' rounding or truncation of the
                     computed value (the note says which)
+check               within the tolerance, and the value follows from other numbers the thesis
+                    itself prints (its own arithmetic, a value read from its program): a
+                    consistency check of the thesis, not a reproduction of a result
 differs-explained   outside the tolerance, and the note says why (a finding)
 not-reproducible    the thesis does not give enough to compute it: computed is empty, or shows
                     what reconstructed inputs give (Chapter 4's data), for reference only
@@ -20,11 +26,19 @@ other-inputs        the notebook ran on inputs that are not the thesis': the com
                     kept, never scored
 
 Derived checks that are not claims of the thesis do not go into the ledger.
+
+Claims and rows
+---------------
+A printed matrix is one claim entered cell by cell: rows with ids ``<claim>.r<i>c<j>`` (App.
+A.2's ``A2.W.r1c1`` …) are the cells of claim ``<claim>``. :func:`claims` counts such a matrix
+once, so that the summary says how many substantive claims have each status beside how many
+rows do.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import pandas as pd
@@ -35,10 +49,12 @@ from .io import write_csv, write_text
 REFERENCE_COLUMNS = ["id", "section", "quantity", "unit", "thesis_value"]
 LEDGER_COLUMNS = ["id", "section", "quantity", "unit", "thesis_value", "computed_value",
                   "tolerance", "status", "note", "source"]
-STATUSES = ("reproduced", "fitted", "rounding", "differs-explained", "not-reproducible",
-            "other-inputs")
+STATUSES = ("reproduced", "identified", "fitted", "rounding", "check", "differs-explained",
+            "not-reproducible", "other-inputs")
 #: Statuses that say the computed value matches the thesis' (within the tolerance).
-MATCHES = ("reproduced", "fitted", "rounding")
+MATCHES = ("reproduced", "identified", "fitted", "rounding", "check")
+#: A row whose id ends in ``.r<i>c<j>`` is one cell of a printed matrix (see :func:`claims`).
+CELL = re.compile(r"^(?P<claim>.+)\.r\d+c\d+$")
 #: How a thesis value may have been shortened from the exact one: {name: (value, decimals) -> value}.
 ROUNDINGS = {
     "round": lambda x, n: round(x, n),
@@ -98,9 +114,10 @@ def entry(refs: pd.DataFrame, ref_id: str, computed: float | None, tolerance: fl
         Status of a value outside the tolerance (default ``differs-explained``).
     status : str, optional
         Forces the verdict while keeping the computed value: ``"fitted"`` for a value matched
-        only by fitting unpublished parameters, ``"not-reproducible"`` for a statistic of
-        reconstructed data. A matching status (:data:`MATCHES`) can only be forced on a value
-        within the tolerance.
+        only by fitting unpublished parameters, ``"identified"`` for one matched from printed
+        inputs once identified, ``"check"`` for one that follows from the thesis' own numbers
+        (see :func:`check`), ``"not-reproducible"`` for a statistic of reconstructed data. A
+        matching status (:data:`MATCHES`) can only be forced on a value within the tolerance.
     rounding : (str, int), optional
         ``("round" | "truncate", decimals)``: the thesis' way of shortening the value. A value
         outside the tolerance that matches once shortened this way gets status ``rounding``.
@@ -157,15 +174,71 @@ def _verdict(ref_id, thesis, computed, tolerance, differs, forced, rounding) -> 
     return "reproduced" if within else differs
 
 
+def check(refs: pd.DataFrame, ref_id: str, computed: float, tolerance: float, note: str,
+          rounding: tuple[str, int] | None = None, thesis_inputs: bool = True) -> dict:
+    """A ledger row for a value that follows from other numbers the thesis prints: ``check``
+    within the tolerance, else ``rounding`` or ``differs-explained`` as in :func:`entry`."""
+    within = abs(float(computed) - float(refs.loc[ref_id, "thesis_value"])) <= tolerance
+    return entry(refs, ref_id, computed, tolerance, note=note, rounding=rounding,
+                 status="check" if within else None, thesis_inputs=thesis_inputs)
+
+
+def claim_of(ref_id: str) -> str:
+    """The claim a ledger row belongs to: the matrix of a cell ``<claim>.r<i>c<j>``, else itself.
+
+    >>> claim_of("A2.W.r4c7"), claim_of("T3.2.surface")
+    ('A2.W', 'T3.2.surface')
+    """
+    m = CELL.match(ref_id)
+    return m["claim"] if m else ref_id
+
+
+def claims(df: pd.DataFrame) -> pd.DataFrame:
+    """One row per claim (``claim``, ``status``, ``rows``): a matrix's cells count once, every
+    other row is a claim of its own.
+
+    A matrix whose cells share one status has that status; one with mixed cells has the status
+    of its cell that comes last in :data:`STATUSES` (its weakest verdict).
+    """
+    rank = {s: i for i, s in enumerate(STATUSES)}
+    cell = df["id"].map(lambda i: CELL.match(i) is not None).astype(bool)
+    single = pd.DataFrame({"claim": df.loc[~cell, "id"], "status": df.loc[~cell, "status"],
+                           "rows": 1})
+    grouped = (df[cell].assign(claim=df.loc[cell, "id"].map(claim_of),
+                               rank=df.loc[cell, "status"].map(rank))
+               .groupby("claim", sort=True).agg(rank=("rank", "max"), rows=("id", "size"))
+               .reset_index())
+    grouped["status"] = [STATUSES[int(i)] for i in grouped["rank"]]
+    out = pd.concat([single, grouped[["claim", "status", "rows"]]], ignore_index=True)
+    return out.sort_values("claim", kind="stable").reset_index(drop=True)
+
+
 def status_counts(df: pd.DataFrame) -> dict:
     """{status: number of rows} for every status in :data:`STATUSES`, in that order."""
     counts = df["status"].value_counts()
     return {s: int(counts.get(s, 0)) for s in STATUSES}
 
 
+def _counted(counts: dict) -> str:
+    return ", ".join(f"{n} {s}" for s, n in counts.items() if n) or "none"
+
+
 def summary(df: pd.DataFrame) -> str:
-    """The summary line: how many rows have each status, e.g. ``"3 reproduced, 1 fitted, …"``."""
-    return ", ".join(f"{n} {s}" for s, n in status_counts(df).items())
+    """The summary line: claims per status (a matrix counted once), then rows per status.
+
+    >>> df = pd.DataFrame({"id": ["M.r1c1", "M.r1c2", "x"],
+    ...                    "status": ["reproduced", "reproduced", "fitted"]})
+    >>> summary(df)
+    '2 claims: 1 reproduced, 1 fitted (matrix M: 2 cells in 1 claim); 3 rows: 2 reproduced, 1 fitted'
+    """
+    per_claim = claims(df)
+    matrices = per_claim[per_claim["claim"].isin(df["id"].map(claim_of)) &
+                         ~per_claim["claim"].isin(df["id"]) & (per_claim["rows"] > 1)]
+    how = "; ".join(f"matrix {m.claim}: {m.rows} cells in 1 claim"
+                    for m in matrices.itertuples(index=False))
+    return (f"{len(per_claim)} claims: {_counted(status_counts(per_claim))}"
+            + (f" ({how})" if how else "")
+            + f"; {len(df)} rows: {_counted(status_counts(df))}")
 
 
 def write_part(rows: list[dict], results_dir: str | Path, source: str) -> Path:
@@ -176,13 +249,15 @@ def write_part(rows: list[dict], results_dir: str | Path, source: str) -> Path:
 
 
 def collate(results_dir: str | Path) -> pd.DataFrame:
-    """Collate ``results_dir/ledger/*.csv`` into ``ledger.csv`` and ``ledger.md``."""
+    """Collate ``results_dir/ledger/*.csv`` into ``ledger.csv`` and ``ledger.md``; the collated
+    ledger adds a column ``claim`` (:func:`claim_of`)."""
     results_dir = Path(results_dir)
     parts = sorted((results_dir / "ledger").glob("*.csv"))
     frames = [pd.read_csv(p, keep_default_na=False, na_values=[""]) for p in parts]
     df = (pd.concat(frames, ignore_index=True) if frames
           else pd.DataFrame(columns=LEDGER_COLUMNS))
     df = df[LEDGER_COLUMNS].sort_values(["id"], kind="stable").reset_index(drop=True)
+    df["claim"] = df["id"].map(claim_of)
     write_csv(df, results_dir / "ledger.csv")
     write_text(results_dir / "ledger.md", to_markdown(df))
     return df
@@ -201,11 +276,15 @@ def to_markdown(df: pd.DataFrame) -> str:
              "computes, the tolerance, and the verdict. Regenerated by `make all`; do not edit.",
              "",
              "Summary: " + summary(df), "",
-             "Statuses: *reproduced* from the thesis' stated inputs; *fitted* only by fitting "
-             "parameters the thesis does not publish; *rounding* only after the thesis' "
-             "rounding or truncation; *differs-explained* outside the tolerance, the note says "
-             "why; *not-reproducible* the thesis does not give enough to compute it; "
-             "*other-inputs* computed on other inputs, not scored.", "",
+             "Statuses: *reproduced* from the thesis' stated inputs; *identified* from the "
+             "thesis' printed inputs once it is identified which input and subspace the value "
+             "belongs to, nothing fitted; *fitted* only by fitting parameters the thesis does not "
+             "publish; *rounding* only after the thesis' rounding or truncation; *check* follows "
+             "from other numbers the thesis prints (its arithmetic, its program), a consistency "
+             "check, not a reproduction; *differs-explained* outside the tolerance, the note "
+             "says why; *not-reproducible* the thesis does not give enough to compute it; "
+             "*other-inputs* computed on other inputs, not scored. A printed matrix is one claim "
+             "of many rows (ids `<claim>.r<i>c<j>`).", "",
              "| id | section | quantity | unit | thesis | computed | tolerance | status | note |",
              "|---|---|---|---|---|---|---|---|---|"]
     for r in df.itertuples(index=False):

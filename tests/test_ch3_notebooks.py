@@ -57,10 +57,11 @@ def test_nb02_outputs_and_ledger(executed):
             assert (res / "figures" / f"{f}.png").exists() and (res / "figures" / f"{f}.pdf").exists()
     assert (res / "figures" / "ch3_ray_convergence.png").exists()
     led = _ledger(res, NB02)
-    # matched only with tilts and a layout the thesis does not publish: fitted, not reproduced
+    # matched only with tilts and a layout the thesis does not publish: fitted, not reproduced;
+    # the surface value is the printed listing's, only identified
     for n in ("surface", "three_point", "four_point"):
-        assert led.loc[f"T3.2.{n}", "status"] == "fitted"
-        assert "recovered" in led.loc[f"T3.2.{n}", "note"]
+        assert led.loc[f"T3.2.{n}", "status"] == ("identified" if n == "surface" else "fitted")
+        assert ("nothing fitted" if n == "surface" else "recovered") in led.loc[f"T3.2.{n}", "note"]
         assert abs(led.loc[f"T3.2.{n}", "computed_value"] - led.loc[f"T3.2.{n}", "thesis_value"]) <= 5e-5
     assert led.loc["T4.1.four_point.epsilon", "status"] == "fitted"
     # the shipped tilts reproduce Table 3.2, so the inversion keeps them

@@ -23,7 +23,11 @@ def test_04_on_shipped_data(executed):
     res = executed("04_pull_tests")
     led = _ledger(res, "04_pull_tests")
     for g in ("three_point", "four_point"):
-        for i in (f"S4.1.{g}.peak", f"T4.1.{g}.peak", f"S4.1.{g}.torque"):
+        # the torque is the thesis' printed peak times its lever: arithmetic, not data
+        assert led.loc[f"S4.1.{g}.torque", "status"] == "check"
+        assert led.loc[f"S4.1.{g}.torque", "computed_value"] == pytest.approx(
+            led.loc[f"S4.1.{g}.peak", "thesis_value"] * 2.5)
+        for i in (f"S4.1.{g}.peak", f"T4.1.{g}.peak"):
             # the thesis has no raw data: matching a reconstruction proves nothing
             assert led.loc[i, "status"] == "not-reproducible"
             assert "reconstruction" in led.loc[i, "note"]           # honest about the data
@@ -55,14 +59,14 @@ def test_05_on_shipped_data(executed):
     # ...while the reconstruction does match every printed RMS to half its last digit
     assert ((led.loc[rms_ids, "computed_value"] - led.loc[rms_ids, "thesis_value"]).abs()
             <= led.loc[rms_ids, "tolerance"]).all()
-    rep = led.loc[[i for i in led.index if "y_rms_repeat" in i]]
-    assert (rep["status"] == "differs-explained").all()
+    # the repeated X paragraph is a finding, not three Y claims: no row scores it
+    assert not [i for i in led.index if "repeat" in i]
     yr = pd.read_csv(res / "tables" / "ch4_y_rms_paragraphs.csv").set_index("gripper")
     assert yr["y_paragraph_consistent"].all()
-    # the repeated X values 0.223 and 0.180 mm exceed max |y| of the three-point and surface grasps
-    assert not yr.loc["three_point", "repeated_paragraph_consistent"]
-    assert not yr.loc["surface", "repeated_paragraph_consistent"]
-    assert (yr["repeated_paragraph_rms_mm"] > yr["max_abs_y_mm"]).sum() == 2
+    xr = pd.read_csv(res / "tables" / "ch4_x_paragraph_repeat.csv").set_index("gripper")
+    assert xr["same"].all() and (xr["repeated_paragraph_rms_mm"] == xr["x_paragraph_rms_mm"]).all()
+    assert led.loc["S4.4.four_point.placements_outside", "status"] == "differs-explained"
+    assert led.loc["S4.4.four_point.placements_outside", "computed_value"] >= 2
     g = pd.read_csv(res / "tables" / "ch4_guaranteed_failures.csv")
     assert (g.loc[g["axis"] == "theta", "min_failures_any_consistent_data"] >= 2).all()
     tests = pd.read_csv(res / "tables" / "ch4_four_point_tests.csv")
@@ -113,15 +117,17 @@ def test_04_on_synthetic_data(synthetic):
     # other inputs are kept, never scored: no row computed from these data is 'reproduced'
     assert led.loc["S4.1.three_point.peak", "status"] == "other-inputs"
     assert led.loc["S4.1.three_point.peak", "note"] == "synthetic test data"
-    assert led.loc["S4.1.four_point.torque", "computed_value"] == pytest.approx(0.6)
+    # the torque row checks the thesis' arithmetic at this run's lever (2 mm, not §4.1's 2.5 mm)
+    assert led.loc["S4.1.four_point.torque", "computed_value"] == pytest.approx(0.15 * 2)
+    assert led.loc["S4.1.four_point.torque", "status"] == "other-inputs"
     # Table 4.1 against the data's peaks: 100 (ε − F)/F with F = 0.2 N and 0.3 N
     t41 = pd.read_csv(synthetic / "tables" / "ch4_table4_1.csv").set_index("gripper")
     for g, f in (("three_point", 0.2), ("four_point", 0.3)):
-        assert t41.loc[g, "peak_mean_N"] == pytest.approx(f)
+        assert t41.loc[g, "data_peak_mean_N"] == pytest.approx(f)
         assert t41.loc[g, "pct_difference_vs_experiment_pct"] == pytest.approx(
             100 * (t41.loc[g, "epsilon_N"] - f) / f, rel=TABLE)
     lp = pd.read_csv(synthetic / "tables" / "ch4_pull_resistance_lp.csv")
-    assert set(lp["measured_peak_N"].round(6)) == {0.2, 0.3}
+    assert set(lp["data_peak_mean_N"].round(6)) == {0.2, 0.3}
 
 
 def test_05_on_synthetic_data(synthetic):

@@ -99,8 +99,9 @@ def test_reconstruction_is_labelled(out):
 
 def test_ledger_part(out):
     led = pd.read_csv(out / "ledger" / f"{STEM}.csv", keep_default_na=False).set_index("id")
-    assert led.loc["A3.release_height", "status"] == "reproduced"
-    assert led.loc["A3.dwell", "status"] == "reproduced"
+    # both are read from the program: checks of the thesis' program, not reproductions
+    assert led.loc["A3.release_height", "status"] == "check"
+    assert led.loc["A3.dwell", "status"] == "check" and "read from the program" in led.loc["A3.dwell", "note"]
     assert led.loc["A3.chips", "status"] == "differs-explained"
     assert led.loc["A3.chips", "computed_value"] == 1
     assert "pick-no-chip at lines 17, 26, 35, 44" in led.loc["A3.chips", "note"]

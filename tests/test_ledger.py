@@ -81,20 +81,57 @@ def test_other_inputs_is_never_scored(refs):
 
 
 def test_summary_counts_every_status(tmp_path):
-    refs = pd.DataFrame({"id": list("abcdef"), "section": "§", "quantity": "x", "unit": "N",
+    refs = pd.DataFrame({"id": list("abcdefgh"), "section": "§", "quantity": "x", "unit": "N",
                          "thesis_value": 1.0}).set_index("id")
     rows = [ledger.entry(refs, "a", 1.0, 1e-3),
-            ledger.entry(refs, "b", 1.0, 1e-3, note="f", status="fitted"),
-            ledger.entry(refs, "c", 1.009, 1e-3, note="t", rounding=("truncate", 2)),
-            ledger.entry(refs, "d", 2.0, 1e-3, note="d"),
-            ledger.entry(refs, "e", None, 1e-3, note="n"),
-            ledger.entry(refs, "f", 3.0, 1e-3, thesis_inputs=False)]
+            ledger.entry(refs, "b", 1.0, 1e-3, note="i", status="identified"),
+            ledger.entry(refs, "c", 1.0, 1e-3, note="f", status="fitted"),
+            ledger.entry(refs, "d", 1.009, 1e-3, note="t", rounding=("truncate", 2)),
+            ledger.check(refs, "e", 1.0, 1e-3, note="arithmetic of the thesis"),
+            ledger.entry(refs, "f", 2.0, 1e-3, note="d"),
+            ledger.entry(refs, "g", None, 1e-3, note="n"),
+            ledger.entry(refs, "h", 3.0, 1e-3, thesis_inputs=False)]
     assert [r["status"] for r in rows] == list(ledger.STATUSES)
     ledger.write_part(rows, tmp_path, "x")
     df = ledger.collate(tmp_path)
     assert ledger.status_counts(df) == {s: 1 for s in ledger.STATUSES}
     md = (tmp_path / "ledger.md").read_text()
-    assert "Summary: 1 reproduced, 1 fitted, 1 rounding, 1 differs-explained, " \
-           "1 not-reproducible, 1 other-inputs" in md
+    assert ("Summary: 8 claims: 1 reproduced, 1 identified, 1 fitted, 1 rounding, 1 check, "
+            "1 differs-explained, 1 not-reproducible, 1 other-inputs; 8 rows:") in md
+    for status in ledger.STATUSES:                        # every status is explained on the page
+        assert f"*{status}*" in md
     ledger.write_part(rows[:1] * 2, tmp_path, "x")
-    assert ledger.summary(ledger.collate(tmp_path)).startswith("2 reproduced, 0 fitted")
+    assert ledger.summary(ledger.collate(tmp_path)).startswith("2 claims: 2 reproduced;")
+
+
+def test_check_is_a_match_only_within_tolerance(refs):
+    assert ledger.check(refs, "a", 1.0004, 1e-3, note="0.11 x 2.5")["status"] == "check"
+    assert ledger.check(refs, "a", 1.2, 1e-3, note="x")["status"] == "differs-explained"
+    assert ledger.check(refs, "a", 1.009, 1e-3, note="x",
+                        rounding=("truncate", 2))["status"] == "rounding"
+    assert ledger.check(refs, "a", 1.0, 1e-3, note="x", thesis_inputs=False)["status"] == \
+        "other-inputs"
+    with pytest.raises(ValueError):                       # a check needs its note
+        ledger.check(refs, "a", 1.0, 1e-3, note="")
+    with pytest.raises(ValueError):
+        ledger.entry(refs, "a", 1.2, 1e-3, note="x", status="identified")
+
+
+def test_matrix_cells_count_as_one_claim(tmp_path):
+    ids = [f"M.r{i}c{j}" for i in (1, 2) for j in (1, 2, 3)] + ["M.total", "N.r1c1"]
+    refs = pd.DataFrame({"id": ids, "section": "§", "quantity": "x", "unit": "N",
+                         "thesis_value": 1.0}).set_index("id")
+    rows = [ledger.entry(refs, i, 1.0, 1e-3) for i in ids[:-1]]
+    rows.append(ledger.entry(refs, "N.r1c1", 2.0, 1e-3, note="d"))
+    rows[2] = ledger.entry(refs, "M.r1c3", 1.009, 1e-3, note="t", rounding=("truncate", 2))
+    ledger.write_part(rows, tmp_path, "x")
+    df = ledger.collate(tmp_path)
+    per = ledger.claims(df).set_index("claim")
+    assert list(per.index) == ["M", "M.total", "N"]       # M.total is not a cell of M
+    assert per.loc["M", "rows"] == 6 and per.loc["M", "status"] == "rounding"   # weakest cell
+    assert per.loc["N", "status"] == "differs-explained"
+    assert list(df["claim"]) == [ledger.claim_of(i) for i in df["id"]]
+    line = ledger.summary(df)
+    assert line.startswith("3 claims: 1 reproduced, 1 rounding, 1 differs-explained")
+    assert "matrix M: 6 cells in 1 claim" in line and line.endswith(
+        "8 rows: 6 reproduced, 1 rounding, 1 differs-explained")

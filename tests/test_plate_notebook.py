@@ -32,8 +32,12 @@ def test_table_3_4_recomputed(out):
 
 def test_ledger_rows(out):
     led = pd.read_csv(out / "ledger" / f"{STEM}.csv", keep_default_na=False).set_index("id")
-    assert set(led.index) == {"T3.4.surface", "T3.4.three_point", "T3.4.four_point"}
-    assert led.loc["T3.4.surface", "status"] == "reproduced"
+    assert set(led.index) == {"T3.4.surface", "T3.4.three_point", "T3.4.four_point",
+                              "S3.4.stress_kPa"}
+    # the thesis states no load: the 0.75 N is fitted to the surface value
+    assert led.loc["T3.4.surface", "status"] == "fitted"
+    assert "state no load" in led.loc["T3.4.surface", "note"]
+    assert led.loc["S3.4.stress_kPa", "status"] == "reproduced"
     for i in ("T3.4.three_point", "T3.4.four_point"):
         assert led.loc[i, "status"] == "differs-explained" and "singular" in led.loc[i, "note"]
 

@@ -45,28 +45,46 @@ def test_table_4_1_by_hand(root, refs):
     assert r.implied_epsilon_vs_epsilon_N == pytest.approx(0.11 / (1 - 0.0463))
     rows = {x["id"]: x for x in pu.table_4_1_ledger_rows(t.reset_index(), grasps, refs)}
     assert rows["T4.1.three_point.pct_difference"]["status"] == "rounding"   # 4.636 truncated
-    assert "truncated" in rows["T4.1.three_point.pct_difference"]["note"]
+    note = rows["T4.1.three_point.pct_difference"]["note"]
+    # truncation is one explanation: 100 (0.1151 − F)/F rounds to 4.63 for F in (0.1151/1.04635,
+    # 0.1151/1.04625], and the four-point % follows from nothing printed
+    assert "one explanation" in note and "Not established" in note
+    assert f"({0.1151 / 1.04635:.7f}, {0.1151 / 1.04625:.7f}] N" in note and "four_point" in note
     assert rows["T4.1.four_point.pct_difference"]["status"] == "differs-explained"
     assert rows["T4.1.three_point.epsilon"]["status"] == "fitted"
+    # §4.1's "approximately 4% and 10%": 4.636 truncated to 4; 11.8 is not 10
+    assert rows["S4.1.three_point.deviation"]["status"] == "rounding"
+    assert rows["S4.1.four_point.deviation"]["status"] == "differs-explained"
+    assert rows["S4.1.four_point.deviation"]["computed_value"] == pytest.approx(100 * 0.0177 / 0.15)
     md = pu.table_4_1_findings(t.reset_index())
-    assert "4.636 %, truncated" in md and "does not follow" in md
+    assert "4.636 % truncated — one explanation" in md and "does not follow" in md
 
 
 def test_pull_ledger_rows_follow_the_data(refs, root, tmp_path):
     summary = pd.DataFrame({"gripper": ["three_point", "mine"], "peak_force_mean_N": [0.11, 0.3],
                             "torque_mean_N_mm": [0.275, 0.75]})
-    shipped = pu.pull_ledger_rows(summary, refs, 2.5, trial_data(None, root / "data", "pull"))
-    assert {r["id"] for r in shipped} == {"S4.1.three_point.peak", "T4.1.three_point.peak",
-                                          "S4.1.three_point.torque"}     # no row for 'mine'
-    assert {r["status"] for r in shipped} == {"not-reproducible"}
-    lab = pu.pull_ledger_rows(summary, refs, 2.5, trial_data(tmp_path / "p.csv", root / "data", "pull"))
-    assert {r["status"] for r in lab} == {"other-inputs"}
+    shipped = {r["id"]: r for r in pu.pull_ledger_rows(summary, refs, 2.5,
+                                                       trial_data(None, root / "data", "pull"))}
+    assert set(shipped) == {"S4.1.three_point.peak", "T4.1.three_point.peak",
+                            "S4.1.three_point.torque"}                   # no row for 'mine'
+    assert shipped["S4.1.three_point.peak"]["status"] == "not-reproducible"
+    # 0.11 N × 2.5 mm = 0.275 N·mm: the thesis' own arithmetic, whatever the data
+    assert shipped["S4.1.three_point.torque"]["status"] == "check"
+    assert shipped["S4.1.three_point.torque"]["computed_value"] == pytest.approx(0.11 * 2.5)
+    lab = {r["id"]: r for r in pu.pull_ledger_rows(
+        summary.assign(peak_force_mean_N=[0.5, 0.3]), refs, 2.5,
+        trial_data(tmp_path / "p.csv", root / "data", "pull"))}
+    assert lab["S4.1.three_point.peak"]["status"] == "other-inputs"
+    assert lab["S4.1.three_point.torque"]["status"] == "check"
+    moved = pu.pull_ledger_rows(summary, refs, 3.0, trial_data(None, root / "data", "pull"))
+    assert {r["status"] for r in moved if r["id"].endswith("torque")} == {"other-inputs"}
 
 
 def test_resistance_findings_state_reversals():
     lp = pd.DataFrame({"gripper": ["a", "a", "b", "b"], "bound": ["L1", "Linf", "L1", "Linf"],
-                       "max_pull_N": [0.2, 0.3, 0.1, 0.4], "measured_peak_N": [0.1, 0.1, 0.2, 0.2]})
-    md = pu.resistance_findings(lp)
+                       "max_pull_N": [0.2, 0.3, 0.1, 0.4], "data_peak_mean_N": [0.1, 0.1, 0.2, 0.2]})
+    md = pu.resistance_findings(lp, "reconstruction, not measured")
+    assert "mean peak of the data (reconstruction, not measured)" in md and "measured order" not in md
     l1, linf = md.splitlines()[:2]
     assert "reversal" in l1 and "a more pull than b" in l1
     assert "reversal" not in linf
@@ -87,11 +105,27 @@ def test_guaranteed_failures_by_hand():
     assert g.loc[0, "min_failures_any_consistent_data"] == 0 and g.loc[0, "tolerance"] == 0.2
 
 
-def test_y_paragraphs_find_the_repeated_x_paragraph(refs):
+def test_y_paragraph_fits_and_the_x_paragraph_is_printed_twice(refs):
     y = pr.y_paragraphs(reconstruct.placement_targets(refs), refs).set_index("gripper")
     assert y["y_paragraph_consistent"].all()
-    assert not y.loc["three_point", "repeated_paragraph_consistent"]     # 0.223 > max |y| 0.19
     assert y.loc["three_point", "max_abs_y_mm"] == pytest.approx(0.19)
+    assert not [c for c in y.columns if "repeat" in c]                 # no Y reading of the repeat
+    x = pr.x_paragraph_repeat(refs).set_index("gripper")
+    assert set(x.index) == {"surface", "three_point", "four_point"} and x["same"].all()
+    assert "prints its X paragraph twice" in pr.x_paragraph_repeat_markdown(x.reset_index())
+    other = x.reset_index().assign(repeated_paragraph_rms_mm=0.5, same=False)
+    assert "not a copy" in pr.x_paragraph_repeat_markdown(other)
+
+
+def test_requirement_row_counts_failures_any_data_must_have(refs):
+    targets = reconstruct.placement_targets(refs)
+    guaranteed = pr.guaranteed_failures(targets, PLACEMENT_REQUIREMENT)
+    row, = pr.requirement_row(guaranteed, refs, PLACEMENT_REQUIREMENT)
+    # the four-point θ range −1.1..+1.2 deg puts both ends outside ±1 deg
+    assert row["computed_value"] == 2 and row["status"] == "differs-explained"
+    loose, = pr.requirement_row(pr.guaranteed_failures(targets, Requirement(rotation_deg=2.0)),
+                                refs, Requirement(rotation_deg=2.0))
+    assert loose["status"] == "other-inputs" and loose["computed_value"] == 0
 
 
 COLS = ["gripper", "trial", "x_error_mm", "y_error_mm", "theta_error_deg"]
@@ -130,9 +164,9 @@ def test_placement_ledger_rows_other_data_never_scored(refs, root, tmp_path):
     df = pd.DataFrame([(g, i + 1, 0.1, 0.1, 0.1) for g in ("surface", "three_point", "four_point")
                        for i in range(10)], columns=COLS)
     check = reconstruct.placement_check(df, targets)
-    rows = pr.placement_ledger_rows(check, pr.y_paragraphs(targets, refs), refs,
+    rows = pr.placement_ledger_rows(check, refs,
                                     trial_data(tmp_path / "x.csv", root / "data", "placement"))
-    assert len(rows) == 3 + 36 + 3 and {r["status"] for r in rows} == {"other-inputs"}
+    assert len(rows) == 3 + 36 and {r["status"] for r in rows} == {"other-inputs"}
 
 
 def test_no_grasp_file_gives_empty_tables_not_an_error(refs, root):

@@ -306,23 +306,35 @@ def z_rate_markdown(table: pd.DataFrame, profile: MachineProfile) -> str:
 # --------------------------------------------------------------------------------------------
 # ledger
 
+def _program_check(refs: pd.DataFrame, ref_id: str, value: float | None, note: str,
+                   thesis: bool) -> dict:
+    """A ledger row for a value read from the program: a ``check`` of the thesis' own program
+    (not a reproduction), or ``not-reproducible`` when the program has no such value."""
+    if value is None:
+        return ledger.entry(refs, ref_id, None, 1e-9, note=note, thesis_inputs=thesis)
+    return ledger.check(refs, ref_id, value, 1e-9, note=note, thesis_inputs=thesis)
+
+
 def ledger_rows(refs: pd.DataFrame, result, *, thesis: bool) -> list:
     """Ledger rows of the thesis' A.3 claims from an emulation of the notebook's program:
-    release height (§4.2), dwell per pick and place, chips moved. With ``thesis=False`` the
-    rows are ``other-inputs`` (kept, not scored)."""
+    release height (§4.2) and dwell per pick and place, read from the program (``check``: the
+    thesis' program against its own text), and chips moved (what the emulated machine does).
+    With ``thesis=False`` the rows are ``other-inputs`` (kept, not scored)."""
     places = [e for e in result.places]
     mv = result.moves_frame()
     dwells_ms = mv.loc[mv["kind"] == "dwell", "duration_s"].to_numpy() * 1e3
     fails = {code: sorted({f.line for f in result.errors if f.code == code})
              for code in ("pick-no-chip", "place-empty", "place-overlap")}
     why = "; ".join(f"{code} at {_lines(ls)}" for code, ls in fails.items() if ls)
+    read = "read from the program, a check of the thesis' program, not a reproduction"
     return [
-        ledger.entry(refs, "A3.release_height", places[0].z / MM if places else None, 1e-9,
-                     note="" if places else "the program places no chip", thesis_inputs=thesis),
-        ledger.entry(refs, "A3.dwell", float(dwells_ms.max()) if len(dwells_ms) else None, 1e-9,
-                     note="dwells of the program: " + ", ".join(
-                         _fmt(float(v)) for v in sorted(set(np.round(dwells_ms, 6)))) + " ms"
-                     if len(dwells_ms) else "the program has no dwell", thesis_inputs=thesis),
+        _program_check(refs, "A3.release_height", places[0].z / MM if places else None,
+                       f"height of the first place, {read}" if places
+                       else "the program places no chip", thesis),
+        _program_check(refs, "A3.dwell", float(dwells_ms.max()) if len(dwells_ms) else None,
+                       "dwells of the program: " + ", ".join(
+                           _fmt(float(v)) for v in sorted(set(np.round(dwells_ms, 6))))
+                       + f" ms; {read}" if len(dwells_ms) else "the program has no dwell", thesis),
         ledger.entry(refs, "A3.chips", float(len(places)), 1e-9,
                      note=f"{len(places)} chip(s) picked and placed on the emulated wafer"
                      + (f" ({why})" if why else ""), thesis_inputs=thesis)]

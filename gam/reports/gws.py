@@ -126,8 +126,10 @@ def tilt_choice_text(choice: pd.DataFrame, mu: float) -> str:
 
 #: Ledger notes of the Table 3.2 rows: how each value was matched.
 TABLE32_NOTES = {
-    "surface": "Listing A.1 as printed (four corner contacts, angle -90 deg: normals perpendicular "
-               "to the face); the surface contact model is recovered, not published",
+    "surface": "Listing A.1 exactly as printed (four corner contacts, angle -90 deg: normals "
+               "perpendicular to the face) gives it, nothing fitted; identified, not published: "
+               "that the printed listing is the surface grasp and that Table 3.2 reports its "
+               "third value",
     "three_point": "recovered layout (pair on edge x=+2.2 mm, one contact mid opposite edge) and "
                    "recovered tilt; neither is published and the inversion is not unique",
     "four_point": "the listing's corner contacts with the recovered tilt (not published; the "
@@ -135,26 +137,106 @@ TABLE32_NOTES = {
 }
 
 
+#: Designs whose Table 3.2 value the printed listing gives as it stands: only identified.
+IDENTIFIED = ("surface",)
+
+
 def fitted_entry(refs: pd.DataFrame, ref_id: str, value: float, tolerance: float, note: str,
-                 thesis: bool) -> dict:
-    """A ledger row for a value matched by fitting unpublished parameters: ``fitted`` within the
-    tolerance, ``differs-explained`` outside it, ``other-inputs`` when ``thesis`` is False."""
+                 thesis: bool, matched: str = "fitted") -> dict:
+    """A ledger row for a value matched by fitting unpublished parameters: ``matched``
+    (``fitted``, or ``identified`` when nothing was fitted) within the tolerance,
+    ``differs-explained`` outside it, ``other-inputs`` when ``thesis`` is False."""
     within = abs(value - float(refs.loc[ref_id, "thesis_value"])) <= tolerance
     return ledger.entry(refs, ref_id, value, tolerance, note=note,
-                        status="fitted" if within else None, thesis_inputs=thesis)
+                        status=matched if within else None, thesis_inputs=thesis)
 
 
 def table32_rows(refs: pd.DataFrame, table32: pd.DataFrame, tolerance: float,
                  thesis: bool) -> list[dict]:
     """Ledger rows ``T3.2.<grasp>`` for the designs of ``table32`` that have one (see
     :func:`fitted_entry`: Table 3.2 is matched only with tilts and a layout recovered by
-    inversion)."""
+    inversion, except for the designs of :data:`IDENTIFIED`, which the listing as printed
+    gives)."""
     col = f"listing_{TABLE32_KEY}_N"
     return [fitted_entry(refs, f"T3.2.{r.grasp}", getattr(r, col), tolerance,
                          f"{TABLE32_NOTES.get(r.grasp, 'recovered tilt')}; value in the "
                          f"listing's 'FzTxTy' (rows Ty,Tz,Fz) at tilt {r.tilt_deg:g} deg, "
-                         f"mu {r.mu:g}, {r.n_rays} rays", thesis)
+                         f"mu {r.mu:g}, {r.n_rays} rays", thesis,
+                         matched="identified" if r.grasp in IDENTIFIED else "fitted")
             for r in table32.itertuples() if f"T3.2.{r.grasp}" in refs.index]
+
+
+#: §3.3.2's order of the designs, lowest ε first.
+THESIS_ORDER = ("surface", "three_point", "four_point")
+
+
+def _listing_values(table32: pd.DataFrame) -> pd.Series:
+    return table32.set_index("grasp")[f"listing_{TABLE32_KEY}_N"]
+
+
+def ranking_row(refs: pd.DataFrame, table32: pd.DataFrame, corrected: pd.DataFrame,
+                thesis: bool, other: str = "com_all_N") -> list[dict]:
+    """The ledger row ``S3.3.2.ranking`` (§3.3.2: surface < three-point < four-point): 1 when
+    the listing's Table 3.2 values keep that order, with the corrected 6-D ε's order and its
+    reversals in the note; none unless the run has all three designs."""
+    a = _listing_values(table32)
+    if not set(THESIS_ORDER) <= set(a.index):
+        return []
+    a = a[list(THESIS_ORDER)]
+    b = corrected.set_index("grasp")[other][list(THESIS_ORDER)]
+    holds = float(bool((a.diff().dropna() > 0).all()))
+    rev = reversals(a, b)
+    note = (f"the listing's values {' < '.join(f'{g} {a[g]:.4f} N' for g in ranking(a))} "
+            "(matched to Table 3.2 only with recovered tilts and layout, so the order is theirs); "
+            f"the corrected 6-D eps ranks {' < '.join(ranking(b))}"
+            + ("".join(f"; it puts {y} below {x} ({b[y]:.4f} N < {b[x]:.4f} N)" for x, y in rev)
+               if rev else ", the listing's order"))
+    within = holds == float(refs.loc["S3.3.2.ranking", "thesis_value"])
+    return [ledger.entry(refs, "S3.3.2.ranking", holds, 0, note=note,
+                         status="fitted" if within else None, thesis_inputs=thesis)]
+
+
+def force_bound_row(refs: pd.DataFrame, cfgs: dict, table32: pd.DataFrame,
+                    thesis: bool) -> list[dict]:
+    """The ledger row ``S3.3.force_bound``: §3.3 bounds the sum of the contact forces by 1 N,
+    the listing (and every computation that reproduces the thesis) by its ``F_norm``. The note
+    gives Table 3.2 under the stated bound (ε scales linearly with the bound)."""
+    bounds = sorted({c.force_bound for c in cfgs.values()})
+    if len(bounds) != 1:
+        return []
+    used, stated = bounds[0], float(refs.loc["S3.3.force_bound", "thesis_value"])
+    a = _listing_values(table32)
+    note = (f"Listing A.1 (F_norm = {-used:g}) scales every ray force and the suction to "
+            f"{used:g} N, so its L1 union bounds their sum by {used:g} N, not {stated:g} N; "
+            f"every computation the thesis prints uses {used:g} N (Listing A.1, App. A.2). With "
+            f"{stated:g} N every eps scales by {stated / used:.4g}, Table 3.2 at the recovered "
+            "tilts becoming "
+            + ", ".join(f"{g} {a[g] * stated / used:.4f} N" for g in a.index)
+            + "; Table 3.4 under each load: the T3.4.surface note")
+    return [ledger.entry(refs, "S3.3.force_bound", used, 0.005, note=note, thesis_inputs=thesis)]
+
+
+def conclusion_epsilon_row(refs: pd.DataFrame, table32: pd.DataFrame, tolerance: float,
+                           thesis: bool, name: str = "four_point") -> list[dict]:
+    """The ledger row ``S5.<name>.epsilon``: Chapter 5 quotes the four-point grasp's 'highest
+    ε' of the GWS analysis; computed is that grasp's value in Chapter 3's ranking (Table 3.2's
+    quantity), and the note says which table the quoted number is from."""
+    a = _listing_values(table32)
+    rid = f"S5.{name}.epsilon"
+    if name not in a.index or rid not in refs.index:
+        return []
+    quoted = float(refs.loc[rid, "thesis_value"])
+    where = {f"T3.2.{name}": "Table 3.2's", f"T4.1.{name}.epsilon": "Table 4.1's (the pull-test "
+             f"comparison; in the recovered grasp the rows Fz,Tx,Ty, ledger T4.1.{name}.epsilon)"}
+    sources = [w for i, w in where.items()
+               if i in refs.index and abs(float(refs.loc[i, "thesis_value"]) - quoted) <= tolerance]
+    note = (f"Chapter 3 ranks the designs by Table 3.2, where {name} has {a[name]:.4f} N (the "
+            f"listing's 'FzTxTy', rows Ty,Tz,Fz); the quoted {quoted:g} N is "
+            + (" and ".join(sources) + " value" if sources else "in neither table")
+            + ("" if f"T3.2.{name}" in refs.index and where[f"T3.2.{name}"] in sources else
+               ": the conclusion puts another table's number into Chapter 3's ranking")
+            + (f"; {name} is the highest of Table 3.2 too" if a.idxmax() == name else ""))
+    return [ledger.entry(refs, rid, a[name], tolerance, note=note, thesis_inputs=thesis)]
 
 
 def table41_note(changes: pd.DataFrame, cfg: GraspConfig) -> str:

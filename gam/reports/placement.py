@@ -1,6 +1,6 @@
-"""Chapter 4.2 in tables and sentences: the §4.2.1 Y-paragraph check, the failures every data set
-with the reported summaries must have, the ledger rows, and the conclusion of the run — the
-computations of notebook 05.
+"""Chapter 4.2 in tables and sentences: the §4.2.1 Y-paragraph check and its repeated X
+paragraph, the failures every data set with the reported summaries must have, the ledger rows,
+and the conclusion of the run — the computations of notebook 05.
 
 Sentences are built from the tables passed in: the conclusion describes the data the notebook
 ran on, and the statements about the thesis' summaries are labelled as such.
@@ -11,7 +11,7 @@ from __future__ import annotations
 import pandas as pd
 
 from .. import ledger
-from ..facts import Requirement
+from ..facts import PLACEMENT_REQUIREMENT, Requirement
 from ..trials.provenance import TrialData
 from ..trials.reconstruct import AXES, STATS, reconstruction_sensitivity, rms_bounds
 from ..trials.stats import PLACEMENT_AXES, min_failures
@@ -28,9 +28,8 @@ def thesis_rms(refs, grippers) -> dict:
 
 
 def y_paragraphs(targets: pd.DataFrame, refs) -> pd.DataFrame:
-    """Which RMS values of §4.2.1 can be Y values given Figure 4.5's Y range and median: the Y
-    paragraph's own and those of the X paragraph it repeats under the Y heading (exact
-    attainable interval, :func:`gam.trials.reconstruct.rms_bounds`)."""
+    """Whether the Y paragraph's RMS values of §4.2.1 can be Y values given Figure 4.5's Y range
+    and median (exact attainable interval, :func:`gam.trials.reconstruct.rms_bounds`)."""
     ref = refs["thesis_value"]
     yt = targets[targets["axis"] == "y"].set_index("gripper")
     return pd.DataFrame([{
@@ -40,10 +39,36 @@ def y_paragraphs(targets: pd.DataFrame, refs) -> pd.DataFrame:
         "rms_attainable_min_mm": b[0], "rms_attainable_max_mm": b[1],
         "y_paragraph_rms_mm": ref[f"S4.2.1.y_rms.{g}"],
         "y_paragraph_consistent": b[0] <= ref[f"S4.2.1.y_rms.{g}"] <= b[1],
-        "repeated_paragraph_rms_mm": ref[f"S4.2.1.y_rms_repeat.{g}"],
-        "repeated_paragraph_consistent": b[0] <= ref[f"S4.2.1.y_rms_repeat.{g}"] <= b[1],
     } for g in yt.index for b in [rms_bounds(yt.loc[g, "min"], yt.loc[g, "max"],
                                              yt.loc[g, "median"], int(yt.loc[g, "n"]))]])
+
+
+def x_paragraph_repeat(refs) -> pd.DataFrame:
+    """§4.2.1's last paragraph beside its X paragraph: the RMS values each prints per gripper
+    (references ``S4.2.1.x_rms_repeat.<g>`` and ``S4.2.1.x_rms.<g>``) and whether they agree."""
+    ref = refs["thesis_value"]
+    grippers = [i.rsplit(".", 1)[1] for i in refs.index if i.startswith("S4.2.1.x_rms_repeat.")]
+    return pd.DataFrame([{
+        "gripper": g, "x_paragraph_rms_mm": ref[f"S4.2.1.x_rms.{g}"],
+        "repeated_paragraph_rms_mm": ref[f"S4.2.1.x_rms_repeat.{g}"],
+        "same": bool(ref[f"S4.2.1.x_rms.{g}"] == ref[f"S4.2.1.x_rms_repeat.{g}"]),
+    } for g in grippers], columns=["gripper", "x_paragraph_rms_mm", "repeated_paragraph_rms_mm",
+                                   "same"])
+
+
+def x_paragraph_repeat_markdown(repeat: pd.DataFrame) -> str:
+    """The finding on §4.2.1's last paragraph, from :func:`x_paragraph_repeat`."""
+    if repeat.empty:
+        return "No repeated paragraph among the references."
+    values = ", ".join(f"{r.gripper} {r.repeated_paragraph_rms_mm:g} mm"
+                       for r in repeat.itertuples(index=False))
+    if not repeat["same"].all():
+        return (f"§4.2.1's last paragraph prints {values}, which differ from its X paragraph's: "
+                "it is not a copy.")
+    return (f"**Finding: §4.2.1 prints its X paragraph twice.** Its last paragraph, after the Y "
+            f"paragraph, repeats the X RMS values ({values}) and still speaks of the "
+            "X-direction: it is a duplicated X paragraph, not a claim about Y, and the ledger "
+            "scores no Y value for it.")
 
 
 def guaranteed_failures(targets: pd.DataFrame, req: Requirement) -> pd.DataFrame:
@@ -60,20 +85,9 @@ def guaranteed_failures(targets: pd.DataFrame, req: Requirement) -> pd.DataFrame
     } for t in targets.itertuples(index=False)])
 
 
-def _repeat_note(y) -> str:
-    word = {True: "consistent", False: "INCONSISTENT"}
-    return (f"§4.2.1 repeats its X paragraph under the Y heading; {y.repeated_paragraph_rms_mm:g} mm "
-            f"is the X RMS, and it is {word[bool(y.repeated_paragraph_consistent)]} with Figure "
-            f"4.5's Y range [{y.y_min_mm:g}, {y.y_max_mm:g}] mm and median {y.y_median_mm:g} mm "
-            f"(attainable Y RMS [{y.rms_attainable_min_mm:.3f}, {y.rms_attainable_max_mm:.3f}] mm); "
-            f"the Y paragraph's {y.y_paragraph_rms_mm:g} mm is "
-            f"{word[bool(y.y_paragraph_consistent)]}; computed = Y RMS of the data")
-
-
-def placement_ledger_rows(check: pd.DataFrame, yrep: pd.DataFrame, refs,
-                          data: TrialData) -> list[dict]:
+def placement_ledger_rows(check: pd.DataFrame, refs, data: TrialData) -> list[dict]:
     """Ledger rows of §4.2: N, range ends, median and RMS per gripper and axis from ``check``
-    (:func:`gam.trials.reconstruct.placement_check`), and the repeated-paragraph rows."""
+    (:func:`gam.trials.reconstruct.placement_check`)."""
     chk = check.set_index(["gripper", "axis", "statistic"])["data"]
     rows = [ledger.entry(refs, f"S4.2.1.n.{g}", chk[(g, "x", "n")], 0, data.note, **data.ledger_kw)
             for g in check["gripper"].unique()]
@@ -81,10 +95,31 @@ def placement_ledger_rows(check: pd.DataFrame, yrep: pd.DataFrame, refs,
                           TOLERANCE[PLACEMENT_AXES[a][1]][st], data.note, **data.ledger_kw)
              for g, a in check[["gripper", "axis"]].drop_duplicates().itertuples(index=False)
              for st in STATS]
-    rows += [ledger.entry(refs, f"S4.2.1.y_rms_repeat.{y.gripper}", chk[(y.gripper, "y", "rms")],
-                          0.0005, _repeat_note(y), thesis_inputs=data.reconstructed)
-             for y in yrep.itertuples(index=False)]
     return rows
+
+
+def requirement_row(guaranteed: pd.DataFrame, refs, req: Requirement,
+                    gripper: str = "four_point") -> list[dict]:
+    """The ledger row ``S4.4.<gripper>.placements_outside``: §4.4's "consistently achieved
+    stable and precise positioning", read as no placement outside §3.1.2's requirement, against
+    the fewest placements outside it that any data with the reported summaries must have (the
+    largest count over the axes, :func:`guaranteed_failures`). Scored whatever the trial data;
+    ``other-inputs`` when ``req`` is not §3.1.2's."""
+    rid = f"S4.4.{gripper}.placements_outside"
+    g = guaranteed[guaranteed["gripper"] == gripper]
+    if g.empty or rid not in refs.index:
+        return []
+    per_axis = g.set_index("axis")
+    worst = int(per_axis["min_failures_any_consistent_data"].max())
+    unit = {ax: PLACEMENT_AXES[ax][1] for ax in per_axis.index}
+    note = ("at least this many of the " + f"{int(per_axis['n'].iloc[0])} placements lie outside "
+            f"±{req.position_mm:g} mm / ±{req.rotation_deg:g} deg in any data with the reported "
+            "range, median and RMS: " + "; ".join(
+                f"{ax} {int(r.min_failures_any_consistent_data)} (range {r.thesis_min:g} to "
+                f"{r.thesis_max:g} {unit[ax]})" for ax, r in per_axis.iterrows())
+            + "; 'consistently ... precise' is read as none outside §3.1.2's requirement")
+    return [ledger.entry(refs, rid, worst, 0, note=note,
+                         thesis_inputs=req == PLACEMENT_REQUIREMENT)]
 
 
 def _axis_sentence(tests: pd.DataFrame, axis: str, candidate: str) -> str:

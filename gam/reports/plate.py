@@ -15,11 +15,13 @@ import pandas as pd
 from .. import ledger
 from ..plate.analysis import mesh_size_for, shear_table
 from ..plate.grasps import READINGS, plate_for_grasp
+from ..plate.model import STRENGTH_SILICON
 from ..plate.singular import refinement_study
 from .designs import is_thesis_run, load_designs
 
-#: The thesis' chip and load (§3.1.1, §3.4, App. A.2's 0.75 N bound): a run with other values
-#: is not on the thesis' inputs.
+#: The thesis' chip (§3.1.1, §3.4) and the load of its printed computations (App. A.2 and
+#: Listing A.1 bound the contact forces by 0.75 N; §3.4–3.5 state no load): a run with other
+#: values is not on these inputs.
 THESIS_CHIP = {"a_mm": 5.0, "b_mm": 5.0, "t_mm": 0.5, "nu": 0.3, "total_force_N": 0.75}
 #: Ledger tolerance, N/mm: the thesis gives three significant figures.
 TOLERANCE = 1e-4
@@ -112,17 +114,89 @@ def _value_and_note(row, study, thesis_value: float, qa_N_per_mm: float) -> tupl
         f"{study.radius * 1e3:g} mm from the singular points = {row.Q_far_N_per_mm:.4f} N/mm")
 
 
+def _other_reading(t34: pd.DataFrame, grasp: str, reading: str) -> str:
+    """What the other reading of Table 3.3 gives ``grasp``: its maximum, or its edge-midpoint
+    shear when that maximum is singular."""
+    other = t34[(t34["reading"] != reading) & (t34["grasp"] == grasp)]
+    if other.empty:
+        return ""
+    o = other.iloc[0]
+    what = (f"a singular maximum (edge-midpoint shear {o['Q_edge_mid_N_per_mm']:.4f} N/mm)"
+            if o["singular"] else f"Q_max = {o['Q_max_N_per_mm']:.4f} N/mm")
+    return f" the {o['reading']} reading of Table 3.3 (edges {o['edges']}) gives {what}"
+
+
+def _load_note(row, thesis_value: float, total_force_N: float, refs) -> str:
+    """Why a finite Table 3.4 value is ``fitted``: §3.4–3.5 state no load, so the run's load is
+    the one the value checks, and what the load the thesis does state (§3.3's bound) gives."""
+    per_newton = row.Q_max_N_per_mm / total_force_N
+    note = (f"; fitted: §3.4-3.5 state no load, and the total force {total_force_N:g} N (App. "
+            f"A.2's bound, Listing A.1's F_norm) was taken because this value checks it (it "
+            f"implies {thesis_value / per_newton:.4f} N); rejected readings:")
+    if "S3.3.force_bound" in refs.index:
+        bound = float(refs.loc["S3.3.force_bound", "thesis_value"])
+        note += f" §3.3's {bound:g} N bound gives {bound * per_newton:.4f} N/mm;"
+    return note
+
+
 def ledger_rows(t34: pd.DataFrame, studies: dict, refs, reading: str, qa_N_per_mm: float,
-                thesis_inputs: bool) -> list[dict]:
-    """Ledger rows T3.4.<design> under ``reading`` (designs with a thesis value only)."""
+                thesis_inputs: bool, total_force_N: float) -> list[dict]:
+    """Ledger rows T3.4.<design> under ``reading`` (designs with a thesis value only).
+
+    A finite maximum that matches is ``fitted``: the thesis states no load for Table 3.4, and
+    the run's load (``total_force_N``) is the one the value checks. Its note names the load the
+    value implies, §3.3's stated bound and what the other reading of Table 3.3 gives.
+    """
     thesis = thesis_values(refs, studies)
     rows = t34[(t34["reading"] == reading) & t34["grasp"].isin(list(thesis))]
     out = []
     for r in rows.itertuples(index=False):
         value, note = _value_and_note(r, studies[r.grasp], thesis[r.grasp], qa_N_per_mm)
+        fitted = not r.singular and abs(value - thesis[r.grasp]) <= TOLERANCE
+        if fitted:
+            note += (_load_note(r, thesis[r.grasp], total_force_N, refs)
+                     + _other_reading(t34, r.grasp, reading))
         out.append(ledger.entry(refs, f"T3.4.{r.grasp}", value, TOLERANCE,
-                                note=f"{reading} reading: {note}", thesis_inputs=thesis_inputs))
+                                note=f"{reading} reading: {note}",
+                                status="fitted" if fitted else None,
+                                thesis_inputs=thesis_inputs))
     return out
+
+
+#: "In the range of kPa" (§3.4), read as: from 1 kPa to below 1 MPa.
+KPA_RANGE = (1.0, 1000.0)
+
+
+def stress_row(t34: pd.DataFrame, refs, reading: str, total_force_N: float,
+               thesis_inputs: bool) -> list[dict]:
+    """The ledger row ``S3.4.stress_kPa``: 1 when every finite shear stress τ = 3Q/(2t) of the
+    designs with a Table 3.4 value lies in :data:`KPA_RANGE`, under the load §3.3 states (its
+    bound on the contact forces, τ scaling with the load) and under the run's load.
+
+    The singular maxima have no finite stress, which the note says; silicon's strength
+    (:data:`gam.plate.STRENGTH_SILICON`) is compared with the largest finite τ.
+    """
+    rid = "S3.4.stress_kPa"
+    r = t34[(t34["reading"] == reading) & t34["grasp"].isin(list(thesis_values(refs, t34["grasp"])))]
+    if r.empty or rid not in refs.index:
+        return []
+    tau = np.concatenate([r["tau_edge_mid_kPa"].to_numpy(), r["tau_far_kPa"].to_numpy()])
+    stated = (float(refs.loc["S3.3.force_bound", "thesis_value"])
+              if "S3.3.force_bound" in refs.index else total_force_N)
+    loads = dict.fromkeys([stated, total_force_N])
+    lo, hi = KPA_RANGE
+    spans = {f: (tau.min() * f / total_force_N, tau.max() * f / total_force_N) for f in loads}
+    holds = float(all(lo <= a and b < hi for a, b in spans.values()))
+    singular = ", ".join(r.loc[r["singular"], "grasp"])
+    note = ("finite tau = 3Q/(2t) (edge-midpoint shear, max at >= t from singular points): "
+            + "; ".join(f"{a:.0f}-{b:.0f} kPa at {f:g} N" for f, (a, b) in spans.items())
+            + f" (the {stated:g} N of §3.3's bound, the run's {total_force_N:g} N); silicon's "
+            f"strength {STRENGTH_SILICON * 1e-9:g} GPa is "
+            f"{STRENGTH_SILICON * 1e-3 / max(b for _, b in spans.values()):.3g} times the largest"
+            + (f"; the maxima of {singular} are singular (unbounded in Kirchhoff theory), so "
+               "'even with concentration factors considered' has no finite value in this model"
+               if singular else ""))
+    return [ledger.entry(refs, rid, holds, 0, note=note, thesis_inputs=thesis_inputs)]
 
 
 def findings_markdown(t34: pd.DataFrame, studies: dict, thesis: dict, reading: str,
