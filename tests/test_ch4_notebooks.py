@@ -142,7 +142,11 @@ def test_05_on_synthetic_data(synthetic):
     ps = pd.read_csv(synthetic / "tables" / "ch4_placement_pass_summary.csv").set_index("gripper")
     assert ps.loc["four_point", "n_pass"] == 10 and ps.loc["surface", "n_pass"] == 0
     led = _ledger(synthetic, "05_placement")
-    assert (led["status"] == "other-inputs").all()
+    # rows computed from the data are never scored; §4.4 against §3.1.2 comes from the thesis'
+    # own summaries, so it is scored whatever the data
+    own = led.index == "S4.4.four_point.placements_outside"
+    assert (led.loc[~own, "status"] == "other-inputs").all()
+    assert (led.loc[own, "status"] == "differs-explained").all()
     assert led.loc["S4.2.2.theta_rms.four_point", "computed_value"] == pytest.approx(0.5)
     t = pd.read_csv(synthetic / "tables" / "ch4_four_point_tests.csv").set_index(["axis", "other"])
     # θ: all ten four-point squares (0.25) below all ten others (4): the single most extreme split

@@ -139,3 +139,13 @@ def test_stress_row_reads_kpa_at_both_loads(refs):
     big = t34.assign(tau_far_kPa=[150.0, 800.0])                          # 800 × 4/3 ≥ 1000
     row, = pl.stress_row(big, refs, "text", 0.75, True)
     assert row["computed_value"] == 0 and row["status"] == "differs-explained"
+
+
+def test_every_status_is_documented(root):
+    readme = (root / "README.md").read_text(encoding="utf-8")
+    legend = (root / "book" / "build.py").read_text(encoding="utf-8")
+    doc = ledger.__doc__ or ""
+    for status in ledger.STATUSES:
+        assert f"`{status}`" in readme, status
+        assert f'"{status}": (' in legend, status
+        assert f"\n{status} " in doc, status
