@@ -99,7 +99,8 @@ def test_torque_check_is_the_printed_peak_times_the_lever(committed):
 
 
 def _t32(values):
-    return pd.DataFrame({"grasp": list(values), "listing_FzTxTy_N": list(values.values())})
+    return pd.DataFrame({"grasp": list(values), "listing_FzTxTy_N": list(values.values()),
+                         "mu": 0.3, "n_rays": 8})
 
 
 def test_ranking_row_holds_or_not(refs):
@@ -108,7 +109,7 @@ def test_ranking_row_holds_or_not(refs):
     row, = gr.ranking_row(refs, _t32({"surface": 0.1, "three_point": 0.2, "four_point": 0.3}),
                           corrected, True)
     assert row["computed_value"] == 1 and row["status"] == "fitted"
-    assert "puts three_point below surface" in row["note"]
+    assert "puts three_point below surface" in row["note"] and "(mu 0.3, 8 rays)" in row["note"]
     row, = gr.ranking_row(refs, _t32({"surface": 0.3, "three_point": 0.2, "four_point": 0.4}),
                           corrected, True)
     assert row["computed_value"] == 0 and row["status"] == "differs-explained"
@@ -120,6 +121,8 @@ def test_force_bound_row_scales_epsilon(refs, root):
     row, = gr.force_bound_row(refs, cfgs, _t32({"surface": 0.3, "four_point": 0.6}), True)
     assert row["computed_value"] == 0.75 and row["status"] == "differs-explained"
     assert "surface 0.4000 N, four_point 0.8000 N" in row["note"]        # × 1 N / 0.75 N
+    own = {"mine": cfgs["surface"]}                                     # no Table 3.2 design: no row
+    assert gr.force_bound_row(refs, own, _t32({"mine": 0.3}), True) == []
 
 
 def test_conclusion_epsilon_names_the_other_table(refs):
@@ -130,15 +133,17 @@ def test_conclusion_epsilon_names_the_other_table(refs):
 
 
 def test_stress_row_reads_kpa_at_both_loads(refs):
-    t34 = pd.DataFrame({"grasp": ["surface", "four_point"], "reading": "text",
-                        "singular": [False, True], "tau_edge_mid_kPa": [150.0, 90.0],
-                        "tau_far_kPa": [150.0, 300.0]})
+    t34 = pd.DataFrame({"grasp": ["surface", "three_point", "four_point"], "reading": "text",
+                        "singular": [False, True, True], "tau_edge_mid_kPa": [150.0, 100.0, 90.0],
+                        "tau_far_kPa": [150.0, 200.0, 300.0]})
     row, = pl.stress_row(t34, refs, "text", 0.75, True)
     assert row["computed_value"] == 1 and row["status"] == "reproduced"
-    assert "120-400 kPa at 1 N" in row["note"] and "four_point are singular" in row["note"]
-    big = t34.assign(tau_far_kPa=[150.0, 800.0])                          # 800 × 4/3 ≥ 1000
+    assert "120-400 kPa at 1 N" in row["note"]
+    assert "three_point, four_point are singular" in row["note"]
+    big = t34.assign(tau_far_kPa=[150.0, 200.0, 800.0])                  # 800 × 4/3 ≥ 1000
     row, = pl.stress_row(big, refs, "text", 0.75, True)
     assert row["computed_value"] == 0 and row["status"] == "differs-explained"
+    assert pl.stress_row(t34[t34["grasp"] == "four_point"], refs, "text", 0.75, True) == []
 
 
 def test_every_status_is_documented(root):

@@ -174,6 +174,13 @@ def _listing_values(table32: pd.DataFrame) -> pd.Series:
     return table32.set_index("grasp")[f"listing_{TABLE32_KEY}_N"]
 
 
+def _settings(table32: pd.DataFrame) -> str:
+    """The listing's settings of the run, for a note: "mu 0.3, 8 rays"."""
+    mu = sorted(set(table32["mu"])) if "mu" in table32 else []
+    rays = sorted(set(table32["n_rays"])) if "n_rays" in table32 else []
+    return ", ".join([*(f"mu {m:g}" for m in mu), *(f"{int(n)} rays" for n in rays)])
+
+
 def ranking_row(refs: pd.DataFrame, table32: pd.DataFrame, corrected: pd.DataFrame,
                 thesis: bool, other: str = "com_all_N") -> list[dict]:
     """The ledger row ``S3.3.2.ranking`` (§3.3.2: surface < three-point < four-point): 1 when
@@ -190,7 +197,7 @@ def ranking_row(refs: pd.DataFrame, table32: pd.DataFrame, corrected: pd.DataFra
             "(matched to Table 3.2 only with recovered tilts and layout, so the order is theirs); "
             f"the corrected 6-D eps ranks {' < '.join(ranking(b))}"
             + ("".join(f"; it puts {y} below {x} ({b[y]:.4f} N < {b[x]:.4f} N)" for x, y in rev)
-               if rev else ", the listing's order"))
+               if rev else ", the listing's order") + f" ({_settings(table32)})")
     within = holds == float(refs.loc["S3.3.2.ranking", "thesis_value"])
     return [ledger.entry(refs, "S3.3.2.ranking", holds, 0, note=note,
                          status="fitted" if within else None, thesis_inputs=thesis)]
@@ -202,7 +209,7 @@ def force_bound_row(refs: pd.DataFrame, cfgs: dict, table32: pd.DataFrame,
     the listing (and every computation that reproduces the thesis) by its ``F_norm``. The note
     gives Table 3.2 under the stated bound (ε scales linearly with the bound)."""
     bounds = sorted({c.force_bound for c in cfgs.values()})
-    if len(bounds) != 1:
+    if len(bounds) != 1 or not any(f"T3.2.{n}" in refs.index for n in cfgs):
         return []
     used, stated = bounds[0], float(refs.loc["S3.3.force_bound", "thesis_value"])
     a = _listing_values(table32)
@@ -212,7 +219,7 @@ def force_bound_row(refs: pd.DataFrame, cfgs: dict, table32: pd.DataFrame,
             f"{stated:g} N every eps scales by {stated / used:.4g}, Table 3.2 at the recovered "
             "tilts becoming "
             + ", ".join(f"{g} {a[g] * stated / used:.4f} N" for g in a.index)
-            + "; Table 3.4 under each load: the T3.4.surface note")
+            + f" ({_settings(table32)}); Table 3.4 under each load: the T3.4.surface note")
     return [ledger.entry(refs, "S3.3.force_bound", used, 0.005, note=note, thesis_inputs=thesis)]
 
 
@@ -235,7 +242,8 @@ def conclusion_epsilon_row(refs: pd.DataFrame, table32: pd.DataFrame, tolerance:
             + (" and ".join(sources) + " value" if sources else "in neither table")
             + ("" if f"T3.2.{name}" in refs.index and where[f"T3.2.{name}"] in sources else
                ": the conclusion puts another table's number into Chapter 3's ranking")
-            + (f"; {name} is the highest of Table 3.2 too" if a.idxmax() == name else ""))
+            + (f"; {name} is the highest of Table 3.2 too" if a.idxmax() == name else "")
+            + f" ({_settings(table32)})")
     return [ledger.entry(refs, rid, a[name], tolerance, note=note, thesis_inputs=thesis)]
 
 

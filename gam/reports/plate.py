@@ -169,16 +169,18 @@ KPA_RANGE = (1.0, 1000.0)
 
 def stress_row(t34: pd.DataFrame, refs, reading: str, total_force_N: float,
                thesis_inputs: bool) -> list[dict]:
-    """The ledger row ``S3.4.stress_kPa``: 1 when every finite shear stress τ = 3Q/(2t) of the
-    designs with a Table 3.4 value lies in :data:`KPA_RANGE`, under the load §3.3 states (its
-    bound on the contact forces, τ scaling with the load) and under the run's load.
+    """The ledger row ``S3.4.stress_kPa`` (only on a run with every design of Table 3.4): 1 when
+    every finite shear stress τ = 3Q/(2t) of those designs lies in :data:`KPA_RANGE`, under the
+    load §3.3 states (its bound on the contact forces, τ scaling with the load) and under the
+    run's load.
 
     The singular maxima have no finite stress, which the note says; silicon's strength
     (:data:`gam.plate.STRENGTH_SILICON`) is compared with the largest finite τ.
     """
     rid = "S3.4.stress_kPa"
-    r = t34[(t34["reading"] == reading) & t34["grasp"].isin(list(thesis_values(refs, t34["grasp"])))]
-    if r.empty or rid not in refs.index:
+    table = [i.removeprefix("T3.4.") for i in refs.index if i.startswith("T3.4.")]
+    r = t34[(t34["reading"] == reading) & t34["grasp"].isin(table)]
+    if rid not in refs.index or set(r["grasp"]) != set(table):   # the claim is about all three
         return []
     tau = np.concatenate([r["tau_edge_mid_kPa"].to_numpy(), r["tau_far_kPa"].to_numpy()])
     stated = (float(refs.loc["S3.3.force_bound", "thesis_value"])
