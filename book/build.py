@@ -93,8 +93,8 @@ def ledger_page(ledger: pd.DataFrame, notebooks: set[str]) -> str:
     statuses = [s for s in STATUSES if s in set(ledger["status"])]
     statuses += sorted(set(ledger["status"]) - set(statuses))
     counts = ledger["status"].value_counts()
-    legend = "".join(f'<li><a href="#status={s}"><span class="status '
-                     f'{STATUSES.get(s, ("info", ""))[0]}">{s}</span></a> '
+    legend = "".join(f'<li><a href="#status={html.escape(s)}"><span class="status '
+                     f'{STATUSES.get(s, ("info", ""))[0]}">{html.escape(s)}</span></a> '
                      f'({counts[s]}) — {html.escape(STATUSES.get(s, ("", ""))[1])}</li>'
                      for s in statuses)
     head = ["id", "section", "quantity", "unit", "thesis", "computed", "tolerance", "status",
@@ -176,7 +176,8 @@ def ledger_summary(ledger: pd.DataFrame) -> str:
     """One sentence counting the ledger's rows per status, linked to the ledger page."""
     counts = ledger["status"].value_counts()
     order = [s for s in STATUSES if s in counts] + sorted(set(counts.index) - set(STATUSES))
-    parts = ", ".join(f'<a href="ledger.html#status={s}">{counts[s]} {s}</a>' for s in order)
+    parts = ", ".join(f'<a href="ledger.html#status={html.escape(s)}">{counts[s]} '
+                      f'{html.escape(s)}</a>' for s in order)
     return (f"The [reproduction ledger](ledger.md) has {len(ledger)} rows, one per numeric claim "
             f"of the thesis: {parts}.\n")
 

@@ -24,10 +24,10 @@ from typing import Literal
 
 import numpy as np
 
-from . import tomlreader
+from . import limits, tomlreader
 from .errors import InputError
 from .facts import GRIPPER_NAME, MM
-from .workspace import Chip, check_contacts
+from .workspace import SIDE_FACE_TOL, Chip, check_contacts
 
 GRASP_STATUSES = ("published", "recovered", "assumed")
 #: Contact models a grasp file may name: point with friction, point without friction (§2.3.3).
@@ -118,11 +118,18 @@ def parse_grasp(text: str, path: str | Path = "<string>") -> GraspConfig:
 
 def _chip(t: tomlreader.Table) -> Chip:
     """The ``[chip]`` table, SI."""
-    c = t.table("chip").keys(_CHIP)
-    size = c.vec("size_mm", length=2, lo=0, lo_open=True)
-    thick = c.float("thickness_mm", lo=0, lo_open=True)
+    return chip_from_table(t.table("chip"))
+
+
+def chip_from_table(c: tomlreader.Table) -> Chip:
+    """A ``[chip]`` table (grasp files and design spaces share it) as a Chip, SI, every length
+    in the ranges of :mod:`gam.limits`."""
+    c.keys(_CHIP)
+    size = c.vec("size_mm", length=2, lo=limits.CHIP_SIZE_MM[0], hi=limits.CHIP_SIZE_MM[1])
+    thick = c.float("thickness_mm", lo=limits.CHIP_THICKNESS_MM[0],
+                    hi=limits.CHIP_THICKNESS_MM[1])
     rim = c.float("rim_mm", lo=0)
-    gap = c.float("gap_mm", lo=0)
+    gap = c.float("gap_mm", lo=limits.GAP_MM[0], hi=limits.GAP_MM[1])
     if 2 * rim >= min(size):
         c.fail(f"rim {rim} mm leaves no no-go zone on a {size[0]:g}×{size[1]:g} mm chip", "rim_mm")
     return Chip(size_x=size[0] * MM, size_y=size[1] * MM, thickness=thick * MM, rim=rim * MM,
@@ -134,15 +141,18 @@ def _torque_scale(g: tomlreader.Table) -> float | Literal["mean"]:
     if isinstance(g.data.get("torque_scale_mm"), str):
         g.str("torque_scale_mm", choices=("mean",))
         return "mean"
-    return g.float("torque_scale_mm", lo=0.0, lo_open=True) * MM
+    return g.float("torque_scale_mm", lo=limits.TORQUE_SCALE_MM[0],
+                   hi=limits.TORQUE_SCALE_MM[1]) * MM
 
 
 def _grasp(t: tomlreader.Table) -> dict:
     """The ``[grasp]`` table as GraspConfig fields, SI."""
     g = t.table("grasp").keys(_GRASP)
     return dict(tilt=math.radians(g.float("tilt_deg", lo=-90.0, hi=90.0)),
-                mu=g.float("mu", lo=0.0), n_rays=g.int("n_rays", lo=1),
-                force_bound=g.float("force_bound_N", lo=0.0, lo_open=True),
+                mu=g.float("mu", lo=limits.MU[0], hi=limits.MU[1]),
+                n_rays=g.int("n_rays", lo=1, hi=limits.MAX_RAYS),
+                force_bound=g.float("force_bound_N", lo=limits.FORCE_BOUND_N[0],
+                                    hi=limits.FORCE_BOUND_N[1]),
                 torque_reference=g.str("torque_reference", choices=REFERENCES),
                 torque_scale=_torque_scale(g), suction=g.bool("suction"),
                 wrench_model=g.str("wrench_model", choices=WRENCH_MODELS),
@@ -152,7 +162,11 @@ def _grasp(t: tomlreader.Table) -> dict:
 def _contacts(t: tomlreader.Table, chip: Chip) -> tuple[np.ndarray, tuple]:
     """The ``[[contacts]]`` tables: (k, 3) positions, m, and their names; each contact is
     checked against the chip's zones (gam.workspace.check_contacts) at its own line."""
-    views = [c.keys(_CONTACT) for c in t.tables("contacts")]
+    tables = t.tables("contacts")
+    if not 2 <= len(tables) <= limits.MAX_CONTACTS:
+        t.fail(f"{len(tables)} [[contacts]]: a grasp has 2 to {limits.MAX_CONTACTS} contacts "
+               "(one contact cannot hold a chip against its own wrench)", "contacts")
+    views = [c.keys(_CONTACT) for c in tables]
     positions = np.array([c.vec("position_mm", length=3) * MM for c in views])
     names = tuple(c.str("name", f"contacts[{i}]") for i, c in enumerate(views))
     for c, p in zip(views, positions, strict=True):
@@ -161,15 +175,38 @@ def _contacts(t: tomlreader.Table, chip: Chip) -> tuple[np.ndarray, tuple]:
         except InputError as exc:
             raise InputError(exc.message, file=t.doc.path, line=c.line("position_mm"),
                              field=exc.field) from None
+        if _inside(chip, p):
+            c.fail(f"{c.name} at z = {p[2] / MM:.6g} mm lies inside the chip, between its faces "
+                   f"at z = ±{chip.top_z / MM:.6g} mm; a contact on the rim touches the top or "
+                   "bottom face", "position_mm")
+    _distinct(views, positions)
     return positions, names
+
+
+def _distinct(views: list, positions: np.ndarray) -> None:
+    """Refuse two contacts at one point (within 1 µm): they are one contact counted twice, and
+    the listing's normals and lever arms are undefined for them."""
+    for j in range(1, len(positions)):
+        d = np.linalg.norm(positions[:j] - positions[j], axis=1)
+        i = int(d.argmin())
+        if d[i] <= SIDE_FACE_TOL:
+            views[j].fail(f"{views[j].name} is at the position of {views[i].name}; every "
+                          "contact needs its own point", "position_mm")
+
+
+def _inside(chip: Chip, p: np.ndarray) -> bool:
+    """Whether contact ``p`` (m) is within the chip's material: over the chip, off its side
+    faces and between its top and bottom faces (a point there touches nothing)."""
+    over = chip.zone_of(p[:2]) in ("rim", "no-go") and not chip.on_side_face(p[:2])
+    return bool(over and abs(abs(p[2]) - chip.top_z) > SIDE_FACE_TOL)
 
 
 def _from_document(doc: tomlreader.Document) -> GraspConfig:
     t = doc.root().keys(_TOP)
     name = t.str("name")
-    if not GRIPPER_NAME.fullmatch(name):
-        t.fail(f"gripper name {name!r} must be a letter followed by letters, digits, '_' or "
-               "'-'", "name")
+    if not GRIPPER_NAME.fullmatch(name) or len(name) > limits.MAX_NAME_LENGTH:
+        t.fail(f"gripper name {name[:80]!r} must be a letter followed by letters, digits, '_' "
+               f"or '-', at most {limits.MAX_NAME_LENGTH} characters", "name")
     status = t.str("status", choices=GRASP_STATUSES)
     source = t.str("source")
     chip = _chip(t)
@@ -177,11 +214,48 @@ def _from_document(doc: tomlreader.Document) -> GraspConfig:
     positions, names = _contacts(t, chip)
     gr = t.table("gripper").keys(_GRIPPER)
     outer = gr.vec("outer_size_mm", length=2, lo=0, lo_open=True)
-    clear = gr.float("stopper_clearance_mm", lo=0.0)
-    return GraspConfig(name=name, status=status, source=source, chip=chip, positions=positions,
-                       contact_names=names, outer_width=outer[0] * MM,
-                       outer_height=outer[1] * MM, stopper_clearance=clear * MM,
-                       path=str(doc.path), **grasp)
+    room = (chip.size_x + 2 * chip.gap) / MM, (chip.size_y + 2 * chip.gap) / MM
+    if outer[0] > room[0] + 1e-9 or outer[1] > room[1] + 1e-9:
+        gr.fail(f"a {outer[0]:g}×{outer[1]:g} mm tip does not fit between the neighbouring "
+                f"chips (at most chip + 2 gaps = {room[0]:g}×{room[1]:g} mm)", "outer_size_mm")
+    clear = gr.float("stopper_clearance_mm", lo=limits.CLEARANCE_MM[0],
+                     hi=limits.CLEARANCE_MM[1])
+    cfg = GraspConfig(name=name, status=status, source=source, chip=chip, positions=positions,
+                      contact_names=names, outer_width=outer[0] * MM,
+                      outer_height=outer[1] * MM, stopper_clearance=clear * MM,
+                      path=str(doc.path), **grasp)
+    check_size(cfg, field=t.table("grasp").field("wrench_model"),
+               line=t.table("grasp").line("wrench_model"))
+    return cfg
+
+
+def wrench_points(cfg: GraspConfig, model: str | None = None) -> int:
+    """How many points the wrench set of ``cfg`` under ``model`` (default its own) has: the
+    L1 union k·rays (+1 with suction), the L∞ Minkowski sum (rays + 1)^k (×2 with suction)."""
+    rays = 1 if cfg.contact_model == "PWoF" else cfg.n_rays
+    if (model or cfg.wrench_model) == "Linf":
+        return (rays + 1) ** cfg.k * (2 if cfg.suction else 1)
+    return cfg.k * rays + (1 if cfg.suction else 0)
+
+
+def check_size(cfg: GraspConfig, model: str | None = None, *, field: str = "grasp.wrench_model",
+               line: int | None = None) -> None:
+    """Refuse a grasp whose wrench set is larger than the hull code evaluates in seconds
+    (:data:`gam.limits.MAX_L1_POINTS`, :data:`gam.limits.LINF_MAX_POINTS`).
+
+    Raises
+    ------
+    InputError naming the file and ``field`` (the CLI's ``--model`` when it overrides).
+    """
+    model = model or cfg.wrench_model
+    limit = limits.LINF_MAX_POINTS if model == "Linf" else limits.MAX_L1_POINTS + 1
+    m = wrench_points(cfg, model)
+    if m > limit:
+        raise InputError(f"the {model} wrench set of {cfg.k} contacts with {cfg.n_rays} rays "
+                         f"has {m:.3g} points, more than the {limit:,} this command evaluates; "
+                         "use fewer contacts or rays" + (", or the L1 model" if model == "Linf"
+                                                         else ""),
+                         file=cfg.path, line=line, field=field)
 
 
 def load_grasp(path: str | Path) -> GraspConfig:

@@ -20,6 +20,7 @@ from pathlib import Path
 from .datadir import data_subdir
 from .errors import InputError
 from .facts import GRIPPER_NAME, THESIS_GRIPPERS
+from .limits import MAX_NAME_LENGTH
 
 #: File name suffix of a grasp file.
 GRASP_SUFFIX = ".toml"
@@ -68,8 +69,11 @@ def check_gripper_name(name, field: str = "gripper", *, file=None, line=None) ->
     gam.errors.InputError: field 'gripper': gripper name '3point' must be a letter followed by ...
     """
     if not isinstance(name, str) or not GRIPPER_NAME.fullmatch(name):
-        raise InputError(f"gripper name {name!r} must be a letter followed by letters, digits, "
-                         "'_' or '-'", file=file, line=line, field=field)
+        raise InputError(f"gripper name {str(name)[:80]!r} must be a letter followed by "
+                         "letters, digits, '_' or '-'", file=file, line=line, field=field)
+    if len(name) > MAX_NAME_LENGTH:
+        raise InputError(f"gripper name of {len(name)} characters; at most {MAX_NAME_LENGTH}",
+                         file=file, line=line, field=field)
     return name
 
 
@@ -105,9 +109,10 @@ def resolve_grasp_path(name_or_path, grasp_dir=None, *, field: str = "gripper") 
     if text is not None and text.endswith(GRASP_SUFFIX):
         return Path(text)
     if text is not None and GRIPPER_NAME.fullmatch(text):
+        check_gripper_name(text, field)
         base = Path(grasp_dir) if grasp_dir is not None else default_grasp_dir()
         return base / f"{text}{GRASP_SUFFIX}"
-    raise InputError(f"{name_or_path!r} is neither a gripper name (a letter followed by letters, "
+    raise InputError(f"{str(name_or_path)[:80]!r} is neither a gripper name (a letter followed by letters, "
                      "digits, '_' or '-') nor a path to a .toml grasp file", field=field)
 
 

@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from .errors import InputError
+from .inputs import identity, os_error_text
 
 FLOAT_FORMAT = "%.6g"
 
@@ -31,17 +32,86 @@ def output_path(path: str | Path, field: str | None = None) -> Path:
     CLI option) — an output never replaces anything but a regular file.
     """
     path = Path(path)
-    target = path.resolve() if path.is_symlink() else path
     try:
+        # realpath, not Path.resolve: a symlink loop must reach stat (ELOOP), not RuntimeError
+        target = Path(os.path.realpath(path)) if path.is_symlink() else path
         mode = target.stat().st_mode
     except FileNotFoundError:
         return target
     except OSError as exc:
-        raise InputError(f"cannot write here: {exc.strerror}", file=path, field=field) from None
+        raise InputError(f"cannot write here: {os_error_text(exc)}", file=path,
+                         field=field) from None
     if not stat.S_ISREG(mode):
         kind = "a directory" if stat.S_ISDIR(mode) else "not a regular file"
         raise InputError(f"is {kind}; give a file name to write to", file=path, field=field)
     return target
+
+
+def _label(name: str | None, path) -> str:
+    return f"{name} ({path})" if name else str(path)
+
+
+def guard_outputs(outputs, inputs=(), *, stdout: bool = True) -> dict:
+    """Check, before any work, that no output destroys an input or another output.
+
+    Parameters
+    ----------
+    outputs : mapping or iterable of (option, path)
+        Every file the command will write (``None`` paths are skipped), e.g.
+        ``{"--out": "s.parquet"}``.
+    inputs : mapping or iterable of (name, path)
+        Every file the command reads (``None`` skipped).
+    stdout : bool
+        Also refuse when standard output is redirected onto one of the inputs (the shell
+        truncated it already: what is left to read is not what the user meant).
+
+    Returns
+    -------
+    dict
+        {option: the regular-file path it writes to (:func:`output_path`)}.
+
+    Raises
+    ------
+    InputError naming the output and its option when it resolves to (or is a hard link of) one of
+    the inputs, when two outputs are one file, or when it cannot be written (see
+    :func:`output_path`).
+    """
+    outs = [(k, p) for k, p in _pairs(outputs) if p is not None]
+    ins = [(k, p) for k, p in _pairs(inputs) if p is not None]
+    seen_in = {identity(p): (k, p) for k, p in ins}
+    seen_out: dict = {}
+    checked = {}
+    for opt, path in outs:
+        target = output_path(path, opt)
+        key = identity(target)
+        if key in seen_in:
+            name, src = seen_in[key]
+            raise InputError(f"is the input {_label(name, src)}; writing it would destroy it",
+                             file=path, field=opt)
+        if key in seen_out:
+            other, first = seen_out[key]
+            raise InputError(f"is also the output of {_label(other, first)}; give each output "
+                             "its own file", file=path, field=opt)
+        seen_out[key] = (opt, path)
+        checked[opt] = target
+    if stdout:
+        _check_stdout(seen_in)
+    return checked
+
+
+def _pairs(items):
+    return list(items.items()) if isinstance(items, dict) else list(items)
+
+
+def _check_stdout(inputs: dict) -> None:
+    try:
+        st = os.fstat(1)
+    except OSError:
+        return
+    if stat.S_ISREG(st.st_mode) and ("inode", st.st_dev, st.st_ino) in inputs:
+        name, src = inputs[("inode", st.st_dev, st.st_ino)]
+        raise InputError(f"standard output is redirected onto the input {_label(name, src)}",
+                         file=src, field="stdout")
 
 
 def _umask() -> int:

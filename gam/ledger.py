@@ -20,17 +20,29 @@ other-inputs        the notebook ran on inputs that are not the thesis': the com
                     kept, never scored
 
 Derived checks that are not claims of the thesis do not go into the ledger.
+
+Collating trusts no part: each is read by :func:`gam.csvtable.read_rows` (a regular file of
+bounded size, UTF-8, balanced quotes, as many fields as the header) and validated by
+:data:`PART_SCHEMA` (the exact columns, numbers that parse, a known status, unique ids across
+all parts); every problem is one InputError naming the part, the row and the column. What the
+ledger writes is inert wherever it is opened: a text cell of a CSV that starts with ``= + - @``
+(a formula to a spreadsheet) gets a leading ``'``, and Markdown and HTML characters in
+``ledger.md`` are escaped.
 """
 
 from __future__ import annotations
 
+import html
 import math
+import re
 from pathlib import Path
 
 import pandas as pd
+import pandera.pandas as pa
 
+from . import csvtable, limits
 from .errors import InputError
-from .io import write_csv, write_text
+from .io import guard_outputs, write_csv, write_text
 
 REFERENCE_COLUMNS = ["id", "section", "quantity", "unit", "thesis_value"]
 LEDGER_COLUMNS = ["id", "section", "quantity", "unit", "thesis_value", "computed_value",
@@ -168,30 +180,156 @@ def summary(df: pd.DataFrame) -> str:
     return ", ".join(f"{n} {s}" for s, n in status_counts(df).items())
 
 
+#: Text columns of the ledger (the others are numbers).
+TEXT_COLUMNS = ("id", "section", "quantity", "unit", "status", "note", "source")
+#: A CSV cell a spreadsheet would run as a formula (OWASP's list: = + - @, tab, carriage return).
+_FORMULA = re.compile(r"^[=+\-@\t\r]")
+#: Most ledger parts collated (one per notebook), and their total size.
+MAX_PARTS = 1_000
+
+
+def inert(text):
+    r"""``text`` as a CSV cell no spreadsheet runs: a leading ``= + - @`` (or tab, CR) gets a
+    ``'`` in front; anything else, and non-strings, unchanged. Idempotent.
+
+    >>> inert('=HYPERLINK("http://x")'), inert("-0.5 mm"), inert("plain")
+    ('\'=HYPERLINK("http://x")', "'-0.5 mm", 'plain')
+    """
+    return "'" + text if isinstance(text, str) and _FORMULA.match(text) else text
+
+
+def _inert_frame(df: pd.DataFrame) -> pd.DataFrame:
+    out = df.copy()
+    for col in TEXT_COLUMNS:
+        if col in out:
+            out[col] = out[col].map(inert)
+    return out
+
+
 def write_part(rows: list[dict], results_dir: str | Path, source: str) -> Path:
     """Write one notebook's ledger rows to ``results_dir/ledger/<source>.csv``."""
     df = pd.DataFrame(rows, columns=LEDGER_COLUMNS[:-1])
     df["source"] = source
-    return write_csv(df[LEDGER_COLUMNS], Path(results_dir) / "ledger" / f"{source}.csv")
+    return write_csv(_inert_frame(df[LEDGER_COLUMNS]),
+                     Path(results_dir) / "ledger" / f"{source}.csv")
+
+
+def _number_or_empty(s: pd.Series) -> pd.Series:
+    return (s == "") | s.str.match(csvtable.FLOAT)
+
+
+def _text_schema() -> pa.DataFrameSchema:
+    """Pass 1 over the cells as text: the exact columns, ids present, numbers that parse."""
+    nonempty = pa.Check(lambda s: s != "", error="empty cell")
+    number = pa.Check(lambda s: s.str.match(csvtable.FLOAT), error="not a number")
+    cols = {c: pa.Column(str) for c in LEDGER_COLUMNS}
+    cols["id"] = pa.Column(str, nonempty)
+    cols["thesis_value"] = pa.Column(str, [nonempty, number])
+    cols["tolerance"] = pa.Column(str, [nonempty, number])
+    cols["computed_value"] = pa.Column(str, pa.Check(_number_or_empty, error="not a number"))
+    cols["status"] = pa.Column(str, pa.Check.isin(STATUSES, error="unknown status (one of "
+                                                  + ", ".join(STATUSES) + ")"))
+    return pa.DataFrameSchema(cols, strict=True, ordered=False, name="ledger part (text)")
+
+
+def _typed_schema() -> pa.DataFrameSchema:
+    """Pass 2 on the converted numbers: finite values, a tolerance ≥ 0, unique ids."""
+    finite = pa.Check(lambda s: s.map(math.isfinite), error="must be a finite number")
+    cols = {c: pa.Column(str) for c in TEXT_COLUMNS}
+    cols["thesis_value"] = pa.Column(float, finite)
+    cols["tolerance"] = pa.Column(float, [finite, pa.Check.ge(0, error="must be ≥ 0")])
+    cols["computed_value"] = pa.Column(float, pa.Check(lambda s: ~s.map(math.isinf),
+                                                       error="must be finite or empty"),
+                                       nullable=True)
+    return pa.DataFrameSchema(cols, strict=True, unique=["id"], report_duplicates="exclude_first",
+                              name="ledger part")
+
+
+PART_TEXT_SCHEMA = _text_schema()
+PART_SCHEMA = _typed_schema()
+
+
+def read_part(path: str | Path) -> pd.DataFrame:
+    """One ledger part, read and validated (see the module docstring); InputError names the
+    part, the row and the column of the first problem."""
+    label = "ledger part"
+    raw = csvtable.read_rows(path, label, allow_no_rows=True)
+    raw = csvtable.validate(PART_TEXT_SCHEMA, raw, LEDGER_COLUMNS, ("id",), path, label)
+    df = raw[LEDGER_COLUMNS].copy()
+    for col in ("thesis_value", "tolerance"):
+        df[col] = df[col].map(float).astype(float)
+    df["computed_value"] = df["computed_value"].map(
+        lambda v: math.nan if v == "" else float(v)).astype(float)
+    return csvtable.validate(PART_SCHEMA, df, LEDGER_COLUMNS, ("id",), path, label)
+
+
+def _check_unique_across(frames: list[tuple[Path, pd.DataFrame]]) -> None:
+    seen: dict[str, tuple[Path, int]] = {}
+    for path, df in frames:
+        for i, rid in enumerate(df["id"], start=2):
+            if rid in seen:
+                first, row = seen[rid]
+                raise InputError(f"ledger part: id {rid[:80]!r} is also in {first} row {row}",
+                                 file=path, line=i, field="id")
+            seen[rid] = (path, i)
+
+
+def _parts(results_dir: Path) -> list[Path]:
+    parts = sorted((results_dir / "ledger").glob("*.csv"))
+    if len(parts) > MAX_PARTS:
+        raise InputError(f"{len(parts):,} ledger parts, more than {MAX_PARTS:,}",
+                         file=results_dir / "ledger")
+    return parts
 
 
 def collate(results_dir: str | Path) -> pd.DataFrame:
-    """Collate ``results_dir/ledger/*.csv`` into ``ledger.csv`` and ``ledger.md``."""
+    """Collate ``results_dir/ledger/*.csv`` into ``ledger.csv`` and ``ledger.md``.
+
+    Every part is validated first (:func:`read_part`), ids are unique across parts, and the
+    outputs are refused before anything is read when one of them is a part (a symlink or a
+    hard link onto it).
+    """
     results_dir = Path(results_dir)
-    parts = sorted((results_dir / "ledger").glob("*.csv"))
-    frames = [pd.read_csv(p, keep_default_na=False, na_values=[""]) for p in parts]
-    df = (pd.concat(frames, ignore_index=True) if frames
+    parts = _parts(results_dir)
+    outs = guard_outputs({"ledger.csv": results_dir / "ledger.csv",
+                          "ledger.md": results_dir / "ledger.md"},
+                         {f"part {p.name}": p for p in parts})
+    total = 0
+    frames = []
+    for p in parts:
+        frames.append((p, read_part(p)))
+        total += p.stat().st_size
+        if total > limits.MAX_CSV_BYTES:
+            raise InputError(f"the ledger parts exceed {limits.MAX_CSV_BYTES:,} bytes in all",
+                             file=p)
+    _check_unique_across(frames)
+    df = (pd.concat([f for _, f in frames], ignore_index=True) if frames
           else pd.DataFrame(columns=LEDGER_COLUMNS))
     df = df[LEDGER_COLUMNS].sort_values(["id"], kind="stable").reset_index(drop=True)
-    write_csv(df, results_dir / "ledger.csv")
-    write_text(results_dir / "ledger.md", to_markdown(df))
+    write_csv(_inert_frame(df), outs["ledger.csv"])
+    write_text(outs["ledger.md"], to_markdown(df))
     return df
 
 
-def _fmt(x) -> str:
+#: Characters escaped with a backslash in a Markdown table cell: they would otherwise make
+#: emphasis, code, links or headings of a note, or end the cell (|).
+_MARKDOWN = re.compile(r"([\\`*_\[\]{}#|!~])")
+
+
+def markdown_cell(x) -> str:
+    r"""``x`` as the text of one Markdown table cell: numbers to 6 significant digits (NaN as
+    "—"), text on one line with HTML (``<script>``) and Markdown syntax escaped.
+
+    >>> markdown_cell('<script>alert(1)</script> [a](b) | *x*')
+    '&lt;script&gt;alert(1)&lt;/script&gt; \\[a\\](b) \\| \\*x\\*'
+    """
     if isinstance(x, float):
         return "—" if math.isnan(x) else f"{x:.6g}"
-    return str(x).replace("|", "\\|").replace("\n", " ")
+    text = " ".join(str(x).split())
+    return _MARKDOWN.sub(r"\\\1", html.escape(text, quote=False))
+
+
+_fmt = markdown_cell
 
 
 def to_markdown(df: pd.DataFrame) -> str:

@@ -19,7 +19,11 @@ be found in the text) and ``field`` (dotted: ``grasp.mu``, ``contacts[1].positio
 
 Numbers are finite and, when not zero, normal: TOML allows ``inf`` and ``nan``, and a
 subnormal such as ``1e-320`` would overflow any quotient it enters; no physical parameter
-here is either.
+here is either. Integers fit in int64 (a 400-digit integer would overflow a float).
+
+Files are read through :func:`gam.inputs.read_text`: only regular files of at most
+:data:`gam.limits.MAX_TOML_BYTES`, UTF-8. Tables and arrays nest at most
+:data:`gam.limits.MAX_TOML_DEPTH` deep (tomllib recurses once per level).
 """
 
 from __future__ import annotations
@@ -34,7 +38,9 @@ from typing import NoReturn
 
 import numpy as np
 
+from . import limits
 from .errors import InputError
+from .inputs import read_text
 
 #: Marks a field or table without a default: missing means an error.
 REQUIRED = object()
@@ -273,6 +279,56 @@ class Table:
         return x
 
 
+def _check_values(doc: "Document") -> None:
+    """Refuse nesting deeper than MAX_TOML_DEPTH and integers outside int64, walking the
+    parsed data without recursion (the walk itself must not hit the recursion limit)."""
+    stack: list[tuple[object, builtins.str, builtins.int]] = [(doc.data, "", 0)]
+    while stack:
+        value, where, depth = stack.pop()
+        if depth > limits.MAX_TOML_DEPTH:
+            raise InputError(f"tables and arrays nested more than {limits.MAX_TOML_DEPTH} "
+                             "deep", file=doc.path, line=doc.line_of_field(where),
+                             field=(where if len(where) <= 60 else where[:60] + "…") or None)
+        if isinstance(value, dict):
+            stack.extend((v, f"{where}.{k}" if where else builtins.str(k), depth + 1)
+                         for k, v in value.items())
+        elif isinstance(value, list):
+            stack.extend((v, f"{where}[{i}]", depth + 1) for i, v in enumerate(value))
+        elif isinstance(value, builtins.int) and not isinstance(value, builtins.bool) and \
+                abs(value) > limits.INT64_MAX:
+            raise InputError(f"integer of {len(builtins.str(abs(value)))} digits is outside "
+                             "the 64-bit range (|n| ≤ 9.2e18)", file=doc.path,
+                             line=doc.line_of_field(where), field=where)
+
+
+def _nesting_depth(text: builtins.str) -> builtins.int:
+    """An upper bound of the bracket nesting of ``text`` (brackets in strings count too),
+    checked before tomllib, which recurses once per level and fails with RecursionError."""
+    depth = deepest = 0
+    for ch in text:
+        if ch in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif ch in "]}":
+            depth = max(depth - 1, 0)
+    return deepest
+
+
+def _deep_line(text: builtins.str, limit: builtins.int) -> builtins.int:
+    """The line where the bracket nesting first exceeds ``limit``."""
+    depth, line = 0, 1
+    for ch in text:
+        if ch == "\n":
+            line += 1
+        elif ch in "[{":
+            depth += 1
+            if depth > limit:
+                return line
+        elif ch in "]}":
+            depth = max(depth - 1, 0)
+    return line
+
+
 class Document:
     """A parsed TOML file with field access that names file, line and field.
 
@@ -291,9 +347,25 @@ class Document:
     def __init__(self, path: str | Path, text: str):
         self.path = Path(path)
         self.lines = text.splitlines()
+        if len(text) > limits.MAX_TOML_BYTES:
+            raise InputError(f"more than {limits.MAX_TOML_BYTES:,} characters", file=self.path)
+        # brackets inside strings count too, hence the generous factor: a real file nests 2
+        if _nesting_depth(text) > 4 * limits.MAX_TOML_DEPTH:
+            raise InputError(f"brackets nested more than {4 * limits.MAX_TOML_DEPTH} deep",
+                             file=self.path, line=_deep_line(text, 4 * limits.MAX_TOML_DEPTH))
         try:
             self.data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
+        except (ValueError, RecursionError) as exc:
+            if not isinstance(exc, tomllib.TOMLDecodeError):
+                # tomllib's int() of a number longer than Python's 4300-digit limit, or a
+                # structure deeper than the interpreter's recursion limit
+                long = re.search(rf"\d{{{limits.MAX_INT_DIGITS + 1},}}", text)
+                if long is None:
+                    raise InputError(f"invalid TOML: {exc.__class__.__name__}: {exc}",
+                                     file=self.path) from None
+                raise InputError(f"a number of {len(long.group(0))} digits; integers have at "
+                                 f"most {limits.MAX_INT_DIGITS}", file=self.path,
+                                 line=text.count("\n", 0, long.start()) + 1) from None
             msg = str(exc)
             m = _AT.search(msg)
             if m:
@@ -303,6 +375,15 @@ class Document:
                 # tomllib says "at end of document" (e.g. an unclosed bracket): point there
                 line = max(len(self.lines), 1)
             raise InputError(f"invalid TOML: {msg}", file=self.path, line=line) from None
+        _check_values(self)
+
+    def line_of_field(self, where: str) -> int | None:
+        """The line of a dotted field (``grasp.mu``, ``contacts[1].position_mm[2]``), when found."""
+        m = re.fullmatch(r"(?:(.+?)(?:\[(\d+)\])?\.)?([^.\[\]]+)(?:\[\d+\])*", where)
+        if m is None:
+            return None
+        table, index, key = m.group(1), m.group(2), m.group(3)
+        return self.line_of(table, key, None if index is None else int(index))
 
     def root(self) -> Table:
         """The top-level table."""
@@ -349,15 +430,11 @@ def load(path: str | Path) -> Document:
 
     Raises
     ------
-    InputError : "no such file", an unreadable file (directory, permissions, not UTF-8) or
-        invalid TOML (with the line of the error).
+    InputError : "no such file", an unreadable file (directory, FIFO, device, symlink loop,
+        permissions, not UTF-8, over the size limit) or invalid TOML (with the line of the
+        error).
     """
     path = Path(path)
-    try:
-        # bytes decoded as tomllib.load does (no newline translation)
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise InputError("no such file", file=path) from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read: {exc.__class__.__name__}", file=path) from None
+    # bytes decoded as tomllib.load does (no newline translation)
+    text = read_text(path, limits.MAX_TOML_BYTES, what="a TOML file")
     return Document(path, text)

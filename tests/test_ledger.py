@@ -96,5 +96,7 @@ def test_summary_counts_every_status(tmp_path):
     md = (tmp_path / "ledger.md").read_text()
     assert "Summary: 1 reproduced, 1 fitted, 1 rounding, 1 differs-explained, " \
            "1 not-reproducible, 1 other-inputs" in md
-    ledger.write_part(rows[:1] * 2, tmp_path, "x")
-    assert ledger.summary(ledger.collate(tmp_path)).startswith("2 reproduced, 0 fitted")
+    ledger.write_part(rows[:1], tmp_path, "x")
+    ledger.write_part(rows[3:4], tmp_path, "y")
+    assert ledger.summary(ledger.collate(tmp_path)).startswith("1 reproduced, 0 fitted, 0 "
+                                                              "rounding, 1 differs-explained")

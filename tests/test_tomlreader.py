@@ -1,9 +1,11 @@
 """gam.tomlreader: typed TOML access whose errors name file, line and field."""
 
 import math
+import os
 
 import pytest
 
+from gam import limits
 from gam import tomlreader as config
 from gam.errors import InputError
 
@@ -188,10 +190,11 @@ def test_load_file_errors(tmp_path):
     e = _raises(config.load, tmp_path / "none.toml")
     assert "no such file" in e.message and e.file.endswith("none.toml")
     e = _raises(config.load, tmp_path)
-    assert "cannot read" in e.message
+    assert "is a directory" in e.message
     latin = tmp_path / "latin.toml"
-    latin.write_bytes('name = "caf\xe9"\n'.encode("latin-1"))
-    assert "cannot read" in _raises(config.load, latin).message
+    latin.write_bytes('a = 1\nname = "caf\xe9"\n'.encode("latin-1"))
+    e = _raises(config.load, latin)
+    assert "not UTF-8" in e.message and "0xe9" in e.message and e.line == 2
 
 
 def test_load_reads_file(tmp_path):
@@ -311,3 +314,30 @@ def test_strs_and_keys():
     assert t.keys({"a": True, "b": False, "c": False, "d": False}) is t
     e = _raises(t.keys, {"a": True, "b": True, "c": True, "d": True})
     assert e.field == "d" and e.line is None and "top level" in e.message
+
+
+def test_integers_outside_int64_are_refused_at_their_line():
+    e = _raises(config.parse, "a = 1\n[t]\nb = 1" + "0" * 400 + "\n", "big.toml")
+    assert e.line == 3 and e.field == "t.b" and "64-bit" in e.message
+    e = _raises(config.parse, "a = 1\nb = 9" + "9" * 5000 + "\n", "huge.toml")
+    assert e.line == 2 and "5001 digits" in e.message
+    assert config.parse("a = 9223372036854775807\n").data["a"] == 2**63 - 1
+
+
+@pytest.mark.parametrize("depth", [40, 1000, 100_000])
+def test_deep_nesting_is_refused_not_a_recursion_error(depth):
+    e = _raises(config.parse, "a = 1\nx = " + "[" * depth + "]" * depth + "\n", "deep.toml")
+    assert e.line == 2 and "nested more than" in e.message
+
+
+def test_special_files_and_oversized_files_are_refused_before_reading(tmp_path):
+    fifo = tmp_path / "p.toml"
+    os.mkfifo(fifo)
+    assert "FIFO" in _raises(config.load, fifo).message
+    assert "device" in _raises(config.load, "/dev/zero").message
+    big = tmp_path / "big.toml"
+    big.write_bytes(b"# x\n" * (limits.MAX_TOML_BYTES // 4 + 1))
+    assert "bytes, more than" in _raises(config.load, big).message
+    loop = tmp_path / "loop.toml"
+    loop.symlink_to(loop)
+    assert "symbolic link loop" in _raises(config.load, loop).message

@@ -15,11 +15,19 @@ scheduler at ``--scheduler tcp://HOST:8786``. Bad input exits 2 with a one-line 
 from __future__ import annotations
 
 import importlib
+import os
+import re
 import sys
 
+from .. import limits
 from ..errors import InputError
-from ..io import output_path, to_json
+from ..io import guard_outputs, to_json
 from . import COMMANDS
+
+#: A scheduler address: tcp://HOST:PORT, HOST a name, an IPv4 address or a bracketed IPv6 one.
+_ADDRESS = re.compile(r"tcp://([A-Za-z0-9](?:[A-Za-z0-9.-]{0,252})|\[[0-9A-Fa-f:.]{2,45}\])"
+                      r":([0-9]{1,5})", re.ASCII)
+
 
 
 def _design(name):
@@ -59,20 +67,51 @@ def register(sub) -> None:
     o.set_defaults(func=run_optimize)
 
 
-def _check(args):
+def max_workers() -> int:
+    """The most ``--workers`` this machine runs: :data:`gam.limits.WORKERS_PER_CORE` per core."""
+    return limits.WORKERS_PER_CORE * (os.cpu_count() or 1)
+
+
+def check_scheduler(address: str) -> str:
+    """``address`` if it is ``tcp://HOST:PORT`` (port 1–65535), else InputError on
+    ``--scheduler``: other schemes (tls, inproc, ucx) are not what an embedded compendium run
+    talks to, and a malformed one would fail deep inside distributed."""
+    m = _ADDRESS.fullmatch(address)
+    if m is None or not 1 <= int(m.group(2)) <= 65535:
+        raise InputError(f"{address[:100]!r} is not a scheduler address tcp://HOST:PORT "
+                         "(e.g. tcp://127.0.0.1:8786)", field="--scheduler")
+    return address
+
+
+def _bounded(value: int, option: str, lo: int, hi: int, why: str = "") -> None:
+    if not lo <= value <= hi:
+        raise InputError(f"{value} is outside {lo}–{hi:,}{why}", field=option)
+
+
+def _check_cluster(args) -> None:
     if args.workers is not None and args.scheduler is not None:
         raise InputError("give --workers or --scheduler, not both", field="--workers")
-    if args.workers is not None and not 1 <= args.workers <= 256:
-        raise InputError(f"--workers must be between 1 and 256, got {args.workers}",
-                         field="--workers")
+    if args.workers is not None:
+        _bounded(args.workers, "--workers", 1, max_workers(),
+                 f" ({limits.WORKERS_PER_CORE} per core of this machine)")
+    if args.scheduler is not None:
+        check_scheduler(args.scheduler)
+    _bounded(args.seed, "--seed", 0, limits.MAX_SEED)
+
+
+def _check(args):
+    _check_cluster(args)
     if not str(args.out).endswith(".parquet"):
         raise InputError("the output must be a .parquet file", file=args.out, field="--out")
-    output_path(args.out, "--out")
-    if getattr(args, "best_grasp", None) is not None:
-        if not str(args.best_grasp).endswith(".toml"):
-            raise InputError("must be a .toml file", file=args.best_grasp, field="--best-grasp")
-        output_path(args.best_grasp, "--best-grasp")
-    return _design("space").load_space(args.space)
+    best = getattr(args, "best_grasp", None)
+    if best is not None and not str(best).endswith(".toml"):
+        raise InputError("must be a .toml file", file=best, field="--best-grasp")
+    outputs = {"--out": args.out, "--best-grasp": best}
+    guard_outputs(outputs, {"SPACE.toml": args.space})
+    space = _design("space").load_space(args.space)
+    guard_outputs(outputs, {"SPACE.toml": args.space,
+                            "gripper.placement_model": space.placement_model})
+    return space
 
 
 def _report(args, summary):
@@ -97,8 +136,7 @@ def _progress(args) -> bool:
 
 def run_sweep(args) -> int:
     """``gam design sweep``: a Sobol sweep of the space, streamed to Parquet; exit status."""
-    if args.n < 1:
-        raise InputError(f"--n must be at least 1, got {args.n}", field="--n")
+    _bounded(args.n, "--n", 1, limits.MAX_CANDIDATES, " candidates")
     space = _check(args)
     search = _design("search")
     with search.dask_client(args.workers, args.scheduler) as client:
@@ -109,8 +147,12 @@ def run_sweep(args) -> int:
 
 def run_optimize(args) -> int:
     """``gam design optimize``: NSGA-II on the space's objectives; exit status."""
-    if args.generations < 1 or args.population < 4:
-        raise InputError("--generations must be ≥ 1 and --population ≥ 4", field="--population")
+    _bounded(args.population, "--population", 4, limits.MAX_POPULATION)
+    _bounded(args.generations, "--generations", 1, limits.MAX_EVALUATIONS)
+    if args.population * args.generations > limits.MAX_EVALUATIONS:
+        raise InputError(f"{args.population} × {args.generations} generations is "
+                         f"{args.population * args.generations:,} evaluations, more than "
+                         f"{limits.MAX_EVALUATIONS:,}", field="--population")
     space = _check(args)
     with _design("search").dask_client(args.workers, args.scheduler) as client:
         summary = _design("optimize").optimize(space, args.out, generations=args.generations,

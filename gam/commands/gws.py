@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import math
 
-from ..grasp import WRENCH_MODELS, load_grasp
+from ..grasp import WRENCH_MODELS, check_size, load_grasp
 from ..grippers import resolve_grasp_path
 from ..gws import LISTING_KEYS, SUBSPACES, evaluate, listing_values
-from ..io import to_json
+from ..io import guard_outputs, to_json
 from . import COMMANDS
 
 
@@ -56,7 +56,10 @@ def _fmt_dir(d) -> str:
 def run(args) -> int:
     """``gam gws``: ε per subspace of one grasp file, as text or JSON; exit status."""
     path = resolve_grasp_path(args.config, field="NAME|CONFIG.toml")
+    guard_outputs({}, {"NAME|CONFIG.toml": path})
     cfg = load_grasp(path)
+    if args.model is not None:
+        check_size(cfg, args.model, field="--model")
     doc = result(cfg, model=args.model, listing=args.listing)
     if args.json:
         print(to_json(doc))

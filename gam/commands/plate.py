@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from .. import limits
 from ..errors import InputError
 from ..facts import MM
 from ..io import to_json
@@ -38,8 +39,12 @@ def _points(text: str | None, a: float, b: float) -> tuple:
         return ()
     if text.strip().lower() == "corners":
         return ((0.0, 0.0), (a, 0.0), (0.0, b), (a, b))
+    items = text.split(",")
+    if len(items) > limits.PLATE_MAX_POINTS:
+        raise InputError(f"{len(items)} points, more than {limits.PLATE_MAX_POINTS}",
+                         field="--points")
     pts = []
-    for item in text.split(","):
+    for item in items:
         parts = item.split(":")
         if len(parts) != 2:
             raise InputError(f"point {item!r} is not x:y (mm), e.g. --points 0:0,5:0,2.5:5",
@@ -49,6 +54,9 @@ def _points(text: str | None, a: float, b: float) -> tuple:
         except ValueError:
             raise InputError(f"point {item!r}: coordinates must be numbers (mm)",
                              field="--points") from None
+        if not (-1e-9 <= x <= a + 1e-9 and -1e-9 <= y <= b + 1e-9):
+            raise InputError(f"point {item!r} is off the {a / MM:g}×{b / MM:g} mm plate "
+                             "(0 ≤ x ≤ a, 0 ≤ y ≤ b)", field="--points")
         pts.append((x, y))
     return tuple(pts)
 
@@ -71,7 +79,8 @@ def register(sub) -> None:
                    help="auto: Lévy series when two opposite edges are simply supported and "
                    "there are no points, else finite elements")
     p.add_argument("--mesh", type=int, default=16,
-                   help="finite-element mesh density (cells per side); default 16")
+                   help="finite-element mesh density (cells per side), 4–"
+                   f"{limits.PLATE_MAX_MESH}; default 16")
     load = p.add_mutually_exclusive_group()
     load.add_argument("--q", type=float, default=None, metavar="N_PER_MM2",
                       help="uniform load, N/mm²: also report N/mm, kPa, N and µm")
@@ -88,8 +97,34 @@ def _load(args, a: float, b: float) -> float | None:
         if value is not None:
             if not (math.isfinite(value) and value != 0):
                 raise InputError(f"must be a finite non-zero number, got {value}", field=name)
+            top = limits.PLATE_MAX_Q if name == "--q" else limits.PLATE_MAX_TOTAL_LOAD
+            if abs(value) > top or abs(value) < 1e-12 * top:
+                raise InputError(f"|{value:g}| is outside {1e-12 * top:g}–{top:g}", field=name)
             return q(value)
     return None
+
+
+def _within(value: float, lo: float, hi: float, option: str, unit: str) -> float:
+    """``value`` if finite and in [lo, hi], else InputError naming ``option``."""
+    if not (math.isfinite(value) and lo <= value <= hi):
+        raise InputError(f"{value:g} {unit} is outside {lo:g}–{hi:g} {unit}", field=option)
+    return value
+
+
+def _check_args(args) -> None:
+    """Every size the user typed, against :mod:`gam.limits`, before any allocation."""
+    for v in args.size:
+        _within(float(v), *limits.PLATE_SIZE_MM, "--size", "mm")
+    a, b = args.size
+    if max(a / b, b / a) > limits.PLATE_MAX_ASPECT:
+        raise InputError(f"aspect ratio {max(a / b, b / a):g} is more than "
+                         f"{limits.PLATE_MAX_ASPECT:g}", field="--size")
+    _within(float(args.thickness), *limits.PLATE_THICKNESS_MM, "--thickness", "mm")
+    if not math.isfinite(args.nu):
+        raise InputError(f"{args.nu} is not a finite number", field="--nu")
+    if not 4 <= args.mesh <= limits.PLATE_MAX_MESH:
+        raise InputError(f"{args.mesh} is outside 4–{limits.PLATE_MAX_MESH} cells per side",
+                         field="--mesh")
 
 
 def _points_text(points) -> str:
@@ -140,6 +175,7 @@ def _text(plate: Plate, res: dict, dim: dict | None) -> list[str]:
 
 def run(args) -> int:
     """``gam plate``: solve one plate and print its maxima; exit status."""
+    _check_args(args)
     a, b = (float(v) * MM for v in args.size)
     if not (a > 0 and b > 0):
         raise InputError(f"--size must be two positive lengths (mm), got {args.size}",

@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import pandas as pd
 
+from .. import limits
 from ..errors import InputError
 from ..facts import MM, PLACEMENT_REQUIREMENT, PULL_LEVER, Requirement
 from ..grippers import check_gripper_name
-from ..io import to_json
+from ..io import guard_outputs, to_json
 from ..trials import schemas, stats
 from . import COMMANDS
 
@@ -37,8 +38,9 @@ def register(sub) -> None:
                     help="requirement on |θ|, deg (default: §3.1.2's ±%(default)g)")
     pl.add_argument("--bootstrap", type=int, default=stats.DEFAULT_BOOTSTRAP, metavar="B",
                     help="bootstrap resamples for the RMS confidence intervals (0: none; "
-                    "default %(default)d, as in notebook 05)")
-    pl.add_argument("--seed", type=int, default=0, help="bootstrap seed")
+                    f"at most {limits.MAX_BOOTSTRAP:,}; default %(default)d, as in notebook 05)")
+    pl.add_argument("--seed", type=int, default=0,
+                    help=f"bootstrap seed, 0–{limits.MAX_SEED}")
     pl.add_argument("--compare", metavar="CANDIDATE", default=None,
                     help="test whether CANDIDATE's errors are smaller than every other gripper's "
                     "in the file (one-sided permutation test on squared errors, Holm-corrected)")
@@ -46,9 +48,20 @@ def register(sub) -> None:
     pl.set_defaults(func=run)
 
 
-def _positive(value: float, name: str) -> None:
-    if not value > 0:
-        raise InputError(f"must be positive, got {value}", field=name)
+def _positive(value: float, name: str, top: float = 1e6) -> None:
+    """A positive, finite tolerance or length no larger than ``top`` (in its unit)."""
+    if not 0 < value <= top:
+        raise InputError(f"must be positive and at most {top:g}, got {value}", field=name)
+
+
+def _check_draws(resamples: int, rows: int) -> None:
+    """Refuse a bootstrap that would draw more than :data:`gam.limits.MAX_BOOTSTRAP_DRAWS`."""
+    draws = 3 * resamples * rows
+    if draws > limits.MAX_BOOTSTRAP_DRAWS:
+        raise InputError(f"{resamples:,} resamples of {rows:,} placements on 3 axes draw "
+                         f"{draws:,} values, more than {limits.MAX_BOOTSTRAP_DRAWS:,}; give at "
+                         f"most {limits.MAX_BOOTSTRAP_DRAWS // (3 * rows):,}",
+                         field="--bootstrap")
 
 
 def _records(df):
@@ -56,7 +69,8 @@ def _records(df):
 
 
 def _pull(args) -> tuple[dict, list]:
-    _positive(args.lever_mm, "--lever-mm")
+    _positive(args.lever_mm, "--lever-mm", 1e3)
+    guard_outputs({}, {"FILE.csv": args.file})
     df = schemas.load_pull(args.file)
     trials = stats.pull_trials(df, lever=args.lever_mm * MM)
     summary = stats.pull_summary(trials)
@@ -68,16 +82,21 @@ def _pull(args) -> tuple[dict, list]:
 
 
 def _placement(args) -> tuple[dict, list]:
-    _positive(args.position_tol_mm, "--position-tol-mm")
-    _positive(args.rotation_tol_deg, "--rotation-tol-deg")
-    if args.bootstrap < 0:
-        raise InputError(f"must be ≥ 0, got {args.bootstrap}", field="--bootstrap")
+    _positive(args.position_tol_mm, "--position-tol-mm", 1e3)
+    _positive(args.rotation_tol_deg, "--rotation-tol-deg", 180)
+    if not 0 <= args.bootstrap <= limits.MAX_BOOTSTRAP:
+        raise InputError(f"{args.bootstrap} is outside 0–{limits.MAX_BOOTSTRAP:,} resamples",
+                         field="--bootstrap")
+    if not 0 <= args.seed <= limits.MAX_SEED:
+        raise InputError(f"{args.seed} is outside 0–{limits.MAX_SEED}", field="--seed")
     if args.compare is not None:
         check_gripper_name(args.compare, "--compare")
+    guard_outputs({}, {"FILE.csv": args.file})
     df = schemas.load_placement(args.file)
     req = Requirement(position=args.position_tol_mm * MM, rotation_deg=args.rotation_tol_deg)
     summary = stats.placement_summary(df)
     if args.bootstrap:
+        _check_draws(args.bootstrap, len(df))
         ci = stats.rms_intervals(df, n_resamples=args.bootstrap, seed=args.seed)
         summary = summary.merge(ci[["gripper", "axis", "ci_low", "ci_high"]],
                                 on=["gripper", "axis"], how="left")

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .. import __version__
+from .. import __version__, limits
 from ..errors import InputError
 from ..io import atomic_path
 from .candidates import decode, sobol_points
@@ -40,6 +40,38 @@ if TYPE_CHECKING:
 BATCH = 256
 
 
+def _probe(scheduler: str) -> None:
+    """Fail fast when nothing listens at ``tcp://HOST:PORT`` (distributed would retry a refused
+    connection until its timeout)."""
+    import socket
+
+    host, _, port = scheduler.removeprefix("tcp://").rpartition(":")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)),
+                                 timeout=limits.SCHEDULER_TIMEOUT_S).close()
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot reach the Dask scheduler at {scheduler}: "
+                         f"{getattr(exc, 'strerror', None) or exc}", field="--scheduler") from None
+
+
+def _connect(client_class, scheduler: str):
+    """A Client on ``scheduler`` within :data:`gam.limits.SCHEDULER_TIMEOUT_S`, or InputError:
+    whatever distributed raises on a wrong address or a listener that is not a scheduler (a
+    timeout, a refused connection, a bad handshake) is the user's address, not a bug here."""
+    _probe(scheduler)
+    try:
+        import dask
+
+        t = f"{limits.SCHEDULER_TIMEOUT_S}s"
+        with dask.config.set({"distributed.comm.timeouts.connect": t,
+                              "distributed.comm.timeouts.tcp": t}):
+            return client_class(scheduler, timeout=t)
+    except Exception as exc:             # noqa: BLE001 - any failure to connect is one line
+        raise InputError(f"cannot reach the Dask scheduler at {scheduler} within "
+                         f"{limits.SCHEDULER_TIMEOUT_S} s: {exc.__class__.__name__}: "
+                         f"{' '.join(str(exc).split())[:200]}", field="--scheduler") from None
+
+
 @contextmanager
 def dask_client(workers: int | None = None, scheduler: str | None = None):
     """A distributed Client: on ``scheduler`` (an address) or an embedded LocalCluster of
@@ -47,10 +79,7 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
     from distributed import Client, LocalCluster
 
     if scheduler:
-        try:
-            client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError) as exc:
-            raise InputError(f"cannot reach the Dask scheduler: {exc}", field="--scheduler") from None
+        client = _connect(Client, scheduler)
         try:
             yield client
         finally:

@@ -18,12 +18,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import tomlreader
+from .. import limits, tomlreader
 from ..facts import MM, PLACEMENT_REQUIREMENT, Requirement
-from ..grasp import CONTACT_MODELS, WRENCH_MODELS
+from ..grasp import CONTACT_MODELS, WRENCH_MODELS, chip_from_table
+from ..limits import LINF_MAX_POINTS
 from ..gws.evaluate import SUBSPACES
 from ..gws.quality import axes_key
-from ..workspace import Chip
+from ..workspace import SIDE_FACE_TOL, Chip
 
 _TOP = {"name": True, "description": False, "chip": True, "contacts": True, "grasp": True,
         "gripper": True, "objectives": True, "constraints": False, "plate": False}
@@ -144,21 +145,12 @@ def _range(t, key, lo=None, hi=None, scale=1.0):
 
 
 def _chip(t) -> Chip:
-    t.keys(_CHIP)
-    size = t.vec("size_mm", length=2, lo=0, lo_open=True)
-    thick = t.float("thickness_mm", lo=0, lo_open=True)
-    rim = t.float("rim_mm", lo=0)
-    gap = t.float("gap_mm", lo=0)
-    if 2 * rim >= min(size):
-        t.fail(f"rim {rim:g} mm leaves no no-go zone on a {size[0]:g}×{size[1]:g} mm chip",
-               "rim_mm")
-    return Chip(size_x=size[0] * MM, size_y=size[1] * MM, thickness=thick * MM,
-                rim=rim * MM, gap=gap * MM)
+    return chip_from_table(t)
 
 
 def _contacts(t, chip: Chip) -> dict:
     t.keys(_CONTACTS)
-    count = t.vec("count", length=2, lo=1, hi=12)
+    count = t.vec("count", length=2, lo=2, hi=12)
     if count[0] > count[1] or np.any(count != np.round(count)):
         t.fail(f"expected [min, max] whole numbers with min ≤ max, got {list(count)}", "count")
     inset = t.float("inset_mm", lo=0, lo_open=True) * MM
@@ -168,16 +160,22 @@ def _contacts(t, chip: Chip) -> dict:
     n = t.int("sites_per_side", lo=2, hi=101)
     if 4 * (n - 1) < count[1]:
         t.fail(f"{4 * (n - 1)} sites cannot hold {int(count[1])} distinct contacts", "sites_per_side")
+    height = t.float("height_mm") * MM
+    if abs(abs(height) - chip.top_z) > SIDE_FACE_TOL:
+        t.fail(f"contacts at z = {height / MM:g} mm are not on the chip's top or bottom face "
+               f"(z = ±{chip.top_z / MM:g} mm): over the rim they would be inside the chip",
+               "height_mm")
     return dict(count=(int(count[0]), int(count[1])), inset=inset, sites_per_side=n,
-                height=t.float("height_mm") * MM,
+                height=height,
                 min_spacing=t.float("min_spacing_mm", 0.0, lo=0) * MM)
 
 
 def _grasp(t) -> dict:
     t.keys(_GRASP)
-    return dict(tilt=_range(t, "tilt_deg", -90.0, 90.0, math.pi / 180), mu=_range(t, "mu", 0.0),
-                n_rays=t.int("n_rays", lo=1, hi=256),
-                force_bound=t.float("force_bound_N", lo=0, lo_open=True),
+    return dict(tilt=_range(t, "tilt_deg", -90.0, 90.0, math.pi / 180),
+                mu=_range(t, "mu", *limits.MU), n_rays=t.int("n_rays", lo=1, hi=256),
+                force_bound=t.float("force_bound_N", lo=limits.FORCE_BOUND_N[0],
+                                    hi=limits.FORCE_BOUND_N[1]),
                 suction=t.bool("suction"), wrench_model=t.str("wrench_model", choices=WRENCH_MODELS),
                 contact_model=t.str("contact_model", "PwF", choices=CONTACT_MODELS))
 
@@ -189,9 +187,22 @@ def _gripper(t, doc_dir: Path) -> dict:
         pm = str((doc_dir / pm).resolve()) if not Path(pm).is_absolute() else pm
         if not Path(pm).is_file():
             t.fail(f"no such file {pm}", "placement_model")
-    return dict(clearance=_range(t, "stopper_clearance_mm", 0.0, None, MM),
-                wall=t.float("wall_mm", lo=0) * MM, placement_model=pm,
-                placement_gripper=t.str("placement_gripper", "four_point"))
+    gripper = t.str("placement_gripper", "four_point")
+    if pm is not None:
+        _check_placement_gripper(t, pm, gripper)
+    return dict(clearance=_range(t, "stopper_clearance_mm", *limits.CLEARANCE_MM, scale=MM),
+                wall=t.float("wall_mm", lo=0, hi=limits.CLEARANCE_MM[1]) * MM,
+                placement_model=pm, placement_gripper=gripper)
+
+
+def _check_placement_gripper(t, model_path: str, gripper: str) -> None:
+    """The gripper whose release scatter the candidates share must be a table of the model."""
+    from ..emulator.outcome import load_models
+
+    models = load_models(model_path)
+    if gripper not in models:
+        t.fail(f"{gripper!r} is not a gripper of {model_path} (it has: {', '.join(models)})",
+               "placement_gripper")
 
 
 def _objectives(t) -> dict:
@@ -204,7 +215,10 @@ def _objectives(t) -> dict:
         keys.append(axes_key(None if s == "all" else s))
     if len(set(keys)) != len(keys):
         t.fail("a subspace is named twice", "epsilon")
-    return dict(epsilon=tuple(keys), shear=t.bool("shear"))
+    shear = t.bool("shear")
+    if not keys and not shear:
+        t.fail("no objective: name an ε subspace or set shear = true", "epsilon")
+    return dict(epsilon=tuple(keys), shear=shear)
 
 
 def parse_space(text: str, path: str | Path = "<string>") -> DesignSpace:
@@ -218,8 +232,7 @@ def load_space(path: str | Path) -> DesignSpace:
 
 
 # An L∞ wrench set is the Minkowski sum over contacts: (n_rays + 1)^k points (×2 with suction)
-# per candidate, all built at once for a batch. Beyond this a batch needs tens of GB.
-LINF_MAX_POINTS = 20_000
+# per candidate, all built at once for a batch; the limit is gam.limits.LINF_MAX_POINTS.
 
 
 def _check_linf_size(t, contacts: dict, grasp: dict) -> None:

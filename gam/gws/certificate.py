@@ -341,6 +341,24 @@ def _joggled(P: np.ndarray, tol: float) -> _Hull:
     return _Hull(eq, solid, np.unique(h.simplices), _simplex_volume(P, solid))
 
 
+#: Coordinates qhull is given stay within this magnitude: its determinants multiply up to d of
+#: them, and a point scale of 1e200 overflows them to inf and crashes it (SIGSEGV).
+QHULL_MAX_SCALE = 1e30
+
+
+def _qhull_safe(P: np.ndarray) -> None:
+    """Refuse points qhull cannot handle (non-finite, or beyond :data:`QHULL_MAX_SCALE`) with a
+    HullError before they reach compiled code."""
+    if P.size == 0:
+        return
+    if not np.isfinite(P).all():
+        raise HullError(f"{P.shape[0]} points in {P.shape[1]}-D include NaN or inf")
+    big = float(np.abs(P).max())
+    if big > QHULL_MAX_SCALE:
+        raise HullError(f"points of magnitude {big:.3g} are beyond the {QHULL_MAX_SCALE:g} qhull "
+                        "is given; the grasp's forces or lengths are out of range")
+
+
 def _hull(P: np.ndarray, scale: float) -> _Hull | ConvexHull:
     """Certified exact hull of full-dimensional points, first option set that certifies.
 
@@ -359,8 +377,9 @@ def _hull(P: np.ndarray, scale: float) -> _Hull | ConvexHull:
     Raises
     ------
     HullError
-        If no option set gives a certified hull.
+        If no option set gives a certified hull, or the points are not finite or too large.
     """
+    _qhull_safe(P)
     if P.shape[1] >= FAST_OPTIONS_MIN_DIM:
         try:
             h = ConvexHull(P, qhull_options=FAST_OPTIONS)
@@ -411,6 +430,7 @@ def hull_vertex_columns(W: np.ndarray) -> np.ndarray:
     """
     W = np.asarray(W, dtype=float)
     P = W.T
+    _qhull_safe(P)
     M = P.shape[0]
     if M <= 2:
         return W

@@ -22,42 +22,43 @@ force_N (finite float ≥ 0, N); key (gripper, trial, sample).
 
 from __future__ import annotations
 
-import csv
-import difflib
-import re
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pandera.pandas as pa
-from pandera.errors import SchemaError, SchemaErrors
 
+from .. import csvtable, limits
 from ..errors import InputError
 from ..facts import GRIPPER_NAME, THESIS_GRIPPERS
 
-_INT = re.compile(r"^[+-]?\d+$")
-_FLOAT = re.compile(r"^[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$|^[+-]?(nan|inf|infinity)$",
-                    re.IGNORECASE)
+_INT, _FLOAT = csvtable.INT, csvtable.FLOAT
 
-_GRIPPER_DESC = ("gripper name: a letter, then letters, digits, '_' or '-' (the thesis' designs: "
-                 + ", ".join(THESIS_GRIPPERS) + "; any other is data/grasps/<name>.toml)")
-_GRIPPER_ERROR = "not a gripper name (a letter, then letters, digits, '_' or '-')"
+_GRIPPER_DESC = ("gripper name: a letter, then letters, digits, '_' or '-', at most "
+                 f"{limits.MAX_NAME_LENGTH} characters (the thesis' designs: "
+                 + ", ".join(THESIS_GRIPPERS) + "; any other is data/grasps/<name>.toml); at "
+                 f"most {limits.MAX_GRIPPERS:,} grippers per file")
+_GRIPPER_ERROR = ("not a gripper name (a letter, then letters, digits, '_' or '-'; at most "
+                  f"{limits.MAX_NAME_LENGTH} characters)")
 
 #: column -> (kind, unit, description); kind is "str", "int" or "float". (A specification of
 #: the CSV, not a column list: the emulator's ``outcome.PLACEMENT_SPEC`` is that.)
 PLACEMENT_SPEC = {
     "gripper": ("str", "", _GRIPPER_DESC),
-    "trial": ("int", "", "placement number within the gripper, ≥ 1"),
-    "x_error_mm": ("float", "mm", "placed minus target chip-centre x"),
-    "y_error_mm": ("float", "mm", "placed minus target chip-centre y"),
+    "trial": ("int", "", "placement number within the gripper, ≥ 1, at most 18 digits"),
+    "x_error_mm": ("float", "mm", "placed minus target chip-centre x, |x| ≤ "
+                   f"{limits.TRIAL_BOUNDS['x_error_mm']:g}"),
+    "y_error_mm": ("float", "mm", "placed minus target chip-centre y, |y| ≤ "
+                   f"{limits.TRIAL_BOUNDS['y_error_mm']:g}"),
     "theta_error_deg": ("float", "deg", "placed minus target rotation about z, in [-180, 180]"),
 }
 PULL_SPEC = {
     "gripper": ("str", "", _GRIPPER_DESC),
-    "trial": ("int", "", "pull-test number within the gripper, ≥ 1"),
-    "sample": ("int", "", "sample index within the trial, ≥ 0"),
-    "displacement_mm": ("float", "mm", "puller displacement, ≥ 0"),
-    "force_N": ("float", "N", "pull force, ≥ 0"),
+    "trial": ("int", "", "pull-test number within the gripper, ≥ 1, at most 18 digits"),
+    "sample": ("int", "", "sample index within the trial, ≥ 0, at most 18 digits"),
+    "displacement_mm": ("float", "mm", "puller displacement, 0 to "
+                        f"{limits.TRIAL_BOUNDS['displacement_mm']:g}"),
+    "force_N": ("float", "N", f"pull force, 0 to {limits.TRIAL_BOUNDS['force_N']:g}"),
 }
 PLACEMENT_KEY = ("gripper", "trial")
 PULL_KEY = ("gripper", "trial", "sample")
@@ -71,6 +72,10 @@ def _text_schema(columns: dict, name: str) -> pa.DataFrameSchema:
         if kind == "int":
             checks.append(pa.Check(lambda s: (s.str.strip() == "") | s.str.strip().str.match(_INT),
                                    error="not an integer"))
+            checks.append(pa.Check(lambda s: s.str.lstrip("+-").str.len()
+                                   <= csvtable.MAX_INT_DIGITS,
+                                   error=f"integer of more than {csvtable.MAX_INT_DIGITS} digits "
+                                   "(outside int64)"))
         elif kind == "float":
             checks.append(pa.Check(lambda s: (s.str.strip() == "") | s.str.strip().str.match(_FLOAT),
                                    error="not a number"))
@@ -83,7 +88,8 @@ def _finite(s: pd.Series) -> pd.Series:
 
 
 def _is_gripper_name(s: pd.Series) -> pd.Series:
-    return s.map(lambda v: isinstance(v, str) and GRIPPER_NAME.fullmatch(v) is not None)
+    return s.map(lambda v: isinstance(v, str) and len(v) <= limits.MAX_NAME_LENGTH
+                 and GRIPPER_NAME.fullmatch(v) is not None)
 
 
 def _typed_schema(columns: dict, key: tuple, name: str) -> pa.DataFrameSchema:
@@ -101,6 +107,10 @@ def _typed_schema(columns: dict, key: tuple, name: str) -> pa.DataFrameSchema:
             cols[col] = pa.Column("int64", checks, description=desc, title=unit)
             continue
         checks.append(pa.Check(_finite, error="must be a finite number (not NaN or inf)"))
+        if col in limits.TRIAL_BOUNDS:
+            top = limits.TRIAL_BOUNDS[col]
+            checks.append(pa.Check(lambda s, top=top: ~(s.abs() > top),
+                                   error=f"|value| > {top:g} {unit} is not a measurement"))
         if col in ("force_N", "displacement_mm"):
             checks.append(pa.Check(lambda s: ~(s < 0), error="must not be negative"))
         if col == "theta_error_deg":
@@ -118,121 +128,27 @@ PULL_SCHEMA = _typed_schema(PULL_SPEC, PULL_KEY, "pull")
 
 
 # --------------------------------------------------------------------------------------------
-# pandera failure cases -> InputError
-
-def _row(index) -> int | None:
-    """CSV row number of a DataFrame index (header is row 1)."""
-    try:
-        return int(index) + 2
-    except (TypeError, ValueError):
-        return None
-
-
-def _problems(exc: SchemaErrors, df: pd.DataFrame, columns: dict, key: tuple) -> list[tuple]:
-    """(row, column, message) for every failure case, in file order."""
-    fc = exc.failure_cases
-    out: list[tuple[int | None, str | None, str]] = []
-    expected = list(columns)
-    dup_done: set[int | None] = set()
-    for r in fc.itertuples(index=False):
-        check = str(r.check)
-        if check == "column_in_schema":           # a column the schema does not know
-            name = str(r.failure_case)
-            near = difflib.get_close_matches(name, expected, n=1, cutoff=0.5)
-            hint = f"; did you mean '{near[0]}'?" if near else ""
-            out.append((1, name, f"unexpected column{hint} (expected: {', '.join(expected)})"))
-        elif check == "column_in_dataframe":      # a required column is absent
-            name = str(r.failure_case)
-            extra = [c for c in df.columns if c not in columns]
-            near = difflib.get_close_matches(name, [str(c) for c in extra], n=1, cutoff=0.5)
-            hint = f" (found '{near[0]}' instead?)" if near else ""
-            out.append((1, name, f"missing column{hint}"))
-        elif check == "multiple_fields_uniqueness":
-            row = _row(r.index)
-            if row in dup_done:
-                continue
-            dup_done.add(row)
-            vals = tuple(df.loc[r.index, list(key)])
-            first = df.index[(df[list(key)] == pd.Series(vals, index=list(key))).all(axis=1)][0]
-            out.append((row, key[-1], f"duplicated key ({', '.join(key)}) = {vals}, "
-                        f"first at row {_row(first)}"))
-        else:
-            row = _row(r.index)
-            col = None if r.column is None else str(r.column)
-            cell = r.failure_case
-            if col == "gripper" and check == _GRIPPER_ERROR:
-                near = difflib.get_close_matches(str(cell), THESIS_GRIPPERS, n=1, cutoff=0.5)
-                if near:
-                    check += f"; did you mean '{near[0]}'?"
-            if check.startswith("dtype(") or check.startswith("coerce_dtype("):
-                check = "wrong type"
-            if check == "not_nullable":
-                check = "NaN is not allowed (must be a finite number)"
-            out.append((row, col, f"{cell!r}: {check}" if check != "empty cell" else "empty cell"))
-    order = {c: i for i, c in enumerate(columns)}
-    out.sort(key=lambda p: (p[0] if p[0] is not None else 0, order.get(p[1], -1)))
-    return out
-
-
-def _raise(problems: list[tuple], path, label: str):
-    row, col, msg = problems[0]
-    more = ""
-    if len(problems) > 1:
-        rest = "; ".join(f"row {r} '{c}'" for r, c, _ in problems[1:4])
-        more = f" [{len(problems) - 1} more problem(s): {rest}{' ...' if len(problems) > 4 else ''}]"
-    raise InputError(f"{label}: {msg}{more}", file=path, line=row, field=col)
-
+# reading and pandera failure cases -> InputError: gam.csvtable (shared with the ledger)
 
 def _validate(schema: pa.DataFrameSchema, df, columns, key, path, label):
-    try:
-        return schema.validate(df, lazy=True)
-    except SchemaErrors as exc:
-        _raise(_problems(exc, df, columns, key), path, label)
-    except SchemaError as exc:  # pragma: no cover - lazy=True collects; kept as a safety net
-        raise InputError(f"{label}: {exc}", file=path) from None
+    return csvtable.validate(schema, df, list(columns), key, path, label,
+                             hints={"gripper": THESIS_GRIPPERS})
 
 
-def _read_text(path: Path, label: str) -> pd.DataFrame:
-    """All cells as stripped strings; index i is CSV row i + 2 (header = row 1)."""
-    if not path.exists():
-        raise InputError("no such file", file=path)
-    if path.is_dir():
-        raise InputError("is a directory, not a CSV file", file=path)
-    if path.stat().st_size == 0:
-        raise InputError(f"{label}: the file is empty (0 bytes); expected a header row",
-                         file=path, line=1)
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
-            records = list(csv.reader(fh))
-    except UnicodeDecodeError as exc:
-        raise InputError(f"{label}: not UTF-8 text ({exc.reason})", file=path) from None
-    except csv.Error as exc:
-        raise InputError(f"{label}: unreadable CSV ({exc})", file=path) from None
-    # Trailing blank lines are harmless; blank lines inside the data are reported as empty cells.
-    while records and not any(c.strip() for c in records[-1]):
-        records.pop()
-    if not records:
-        raise InputError(f"{label}: no header row (only blank lines)", file=path, line=1)
-    header = [c.strip() for c in records[0]]
-    dup = [c for i, c in enumerate(header) if c in header[:i]]
-    if dup:
-        raise InputError(f"{label}: column named twice in the header", file=path, line=1,
-                         field=dup[0])
-    rows = records[1:]
-    if not rows:
-        raise InputError(f"{label}: header but no data rows", file=path, line=2)
-    for i, r in enumerate(rows, start=2):
-        if len(r) > len(header) or (len(r) < len(header) and any(c.strip() for c in r)):
-            raise InputError(f"{label}: {len(r)} fields but the header has {len(header)}",
-                             file=path, line=i)
-    rows = [[c.strip() for c in r] if r else [""] * len(header) for r in rows]
-    return pd.DataFrame(rows, columns=header, dtype=str)
+def _too_many_grippers(raw: pd.DataFrame, path, label: str) -> None:
+    """Refuse more distinct grippers than :data:`gam.limits.MAX_GRIPPERS` (each is a group of
+    statistics, tests and table rows)."""
+    names = raw["gripper"].unique()
+    if len(names) > limits.MAX_GRIPPERS:
+        raise InputError(f"{label}: {len(names):,} grippers, more than the "
+                         f"{limits.MAX_GRIPPERS:,} one file may hold", file=path, field="gripper")
 
 
 def _load(path, columns, text_schema, schema, key, label) -> pd.DataFrame:
     path = Path(path)
-    raw = _read_text(path, label)
+    raw = csvtable.read_rows(path, label)
     raw = _validate(text_schema, raw, columns, key, path, label)
+    _too_many_grippers(raw, path, label)
     df = pd.DataFrame(index=raw.index)
     for col, (kind, _, _) in columns.items():
         s = raw[col]                         # cells already stripped by _read_text
