@@ -25,10 +25,13 @@ Shared below every domain
     notebook      one-line errors in notebooks
     tomlreader    TOML reading with errors naming file, line and field
     workspace     chip, safe zones, wafer (§3.1.1)
-    io            atomic, deterministic result writing
+    io            atomic, deterministic result writing; outputs never onto inputs (guard_outputs)
+    inputs        input files: regular files of bounded size only
+    csvtable      CSV tables read as text and validated by pandera (trial CSVs, ledger parts)
     datadir       where the compendium's data/ directory is
     errors        input errors that name the file, line/row and field
     facts         units, the thesis' grippers, the §3.1.2 requirement, the §4.1 lever
+    limits        every size limit and physical range inputs are checked against
 """
 
 __version__ = "0.1.0"

@@ -52,3 +52,23 @@ def test_failed_write_leaves_nothing(tmp_path):
     with pytest.raises(Boom):
         write_csv(df, tmp_path / "t.csv")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_output_onto_an_input_is_refused_by_name_link_or_inode(tmp_path):
+    from gam.io import guard_outputs
+
+    src = tmp_path / "s.toml"
+    src.write_text("x")
+    link = tmp_path / "link.parquet"
+    link.symlink_to(src)
+    hard = tmp_path / "hard.parquet"
+    os.link(src, hard)
+    for out in (src, link, hard, tmp_path / "." / "s.toml"):
+        with pytest.raises(InputError, match="destroy") as e:
+            guard_outputs({"--out": out}, {"SPACE.toml": src}, stdout=False)
+        assert e.value.field == "--out"
+    with pytest.raises(InputError, match="also the output of --out"):
+        guard_outputs({"--out": tmp_path / "a", "--log": tmp_path / "a"}, stdout=False)
+    ok = guard_outputs({"--out": tmp_path / "new.parquet"}, {"SPACE.toml": src}, stdout=False)
+    assert ok["--out"] == tmp_path / "new.parquet"
+    assert src.read_text() == "x"

@@ -1,0 +1,354 @@
+"""Hostile input for gam gws, plate, trials, design and ledger: every run ends cleanly.
+
+Each case runs ``python -m gam ...`` in a subprocess under limits set in ``preexec_fn``: 10 s of
+CPU (RLIMIT_CPU: the machine is shared, so CPU time, not wall time, is what a case costs; a wall
+clock of 60 s catches a process that sleeps), and memory: an address-space limit of 1 GiB (2.5
+GiB for ``design``, whose Dask cluster maps more than it uses) and a peak resident set of at most
+1 GiB read from ``wait4``. The outcome must be exit status 0 or 2 (as the case says), no
+"Traceback", and on failure exactly one line on stderr. Inputs are compared before and after:
+no command may change one. The corpus is ``tests/data/hostile/``; hypothesis adds mutations of
+the shipped files, run in-process (the same loaders, without a Python start-up per example).
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from gam import cli
+
+ROOT = Path(__file__).resolve().parents[1]
+HOSTILE = ROOT / "tests" / "data" / "hostile"
+FOUR = ROOT / "data" / "grasps" / "four_point.toml"
+PLACEMENT = ROOT / "data" / "trials" / "placement.csv"
+TINY = ROOT / "tests" / "data" / "design" / "tiny.toml"
+PY = sys.executable
+CPU_S = 10
+WALL_S = 60
+GIB = 1 << 30
+
+
+def _limits(address_space: int):
+    def apply():
+        resource.setrlimit(resource.RLIMIT_CPU, (CPU_S, CPU_S + 1))
+        resource.setrlimit(resource.RLIMIT_AS, (address_space, address_space))
+    return apply
+
+
+def run_gam(*args, cwd: Path = ROOT):
+    """(exit status, stderr, CPU seconds, peak RSS bytes) of ``gam *args`` under the limits."""
+    argv = [str(a) for a in args]
+    space = int(2.5 * GIB) if argv[0] == "design" else GIB
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    with open(os.devnull, "w") as out, open(cwd / ".fuzz-stderr", "w+") as err:
+        p = subprocess.Popen([PY, "-m", "gam", *argv], cwd=cwd, stdin=subprocess.DEVNULL,
+                             stdout=out, stderr=err, env=env, preexec_fn=_limits(space))
+        deadline = time.monotonic() + WALL_S
+        while True:
+            pid, status, usage = os.wait4(p.pid, os.WNOHANG)
+            if pid:
+                break
+            if time.monotonic() > deadline:
+                os.kill(p.pid, signal.SIGKILL)
+                pid, status, usage = os.wait4(p.pid, 0)
+                break
+            time.sleep(0.05)
+        p.returncode = os.waitstatus_to_exitcode(status)
+        err.seek(0)
+        text = err.read()
+    (cwd / ".fuzz-stderr").unlink()
+    return p.returncode, text, usage.ru_utime + usage.ru_stime, usage.ru_maxrss * 1024
+
+
+def check(result, allowed=(0, 2)):
+    rc, err, cpu, rss = result
+    assert rc in allowed, f"exit {rc} (allowed {allowed}); stderr: {err[-2000:]}"
+    assert "Traceback" not in err, err[-2000:]
+    if rc != 0:
+        assert err.count("\n") == 1 and err.endswith("\n"), f"not one line: {err!r}"
+    assert cpu <= CPU_S, f"{cpu:.1f} s of CPU"
+    assert rss <= GIB, f"peak RSS {rss / GIB:.2f} GiB"
+    return err
+
+
+def _snapshot(paths):
+    return {p: Path(p).read_bytes() for p in paths if Path(p).is_file()}
+
+
+# ------------------------------------------------------------------------------------------
+# the corpus: (id, argv, allowed exit statuses)
+
+def _h(name):
+    return HOSTILE / name
+
+
+GRASPS = sorted(p.name for p in HOSTILE.glob("grasp_*.toml"))
+SPACES = sorted(p.name for p in HOSTILE.glob("space_*.toml"))
+TRIALS = sorted(p.name for p in HOSTILE.glob("placement_*.csv"))
+#: Corpus files that are valid input in an unusual spelling (must work, exit 0).
+VALID = {"placement_cr_only.csv"}
+
+ARGS = [
+    ("plate-size-tiny", ["plate", "--size", "1e-300", "5"]),
+    ("plate-thickness-tiny", ["plate", "--thickness", "1e-300"]),
+    ("plate-mesh-1e6", ["plate", "--mesh", "1000000", "--points", "corners"]),
+    ("plate-mesh-200", ["plate", "--mesh", "200", "--points", "corners"]),
+    ("plate-size-nan", ["plate", "--size", "nan", "5"]),
+    ("plate-load-huge", ["plate", "--total-load", "1e308"]),
+    ("plate-points-many", ["plate", "--points", ",".join(["1:1"] * 1000)]),
+    ("trials-seed-negative", ["trials", "placement", PLACEMENT, "--seed", "-1"]),
+    ("trials-bootstrap-1e9", ["trials", "placement", PLACEMENT, "--bootstrap", "1000000000"]),
+    ("trials-bootstrap-1e7", ["trials", "placement", PLACEMENT, "--bootstrap", "10000000"]),
+    ("trials-compare-long", ["trials", "placement", PLACEMENT, "--compare", "g" * 300]),
+    ("design-seed-negative", ["design", "sweep", TINY, "--n", "4", "--out", "o.parquet",
+                              "--seed", "-1"]),
+    ("design-n-1e12", ["design", "sweep", TINY, "--n", "1000000000000", "--out", "o.parquet"]),
+    ("design-workers-256", ["design", "sweep", TINY, "--n", "4", "--out", "o.parquet",
+                            "--workers", "256"]),
+    ("design-population-1e9", ["design", "optimize", TINY, "--population", "1000000000",
+                               "--out", "o.parquet"]),
+    ("design-generations-1e9", ["design", "optimize", TINY, "--generations", "1000000000",
+                                "--out", "o.parquet"]),
+] + [(f"design-scheduler-{i}", ["design", "sweep", TINY, "--n", "4", "--out", "o.parquet",
+                                "--scheduler", a])
+     for i, a in enumerate(["garbage", "tls://127.0.0.1:8786", "inproc://x", "ucx://h:1",
+                            "tcp://127.0.0.1:1", "tcp://127.0.0.1:\u0661\u0662"])]
+
+#: A representative case per command and failure class, run on every test run; the whole
+#: corpus is marked slow.
+QUICK = {"grasp_force_bound_1e200.toml", "grasp_nesting_800.toml", "grasp_mu_1e308.toml",
+         "space_placement_gripper_nonexistent.toml", "placement_error_1e308.csv",
+         "plate-mesh-1e6", "trials-bootstrap-1e9", "design-scheduler-4"}
+
+
+def _mark(name):
+    return [] if name in QUICK else [pytest.mark.slow]
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=_mark(n)) for n in GRASPS])
+def test_gws_corpus(name, tmp_path):
+    allowed = (0, 2)
+    check(run_gam("gws", _h(name), "--json", "--listing", cwd=tmp_path), allowed)
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=_mark(n)) for n in GRASPS[:4]])
+def test_gws_corpus_linf(name, tmp_path):
+    check(run_gam("gws", _h(name), "--model", "Linf", cwd=tmp_path))
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=_mark(n)) for n in SPACES])
+def test_design_corpus(name, tmp_path):
+    err = check(run_gam("design", "sweep", _h(name), "--n", "4", "--out", "o.parquet",
+                        "--json", cwd=tmp_path), (2,))
+    assert name.removeprefix("space_").removesuffix(".toml") and err.startswith("gam design")
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=_mark(n)) for n in TRIALS])
+def test_trials_corpus(name, tmp_path):
+    allowed = (0,) if name in VALID else (2,)
+    check(run_gam("trials", "placement", _h(name), "--bootstrap", "100", cwd=tmp_path), allowed)
+
+
+@pytest.mark.parametrize("case, argv", [pytest.param(c, a, marks=_mark(c)) for c, a in ARGS])
+def test_argument_corpus(case, argv, tmp_path):
+    check(run_gam(*argv, cwd=tmp_path), (2,))
+
+
+# ------------------------------------------------------------------------------------------
+# special files, links and outputs onto inputs (made at run time: they cannot be committed)
+
+def test_special_files_as_inputs(tmp_path):
+    fifo = tmp_path / "fifo.toml"
+    os.mkfifo(fifo)
+    loop = tmp_path / "loop.toml"
+    loop.symlink_to(loop)
+    for target in (fifo, "/dev/zero", loop, tmp_path / ("x" * 300 + ".toml")):
+        zero = tmp_path / "zero.toml"
+        zero.unlink(missing_ok=True)
+        if target == "/dev/zero":
+            zero.symlink_to("/dev/zero")
+            target = zero
+        err = check(run_gam("gws", target, cwd=tmp_path), (2,))
+        assert "no such file" not in err or target == tmp_path / ("x" * 300 + ".toml")
+    err = check(run_gam("gws", loop, cwd=tmp_path), (2,))
+    assert "symbolic link loop" in err
+
+
+@pytest.mark.slow
+def test_design_never_writes_over_its_inputs(tmp_path):
+    space = tmp_path / "s.toml"
+    space.write_text(TINY.read_text())
+    link = tmp_path / "s.parquet"
+    link.symlink_to(space)
+    hard = tmp_path / "h.parquet"
+    os.link(space, hard)
+    before = _snapshot([space])
+    for out in (link, hard):
+        err = check(run_gam("design", "sweep", space, "--n", "4", "--out", out, cwd=tmp_path),
+                    (2,))
+        assert "destroy" in err
+    err = check(run_gam("design", "optimize", space, "--out", "a.parquet", "--best-grasp",
+                        "a.parquet", cwd=tmp_path), (2,))
+    assert _snapshot([space]) == before
+
+
+# ------------------------------------------------------------------------------------------
+# ledger parts
+
+HEADER = "id,section,quantity,unit,thesis_value,computed_value,tolerance,status,note,source"
+GOOD = "a,T 3.2,x,N,1,1,0.01,reproduced,,01_x"
+PARTS = {
+    "empty": b"",
+    "binary": bytes(range(256)) * 4,
+    "latin1": (HEADER + "\n" + GOOD.replace("x,N", "caf\u00e9,N") + "\n").encode("latin-1"),
+    "unbalanced_quote": f'{HEADER}\n"a,T,x,N,1,1,0.01,reproduced,,01_x\n'.encode(),
+    "missing_column": f"{HEADER.rsplit(',', 1)[0]}\n{GOOD.rsplit(',', 1)[0]}\n".encode(),
+    "extra_fields": f"{HEADER}\n{GOOD},q,u\n".encode(),
+    "unknown_status": f"{HEADER}\n{GOOD.replace('reproduced', 'great')}\n".encode(),
+    "non_numeric": f"{HEADER}\n{GOOD.replace(',1,1,', ',one,1,')}\n".encode(),
+    "duplicate_ids": f"{HEADER}\n{GOOD}\n{GOOD}\n".encode(),
+    "huge_number": f"{HEADER}\n{GOOD.replace(',1,1,', ',1e999,1,')}\n".encode(),
+    "nul_byte": f"{HEADER}\n{GOOD}\n".encode().replace(b"T 3.2", b"T\x003.2"),
+}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=[] if n == "extra_fields" else
+                                               [pytest.mark.slow]) for n in PARTS])
+def test_ledger_bad_part(name, tmp_path):
+    (tmp_path / "ledger").mkdir()
+    (tmp_path / "ledger" / "p.csv").write_bytes(PARTS[name])
+    err = check(run_gam("ledger", "collate", tmp_path, cwd=tmp_path), (2,))
+    assert "p.csv" in err
+    assert not (tmp_path / "ledger.csv").exists()
+
+
+@pytest.mark.slow
+def test_ledger_special_parts(tmp_path):
+    (tmp_path / "ledger").mkdir()
+    loop = tmp_path / "ledger" / "loop.csv"
+    loop.symlink_to(loop)
+    assert "symbolic link loop" in check(run_gam("ledger", "collate", tmp_path, cwd=tmp_path),
+                                         (2,))
+    loop.unlink()
+    (tmp_path / "ledger" / "zero.csv").symlink_to("/dev/zero")
+    assert "device" in check(run_gam("ledger", "collate", tmp_path, cwd=tmp_path), (2,))
+    (tmp_path / "ledger" / "zero.csv").unlink()
+    (tmp_path / "ledger" / "out.csv").symlink_to(tmp_path / "ledger.csv")
+    (tmp_path / "ledger.csv").write_text(f"{HEADER}\n{GOOD}\n")
+    assert "destroy" in check(run_gam("ledger", "collate", tmp_path, cwd=tmp_path), (2,))
+
+
+def test_ledger_text_is_made_inert(tmp_path):
+    (tmp_path / "ledger").mkdir()
+    note = '=HYPERLINK("http://evil","x") <script>alert(1)</script>'
+    (tmp_path / "ledger" / "p.csv").write_text(
+        f'{HEADER}\na,T,x,N,1,2,0.01,differs-explained,"{note.replace(chr(34), chr(34) * 2)}",'
+        f"01_x\n")
+    check(run_gam("ledger", "collate", tmp_path, cwd=tmp_path), (0,))
+    csv_text = (tmp_path / "ledger.csv").read_text()
+    assert ",'=HYPERLINK" in csv_text.replace('"', "")
+    md = (tmp_path / "ledger.md").read_text()
+    assert "<script>" not in md and "&lt;script&gt;" in md
+
+
+# ------------------------------------------------------------------------------------------
+# hypothesis: mutated shipped files through the same loaders, in-process
+
+_NUMBERS = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True, width=64),
+    st.integers(min_value=-(10**30), max_value=10**30),
+    st.sampled_from([0, -0.0, 1e-320, 5e-324, 1e308, -1e308, 2**63, 2**64, 10**400]))
+
+
+def _toml_number(x) -> str:
+    if isinstance(x, float):
+        if x != x:
+            return "nan"
+        if x in (float("inf"), float("-inf")):
+            return "inf" if x > 0 else "-inf"
+        return repr(x)
+    return str(x)
+
+
+def _in_process(argv, capsys):
+    """``gam argv`` in this process with a 10 s alarm: exit status and stderr."""
+    def timeout(*_):
+        raise AssertionError(f"gam {' '.join(map(str, argv))} took more than 10 s")
+
+    old = signal.signal(signal.SIGALRM, timeout)
+    signal.alarm(10)
+    try:
+        rc = cli.main([str(a) for a in argv])
+    except SystemExit as exc:
+        rc = exc.code
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+    return rc, capsys.readouterr().err
+
+
+_GRASP_KEYS = ["mu = 0.3\nn_rays", "n_rays = 8", "force_bound_N = 0.75", "tilt_deg = -12.0",
+               "size_mm = [5.0, 5.0]", "thickness_mm = 0.5", "rim_mm = 0.5", "gap_mm = 0.5",
+               "outer_size_mm = [5.9, 5.9]", "stopper_clearance_mm = 0.05",
+               "position_mm = [2.2, 2.2, 0.25]"]
+
+
+@settings(max_examples=25, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@given(key=st.sampled_from(_GRASP_KEYS), x=_NUMBERS)
+def test_mutated_grasp_files_end_cleanly(key, x, tmp_path, capsys):
+    text = FOUR.read_text()
+    name, _, rest = key.partition(" = ")
+    if rest.startswith("["):
+        n = rest.count(",") + 1
+        new = f"{name} = [{', '.join([_toml_number(x)] * n)}]"
+    else:
+        new = f"{name} = {_toml_number(x)}" + ("\nn_rays" if key.endswith("n_rays") else "")
+    path = tmp_path / "g.toml"
+    i = text.index("[chip]")
+    path.write_text(text[:i] + text[i:].replace(key, new, 1))
+    rc, err = _in_process(["gws", path, "--json"], capsys)
+    assert rc in (0, 2) and "Traceback" not in err
+    if rc:
+        assert err.count("\n") == 1 and str(path) in err
+
+
+@settings(max_examples=25, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@given(cell=st.one_of(st.text(max_size=30), st.sampled_from(["1e308", "nan", "-inf", "\u0663",
+                                                            "9" * 30, '"', "=1+1"])),
+       column=st.integers(0, 4), row=st.integers(1, 30))
+def test_mutated_placement_csvs_end_cleanly(cell, column, row, tmp_path, capsys):
+    lines = PLACEMENT.read_text().splitlines()
+    fields = lines[row].split(",")
+    fields[column] = cell
+    lines[row] = ",".join(fields)
+    path = tmp_path / "p.csv"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8", errors="surrogatepass")
+    rc, err = _in_process(["trials", "placement", path, "--bootstrap", "0", "--json"], capsys)
+    assert rc in (0, 2) and "Traceback" not in err
+    if rc:
+        assert err.count("\n") == 1 and str(path) in err
+
+
+@settings(max_examples=25, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(option=st.sampled_from(["--size", "--thickness", "--nu", "--mesh", "--q"]),
+       value=st.one_of(st.floats(width=64).map(repr), st.integers(-(10**12), 10**12).map(str),
+                       st.sampled_from(["nan", "inf", "-0", "1e-300", "٣"])))
+def test_plate_arguments_end_cleanly(option, value, capsys):
+    args = ["plate", "--method", "series"] if option != "--mesh" else ["plate"]
+    argv = args + ([option, value, "5"] if option == "--size" else [f"{option}={value}"])
+    rc, err = _in_process(argv, capsys)
+    assert rc in (0, 2) and "Traceback" not in err
+    if rc:
+        assert err.count("\n") == 1
