@@ -5,8 +5,8 @@ The machinery the trial CSVs (:mod:`gam.trials.schemas`) and the ledger parts
 
 * :func:`read_rows` reads a CSV through :func:`gam.inputs.read_text` (a regular file of bounded
   size, UTF-8) into a frame of stripped strings, refusing an empty file, a missing header, a
-  column named twice, a row with more or fewer fields than the header, an unbalanced quote and a
-  field longer than :data:`gam.limits.MAX_CSV_FIELD` — each at its row;
+  column named twice, a row with more or fewer fields than the header, an unbalanced quote, a
+  NUL byte and a field longer than :data:`gam.limits.MAX_CSV_FIELD` — each at its row;
 * :func:`validate` runs a pandera schema lazily and turns its first failure case into
   :class:`InputError` (file, row, column), counting the others.
 
@@ -70,6 +70,10 @@ def read_rows(path, label: str, *, max_bytes: int = limits.MAX_CSV_BYTES,
     if not text:
         raise InputError(f"{label}: the file is empty (0 bytes); expected a header row",
                          file=path, line=1)
+    nul = text.find("\x00")
+    if nul >= 0:                     # binary data, not text a person typed
+        raise InputError(f"{label}: a NUL byte (binary data, not CSV text)", file=path,
+                         line=text.count("\n", 0, nul) + 1)
     old = csv.field_size_limit(limits.MAX_CSV_FIELD)
     try:
         records = _records(text, path, label)
