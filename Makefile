@@ -30,6 +30,7 @@ DATA_03_plate_shear             := data/grasps data/thesis_values
 DATA_04_pull_tests              := data/trials/pull.csv data/grasps data/thesis_values
 DATA_05_placement               := data/trials/placement.csv data/thesis_values
 DATA_06_machine_emulator        := data/gcode data/machines data/grasps data/trials/placement.csv data/thesis_values
+DATA_08_robustness              := data/grasps data/uncertainty
 data_files = $(shell find $(or $(DATA_$(1)),data) -type f -not -name '*.md')
 
 # Reproducibility of figures and hashes; no display needed.
@@ -62,7 +63,7 @@ ledger: results/ledger.csv
 book: results/book/index.html ## build the HTML book from results/notebooks (no re-execution)
 
 help: ## list the targets
-	@grep -hE '^[a-z][a-zA-Z_-]*:.*## ' $(firstword $(MAKEFILE_LIST)) | sed -E 's/:.*## /\t/' | expand -t 14
+	@grep -hE '^[a-z][a-zA-Z_-]*:.*## ' $(firstword $(MAKEFILE_LIST)) mk/mutants.mk | sed -E 's/:.*## /\t/' | expand -t 14
 	@echo "one notebook:  make results/notebooks/NN_name.ipynb"
 	@echo "notebooks:     $(notdir $(NOTEBOOKS))"
 

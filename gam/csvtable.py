@@ -165,12 +165,19 @@ def problems(exc: SchemaErrors, df: pd.DataFrame, columns: list, key: tuple,
     return out
 
 
+def _short(message: str, width: int = 60) -> str:
+    """A further problem's message, cut to ``width`` characters (the first is given whole)."""
+    message = message.split(" (expected:")[0]
+    return message if len(message) <= width else message[: width - 1] + "…"
+
+
 def raise_first(found: list[tuple], path, label: str):
-    """Raise InputError for the first problem, counting (and naming up to three of) the rest."""
+    """Raise InputError for the first problem, counting (and describing up to three of) the
+    rest."""
     row, col, msg = found[0]
     more = ""
     if len(found) > 1:
-        rest = "; ".join(f"row {r} '{c}'" for r, c, _ in found[1:4])
+        rest = "; ".join(f"row {r} column '{c}': {_short(m)}" for r, c, m in found[1:4])
         more = f" [{len(found) - 1} more problem(s): {rest}{' ...' if len(found) > 4 else ''}]"
     raise InputError(f"{label}: {msg}{more}", file=path, line=row, field=col)
 

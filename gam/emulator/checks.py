@@ -53,6 +53,7 @@ class Finding:
     message: str
 
     def as_dict(self) -> dict:
+        """The finding as a plain dict (line, code, message), for JSON."""
         return {"line": self.line, "code": self.code, "message": self.message}
 
 

@@ -1,4 +1,4 @@
-"""A linear-time G-code tokenizer and parser for the Hyrel-style dialect of thesis Appendix A.3.
+r"""A linear-time G-code tokenizer and parser for the Hyrel-style dialect of thesis Appendix A.3.
 
 One :class:`Block` per non-empty line: its 1-based line number, its command words
 (``G0``, ``G4``, ``M660``, ``T6`` …, normalised: ``G00`` → ``G0``, ``G1.0`` → ``G1``), its
@@ -8,7 +8,7 @@ given by :mod:`gam.emulator.runner`.
 
 Syntax accepted
 ---------------
-- lines end at ``\\n``, ``\\r\\n`` or ``\\r`` — nothing else (a form feed or U+2028 inside a
+- lines end at ``\n``, ``\r\n`` or ``\r`` — nothing else (a form feed or U+2028 inside a
   line is not a line end, and is malformed outside a comment); a UTF-8 byte-order mark at the
   start of a file is skipped; invalid UTF-8 is an error naming the line and byte offset.
 - words: a letter followed by a number (``X-2.5``, ``F1200``, ``Y.5``); spaces or tabs between
@@ -250,7 +250,7 @@ def parse_line(text: str, line: int = 1, file=None, strings=STRING_COMMANDS) -> 
 
 
 def split_lines(text: str):
-    """The lines of ``text``: split at ``\\n``, ``\\r\\n`` and ``\\r`` only (not at the other
+    r"""The lines of ``text``: split at ``\n``, ``\r\n`` and ``\r`` only (not at the other
     characters ``str.splitlines`` treats as line ends); a leading BOM is dropped."""
     if text.startswith(BOM):
         text = text[1:]
@@ -271,7 +271,7 @@ def _decode(raw: bytes, line: int, offset: int, file):
 
 
 def _chunks(fh, size: int = 1 << 20):
-    """The complete lines of a binary file, a chunk at a time: ``(bodies, ends, skipped)``,
+    r"""The complete lines of a binary file, a chunk at a time: ``(bodies, ends, skipped)``,
     the lines without their terminators, the terminators (None: every one is ``\n``) and
     whether the first body is the tail of an over-long line. The last line may lack one."""
     carry, skipping = b"", False
@@ -303,10 +303,10 @@ def _chunks(fh, size: int = 1 << 20):
 
 
 def read_lines(path: str | Path):
-    """Stream the lines of a G-code file: yields ``(line_no, text)``, or ``(line_no,
+    r"""Stream the lines of a G-code file: yields ``(line_no, text)``, or ``(line_no,
     InputError)`` for a line that is not UTF-8 or longer than :data:`MAX_LINE_BYTES`.
 
-    Lines end at ``\\n``, ``\\r\\n`` or ``\\r`` only; a leading UTF-8 BOM is skipped; memory
+    Lines end at ``\n``, ``\r\n`` or ``\r`` only; a leading UTF-8 BOM is skipped; memory
     stays bounded by one chunk and one line.
     """
     path = Path(path)
