@@ -99,8 +99,8 @@ def ledger_page(ledger: pd.DataFrame, notebooks: set[str]) -> str:
     statuses = [s for s in STATUSES if s in set(ledger["status"])]
     statuses += sorted(set(ledger["status"]) - set(statuses))
     counts = ledger["status"].value_counts()
-    legend = "".join(f'<li><a href="#status={s}"><span class="status '
-                     f'{STATUSES.get(s, ("info", ""))[0]}">{s}</span></a> '
+    legend = "".join(f'<li><a href="#status={html.escape(s)}"><span class="status '
+                     f'{STATUSES.get(s, ("info", ""))[0]}">{html.escape(s)}</span></a> '
                      f'({counts[s]}) — {html.escape(STATUSES.get(s, ("", ""))[1])}</li>'
                      for s in statuses)
     head = ["id", "section", "quantity", "unit", "thesis", "computed", "tolerance", "status",

@@ -100,8 +100,10 @@ def test_summary_counts_every_status(tmp_path):
             "1 differs-explained, 1 not-reproducible, 1 other-inputs; 8 rows:") in md
     for status in ledger.STATUSES:                        # every status is explained on the page
         assert f"*{status}*" in md
-    ledger.write_part(rows[:1] * 2, tmp_path, "x")
-    assert ledger.summary(ledger.collate(tmp_path)).startswith("2 claims: 2 reproduced;")
+    ledger.write_part(rows[:1], tmp_path, "x")            # ids are unique across parts
+    ledger.write_part(rows[3:4], tmp_path, "y")
+    two = ledger.collate(tmp_path)
+    assert ledger.summary(two).startswith("2 claims: ") and len(two) == 2
 
 
 def _write_refs(tmp_path, name, text):

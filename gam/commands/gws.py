@@ -23,11 +23,11 @@ import math
 
 from ..errors import InputError
 from ..facts import MM
-from ..grasp import WRENCH_MODELS, load_grasp, replace
+from ..grasp import WRENCH_MODELS, check_size, load_grasp, replace
 from ..grippers import resolve_grasp_path
 from ..gws import LISTING_KEYS, SUBSPACES, evaluate, listing_values
 from ..gws import robust as rb
-from ..io import to_json
+from ..io import guard_outputs, to_json
 from ..uncertainty import load_uncertainty, resolve_uncertainty_path
 from . import COMMANDS
 
@@ -103,7 +103,10 @@ def run(args) -> int:
     path = resolve_grasp_path(args.config, field="NAME|CONFIG.toml")
     samples = _int_option(args.samples, "--samples", 1, rb.MAX_SAMPLES)
     seed = _int_option(args.seed, "--seed", 0, 2 ** 63 - 1)
+    guard_outputs({}, {"NAME|CONFIG.toml": path})
     cfg = load_grasp(path)
+    if args.model is not None:
+        check_size(cfg, args.model, field="--model")
     unc = None
     if args.uncertainty is not None:
         unc = load_uncertainty(resolve_uncertainty_path(args.uncertainty, field="--uncertainty"))

@@ -96,6 +96,8 @@ def round_off(value: float, tol: float = ROUND_OFF) -> float:
 
 #: Default mesh density of :func:`plate_maxima` (the finest of its three meshes).
 MESH = 24
+#: The least mesh density a refinement study can start from (its coarsest mesh is mesh/3).
+MIN_MESH = 6
 
 
 def study_meshes(mesh: int) -> tuple:
@@ -105,8 +107,8 @@ def study_meshes(mesh: int) -> tuple:
     (8, 16, 24)
     """
     mesh = int(mesh)
-    if mesh < 6:
-        raise InputError(f"mesh density must be at least 6 (the refinement study solves "
+    if mesh < MIN_MESH:
+        raise InputError(f"mesh density must be at least {MIN_MESH} (the refinement study solves "
                          f"mesh/3, 2 mesh/3 and mesh), got {mesh}", field="mesh")
     return (mesh // 3, (2 * mesh) // 3, mesh)
 
