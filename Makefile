@@ -1,6 +1,6 @@
 # gam compendium pipeline. `make help` lists the targets.
 #   make all   — create .venv if needed, execute every notebook with papermill, collate the
-#                ledger, build the HTML book (results/book/index.html)
+#                ledger, build the HTML book (results/book/index.html) and its PDF
 #   make check — the fast tier: lint (ruff), types (mypy), import contracts, the unit tests
 #                that execute no notebook and build no book (both cores)
 #   make test  — create .venv if needed, the static checks, then every test on both cores
@@ -37,10 +37,12 @@ export MPLBACKEND := Agg
 export SOURCE_DATE_EPOCH := 0
 export PYTHONHASHSEED := 0
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
+# The kernels show tables in full, not cut to pandas' interactive limits (what the book shows).
+export IPYTHONDIR := $(CURDIR)/mk/ipython
 
-.PHONY: all test check lint types contracts help clean distclean venv benchmarks notebooks ledger book
+.PHONY: all test check lint types contracts help clean distclean venv benchmarks notebooks ledger book book-pdf
 
-all: notebooks ledger book ## regenerate every figure, table, the ledger, then the book
+all: notebooks ledger book-pdf ## regenerate every figure, table, the ledger, then the book and its PDF
 
 # The fast tier first in `make help`: what to run before every commit.
 check: lint types contracts $(STAMP) ## lint, types, import contracts and the unit tests (no notebook, no book), < 90 s
@@ -60,6 +62,8 @@ notebooks: $(EXECUTED)
 ledger: results/ledger.csv
 
 book: results/book/index.html ## build the HTML book from results/notebooks (no re-execution)
+
+book-pdf: results/book/downloads/gam-book.pdf ## the book and one PDF of it (headless Chromium, no TeX)
 
 help: ## list the targets
 	@grep -hE '^[a-z][a-zA-Z_-]*:.*## ' $(firstword $(MAKEFILE_LIST)) | sed -E 's/:.*## /\t/' | expand -t 14
@@ -115,6 +119,13 @@ results/book/index.html: $(EXECUTED) results/ledger.csv $(BOOK_SRC) $(DATA_DOCS)
 	@echo "book -> results/book/index.html"
 	@$(BIN)/python book/build.py --results results --out results/book --stage build/book-src
 	@touch $@
+
+# The same build, then every page printed in reading order to one PDF (contents, page numbers,
+# an outline); the front page links it.
+results/book/downloads/gam-book.pdf: $(EXECUTED) results/ledger.csv $(BOOK_SRC) $(DATA_DOCS) $(STAMP)
+	@echo "book and its PDF -> results/book/index.html, $@"
+	@$(BIN)/python book/build.py --results results --out results/book --stage build/book-src --pdf
+	@touch results/book/index.html $@
 
 test: lint types contracts $(STAMP) ## everything CI runs: static checks, then all tests on both cores (notebooks, book in Chromium)
 	$(BIN)/python -m pytest -n 2 --dist loadscope

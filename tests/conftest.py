@@ -19,6 +19,8 @@ NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ.setdefault("SOURCE_DATE_EPOCH", "0")
+# The kernels show tables in full, as `make notebooks` runs them (mk/ipython: pandas options).
+os.environ.setdefault("IPYTHONDIR", str(ROOT / "mk" / "ipython"))
 
 
 def execute_notebook(nb: Path, results_dir: Path, **parameters) -> Path:

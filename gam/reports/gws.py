@@ -9,6 +9,7 @@ goes through :func:`thesis_only`.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pandas as pd
 
@@ -239,6 +240,44 @@ def save_hull_figures(cfgs: dict, results_dir) -> list[str]:
         save_figure(gplt.grasp_projections_figure(hulls, name, panels), results_dir,
                     f"{b}_projections")
         names += [f"{a}_hulls", f"{b}_projections"]
+    return names
+
+
+def save_hull_data(cfgs: dict, results_dir) -> list[str]:
+    """The 3-D hulls of Figs. 3.6/3.8/3.10 as data for an interactive view: one JSON file per
+    design, ``results_dir/figures/<hull figure name>.json``, beside the figure it redraws.
+
+    Each holds, per subspace of the figure, the wrench points, qhull's triangulated facets (the
+    very hull ε was computed on), the signed ε and the failure direction, in the subspace's
+    axes (N; torques divided by the torque scale). Returns the names written.
+    """
+    import json
+
+    from ..io import atomic_path
+    from ..plotting import gripper_label
+
+    names = []
+    for name, cfg in cfgs.items():
+        W = listing_wrench_set(cfg)
+        a = f"ch3_fig3_{THESIS_FIGURES[name][0]}_{name}" if name in THESIS_FIGURES \
+            else f"ch3_{name}"
+        spaces = []
+        for s in HULL_SUBSPACES:
+            q = hull_quality(W, s)
+            spaces.append({
+                "subspace": s, "axes": [s[i:i + 2] for i in range(0, len(s), 2)],
+                "epsilon_N": float(q.epsilon), "dim": int(q.dim),
+                "failure_direction": [round(float(v), 9) for v in q.failure_direction],
+                "points": [[round(float(v), 9) for v in p] for p in q.points],
+                "simplices": [[int(i) for i in t] for t in q.simplices],
+            })
+        doc = {"figure": f"{a}_hulls", "grasp": name, "label": gripper_label(name),
+               "subspaces": spaces}
+        path = Path(results_dir) / "figures" / f"{a}_hulls.json"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_path(path) as tmp:
+            Path(tmp).write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
+        names.append(f"{a}_hulls")
     return names
 
 
