@@ -776,7 +776,7 @@ def print_document(html_root: Path, numbers: dict[str, int] | None = None) -> tu
             else:
                 el[attr] = os.path.relpath(target, html_root) + (f"#{frag}" if frag else "")
         h1 = body.find("h1")
-        title = h1.get_text(" ", strip=True).rstrip("¶# ").strip() if h1 else page.stem
+        title = " ".join(h1.get_text("").rstrip("¶# ").split()) if h1 else page.stem
         toc.append((key, title))
         parts.append(f'<section class="print-page" id="{key}">{body.decode_contents()}</section>')
     rows = "".join(f'<li><a href="#{k}">{html.escape(t)}</a><span class="toc-page">'

@@ -4,8 +4,14 @@
 Fails on a Sphinx warning or a broken local link (Sphinx' linkcheck, local links only), a
 missing notebook page, a notebook page with fewer figures than its notebook has, an image the
 browser could not load, a link to a page or anchor that does not exist, a link to the network,
-or a ledger page whose row count differs from ``ledger.csv``. A PNG screenshot of every page
-goes to ``results/book/_screenshots/`` for review. Skipped when Chromium is missing (CI
+or a ledger page whose row count differs from ``ledger.csv``; and, as a reader sees the pages
+(Chromium has no network: a proxy that refuses everything): a figure without its number and
+caption (or whose alt text is not the caption), raw ``$…$`` maths, a truncated table, a Python
+object repr, a finding or ledger row not linked to an anchor, a rotatable wrench space plotly
+did not draw, a notebook page without its downloads, command and build stamp, a search for a
+number that finds nothing, and a PDF whose page count or outline does not match the book's
+pages. A PNG screenshot of every page, and of each rotatable figure, goes to
+``results/book/_screenshots/`` for review. Skipped when Chromium is missing (CI
 installs it through ``.ci/run``).
 
 ``GAM_BOOK_RESULTS=results pytest tests/test_book.py`` builds from an existing results
@@ -33,16 +39,56 @@ CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/ch
 SCREENSHOTS = ROOT / "results" / "book" / "_screenshots"
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--hide-scrollbars", "--virtual-time-budget=4000"]
+         "--hide-scrollbars", "--virtual-time-budget=8000", "--enable-unsafe-swiftshader",
+         # no network: every request that is not a local file goes to a closed port
+         "--proxy-server=127.0.0.1:9", "--proxy-bypass-list=<-loopback>"]
 
 # Appended to a copy of each page: after load, every image the browser failed to decode and
 # every element carrying an id are written into the DOM, where --dump-dom shows them.
 PROBE = """<script>
-window.addEventListener("load", function () {
+function gamProbe() {
   document.querySelectorAll("img").forEach(function (i) {
     i.setAttribute("data-probe", i.complete && i.naturalWidth > 0 ? "ok" : "broken");
   });
+  var main = document.querySelector("div.body") || document.body, text = main.innerText, r = {};
+  r.raw_math = (text.match(/\\$[^$\\s][^$\\n]{0,80}?\\$/g) || []).slice(0, 5);
+  r.reprs = (text.match(
+    /PosixPath\\(|WindowsPath\\(| object at 0x[0-9a-f]+|<Figure size|<IPython\\.|<matplotlib\\./g) || []);
+  r.truncated = [];
+  main.querySelectorAll("table").forEach(function (t) {
+    var after = t.nextElementSibling ? t.nextElementSibling.innerText : "";
+    if (/\\d+ rows × \\d+ columns/.test(after)) r.truncated.push("rows × columns note");
+    t.querySelectorAll("td, th").forEach(function (c) {
+      var x = c.innerText.trim();
+      if (x === "..." || x === "…" || /\\.\\.\\.$/.test(x)) r.truncated.push(x.slice(-60));
+    });
+  });
+  r.figures = [];
+  main.querySelectorAll("img").forEach(function (i) {
+    var f = i.closest("figure"), cap = f && f.querySelector("figcaption");
+    var label = cap && cap.querySelector(".fig-label");
+    r.figures.push({src: i.getAttribute("src").slice(-60), id: f ? f.id : "",
+      label: label ? label.innerText : "", caption: cap ? cap.innerText : "",
+      alt: i.getAttribute("alt") || "", pdf: !!(i.closest("a") &&
+        /\\.pdf$/.test(i.closest("a").getAttribute("href")))});
+  });
+  r.gws = [];
+  main.querySelectorAll("div.gws-3d").forEach(function (d) {
+    r.gws.push({id: d.id, rendered: d.getAttribute("data-rendered") === "1",
+                gl: d.querySelectorAll("canvas").length, svg: d.querySelectorAll("svg").length});
+  });
+  r.search_results = document.querySelectorAll("#search-results li").length;
+  var out = document.createElement("script");
+  out.type = "application/json"; out.id = "probe-report";
+  out.textContent = JSON.stringify(r);
+  document.body.appendChild(out);
   document.body.setAttribute("data-probe-done", "1");
+}
+window.addEventListener("load", function () {
+  // after MathJax typesets and plotly draws (virtual time runs the timer at once)
+  setTimeout(function () {
+    if (window.MathJax && MathJax.Hub) MathJax.Hub.Queue(gamProbe); else gamProbe();
+  }, 3000);
 });
 </script>"""
 
@@ -66,6 +112,9 @@ class _Page(HTMLParser):
         self.links, self.images, self.ids = [], [], set()
         self.ledger_rows = self.visible_rows = 0
         self.done, self._in_ledger = False, False
+        self.report: dict = {}
+        self.ledger_links: list[str] = []
+        self._in_report = False
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
@@ -77,6 +126,8 @@ class _Page(HTMLParser):
             self.images.append((a.get("src", ""), a.get("data-probe")))
         elif tag == "table" and a.get("id") == "ledger":
             self._in_ledger = True
+        elif tag == "script" and a.get("id") == "probe-report":
+            self._in_report = True
         elif tag == "tr" and self._in_ledger and "data-status" in a:
             self.ledger_rows += 1
             self.visible_rows += "display: none" not in a.get("style", "")
@@ -86,12 +137,22 @@ class _Page(HTMLParser):
                 ("http:", "https:", "//")):
             self.links.append("external-resource:" + (a.get("src") or a.get("href")))
 
+        if tag == "a" and self._in_ledger and a.get("href", "").startswith("notebooks/"):
+            self.ledger_links.append(a["href"])
+
+    def handle_data(self, data):
+        if self._in_report:
+            self.report = json.loads(data)
+
     def handle_endtag(self, tag):
         if tag == "table":
             self._in_ledger = False
+        elif tag == "script":
+            self._in_report = False
 
 
-def _render(page: Path, html_root: Path, profile: Path, fragment: str = "") -> _Page:
+def _render(page: Path, html_root: Path, profile: Path, fragment: str = "",
+            query: str = "") -> _Page:
     """The DOM of ``page`` after Chromium loaded it (through a probe copy beside it), and its
     screenshot under results/book/_screenshots/."""
     probe = page.with_name(f"_probe_{page.name}")
@@ -102,7 +163,8 @@ def _render(page: Path, html_root: Path, profile: Path, fragment: str = "") -> _
     try:
         out = subprocess.run([CHROMIUM, *FLAGS, f"--user-data-dir={profile}",
                               "--window-size=1280,1800", f"--screenshot={png}", "--dump-dom",
-                              probe.as_uri() + (f"#{fragment}" if fragment else "")],
+                              probe.as_uri() + (f"?{query}" if query else "")
+                              + (f"#{fragment}" if fragment else "")],
                              capture_output=True, text=True, timeout=180)
     finally:
         probe.unlink()
@@ -118,7 +180,7 @@ def book(tmp_path_factory, request):
     results = os.environ.get("GAM_BOOK_RESULTS")
     results = Path(results).resolve() if results else request.getfixturevalue("regenerated")
     tmp = tmp_path_factory.mktemp("book")
-    status = _builder().build(results, tmp / "html", tmp / "src", linkcheck=True)
+    status = _builder().build(results, tmp / "html", tmp / "src", linkcheck=True, pdf=True)
     assert status == 0, "the book build or its local link check reported a problem (see above)"
     return results, tmp / "html"
 
@@ -138,9 +200,10 @@ def rendered(book, tmp_path_factory) -> dict[Path, _Page]:
     _, html_root = book
     pages = sorted(p for p in html_root.rglob("*.html") if "_static" not in p.parts)
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
-    profiles = [tmp_path_factory.mktemp("chromium") for _ in range(2)]
+    # a profile of its own for every page: two Chromium processes never share one
+    profiles = [tmp_path_factory.mktemp("chromium") for _ in pages]
     with ThreadPoolExecutor(max_workers=2) as pool:
-        doms = pool.map(lambda ip: _render(ip[1], html_root, profiles[ip[0] % 2]),
+        doms = pool.map(lambda ip: _render(ip[1], html_root, profiles[ip[0]]),
                         enumerate(pages))
         return dict(zip(pages, doms, strict=True))
 
@@ -208,3 +271,130 @@ def test_ledger_filter_from_the_address(book, tmp_path):
     dom = _render(html_root / "ledger.html", html_root, tmp_path / "profile",
                   fragment=f"status={status}")
     assert dom.visible_rows == int((ledger["status"] == status).sum())
+
+
+def _reader_problems(rendered, html_root, key, describe) -> list[str]:
+    return [f"{p.relative_to(html_root)}: {describe(x)}" for p, dom in rendered.items()
+            for x in dom.report.get(key, [])]
+
+
+def test_pages_read_as_a_reader_sees_them(rendered, book):
+    """No raw TeX, no object repr, no table cut short, on any page."""
+    _, html_root = book
+    problems = (_reader_problems(rendered, html_root, "raw_math", lambda x: f"raw maths {x!r}")
+                + _reader_problems(rendered, html_root, "reprs", lambda x: f"object repr {x!r}")
+                + _reader_problems(rendered, html_root, "truncated",
+                                   lambda x: f"truncated table cell {x!r}"))
+    assert not problems, "\n".join(problems)
+
+
+def test_every_figure_is_numbered_captioned_and_links_its_pdf(rendered, book):
+    _, html_root = book
+    problems = []
+    for page, dom in rendered.items():
+        if page.parent.name != "notebooks" and page.name != "figures.html":
+            continue
+        for f in dom.report.get("figures", []):
+            where = f"{page.relative_to(html_root)}: image …{f['src']}"
+            if not f["label"].startswith("Figure ") or "?" in f["label"]:
+                problems.append(f"{where}: no figure number ({f['label']!r})")
+            elif len(f["caption"]) < len(f["label"]) + 20:
+                problems.append(f"{where}: no caption")
+            elif f["alt"].split(" — ")[0] != f["label"] or f["alt"][:40] not in f["caption"]:
+                problems.append(f"{where}: alt text {f['alt'][:50]!r} is not the caption")
+            if not f["pdf"]:
+                problems.append(f"{where}: does not link its PDF")
+    assert not problems, "\n".join(problems)
+
+
+def test_rotatable_wrench_spaces_render_offline(rendered, book, tmp_path):
+    """Each plotly view was drawn (WebGL canvas) with the network off, and is screenshotted
+    alone (a page of its own beside the notebook page) for review."""
+    _, html_root = book
+    views = [(p, g) for p, dom in rendered.items() for g in dom.report.get("gws", [])]
+    page = html_root / "notebooks" / "02_grasp_wrench_space.html"
+    assert len([g for p, g in views if p == page]) >= 3, "notebook 02 shows no rotatable hulls"
+    problems = [f"{p.relative_to(html_root)}: {g['id']} not drawn" for p, g in views
+                if not (g["rendered"] and g["gl"])]
+    assert not problems, "\n".join(problems)
+    from bs4 import BeautifulSoup
+
+    soup = BeautifulSoup(page.read_text(encoding="utf-8"), "html.parser")
+    head = "".join(str(t) for t in soup.select("head link[rel=stylesheet], head script"))
+    for div in soup.select("div.gws-3d"):
+        fig = div.find_parent("figure")
+        single = page.with_name(f"{div['id']}.html")
+        single.write_text(f"<html><head>{head}</head><body><div class='body'>{fig}</div>"
+                          "</body></html>", encoding="utf-8")
+        try:
+            dom = _render(single, html_root, tmp_path / "profile")
+        finally:
+            single.unlink()
+        assert dom.report["gws"][0]["rendered"], f"{div['id']}: not drawn on its own"
+
+
+def test_findings_and_ledger_rows_link_to_a_cell(rendered, book):
+    """Every front-page finding and every ledger row links to an anchor on a notebook page
+    (that the anchor exists is test_links_resolve_and_nothing_is_fetched's)."""
+    results, html_root = book
+    ledger = pd.read_csv(results / "ledger.csv")
+    links = rendered[html_root / "ledger.html"].ledger_links
+    assert len(links) == len(ledger), "a ledger row does not link to its notebook"
+    bare = [h for h in links if "#" not in h or not h.split("#", 1)[1]]
+    assert not bare, f"ledger rows linked to the top of a page only: {bare[:5]}"
+    from bs4 import BeautifulSoup
+
+    soup = BeautifulSoup((html_root / "index.html").read_text(encoding="utf-8"), "html.parser")
+    found = soup.find(id="what-the-compendium-found")
+    items = found.find("ul").find_all("li", recursive=False)
+    assert items, "no findings on the front page"
+    for li in items:
+        assert any("#" in a["href"] and a["href"].startswith("notebooks/")
+                   for a in li.find_all("a", href=True)), \
+            f"finding without a link to its cell: {li.get_text()[:80]!r}"
+    front = {a["href"] for a in soup.find_all("a", href=True)}
+    assert "downloads/ledger.csv" in front and "downloads/gam-book.pdf" in front
+    assert "@software{" in soup.get_text() and "@mastersthesis{" in soup.get_text()
+
+
+def test_notebook_pages_have_downloads_command_and_stamp(book):
+    results, html_root = book
+    from bs4 import BeautifulSoup
+
+    for nb in sorted((results / "notebooks").glob("[0-9][0-9]_*.ipynb")):
+        page = html_root / "notebooks" / f"{nb.stem}.html"
+        soup = BeautifulSoup(page.read_text(encoding="utf-8"), "html.parser")
+        meta, stamp = soup.find(id="page-meta"), soup.find(id="build-stamp")
+        assert meta is not None and stamp is not None, f"{page.name}: no downloads or stamp"
+        hrefs = [a["href"] for a in meta.find_all("a", href=True)]
+        assert f"../downloads/notebooks/{nb.name}" in hrefs
+        assert all((page.parent / h).resolve().exists() for h in hrefs), page.name
+        assert f"make results/notebooks/{nb.name}" in meta.get_text()
+        assert "environment.txt sha256" in stamp.get_text()
+        assert soup.select("details.hide"), f"{page.name}: code cells are not collapsed"
+
+
+def test_search_finds_a_number(book, tmp_path):
+    _, html_root = book
+    dom = _render(html_root / "search.html", html_root, tmp_path / "profile", query="q=0.3462")
+    assert dom.report["search_results"] > 0, "searching 0.3462 finds no page"
+
+
+def test_pdf_has_every_page_in_order_with_an_outline(book):
+    _, html_root = book
+    build = _builder()
+    pdf = html_root / "downloads" / build.PDF_NAME
+    assert pdf.exists(), "the book PDF was not built"
+    pages, outline = build.read_pdf(pdf)
+    order = build.reading_order(html_root)
+    from bs4 import BeautifulSoup
+
+    titles = []
+    for p in order:
+        h1 = BeautifulSoup(p.read_text(encoding="utf-8"), "html.parser").select_one("div.body h1")
+        titles.append(" ".join(h1.get_text("", strip=False).rstrip("¶# ").split()))
+    tops = [(t, n) for level, t, n in outline if level == 1]
+    assert [t for t, _ in tops] == ["Contents", *titles], "the PDF outline is not the book's pages"
+    starts = [n for _, n in tops]
+    assert starts == sorted(starts) and len(set(starts)) == len(starts), starts
+    assert pages >= len(order) + 1 and pages >= starts[-1]
