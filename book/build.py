@@ -416,9 +416,9 @@ def gws_spec(doc: dict) -> dict:
                                                color="black"),
                                    name="failure direction (from the origin)",
                                    legendgroup="dir", showlegend=first), row=1, col=col)
-        axes = s["axes"]
-        scene = dict(aspectmode="data", xaxis_title=f"{axes[0]} (N)",
-                     yaxis_title=f"{axes[1]} (N)", zaxis_title=f"{axes[2]} (N)")
+        # torques are divided by the torque scale R, as in the static figure
+        t = [f"{a}/R (N)" if a.startswith("T") else f"{a} (N)" for a in s["axes"]]
+        scene = dict(aspectmode="data", xaxis_title=t[0], yaxis_title=t[1], zaxis_title=t[2])
         fig.update_layout(**{f"scene{'' if col == 1 else col}": scene})
     fig.update_layout(height=520, margin=dict(l=0, r=0, t=40, b=0), template="plotly_white",
                       legend=dict(orientation="h", y=-0.02))
