@@ -182,6 +182,9 @@ def test_pick_no_chip_and_capture_range():
     assert [e.chip for e in ok.picks] == ["r0c0"] and "pick-no-chip" not in codes(ok)
     bad = run(wafer_head() + f"G0 X{outside}\nG0 Z0.5\nG4 P500\n")
     assert not bad.picks and [(f.code, f.line) for f in bad.errors] == [("pick-no-chip", 7)]
+    # the distance is said once, for the chip it belongs to
+    msg = bad.errors[0].message
+    assert msg.count("mm away") == 1 and "nearest chip, r0c0, has its centre" in msg
 
 
 def test_pick_at_the_capture_range_is_captured_one_beyond_is_not():

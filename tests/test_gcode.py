@@ -86,3 +86,16 @@ def test_appendix_a3_parses(root):
     cmds = [b.commands[0] for b in blocks]
     assert cmds.count("G4") == 10 and cmds.count("G28") == 2
     assert blocks[1].commands == ("T6",) and blocks[3].words == {"H": 7.0, "Z": 0.0}
+
+
+def test_a_letter_o_typed_for_a_zero_is_a_bad_number_of_its_word():
+    """``G4 P5OO`` (O for 0) is a bad number for P, not 'word O given twice'; a bare word
+    after a number (``G28 X0 Y``) stays legal."""
+    from gam.emulator.gcode import parse_line
+    from gam.errors import InputError
+
+    for text, field in (("G4 P5OO", "P"), ("G0 X1O.5", "X")):
+        with pytest.raises(InputError) as e:
+            parse_line(text)
+        assert e.value.field == field and "letter O where a zero was meant" in e.value.message
+    parse_line("G28 X0 Y")

@@ -157,6 +157,10 @@ def _command_name(letter: str, value: str, line, file) -> str:
     return name
 
 
+#: A word whose digits run into the letter O (e.g. ``P5OO``, ``X1O.5``).
+_O_FOR_ZERO = re.compile(r"([A-Za-z])([+-]?[0-9.]*[0-9][0-9.]*[Oo][0-9.Oo]*)(?![A-Za-z])")
+
+
 def _malformed(s: str, line, file) -> NoReturn:
     for m in _TOKEN.finditer(s):
         if m.group(3) is not None:
@@ -176,7 +180,17 @@ def _string_block(raw: str, m, line, file) -> tuple:
     return (f"M{int(m.group(1))}",), {}, rest.strip(" \t")
 
 
+def _letter_o_for_zero(s: str, line, file) -> None:
+    """Refuse a number with the letter O typed for a zero (``G4 P5OO``): read as words, the O's
+    would be a bare word given twice, which names the wrong mistake."""
+    m = _O_FOR_ZERO.search(s)
+    if m is not None:
+        _fail(f"bad number for {m.group(1).upper()}: {m.group(2)!r} (the letter O where a "
+              "zero was meant?)", line, file, m.group(1).upper())
+
+
 def _words(s: str, line, file) -> tuple:
+    _letter_o_for_zero(s, line, file)
     tokens = _TOKEN.findall(s)
     # s is only words now, so any 'M' is an M word's letter
     has_m = "M" in s or "m" in s

@@ -126,13 +126,12 @@ class PickPlace:
             self._event("pick", ch.holding[0], line)
             return
         self._event("pick", "", line, "pick-no-chip", failed=True)
-        why = (f"was already picked at line {ch.picked[k]}" if k in ch.picked
-               else f"is {fmt_mm(dist)} mm away")
+        why = (f" was already picked at line {ch.picked[k]}" if k in ch.picked else "")
         self.log.add(line, "pick-no-chip", ERROR,
                      f"pick at ({fmt_mm(x)}, {fmt_mm(y)}) mm finds no chip within the "
-                     f"{fmt_mm(pf.capture_range)} mm capture range: the nearest chip "
-                     f"{ch.chip_id(k)} (centre {fmt_mm(dist)} mm away) {why}; chips are "
-                     f"{fmt_mm(ch.pitch[0])} mm apart")
+                     f"{fmt_mm(pf.capture_range)} mm capture range: the nearest chip, "
+                     f"{ch.chip_id(k)}, has its centre {fmt_mm(dist)} mm away{why and ' and'}"
+                     f"{why}; chips are {fmt_mm(ch.pitch[0])} mm apart")
 
     def _overlap_text(self, x: float, y: float) -> str | None:
         """How a chip released at (x, y) (m) overlaps a placed chip (None: it does not)."""
