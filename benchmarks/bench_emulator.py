@@ -9,8 +9,12 @@
    peak RSS (``resource.getrusage``) is its own; a 100,000-line program of the same kind shows
    whether time grows linearly with length.
 3. A hostile 1 MB line (a bad character after 140,000 words) tokenised (target well under 1 s).
+4. A 1,000,002-line program whose every 4-line cycle repeats one error (a pick where there is no
+   chip: 250,000 ``pick-no-chip`` findings), streamed, reported as JSON and as the --log frame
+   in a child process (targets ≤ 15 s and ≤ 300 MB): only the first 1,000 findings per code are
+   kept, the rest are counted.
 
-Run: .venv/bin/python benchmarks/bench_emulator.py [--quick]   (--quick skips part 2)
+Run: .venv/bin/python benchmarks/bench_emulator.py [--quick]   (--quick skips parts 2 and 4)
 """
 
 from __future__ import annotations
@@ -107,6 +111,42 @@ def child(path: str, side: int) -> None:
                       "errors": len(res.errors)}))
 
 
+def findings_child(path: str) -> None:
+    """Run in a child process: stream ``path`` (every cycle an error), build the JSON report
+    and the --log frame, print time, peak RSS and the counts."""
+    from gam.io import to_json
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    t0, c0 = time.perf_counter(), time.process_time()
+    res = run_program(Path(path), PROFILE, record_moves=False)
+    report, log = to_json(res.summary()), res.log_frame()
+    dt, cpu = time.perf_counter() - t0, time.process_time() - c0
+    rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(json.dumps({"seconds": dt, "cpu_seconds": cpu, "peak_rss_mb": rss_mb,
+                      "rss_before_mb": rss0, "lines": res.n_lines, "errors": res.n_errors,
+                      "kept": len(res.findings), "json_bytes": len(report),
+                      "log_rows": len(log), "log_count": int(log["count"].sum())}))
+
+
+def write_findings_case(path: str, cycles: int) -> None:
+    """A program of ``cycles`` 4-line cycles, each a pick at (100, 100) mm, where no chip is."""
+    cycle = "G0 X100 Y100 Z10\nG0 Z0.5\nG4 P300\nG0 Z10\n"
+    Path(path).write_text("G28\nM660 H0 Z0\n" + cycle * cycles)
+
+
+def bench_findings(tmp: Path) -> dict:
+    path = tmp / "findings.gcode"
+    subprocess.run([sys.executable, __file__, "--write-findings", str(path), "250000"],
+                   check=True)
+    out = subprocess.run([sys.executable, __file__, "--child-findings", str(path)],
+                         capture_output=True, text=True, check=True).stdout
+    r = json.loads(out.strip().splitlines()[-1])
+    print(f"[4] streamed {r['lines']:,} lines with {r['errors']:,} errors ({r['kept']:,} kept; "
+          f"JSON {r['json_bytes'] / 1e3:.0f} kB, --log {r['log_rows']:,} rows standing for "
+          f"{r['log_count']:,} attempts): {r['seconds']:.2f} s ({r['cpu_seconds']:.2f} s CPU), "
+          f"peak RSS {r['peak_rss_mb']:.0f} MB (target ≤ {TARGET_1M_S} s, ≤ {TARGET_1M_MB} MB)")
+    return r
+
+
 def write_case(path: str, side: int) -> None:
     """Run in a child process: write the streamed program (the parent stays small, so the
     peak RSS a measuring child inherits through fork is the parent's, not the generator's)."""
@@ -137,6 +177,12 @@ def main(argv) -> int:
     if argv[:1] in (["--child"], ["--write"]):
         (child if argv[0] == "--child" else write_case)(argv[1], int(argv[2]))
         return 0
+    if argv[:1] == ["--write-findings"]:
+        write_findings_case(argv[1], int(argv[2]))
+        return 0
+    if argv[:1] == ["--child-findings"]:
+        findings_child(argv[1])
+        return 0
     for k, v in describe().items():
         print(f"{k}: {v}")
     print(f"load average: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
@@ -155,10 +201,15 @@ def main(argv) -> int:
         print(f"    per-line time, 10x longer program: x{ratio:.2f} (1.0 = linear)")
         ok &= big["seconds"] <= TARGET_1M_S and big["peak_rss_mb"] <= TARGET_1M_MB
         ok &= big["errors"] == 0
+        with tempfile.TemporaryDirectory() as d:
+            f = bench_findings(Path(d))
+        ok &= f["seconds"] <= TARGET_1M_S and f["peak_rss_mb"] <= TARGET_1M_MB
+        ok &= f["errors"] == 250_000 and f["log_count"] == 250_000
     ok &= bench_memory() < TARGET_100K_S
     ok &= bench_hostile_line() < TARGET_LINE_S
     print(f"targets (< {TARGET_100K_S} s; ≤ {TARGET_1M_S} s and ≤ {TARGET_1M_MB} MB for 10^6 "
-          f"lines; < {TARGET_LINE_S} s for the hostile line): {'met' if ok else 'MISSED'}")
+          f"lines, with or without 250,000 findings; < {TARGET_LINE_S} s for the hostile "
+          f"line): {'met' if ok else 'MISSED'}")
     return 0 if ok else 1
 
 

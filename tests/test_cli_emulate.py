@@ -73,8 +73,8 @@ def test_log_and_placements_files(tmp_path, capsys):
                "--gripper", "three_point", "--seed", "7"])
     assert rc == 0
     ev = log.read_text().splitlines()
-    assert ev[0] == "kind,chip,t_s,line,x_mm,y_mm,z_mm,status" and len(ev) == 7
-    assert all(row.endswith(",ok") for row in ev[1:])
+    assert ev[0] == "kind,chip,t_s,line,x_mm,y_mm,z_mm,status,count" and len(ev) == 7
+    assert all(row.endswith(",ok,1") for row in ev[1:])
     df = load_placement(pl)
     assert df["gripper"].tolist() == ["three_point"] * 3 and df["trial"].tolist() == [1, 2, 3]
 
@@ -105,3 +105,43 @@ def test_bad_inputs_exit_2_without_traceback(tmp_path, capsys):
     assert "invalid TOML" in err and err.count("\n") == 1
     assert main(["emulate", str(tmp_path)]) == 2
     assert "not a file" in capsys.readouterr().err
+
+
+def repeated_miss(tmp_path, cycles: int) -> Path:
+    """A program whose every 4-line cycle (lines 3 + 4k … 6 + 4k) is a pick where no chip is."""
+    p = tmp_path / "miss.gcode"
+    p.write_text("G28\nM660 H0 Z0\n" + "G0 X100 Y100 Z10\nG0 Z0.5\nG4 P300\nG0 Z10\n" * cycles)
+    return p
+
+
+def test_findings_beyond_the_limit_are_counted_in_text_json_and_log(tmp_path, capsys):
+    prog, log = repeated_miss(tmp_path, 10), tmp_path / "log.csv"
+    assert main(["emulate", str(prog), "--max-findings-per-code", "3"]) == 2
+    out, err = capsys.readouterr()
+    assert out.count("[pick-no-chip]") == 3
+    assert "… and 7 more pick-no-chip errors (--max-findings-per-code 3)" in out
+    assert "(10 errors in total)" in err
+    assert main(["emulate", str(prog), "--json", "--max-findings-per-code", "3",
+                 "--log", str(log)]) == 2
+    doc = json.loads(capsys.readouterr().out)
+    assert [e["line"] for e in doc["errors"]] == [5, 9, 13]     # the dwell of each cycle
+    assert doc["error_count"] == 10 and doc["warning_count"] == 0
+    assert doc["omitted"] == [{"code": "pick-no-chip", "severity": "error", "count": 7}]
+    rows = [r.split(",") for r in log.read_text().splitlines()[1:]]
+    # three attempts listed, then the fourth (line 17) standing for the seven not listed
+    assert [(r[3], r[-2], r[-1]) for r in rows] == [
+        ("5", "pick-no-chip", "1"), ("9", "pick-no-chip", "1"), ("13", "pick-no-chip", "1"),
+        ("17", "pick-no-chip", "7")]
+
+
+def test_findings_within_the_limit_are_all_listed(tmp_path, capsys):
+    assert main(["emulate", str(repeated_miss(tmp_path, 4)), "--json",
+                 "--max-findings-per-code", "4"]) == 2
+    doc = json.loads(capsys.readouterr().out)
+    assert len(doc["errors"]) == doc["error_count"] == 4 and doc["omitted"] == []
+
+
+def test_max_findings_option_is_bounded(tmp_path, capsys):
+    for bad in ("0", "100001", "-1", "1e3", "\u0663", "\uff13"):
+        assert main(["emulate", str(A3), "--max-findings-per-code", bad]) == 2
+        assert "--max-findings-per-code" in capsys.readouterr().err

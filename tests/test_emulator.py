@@ -400,3 +400,28 @@ def test_mode_switch_after_dwell_events_is_a_warning():
     res = run(wafer_head() + "G0 Z0.5\nG4 P500\nG0 Z10\nM7\n")
     assert ("mode-switch", 8) in [(f.code, f.line) for f in res.warnings]
     assert res.mode == "vacuum" and len(res.picks) == 1
+
+
+def test_findings_per_code_bounded_in_line_order_and_counted():
+    # malformed lines 4, 6, 8, 10 and unknown commands 5, 7, 9, 11: two of each kept
+    body = "".join(f"G0 X1 {i}\nM{123 + i}\n" for i in range(4))
+    res = run(HEAD + body, max_findings_per_code=2)
+    assert [(f.code, f.line) for f in res.findings] == [
+        ("malformed", 4), ("unknown-command", 5), ("malformed", 6), ("unknown-command", 7)]
+    assert res.omitted == (("malformed", "error", 2), ("unknown-command", "error", 2))
+    assert res.n_errors == 8 and len(res.errors) == 4
+    assert res.omitted_lines() == ["… and 2 more malformed errors",
+                                   "… and 2 more unknown-command errors"]
+
+
+def test_offset_unset_is_worded_for_every_head_whatever_the_limit():
+    res = run("G28\nT1\nG0 X10 Z10\nT2\nG0 X20\nT3\nG0 X30\n", max_findings_per_code=1)
+    unset = [f for f in res.findings if f.code == "offset-unset"]
+    assert [f.line for f in unset] == [3, 5, 7] and res.omitted == ()
+    assert [f"head {h}" in f.message for f, h in zip(unset, (1, 2, 3), strict=True)] == [True] * 3
+
+
+def test_max_findings_per_code_out_of_range_is_refused():
+    for bad in (0, 100_001):
+        with pytest.raises(InputError, match="max_findings_per_code"):
+            run(HEAD, max_findings_per_code=bad)

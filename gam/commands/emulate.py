@@ -16,7 +16,13 @@ import math
 import sys
 from pathlib import Path
 
-from ..emulator import default_profile_path, outcome, run_program
+from ..emulator import (
+    DEFAULT_MAX_PER_CODE,
+    MAX_PER_CODE,
+    default_profile_path,
+    outcome,
+    run_program,
+)
 from ..emulator.machine import MAX_CHIPS_PER_AXIS
 from ..errors import InputError
 from ..facts import MM
@@ -56,7 +62,33 @@ def register(sub) -> None:
                    help="seed of the outcome draws, an integer ≥ 0 (default 0)")
     p.add_argument("--lenient", action="store_true",
                    help="unknown commands and words are warnings, not errors")
+    add_max_findings(p)
     p.set_defaults(func=run)
+
+
+def add_max_findings(p) -> None:
+    """The ``--max-findings-per-code`` option (``gam emulate`` and ``gam serve``)."""
+    p.add_argument("--max-findings-per-code", metavar="N", default=None,
+                   help="findings listed in full per code, 1 … "
+                   f"{MAX_PER_CODE:,} (default {DEFAULT_MAX_PER_CODE:,}); later ones are "
+                   "counted (\"… and 249,000 more pick-no-chip errors\"), in the report, "
+                   "the JSON (error_count, omitted) and the --log (a count column)")
+
+
+def max_findings(text: str | None) -> int:
+    """``--max-findings-per-code``: ASCII digits, 1 … :data:`MAX_PER_CODE` (None: the default).
+
+    Raises
+    ------
+    InputError naming the option otherwise.
+    """
+    if text is None:
+        return DEFAULT_MAX_PER_CODE
+    n = int(text) if text.isascii() and text.isdigit() and len(text) <= 7 else 0
+    if not 1 <= n <= MAX_PER_CODE:
+        raise InputError(f"{text[:40]!r} is not an integer from 1 to {MAX_PER_CODE:,}",
+                         field="--max-findings-per-code")
+    return n
 
 
 def _seed(text: str) -> int:
@@ -118,7 +150,7 @@ def _write_outputs(args, res, machine: Path) -> None:
                                     args.placements)
 
 
-def _report(program, res, as_json: bool) -> None:
+def _report(program, res, as_json: bool, limit: int) -> None:
     summary = res.summary()
     if as_json:
         print(to_json(summary))
@@ -128,6 +160,8 @@ def _report(program, res, as_json: bool) -> None:
           f"{res.cycle_time_s:.3f} s" + (f", {tpc:.3f} s per chip" if tpc == tpc else ""))
     for f in res.findings:
         print(f"{program}:{f.line}: {f.severity}: [{f.code}] {f.message}")
+    for text in res.omitted_lines():
+        print(f"{program}: {text} (--max-findings-per-code {limit:,})")
 
 
 def run(args) -> int:
@@ -142,14 +176,16 @@ def run(args) -> int:
         if path:
             output_path(path, opt)
     origin, counts = parse_wafer(args.wafer) if args.wafer else (None, None)
+    limit = max_findings(args.max_findings_per_code)
     res = run_program(program, machine, lenient=args.lenient,
                       gripper=_gripper(args.gripper, machine), wafer_origin=origin,
-                      wafer_counts=counts, record_moves=False)
+                      wafer_counts=counts, record_moves=False,
+                      max_findings_per_code=limit)
     try:
         _write_outputs(args, res, machine)
     except OSError as exc:
         raise InputError(f"cannot write: {exc.strerror or exc}", file=exc.filename) from None
-    _report(program, res, args.json)
+    _report(program, res, args.json, limit)
     problem = res.error_summary()
     if problem:
         print(f"gam emulate: error: {program}:{problem}", file=sys.stderr)

@@ -26,7 +26,7 @@ from ..errors import InputError
 from ..io import output_path, to_json, write_text
 from . import COMMANDS, option_float
 from .emulate import _gripper as gripper_option
-from .emulate import parse_wafer
+from .emulate import add_max_findings, max_findings, parse_wafer
 
 
 def register(sub) -> None:
@@ -51,6 +51,7 @@ def register(sub) -> None:
                    help="M400 waits K wall seconds per emulated second (default 0: no waiting)")
     p.add_argument("--lenient", action="store_true",
                    help="unknown commands and words are warnings, not errors")
+    add_max_findings(p)
     p.set_defaults(func=run)
 
 
@@ -88,7 +89,9 @@ def run(args) -> int:
     ws = load_workspace(machine, gripper=gripper_option(args.gripper, machine),
                         wafer_origin=origin, wafer_counts=counts)
     # no moves table: a session may stream millions of lines; the report does not need it
-    session = Session(Emulator(profile, ws, lenient=args.lenient, record_moves=False),
+    emulator = Emulator(profile, ws, lenient=args.lenient, record_moves=False,
+                        max_findings_per_code=max_findings(args.max_findings_per_code))
+    session = Session(emulator,
                       machine=profile.name, time_scale=scale)
     channels, listener, link = [], None, None
     try:

@@ -32,17 +32,20 @@ from .machine import (
 from .program import pick_and_place_program
 from .result import MOVE_COLUMNS, EmulationResult, Event
 from .runner import Emulator, emulate
+from .state import DEFAULT_MAX_PER_CODE, MAX_PER_CODE
 
 __all__ = ["run_program", "parse", "parse_line", "Block", "load_profile", "load_workspace",
            "default_profile_path", "MachineProfile", "Workspace",
            "EmulationResult", "Event", "Finding", "ERROR", "WARNING", "emulate",
            "trapezoid_time", "trapezoid_position", "trapezoid_time_at", "MOVE_COLUMNS",
-           "pick_and_place_program", "read_lines", "split_lines", "Emulator"]
+           "pick_and_place_program", "read_lines", "split_lines", "Emulator",
+           "DEFAULT_MAX_PER_CODE", "MAX_PER_CODE"]
 
 
 def run_program(program, profile=None, workspace=None, *, lenient: bool = False,
                 gripper: str | None = None, wafer_origin=None, wafer_counts=None,
-                record_moves: bool = True) -> EmulationResult:
+                record_moves: bool = True,
+                max_findings_per_code: int = DEFAULT_MAX_PER_CODE) -> EmulationResult:
     """Parse and emulate a G-code program, streaming it line by line.
 
     Parameters
@@ -57,6 +60,8 @@ def run_program(program, profile=None, workspace=None, *, lenient: bool = False,
     gripper : a gripper name or grasp ``.toml`` path (its footprint); wafer_origin (m),
         wafer_counts (nx, ny) : workspace overrides.
     record_moves : keep the moves table (False: summary only, for very long programs).
+    max_findings_per_code : findings kept in full per code (1 … 100,000); the rest are counted
+        (:attr:`EmulationResult.omitted`).
 
     Returns
     -------
@@ -78,6 +83,7 @@ def run_program(program, profile=None, workspace=None, *, lenient: bool = False,
         lines = read_lines(program)
     else:
         lines = enumerate(split_lines(program) if isinstance(program, str) else program, 1)
-    emu = Emulator(prof, workspace, lenient=lenient, file=file, record_moves=record_moves)
+    emu = Emulator(prof, workspace, lenient=lenient, file=file, record_moves=record_moves,
+                   max_findings_per_code=max_findings_per_code)
     emu.feed_lines(lines)
     return emu.finish()

@@ -41,7 +41,9 @@ class PickPlace:
     ----------
     vacuum_mode, dwell_mode : how picks and places are recognised now (see the module).
     events : list of Event, the picks and places in time order.
-    failures : list of Event, the attempts that picked or released nothing.
+    failures : list of Event, the attempts that picked or released nothing, as many per
+        status as the findings keep of that code.
+    omitted_failures : {status: [first Event not kept, count not kept]}.
     """
 
     def __init__(self, profile: MachineProfile, workspace: Workspace, state: MachineState,
@@ -51,6 +53,7 @@ class PickPlace:
         self.vacuum_mode, self.dwell_mode = False, profile.dwell_is_pick
         self.events: list[Event] = []
         self.failures: list[Event] = []
+        self.omitted_failures: dict[str, list] = {}
 
     @property
     def mode(self) -> str:
@@ -108,12 +111,22 @@ class PickPlace:
             self.pick(line)
 
     # ------------------------------------------------------------------------ events
-    def _event(self, kind: str, chip: str, line: int, status: str = "ok",
-               failed: bool = False) -> None:
-        """Record an event at the current position and time (a failure with ``failed``)."""
+    def _event(self, kind: str, chip: str, line: int, status: str = "ok") -> None:
+        """Record a pick or a release at the current position and time."""
         x, y, z = self.state.pos
-        e = Event(kind, chip, self.state.t, line, x, y, z, status)
-        (self.failures if failed else self.events).append(e)
+        self.events.append(Event(kind, chip, self.state.t, line, x, y, z, status))
+
+    def _failure(self, kind: str, line: int, status: str) -> bool:
+        """Record an attempt that picked or released nothing, in full while the findings keep
+        its code, else only counted; returns whether its finding is to be worded."""
+        x, y, z = self.state.pos
+        e = Event(kind, "", self.state.t, line, x, y, z, status)
+        if self.log.keeps(status):
+            self.failures.append(e)
+            return True
+        self.omitted_failures.setdefault(status, [e, 0])[1] += 1
+        self.log.add(line, status, ERROR, "")     # counted, not kept
+        return False
 
     def pick(self, line: int) -> None:
         """Pick the nearest chip within the capture range, or record ``pick-no-chip``."""
@@ -125,7 +138,8 @@ class PickPlace:
             ch.holding = (ch.chip_id(k), line)
             self._event("pick", ch.holding[0], line)
             return
-        self._event("pick", "", line, "pick-no-chip", failed=True)
+        if not self._failure("pick", line, "pick-no-chip"):
+            return
         why = (f"was already picked at line {ch.picked[k]}" if k in ch.picked
                else f"is {fmt_mm(dist)} mm away")
         self.log.add(line, "pick-no-chip", ERROR,
@@ -174,10 +188,11 @@ class PickPlace:
 
     def place_empty(self, line: int) -> None:
         """A release with nothing held over the substrate: ``place-empty``."""
+        if not self._failure("place", line, "place-empty"):
+            return
         x, y = self.state.pos[0], self.state.pos[1]
         ov = self._overlap_text(x, y)
         extra = f"; the site {ov}" if ov else ""
-        self._event("place", "", line, "place-empty", failed=True)
         self.log.add(line, "place-empty", ERROR,
                      f"release at ({fmt_mm(x)}, {fmt_mm(y)}) mm with no chip held{extra}")
 

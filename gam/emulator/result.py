@@ -60,6 +60,10 @@ class EmulationResult:
     mode : "vacuum", "dwell" or "none" (how picks and places were recognised).
     n_lines : blocks executed.
     segments : {kind: (count, seconds)} of the timed segments (kept with or without moves).
+    omitted : ``(code, severity, count)`` of the findings beyond the run's
+        ``max_findings_per_code`` of their code: counted, not in ``findings``; sorted by code.
+    omitted_failures : ``(first Event, count)`` of the failed attempts left out of
+        ``failures`` with their findings, one per status, sorted by status.
     """
 
     findings: tuple[Finding, ...]
@@ -73,6 +77,8 @@ class EmulationResult:
     n_lines: int = 0
     segments: dict[str, tuple[int, float]] = field(default_factory=dict)
     failures: tuple[Event, ...] = ()
+    omitted: tuple[tuple[str, str, int], ...] = ()
+    omitted_failures: tuple[tuple[Event, int], ...] = ()
 
     @property
     def picks(self) -> list[Event]:
@@ -94,6 +100,26 @@ class EmulationResult:
         """The findings of severity warning, in line order."""
         return [f for f in self.findings if f.severity == WARNING]
 
+    def _count(self, severity: str) -> int:
+        kept = sum(f.severity == severity for f in self.findings)
+        return kept + sum(n for _, sev, n in self.omitted if sev == severity)
+
+    @property
+    def n_errors(self) -> int:
+        """Error-level findings in total, those only counted included."""
+        return self._count(ERROR)
+
+    @property
+    def n_warnings(self) -> int:
+        """Warnings in total, those only counted included."""
+        return self._count(WARNING)
+
+    def omitted_lines(self) -> list[str]:
+        """One sentence per code with findings only counted: ``… and 249,000 more
+        pick-no-chip errors``."""
+        return [f"… and {n:,} more {code} {sev}{'s' if n > 1 else ''}"
+                for code, sev, n in self.omitted]
+
     @property
     def time_per_chip_s(self) -> float:
         """Cycle time divided by the chips placed, s (NaN when none was placed)."""
@@ -105,15 +131,20 @@ class EmulationResult:
         errors = self.errors
         if not errors:
             return None
-        e, n = errors[0], len(errors)
+        e, n = errors[0], self.n_errors
         return f"{e.line}: [{e.code}] {e.message} ({n} error{'s' if n > 1 else ''} in total)"
 
     def summary(self) -> dict:
-        """The ``gam emulate --json`` document (times in s)."""
+        """The ``gam emulate --json`` document (times in s): ``warnings`` and ``errors`` list
+        the findings kept in full, ``warning_count`` and ``error_count`` count them all, and
+        ``omitted`` gives per code how many were only counted."""
         return {"picks": len(self.picks), "places": len(self.places),
                 "cycle_time_s": self.cycle_time_s, "time_per_chip_s": self.time_per_chip_s,
                 "warnings": [f.as_dict() for f in self.warnings],
-                "errors": [f.as_dict() for f in self.errors]}
+                "errors": [f.as_dict() for f in self.errors],
+                "warning_count": self.n_warnings, "error_count": self.n_errors,
+                "omitted": [{"code": c, "severity": sev, "count": n}
+                            for c, sev, n in self.omitted]}
 
     def events_frame(self) -> pd.DataFrame:
         """Events with columns kind, chip, t_s, line, x_mm, y_mm, z_mm."""
@@ -121,13 +152,21 @@ class EmulationResult:
 
     def log_frame(self, failed: bool = True) -> pd.DataFrame:
         """Every pick and place attempt (with ``failed``, also those that picked or released
-        nothing) in time order: the :data:`EVENT_COLUMNS` and ``status``."""
-        rows = list(self.events) + (list(self.failures) if failed else [])
-        rows.sort(key=lambda e: (e.t_s, e.line))
-        df = pd.DataFrame(rows, columns=list(Event._fields))
+        nothing) in time order: the :data:`EVENT_COLUMNS`, ``status`` and ``count``.
+
+        ``count`` is 1, except on the row of the first failed attempt of a status whose
+        findings were only counted after the first ``max_findings_per_code``: there it is the
+        number of attempts of that status, from that row on, not listed one by one.
+        """
+        rows = [(*e, 1) for e in self.events]
+        if failed:
+            rows += [(*e, 1) for e in self.failures]
+            rows += [(*e, n) for e, n in self.omitted_failures]
+        rows.sort(key=lambda e: (e[2], e[3]))
+        df = pd.DataFrame(rows, columns=[*Event._fields, "count"])
         for c in "xyz":
             df[f"{c}_mm"] = df.pop(c) / MM
-        return df[EVENT_COLUMNS + ["status"]]
+        return df[EVENT_COLUMNS + ["status", "count"]]
 
     def findings_frame(self) -> pd.DataFrame:
         """The findings with columns line, severity, code, message."""

@@ -27,7 +27,15 @@ from .modal import ALLOWED, Modal
 from .motion import Motion
 from .pickplace import PickPlace
 from .result import EVENT_COLUMNS, KINDS, MOVE_COLUMNS, EmulationResult, Event
-from .state import Findings, Handler, MachineState, Words, fmt_mm
+from .state import (
+    DEFAULT_MAX_PER_CODE,
+    MAX_PER_CODE,
+    Findings,
+    Handler,
+    MachineState,
+    Words,
+    fmt_mm,
+)
 from .tracker import ChipTracker
 
 # re-exported: callers import these from gam.emulator.runner
@@ -50,6 +58,8 @@ class Emulator:
     file : the program's path, for messages and the result.
     record_moves : keep the (n, 16) moves table (False: only per-kind counts and times, for
         programs of millions of lines).
+    max_findings_per_code : findings kept in full per code, 1 … 100,000 (default 1,000); later
+        ones of that code (and their failed attempts) are only counted.
 
     API (stable; ``gam serve`` is built on it)
     ------------------------------------------
@@ -65,11 +75,13 @@ class Emulator:
 
     Raises
     ------
-    InputError : a capture range of half the wafer pitch or more (a pick would be ambiguous).
+    InputError : a capture range of half the wafer pitch or more (a pick would be ambiguous),
+        or ``max_findings_per_code`` out of range.
     """
 
     def __init__(self, profile: MachineProfile, workspace: Workspace, *, lenient: bool = False,
-                 file: str | None = None, record_moves: bool = True) -> None:
+                 file: str | None = None, record_moves: bool = True,
+                 max_findings_per_code: int = DEFAULT_MAX_PER_CODE) -> None:
         pf = self.profile = profile
         self.workspace, self.file, self.record_moves = workspace, file, record_moves
         if pf.capture_range >= 0.5 * min(workspace.wafer.pitch):
@@ -79,7 +91,10 @@ class Emulator:
         st = self.state = MachineState(pos=list(pf.home), head=pf.default_head,
                                        offsets=dict(pf.preset_offsets))
         self.chips = ChipTracker(workspace)
-        self.log = Findings()
+        if not 1 <= max_findings_per_code <= MAX_PER_CODE:
+            raise InputError(f"{max_findings_per_code} is not in 1 … {MAX_PER_CODE:,}",
+                             field="max_findings_per_code")
+        self.log = Findings(max_findings_per_code)
         self.modal = Modal(pf, st, self.log, lenient)
         self.heads = Heads(pf, st, self.log)
         self.pickplace = PickPlace(pf, workspace, st, self.log, self.chips)
@@ -217,13 +232,16 @@ class Emulator:
             failures=tuple(self.failures), moves=self.motion.moves_table(),
             cycle_time_s=self.state.t, profile=self.profile, workspace=self.workspace,
             file=self.file, mode=self.pickplace.mode, n_lines=self.n_lines,
-            segments=self.motion.segments())
+            segments=self.motion.segments(), omitted=self.log.omitted(),
+            omitted_failures=tuple((e, n) for _, (e, n)
+                                   in sorted(self.pickplace.omitted_failures.items())))
         return self._result
 
 
 def emulate(blocks: Iterable[Block], profile: MachineProfile, workspace: Workspace, *,
             lenient: bool = False, problems: Iterable[tuple[int, str]] = (),
-            file: str | None = None, record_moves: bool = True) -> EmulationResult:
+            file: str | None = None, record_moves: bool = True,
+            max_findings_per_code: int = DEFAULT_MAX_PER_CODE) -> EmulationResult:
     """Run parsed ``blocks`` (gam.emulator.gcode.parse) and return an EmulationResult.
 
     Parameters
@@ -235,8 +253,10 @@ def emulate(blocks: Iterable[Block], profile: MachineProfile, workspace: Workspa
         ``malformed`` findings.
     file : the program's path, for messages and the result.
     record_moves : keep the moves table.
+    max_findings_per_code : findings kept in full per code (see :class:`Emulator`).
     """
-    emu = Emulator(profile, workspace, lenient=lenient, file=file, record_moves=record_moves)
+    emu = Emulator(profile, workspace, lenient=lenient, file=file, record_moves=record_moves,
+                   max_findings_per_code=max_findings_per_code)
     for line, message in problems:
         emu.problem(line, message)
     feed = emu.feed

@@ -58,20 +58,46 @@ class MachineState:
     done: bool = False
 
 
+#: Findings kept in full per code unless told otherwise; later ones are only counted.
+DEFAULT_MAX_PER_CODE = 1000
+#: The most findings per code a caller may ask to keep (memory: ~1 KB each).
+MAX_PER_CODE = 100_000
+# offset-unset is at most once per head (MAX_HEADS) and its findings are reworded in place at
+# the end of the run by index, so it is always kept in full
+_ALWAYS_KEPT = frozenset({"offset-unset"})
+
+
 class Findings:
-    """The findings of one run, in the order they were found.
+    """The findings of one run, in the order they were found; the first ``limit`` of each code
+    in full, the rest only counted (a program that repeats one error 250,000 times must not
+    hold 250,000 messages).
+
+    Parameters
+    ----------
+    limit : findings kept per code, 1 … :data:`MAX_PER_CODE`.
 
     Attributes
     ----------
     items : list of Finding; sorted by line only when the run finishes.
+    counts : {code: findings of that code, kept or not}.
+    severities : {code: its severity}.
     """
 
-    __slots__ = ("items",)
+    __slots__ = ("items", "limit", "counts", "severities")
 
-    def __init__(self) -> None:
+    def __init__(self, limit: int = DEFAULT_MAX_PER_CODE) -> None:
+        if not 1 <= limit <= MAX_PER_CODE:
+            raise ValueError(f"findings per code: {limit} is not in 1 … {MAX_PER_CODE}")
         self.items: list[Finding] = []
+        self.limit = limit
+        self.counts: dict[str, int] = {}
+        self.severities: dict[str, str] = {}
 
-    def add(self, line: int, code: str, severity: str, message: str) -> None:
+    def keeps(self, code: str) -> bool:
+        """Whether the next finding of ``code`` would be kept in full."""
+        return self.counts.get(code, 0) < self.limit or code in _ALWAYS_KEPT
+
+    def add(self, line: int, code: str, severity: str, message: str) -> bool:
         """Record one finding.
 
         Parameters
@@ -80,8 +106,19 @@ class Findings:
         code : its short code (``out-of-limits``, ``pick-no-chip``, ...).
         severity : :data:`gam.emulator.checks.ERROR` or ``WARNING``.
         message : the text shown to the user (lengths in mm).
+
+        Returns
+        -------
+        bool : whether it was kept in full (False: only counted).
         """
+        n = self.counts.get(code, 0)
+        self.counts[code] = n + 1
+        if n >= self.limit and code not in _ALWAYS_KEPT:
+            return False
+        if not n:
+            self.severities[code] = severity
         self.items.append(Finding(line, code, severity, message))
+        return True
 
     def problem(self, line: int, message: str) -> None:
         """Record a malformed line: an error of code ``malformed``.
@@ -92,6 +129,12 @@ class Findings:
         message : what is wrong with it.
         """
         self.add(line, "malformed", ERROR, message)
+
+    def omitted(self) -> tuple[tuple[str, str, int], ...]:
+        """The findings counted but not kept: ``(code, severity, count)`` sorted by code."""
+        return tuple((c, self.severities[c], n - self.limit)
+                     for c, n in sorted(self.counts.items())
+                     if n > self.limit and c not in _ALWAYS_KEPT)
 
 
 def fmt_mm(v_m: float) -> str:
