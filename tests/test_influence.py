@@ -69,3 +69,17 @@ def test_surrogate_equals_direct_fem_on_20_random_candidates(surrogate):
     fast = np.array([surrogate.shear(c) for c in cands])
     assert np.allclose(fast, direct, rtol=0.02)
     assert np.allclose(fast, direct, rtol=1e-6)          # what it really is: the same solution
+
+
+def test_precompute_digits_do_not_depend_on_how_the_columns_are_split():
+    # how many workers share the precompute decides the split; no column may change by a bit
+    from gam.plate.influence import assemble, influence_chunk
+
+    s = _sites(6)
+    p = InfluenceParams(A, A, 0.5e-3, 0.3, s, 8, choose_pins(s))
+    cols = np.arange(-1, len(s))
+    whole = assemble(p, [influence_chunk(p, cols)])
+    for n in (2, 3, 7):
+        split = assemble(p, [influence_chunk(p, c.tolist()) for c in np.array_split(cols, n)])
+        for k in ("W0", "G", "Q0", "Qi"):
+            assert getattr(split, k).tobytes() == getattr(whole, k).tobytes(), (n, k)

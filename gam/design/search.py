@@ -6,7 +6,8 @@ depend on the number of workers or on where a batch ran, and the same seed gives
 At most two batches per worker are in flight and finished batches are written in order to a
 Parquet file as they arrive, so memory stays bounded per worker and in the client.
 The plate-shear surrogate is precomputed once as a Dask job (:func:`gam.plate.influence.
-build_surrogate`) and broadcast to the workers.
+build_surrogate`, one column at a time, so its digits do not depend on how many workers
+shared it) and broadcast to the workers.
 
 The cluster: a ``distributed.LocalCluster`` (processes, one thread each) by default, or an
 existing scheduler by address. NSGA-II (pymoo) runs in the client and sends each generation's

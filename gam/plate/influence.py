@@ -125,17 +125,20 @@ def influence_chunk(p: InfluenceParams, columns) -> dict:
     Kc = (S @ K @ S).tocsr()[free][:, free].tocsc()
     lu = splu(Kc)
     cols = list(columns)
-    F = np.zeros((K.shape[0], len(cols)))
-    for c, s in enumerate(cols):
-        if s < 0:
-            F[:, c] = f
-        else:
-            F[site_dofs[s], c] = 1.0
-    U = np.zeros_like(F)
-    U[free] = scale[free, None] * lu.solve(scale[free, None] * F[free])
+    U = np.zeros((K.shape[0], len(cols)))
     xy, shear = _sampler(m, elem)
+    qx, qy = np.zeros((len(cols), len(xy))), np.zeros((len(cols), len(xy)))
+    # one column at a time: a multi-column solve (and contraction) sums in an order that
+    # depends on how many columns it holds, so a column's digits would depend on how the
+    # precompute was split between workers
+    for c, s in enumerate(cols):
+        F = f.copy() if s < 0 else np.zeros(K.shape[0])
+        if s >= 0:
+            F[site_dofs[s]] = 1.0
+        U[free, c] = scale[free] * lu.solve(scale[free] * F[free])
+        qc = shear(U[:, c:c + 1])
+        qx[c], qy[c] = qc[0][0], qc[1][0]
     D = p.plate().D
-    qx, qy = shear(U)
     return {"columns": np.array(cols), "w": U[site_dofs].T.copy(), "Qx": D * qx, "Qy": D * qy,
             "xy": xy}
 
@@ -222,7 +225,11 @@ def assemble(p: InfluenceParams, chunks, radius: float | None = None) -> ShearSu
 
 def build_surrogate(p: InfluenceParams, radius: float | None = None, client=None,
                     n_chunks: int | None = None) -> ShearSurrogate:
-    """Precompute the surrogate, on a Dask ``client`` (chunks of columns) or in-process."""
+    """Precompute the surrogate, on a Dask ``client`` (chunks of columns) or in-process.
+
+    Every column is solved on its own (:func:`influence_chunk`), so the surrogate is the same
+    to the last bit whatever the number of chunks, workers or scheduler.
+    """
     cols = np.arange(-1, len(p.sites))
     if client is None:
         return assemble(p, [influence_chunk(p, cols)], radius)
