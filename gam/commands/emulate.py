@@ -27,8 +27,8 @@ from ..emulator.machine import MAX_CHIPS_PER_AXIS
 from ..errors import InputError
 from ..facts import MM
 from ..grippers import resolve_grasp_path
-from ..io import output_path, to_json, write_csv
-from . import COMMANDS
+from ..io import to_json, write_csv
+from . import COMMANDS, emit, input_file, output_file, refuse_overwriting_inputs
 
 
 def register(sub) -> None:
@@ -126,6 +126,13 @@ def parse_wafer(text: str):
 _wafer = parse_wafer
 
 
+def gripper_file(name: str | None, machine: Path) -> Path | None:
+    """The grasp file ``--gripper`` names (None without the option), an input of the run."""
+    if name is None:
+        return None
+    return resolve_grasp_path(name, machine.parent.parent / "grasps", field="--gripper")
+
+
 def _gripper(name: str | None, machine: Path) -> str | None:
     """The ``--gripper`` value as load_workspace takes it; a named grasp file must exist."""
     if name is None:
@@ -137,11 +144,19 @@ def _gripper(name: str | None, machine: Path) -> str | None:
     return str(path) if name.endswith(".toml") else name
 
 
+#: Largest outcome model and machine profile files read (bytes); the shipped ones are ~3 kB.
+MAX_MODEL_BYTES = MAX_PROFILE_BYTES = 1 << 20
+
+
+def _model_path(args, machine: Path) -> Path:
+    return Path(args.model) if args.model else machine.parent / "placement_model.toml"
+
+
 def _write_outputs(args, res, machine: Path) -> None:
     if args.log:
         write_csv(res.log_frame(), args.log)
     if args.placements:
-        model_path = Path(args.model) if args.model else machine.parent / "placement_model.toml"
+        model_path = _model_path(args, machine)
         models = outcome.load_models(model_path)
         g = res.workspace.gripper
         if g not in models:
@@ -153,32 +168,37 @@ def _write_outputs(args, res, machine: Path) -> None:
 def _report(program, res, as_json: bool, limit: int) -> None:
     summary = res.summary()
     if as_json:
-        print(to_json(summary))
+        emit(to_json(summary) + "\n")
         return
     tpc = res.time_per_chip_s
-    print(f"{program}: {summary['picks']} picks, {summary['places']} places, cycle time "
-          f"{res.cycle_time_s:.3f} s" + (f", {tpc:.3f} s per chip" if tpc == tpc else ""))
-    for f in res.findings:
-        print(f"{program}:{f.line}: {f.severity}: [{f.code}] {f.message}")
-    for text in res.omitted_lines():
-        print(f"{program}: {text} (--max-findings-per-code {limit:,})")
+    out = [f"{program}: {summary['picks']} picks, {summary['places']} places, cycle time "
+           f"{res.cycle_time_s:.3f} s" + (f", {tpc:.3f} s per chip" if tpc == tpc else "")]
+    out += [f"{program}:{f.line}: {f.severity}: [{f.code}] {f.message}" for f in res.findings]
+    out += [f"{program}: {text} (--max-findings-per-code {limit:,})"
+            for text in res.omitted_lines()]
+    emit("\n".join(out) + "\n")
 
 
 def run(args) -> int:
     """``gam emulate``: run a program on the machine profile and print the report; exit status."""
     program = Path(args.program)                 # run_program reports a missing file
     machine = Path(args.machine) if args.machine else default_profile_path()
-    if not machine.is_file():
-        raise InputError("no such machine profile" if not machine.exists() else
-                         "the machine profile is not a file", file=machine, field="--machine")
-    # refuse a bad output path before the work, not after it
+    input_file(machine, "--machine", MAX_PROFILE_BYTES, "machine profile")
+    gripper = _gripper(args.gripper, machine)
+    model = (input_file(_model_path(args, machine), "--model", MAX_MODEL_BYTES, "outcome model")
+             if args.placements or args.model else None)
+    # refuse a bad output path, or one that would overwrite an input, before the work
+    refuse_overwriting_inputs(
+        {"program": program, "--machine": machine, "--model": model,
+         "--gripper": gripper_file(args.gripper, machine)},
+        {"--log": args.log, "--placements": args.placements})
     for opt, path in (("--log", args.log), ("--placements", args.placements)):
         if path:
-            output_path(path, opt)
+            output_file(path, opt)
     origin, counts = parse_wafer(args.wafer) if args.wafer else (None, None)
     limit = max_findings(args.max_findings_per_code)
     res = run_program(program, machine, lenient=args.lenient,
-                      gripper=_gripper(args.gripper, machine), wafer_origin=origin,
+                      gripper=gripper, wafer_origin=origin,
                       wafer_counts=counts, record_moves=False,
                       max_findings_per_code=limit)
     try:

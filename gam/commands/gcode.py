@@ -17,12 +17,21 @@ import math
 import sys
 from pathlib import Path
 
-from ..emulator.machine import default_profile_path, load_profile, load_workspace
+from ..emulator.machine import MAX_HEADS, default_profile_path, load_profile, load_workspace
 from ..emulator.program import TargetGrid, pick_place_grid
 from ..errors import InputError
 from ..facts import MM
-from ..io import output_path, write_text
-from . import COMMANDS, option_float
+from ..io import write_text
+from . import (
+    COMMANDS,
+    emit,
+    input_file,
+    option_float,
+    option_int,
+    output_file,
+    refuse_overwriting_inputs,
+)
+from .emulate import MAX_PROFILE_BYTES, gripper_file
 from .emulate import _gripper as gripper_option
 
 
@@ -72,13 +81,14 @@ def _numbers(text: str, n: int, counts: tuple, option: str, form: str) -> list:
     out = []
     for i, s in enumerate(parts):
         try:
-            v = int(s) if i in counts else float(s)
-        except ValueError:
+            v = (option_int(s, option, 1, 10 ** 9, "a count") if i in counts
+                 else option_float(s, option))
+        except InputError:
             v = None
-        if v is None or (i in counts and not 1 <= v <= 10 ** 9) or not math.isfinite(v):
-            what = "a positive integer" if i in counts else "a finite number (mm)"
-            raise InputError(f"{text!r}: item {i + 1} ({s!r}) must be {what}; expected {form}",
-                             field=option)
+        if v is None or not math.isfinite(v):
+            what = "a positive integer (ASCII digits)" if i in counts else "a finite number (mm)"
+            raise InputError(f"{text[:80]!r}: item {i + 1} ({s[:20]!r}) must be {what}; "
+                             f"expected {form}", field=option)
         out.append(v)
     return out
 
@@ -89,24 +99,18 @@ def _float(text: str | None, option: str):
 
 def run(args) -> int:
     """``gam gcode pick-place``: write a program for a chip grid; exit status."""
-    machine = args.machine or default_profile_path()
-    out = output_path(args.output, "-o") if args.output else None
+    machine = input_file(args.machine or default_profile_path(), "--machine",
+                         MAX_PROFILE_BYTES, "machine profile")
+    refuse_overwriting_inputs({"--machine": machine,
+                               "--gripper": gripper_file(args.gripper, machine)},
+                              {"-o": args.output})
+    out = output_file(args.output, "-o") if args.output else None
     x0, y0, nx, ny = _numbers(args.wafer, 4, (2, 3), "--from", "X0,Y0,NX,NY")
     tx, ty, tnx, tny, pitch = _numbers(args.target, 5, (2, 3), "--to", "X0,Y0,NX,NY,PITCH")
     if pitch <= 0:
         raise InputError(f"pitch {pitch:g} mm must be positive", field="--to")
-    head = None
-    if args.head is not None:
-        try:
-            head = int(args.head)
-        except ValueError:
-            raise InputError(f"{args.head!r} is not a head number", field="--head") from None
-    chips = None
-    if args.chips is not None:
-        try:
-            chips = int(args.chips)
-        except ValueError:
-            raise InputError(f"{args.chips!r} is not a number of chips", field="--chips") from None
+    head = option_int(args.head, "--head", 0, MAX_HEADS - 1, "a head number")
+    chips = option_int(args.chips, "--chips", 1, 10 ** 9, "a number of chips")
     dwell = _float(args.dwell_ms, "--dwell-ms")
     travel = _float(args.travel_z, "--travel-z")
     profile = load_profile(machine)
@@ -116,7 +120,10 @@ def run(args) -> int:
                            head=head, dwell_ms=dwell, n_chips=chips,
                            travel_z=None if travel is None else travel * MM)
     if out is not None:
-        write_text(out, text)
+        try:
+            write_text(out, text)
+        except OSError as exc:      # a full disk, a name too long: nothing is left behind
+            raise InputError(f"cannot write: {exc.strerror or exc}", file=out, field="-o") from None
     else:
-        sys.stdout.write(text)
+        emit(text)
     return 0

@@ -23,10 +23,17 @@ from ..emulator.runner import Emulator
 from ..emulator.serve import Session, open_pty, open_tcp, parse_tcp
 from ..emulator.serve import run as serve_loop
 from ..errors import InputError
-from ..io import output_path, to_json, write_text
-from . import COMMANDS, option_float
+from ..io import to_json, write_text
+from . import (
+    COMMANDS,
+    emit,
+    input_file,
+    option_float,
+    output_file,
+    refuse_overwriting_inputs,
+)
 from .emulate import _gripper as gripper_option
-from .emulate import add_max_findings, max_findings, parse_wafer
+from .emulate import MAX_PROFILE_BYTES, add_max_findings, gripper_file, max_findings, parse_wafer
 
 
 def register(sub) -> None:
@@ -46,20 +53,26 @@ def register(sub) -> None:
     p.add_argument("--report", metavar="REPORT.json",
                    help="write the JSON report here (default: stdout)")
     p.add_argument("--max-seconds", metavar="S", type=str, default=None,
-                   help="stop (and report) after S seconds of wall time")
+                   help="stop (and report) after S seconds of wall time (at most 604800, "
+                   "a week)")
     p.add_argument("--time-scale", metavar="K", type=str, default="0",
-                   help="M400 waits K wall seconds per emulated second (default 0: no waiting)")
+                   help="M400 waits K wall seconds per emulated second (default 0: no "
+                   "waiting; at most 1000)")
     p.add_argument("--lenient", action="store_true",
                    help="unknown commands and words are warnings, not errors")
     add_max_findings(p)
     p.set_defaults(func=run)
 
 
-def _seconds(text: str | None, option: str, allow_zero: bool):
+#: Longest --max-seconds (a week) and largest --time-scale: beyond, a typo, not a session.
+MAX_SECONDS, MAX_TIME_SCALE = 7 * 86400.0, 1000.0
+
+
+def _seconds(text: str | None, option: str, allow_zero: bool, hi: float):
     kind = "a non-negative" if allow_zero else "a positive"
     v = option_float(text, option, f"{kind} number of seconds")
-    if v is not None and (v < 0 or (v == 0 and not allow_zero)):
-        raise InputError(f"{text!r} must be {kind} number of seconds", field=option)
+    if v is not None and (v < 0 or (v == 0 and not allow_zero) or v > hi):
+        raise InputError(f"{(text or "")[:40]!r} must be {kind} number up to {hi:g}", field=option)
     return v
 
 
@@ -76,21 +89,24 @@ def run(args) -> int:
     if not args.link and not args.tcp:
         raise InputError("give --link PATH (a pseudo-terminal) and/or --tcp 127.0.0.1:PORT",
                          field="--link")
-    max_s = _seconds(args.max_seconds, "--max-seconds", allow_zero=False)
-    scale = _seconds(args.time_scale, "--time-scale", allow_zero=True)
+    max_s = _seconds(args.max_seconds, "--max-seconds", allow_zero=False, hi=MAX_SECONDS)
+    scale = _seconds(args.time_scale, "--time-scale", allow_zero=True, hi=MAX_TIME_SCALE)
+    limit = max_findings(args.max_findings_per_code)
     tcp = parse_tcp(args.tcp) if args.tcp else None
-    machine = Path(args.machine) if args.machine else default_profile_path()
-    if not machine.is_file():
-        raise InputError("no such machine profile", file=machine)
+    machine = input_file(Path(args.machine) if args.machine else default_profile_path(),
+                         "--machine", MAX_PROFILE_BYTES, "machine profile")
+    refuse_overwriting_inputs({"--machine": machine,
+                               "--gripper": gripper_file(args.gripper, machine)},
+                              {"--report": args.report, "--link": args.link})
     origin, counts = parse_wafer(args.wafer) if args.wafer else (None, None)
     # refuse a report path that cannot be written before serving, not after
-    report_path = output_path(args.report, "--report") if args.report else None
+    report_path = output_file(args.report, "--report") if args.report else None
     profile = load_profile(machine)
     ws = load_workspace(machine, gripper=gripper_option(args.gripper, machine),
                         wafer_origin=origin, wafer_counts=counts)
     # no moves table: a session may stream millions of lines; the report does not need it
     emulator = Emulator(profile, ws, lenient=args.lenient, record_moves=False,
-                        max_findings_per_code=max_findings(args.max_findings_per_code))
+                        max_findings_per_code=limit)
     session = Session(emulator,
                       machine=profile.name, time_scale=scale)
     channels, listener, link = [], None, None
@@ -121,11 +137,15 @@ def run(args) -> int:
     result = session.emulator.finish()
     report = to_json(result.summary())
     if report_path is not None:
-        write_text(report_path, report + "\n")
-        print(f"gam serve: stopped ({reason}) after {session.n_lines} program lines; "
-              f"report in {args.report}", flush=True)
+        try:
+            write_text(report_path, report + "\n")
+        except OSError as exc:        # a full disk: nothing half-written is left behind
+            raise InputError(f"cannot write: {exc.strerror or exc}", file=report_path,
+                             field="--report") from None
+        emit(f"gam serve: stopped ({reason}) after {session.n_lines} program lines; "
+             f"report in {args.report}\n")
     else:
-        print(report, flush=True)
+        emit(report + "\n")
     problem = result.error_summary()
     if problem:
         print(f"gam serve: error: line {problem}", file=sys.stderr)

@@ -39,6 +39,7 @@ reported) and does not know ``( … )`` comments. The dialect needed here is a f
 from __future__ import annotations
 
 import re
+import stat
 import sys
 from pathlib import Path
 from typing import NamedTuple, NoReturn
@@ -47,8 +48,15 @@ from ..errors import InputError
 
 #: Commands whose argument is the rest of the line when no profile says otherwise.
 STRING_COMMANDS = ("M117", "M118")
-#: Longest line read from a file (bytes); a longer one is an error and is skipped.
-MAX_LINE_BYTES = 16 << 20
+#: Longest line read from a file (bytes, as ``gam serve`` takes from a host); a longer one is
+#: an error and is skipped without being decoded or tokenised.
+MAX_LINE_BYTES = 4096
+#: Most command words on one line (RS-274 lines carry a handful; each one is executed).
+MAX_COMMANDS_PER_LINE = 16
+#: Largest program file (bytes), refused before it is read: 10^6 lines of A.3 are ~20 MB.
+MAX_PROGRAM_BYTES = 64 << 20
+#: Most lines of a program file (each costs ~10 µs; 10^6 lines take ≤ 15 s).
+MAX_PROGRAM_LINES = 2_000_000
 BOM = "\ufeff"
 
 # One token: optional blanks, then a word (letter, optional blanks, optional signed number) or
@@ -187,6 +195,9 @@ def _words(s: str, line, file) -> tuple:
             _malformed(s, line, file)
         letter = letter.upper()
         if letter in "GM" or (letter == "T" and not has_m):
+            if len(commands) == MAX_COMMANDS_PER_LINE:
+                _fail(f"more than {MAX_COMMANDS_PER_LINE} commands on one line", line, file,
+                      letter)
             commands.append(_command_name(letter, value, line, file))
         elif letter in words:
             _fail(f"word '{letter}' given twice", line, file, letter)
@@ -308,6 +319,11 @@ def read_lines(path: str | Path):
 
     Lines end at ``\n``, ``\r\n`` or ``\r`` only; a leading UTF-8 BOM is skipped; memory
     stays bounded by one chunk and one line.
+
+    Raises
+    ------
+    InputError : the file cannot be opened, or it has more than :data:`MAX_PROGRAM_LINES`
+        lines (raised at the first line beyond them).
     """
     path = Path(path)
     offset, line = 0, 0
@@ -319,9 +335,12 @@ def read_lines(path: str | Path):
         for bodies, ends, skipped in _chunks(fh):
             if line == 0 and bodies[0].startswith(b"\xef\xbb\xbf"):
                 bodies[0], offset = bodies[0][3:], 3
+            if line + len(bodies) > MAX_PROGRAM_LINES:
+                raise InputError(f"the program has more than {MAX_PROGRAM_LINES:,} lines, the "
+                                 "most gam emulates", file=path, line=MAX_PROGRAM_LINES + 1)
             for j, body in enumerate(bodies):
                 line += 1
-                if skipped and j == 0:
+                if (skipped and j == 0) or len(body) > MAX_LINE_BYTES:
                     yield line, InputError(f"line longer than {MAX_LINE_BYTES} bytes",
                                            file=path, line=line)
                 else:
@@ -367,8 +386,18 @@ def parse(text: str, file=None, errors: str = "raise", strings=STRING_COMMANDS):
 
 
 def check_program_path(path: str | Path) -> Path:
-    """``path`` if it is a readable regular file, else InputError."""
+    """``path`` if it is a regular file of at most :data:`MAX_PROGRAM_BYTES`, else InputError
+    (a directory, a FIFO or a device such as ``/dev/zero`` is refused before it is read)."""
     path = Path(path)
-    if not path.is_file():
-        _fail("no such G-code file" if not path.exists() else "not a file", None, path)
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        _fail("no such G-code file", None, path)
+    except OSError as exc:
+        _fail(f"cannot read the G-code file ({exc.strerror})", None, path)
+    if not stat.S_ISREG(st.st_mode):
+        _fail("not a file (a directory, FIFO or device is not a program)", None, path)
+    if st.st_size > MAX_PROGRAM_BYTES:
+        _fail(f"the program is {st.st_size:,} bytes, more than the {MAX_PROGRAM_BYTES:,} "
+              "gam emulates", None, path)
     return path

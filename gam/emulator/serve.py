@@ -51,6 +51,8 @@ from ..errors import InputError
 from ..facts import MM
 
 TEMPERATURE_REPLY = "ok T:25.0 /0.0 B:25.0 /0.0"
+#: The reply to a second host while one is connected.
+BUSY = "Error:busy: another host is connected"
 #: Host-protocol commands answered by the firmware layer, never emulated (no program line).
 QUERIES = frozenset({"M105", "M110", "M114", "M115"})
 #: Longest line accepted, bytes (Marlin's buffer is 96; generous, but bounded).
@@ -60,9 +62,12 @@ LINGER = 2.0
 #: Reply bytes held for a host that does not read, before input is no longer read.
 MAX_PENDING = 1 << 20
 
-_NUMBER = re.compile(r"\s*[Nn]\s*([-+]?\d+)")
-_COMMAND = re.compile(r"\s*([GMTgmt])\s*0*(\d+)(?![\d.])")
-_M110_N = re.compile(r"[Nn]\s*([-+]?\d+)")
+# ASCII digits only ([0-9], not \d): a superscript or Arabic-Indic digit is not a number here,
+# as in the G-code tokenizer; at most 18 digits, so every number fits an int64
+_NUMBER = re.compile(r"[ \t]*[Nn][ \t]*([-+]?[0-9]{1,18})(?![0-9])")
+_COMMAND = re.compile(r"[ \t]*([GMTgmt])[ \t]*0*([0-9]{1,9})(?![0-9.])")
+_M110_N = re.compile(r"[Nn][ \t]*([-+]?[0-9]{1,18})(?![0-9])")
+_CHECKSUM = re.compile(r"[0-9]{1,3}")
 
 
 def checksum(text: str) -> int:
@@ -98,7 +103,7 @@ def split_frame(line: str) -> Frame:
     star = text.rfind("*")
     if star >= 0:
         tail = text[star + 1:].strip()
-        given = int(tail) if tail.isdigit() and len(tail) <= 3 and int(tail) < 256 else -1
+        given = int(tail) if _CHECKSUM.fullmatch(tail) and int(tail) < 256 else -1
         computed = checksum(text[:star])
         text = text[:star]
     m = _NUMBER.match(text)
@@ -258,6 +263,7 @@ class Channel:
         self.closed = False
         self.discarding = False
         self.received = 0
+        self.owner = False
 
     def close(self) -> None:
         """Send what is pending and close the link."""
@@ -298,8 +304,10 @@ class Channel:
                 continue
             out.append(p.decode("utf-8", "replace") if len(p) <= MAX_LINE else None)
         if len(self.inbuf) > MAX_LINE:
+            # one refusal per over-long line, however many reads it spans
+            if not self.discarding:
+                out.append(None)
             self.inbuf, self.discarding = b"", True
-            out.append(None)
         return out
 
     def read(self) -> list:
@@ -315,6 +323,7 @@ class Channel:
                 # opened and closed without a word (``stty -F`` before the real open, as
                 # printcore does; a port probe): not the end of a session
                 self.connected, self.inbuf, self.outbuf = False, b"", b""
+                self.owner = False
                 if not self.is_pty:          # a pty waits for its next open; a socket is gone
                     self.close()
             else:
@@ -354,8 +363,9 @@ def parse_tcp(text: str) -> tuple[str, int]:
     """``HOST:PORT`` with a loopback host (127.0.0.1, ::1 or localhost)."""
     host, sep, port = text.rpartition(":")
     host = host.strip("[]")
-    if not sep or not port.isdigit() or not 0 <= int(port) <= 65535:
-        raise InputError(f"{text!r} is not HOST:PORT", field="--tcp")
+    if not sep or not re.fullmatch(r"[0-9]{1,5}", port) or not 0 <= int(port) <= 65535:
+        raise InputError(f"{text[:80]!r} is not HOST:PORT (a port of ASCII digits, 0 … 65535)",
+                         field="--tcp")
     if host not in ("127.0.0.1", "::1", "localhost"):
         raise InputError(f"{host!r}: the TCP listener binds to loopback only "
                          "(127.0.0.1, ::1, localhost)", field="--tcp")
@@ -387,6 +397,16 @@ def _poll_pty(ch: Channel) -> None:
         ch.send(["start"])
 
 
+def _may_drive(ch: Channel, channels: list) -> bool:
+    """Whether ``ch``'s lines are executed: the first channel to send a line owns the machine
+    while it stays connected (a pty host opened while a TCP host streams is refused, and the
+    other way round)."""
+    if not ch.owner and not any(c.owner and c.connected and not c.closed
+                                for c in channels if c is not ch):
+        ch.owner = True
+    return ch.owner
+
+
 def _step(session: Session, channels: list, listener, deadline: float) -> None:
     """One round of the event loop: accept, read, handle, write (waits at most 50 ms)."""
     for ch in channels:
@@ -403,9 +423,10 @@ def _step(session: Session, channels: list, listener, deadline: float) -> None:
             conn = None
         if conn is not None:
             ch = Channel(conn.detach(), "tcp")
-            if any(c.connected and not c.closed for c in channels if not c.is_pty):
-                # one host at a time, as on a serial line
-                ch.send(["Error:busy: another host is connected"])
+            if any(c.connected and not c.closed for c in channels):
+                # one machine, one host (as on a serial line): a second host, on the pty or
+                # on TCP, would interleave its lines with the first one's
+                ch.send([BUSY])
                 ch.close()
             else:
                 ch.connected = True
@@ -415,7 +436,11 @@ def _step(session: Session, channels: list, listener, deadline: float) -> None:
         ch = watch.get(fd)
         if ch is None or len(ch.outbuf) > MAX_PENDING:
             continue
-        for line in ch.read():
+        lines = ch.read()
+        if lines and not _may_drive(ch, channels):
+            ch.send([BUSY])
+            continue
+        for line in lines:
             if line is None:
                 ch.send([f"Error:line too long (over {MAX_LINE} bytes), Last Line: "
                          f"{session.protocol.last_n}", f"Resend: {session.protocol.last_n + 1}",
