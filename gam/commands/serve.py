@@ -72,7 +72,7 @@ def _seconds(text: str | None, option: str, allow_zero: bool, hi: float):
     kind = "a non-negative" if allow_zero else "a positive"
     v = option_float(text, option, f"{kind} number of seconds")
     if v is not None and (v < 0 or (v == 0 and not allow_zero) or v > hi):
-        raise InputError(f"{(text or "")[:40]!r} must be {kind} number up to {hi:g}", field=option)
+        raise InputError(f"{(text or '')[:40]!r} must be {kind} number up to {hi:g}", field=option)
     return v
 
 
