@@ -1,6 +1,12 @@
 """Design sweeps under faults at scale: the worker count never changes a number, a lost worker
 is replaced by Dask's retry, an interrupted sweep resumes to the same rows."""
 
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -32,3 +38,92 @@ def test_one_and_two_workers_give_the_same_rows_bit_for_bit(tmp_path):
     assert pq.read_metadata(tmp_path / "w1.parquet").num_rows == 64 and "shear_coef" in one
     for name in one:
         assert one[name] == two[name] == serial[name], name
+
+
+# --------------------------------------------------------------------------------------------
+# a real cluster: `dask scheduler` and two `dask worker` processes on 127.0.0.1
+
+TINY = ROOT / "tests" / "data" / "design" / "tiny.toml"
+DASK = Path(sys.executable).parent / "dask"
+START_TIMEOUT = 60
+
+
+def _spawn(*args):
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
+               PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    return subprocess.Popen([str(DASK), *args], cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+
+
+def _stop(procs):
+    for p in procs:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGTERM)
+    for p in procs:
+        try:
+            p.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait(timeout=10)
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    """(scheduler address, the two worker processes): workers without a nanny, so that
+    killing one's pid loses it for good; always torn down."""
+    from distributed import Client
+
+    sfile = tmp_path / "scheduler.json"
+    procs = [_spawn("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                    "--scheduler-file", str(sfile))]
+    try:
+        t0 = time.monotonic()
+        while not sfile.exists():
+            assert time.monotonic() - t0 < START_TIMEOUT, "scheduler did not start"
+            assert procs[0].poll() is None, "scheduler exited"
+            time.sleep(0.2)
+        time.sleep(0.5)
+        address = json.loads(sfile.read_text())["address"]
+        for _ in range(2):
+            procs.append(_spawn("worker", "--scheduler-file", str(sfile), "--nthreads", "1",
+                                "--no-nanny", "--no-dashboard", "--host", "127.0.0.1"))
+        with Client(address, timeout="30s") as c:
+            c.wait_for_workers(2, timeout=START_TIMEOUT)
+        yield address, procs[1:]
+    finally:
+        _stop(procs)
+
+
+def test_a_worker_killed_mid_sweep_is_replaced_and_the_rows_are_the_same(cluster, tmp_path):
+    from distributed import Client
+
+    address, workers = cluster
+    n, out = 256 * 40, tmp_path / "remote.parquet"
+    sweep_proc = subprocess.Popen(
+        [sys.executable, "-m", "gam", "design", "sweep", str(TINY), "--n", str(n), "--seed", "2",
+         "--json", "--scheduler", address, "--out", str(out)],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        with Client(address, timeout="30s") as c:
+            victim = None
+            t0 = time.monotonic()
+            while victim is None:          # wait until both workers run sweep batches
+                assert time.monotonic() - t0 < START_TIMEOUT and sweep_proc.poll() is None
+                busy = {w for w, keys in c.processing().items()
+                        if any("sweep_batch" in str(k) for k in keys)}
+                if len(busy) == 2:
+                    victim = sorted(busy)[1]
+                time.sleep(0.05)
+            pid = c.run(os.getpid, workers=[victim])[victim]
+        assert pid in {p.pid for p in workers}
+        os.kill(pid, signal.SIGKILL)
+        assert sweep_proc.poll() is None, "the sweep ended before the worker was killed"
+        stdout, stderr = sweep_proc.communicate(timeout=300)
+    finally:
+        if sweep_proc.poll() is None:
+            sweep_proc.kill()
+            sweep_proc.wait()
+    assert sweep_proc.returncode == 0, stderr
+    assert json.loads(stdout)["evaluated"] == n
+    sweep(load_space(TINY), n, tmp_path / "serial.parquet", seed=2, client=None)
+    assert _column_bytes(out) == _column_bytes(tmp_path / "serial.parquet")
