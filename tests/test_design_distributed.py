@@ -85,7 +85,8 @@ def test_scheduler_sweep_equals_local_cluster_row_for_row(cluster, tmp_path):
     R, L, S = (pd.read_parquet(tmp_path / f"{x}.parquet") for x in ("remote", "local", "serial"))
     pd.testing.assert_frame_equal(R, L)
     pd.testing.assert_frame_equal(R, S)
-    assert set(a) == {"n", "evaluated", "failed", "seconds", "per_second", "pareto_size", "best"}
+    assert set(a) == {"n", "evaluated", "failed", "seconds", "per_second", "pareto_size", "best",
+                      "resumed"} and a["resumed"] == 0
     assert a["evaluated"] == b["evaluated"] == 48
     assert a["best"] == json.loads(json.dumps(b["best"]))
     assert a["pareto_size"] == b["pareto_size"] >= 1

@@ -127,3 +127,79 @@ def test_a_worker_killed_mid_sweep_is_replaced_and_the_rows_are_the_same(cluster
     assert json.loads(stdout)["evaluated"] == n
     sweep(load_space(TINY), n, tmp_path / "serial.parquet", seed=2, client=None)
     assert _column_bytes(out) == _column_bytes(tmp_path / "serial.parquet")
+
+
+# --------------------------------------------------------------------------------------------
+# an interrupted sweep resumes
+
+def test_an_interrupted_sweep_resumes_to_the_rows_of_an_uninterrupted_one(tmp_path,
+                                                                          monkeypatch):
+    import gam.design.search as search
+
+    space = load_space(TINY)
+    sweep(space, 100, tmp_path / "whole.parquet", seed=4, batch=16)
+    real, calls = search.sweep_batch, []
+
+    def dies_at_the_fourth(*args):
+        calls.append(args[2])
+        if len(calls) == 4:
+            raise KeyboardInterrupt
+        return real(*args)
+
+    out = tmp_path / "part.parquet"
+    monkeypatch.setattr(search, "sweep_batch", dies_at_the_fourth)
+    with pytest.raises(KeyboardInterrupt):
+        sweep(space, 100, out, seed=4, batch=16)
+    assert not out.exists() and len(list(Path(f"{out}.partial").glob("batch-*"))) == 3
+    counted = []
+    monkeypatch.setattr(search, "sweep_batch", lambda *a: counted.append(a[2]) or real(*a))
+    summary = sweep(space, 100, out, seed=4, batch=16, resume=True)
+    assert counted == [48, 64, 80, 96] and summary["resumed"] == 3
+    assert _column_bytes(out) == _column_bytes(tmp_path / "whole.parquet")
+    assert not Path(f"{out}.partial").exists()
+    meta = pq.read_schema(out).metadata
+    assert json.loads(meta[b"gam.seed"]) == 4 and b"gam.design_space_sha256" in meta
+    assert b"gam.version" in meta
+
+
+def test_a_resume_against_another_space_or_seed_is_refused(tmp_path, monkeypatch):
+    import dataclasses
+
+    import gam.design.search as search
+    from gam.errors import InputError
+
+    space, out = load_space(TINY), tmp_path / "s.parquet"
+    monkeypatch.setattr(search, "sweep_batch", _raising)
+    with pytest.raises(KeyboardInterrupt):
+        sweep(space, 40, out, seed=1, batch=16)
+    monkeypatch.undo()
+    other = dataclasses.replace(space, tilt=(space.tilt[0] / 2, space.tilt[1]))
+    for sp, seed, what in ((space, 2, "seed"), (other, 1, "design_space_sha256")):
+        with pytest.raises(InputError, match=what):
+            sweep(sp, 40, out, seed=seed, batch=16, resume=True)
+    assert sweep(space, 40, out, seed=1, batch=16, resume=True)["resumed"] == 0
+
+
+def _raising(*args):
+    raise KeyboardInterrupt
+
+
+def test_sigkill_mid_sweep_then_resume_gives_the_same_rows(tmp_path):
+    cmd = [sys.executable, "-m", "gam", "design", "sweep", str(TINY), "--n", str(256 * 30),
+           "--seed", "5", "--workers", "1", "--json", "--out", str(tmp_path / "k.parquet")]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True)
+    partial = tmp_path / "k.parquet.partial"
+    t0 = time.monotonic()
+    while len(list(partial.glob("batch-*.parquet"))) < 3:
+        assert proc.poll() is None and time.monotonic() - t0 < 120, "no batch written"
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    kept = len(list(partial.glob("batch-*.parquet")))
+    assert not (tmp_path / "k.parquet").exists() and 3 <= kept < 30
+    r = subprocess.run(cmd + ["--resume"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["resumed"] >= kept
+    sweep(load_space(TINY), 256 * 30, tmp_path / "whole.parquet", seed=5)
+    assert _column_bytes(tmp_path / "k.parquet") == _column_bytes(tmp_path / "whole.parquet")

@@ -1,13 +1,17 @@
 """``gam design sweep|optimize SPACE.toml ...``: search a design space (data/design/README.md).
 
     gam design sweep SPACE.toml --n N [--workers W | --scheduler ADDRESS] [--seed S]
-                     --out OUT.parquet [--json]
+                     --out OUT.parquet [--resume] [--json]
     gam design optimize SPACE.toml [--generations G --population P]
                      [--workers W | --scheduler ADDRESS] [--seed S] --out OUT.parquet
                      [--best-grasp BEST.toml] [--json]
 
-Rows go to Parquet (design space, seed and gam version in the file metadata); ``--json``
-prints {"n", "evaluated", "failed", "seconds", "per_second", "pareto_size", "best"}. The
+Rows go to Parquet (design space, its SHA-256, seed and gam version in the file metadata);
+a sweep writes each batch as it finishes to ``OUT.parquet.partial/`` and joins them into
+``OUT.parquet`` at the end, so an interrupted sweep (SIGINT, SIGKILL) continues with
+``--resume``, evaluating only the missing batches, to the rows of an uninterrupted run.
+``--json`` prints {"n", "evaluated", "failed", "seconds", "per_second", "pareto_size",
+"best"} (a sweep adds "resumed", the batches found on disk). The
 cluster is an embedded Dask LocalCluster of ``--workers`` processes (one thread each), or the
 scheduler at ``--scheduler tcp://HOST:8786``. Bad input exits 2 with a one-line message.
 """
@@ -49,6 +53,10 @@ def register(sub) -> None:
     s = ds.add_parser("sweep", help="quasi-random (Sobol) sweep")
     _common(s)
     s.add_argument("--n", type=int, required=True, help="number of candidates")
+    s.add_argument("--resume", action="store_true",
+                   help="continue an interrupted sweep: keep the batches it left in "
+                   "OUT.parquet.partial/ and evaluate only the missing ones (refused when the "
+                   "space, seed or --n differ)")
     s.set_defaults(func=run_sweep)
     o = ds.add_parser("optimize", help="multi-objective optimisation (NSGA-II)")
     _common(o)
@@ -101,9 +109,15 @@ def run_sweep(args) -> int:
         raise InputError(f"--n must be at least 1, got {args.n}", field="--n")
     space = _check(args)
     search = _design("search")
-    with search.dask_client(args.workers, args.scheduler) as client:
-        summary = search.sweep(space, args.n, args.out, seed=args.seed, client=client,
-                        progress=_progress(args), command=" ".join(sys.argv[1:]))
+    try:
+        with search.dask_client(args.workers, args.scheduler) as client:
+            summary = search.sweep(space, args.n, args.out, seed=args.seed, client=client,
+                                   progress=_progress(args), command=" ".join(sys.argv[1:]),
+                                   resume=args.resume)
+    except KeyboardInterrupt:
+        print(f"gam design sweep: interrupted; the finished batches are kept in "
+              f"{args.out}.partial (run again with --resume)", file=sys.stderr)
+        return 130
     return _report(args, summary)
 
 

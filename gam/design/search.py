@@ -16,6 +16,7 @@ population to the workers in batches.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import sys
@@ -28,7 +29,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import InputError
-from ..io import atomic_path
+from ..io import atomic_path, jsonable, write_text
 from .candidates import decode, sobol_points
 from .objectives import evaluate_batch, objectives_matrix, placement_base
 from .pareto import pareto_mask
@@ -160,10 +161,17 @@ def _plain(v):
     return None if isinstance(v, float) and math.isnan(v) else v
 
 
+def space_hash(space: DesignSpace) -> str:
+    """SHA-256 of the design space's canonical JSON (what the candidates depend on)."""
+    text = json.dumps(jsonable(space.to_dict()), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
 def metadata(space: DesignSpace, seed: int, command: str) -> dict:
     """What goes into the Parquet file metadata."""
     text = Path(space.path).read_text(encoding="utf-8") if space.path and Path(space.path).is_file() else None
-    return {"design_space": space.to_dict(), "design_space_toml": text, "seed": seed,
+    return {"design_space": space.to_dict(), "design_space_toml": text,
+            "design_space_sha256": space_hash(space), "seed": seed,
             "version": __version__, "command": command}
 
 
@@ -200,36 +208,138 @@ def _stream(client, sink, submit, jobs, tmp, bar, in_flight):
             ac.add(g)
 
 
+class BatchStore:
+    """The batches of a sweep in progress, one Parquet file each (written atomically) in
+    ``OUT.parquet.partial/``, beside a ``sweep.json`` naming the design space (its hash), the
+    seed, the count, the batch size and the gam version: what an interrupted sweep leaves,
+    and what ``--resume`` continues."""
+
+    def __init__(self, out: str | Path, key: dict):
+        self.dir = Path(f"{out}.partial")
+        self.key = key
+
+    def _file(self, start: int, size: int) -> Path:
+        return self.dir / f"batch-{start:015d}-{size}.parquet"
+
+    def open(self, resume: bool) -> None:
+        """Start afresh, or (``resume``) check that the batches on disk are of this sweep.
+
+        Raises
+        ------
+        InputError : resuming a sweep of another design space, seed, count or batch size.
+        """
+        import shutil
+
+        stamp = self.dir / "sweep.json"
+        if resume and stamp.is_file():
+            try:
+                old = json.loads(stamp.read_text(encoding="utf-8"))
+            except (OSError, ValueError):
+                old = {}
+            for k, v in self.key.items():
+                if k != "version" and old.get(k) != v:
+                    raise InputError(f"the interrupted sweep in {self.dir} has {k} "
+                                     f"{str(old.get(k))[:20]!r}, this one {str(v)[:20]!r}; "
+                                     "run without --resume to start afresh",
+                                     field="--resume")
+            return
+        if self.dir.exists():
+            shutil.rmtree(self.dir)
+        self.dir.mkdir(parents=True)
+        write_text(stamp, json.dumps(self.key, indent=1) + "\n")
+
+    def done(self, start: int, size: int) -> bool:
+        """Whether the batch is on disk."""
+        return self._file(start, size).is_file()
+
+    def put(self, start: int, size: int, cols: dict) -> None:
+        """Write one batch's columns (atomically: a kill leaves it whole or absent)."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        with atomic_path(self._file(start, size)) as tmp:
+            pq.write_table(pa.Table.from_pydict(cols), str(tmp))
+
+    def get(self, start: int, size: int) -> dict:
+        """One batch's columns as NumPy arrays."""
+        import pyarrow.parquet as pq
+
+        t = pq.read_table(str(self._file(start, size)))
+        return {name: t[name].to_numpy() for name in t.column_names}
+
+    def remove(self) -> None:
+        """Delete the batches (the sweep's file is complete)."""
+        import shutil
+
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
 def sweep(space: DesignSpace, n: int, out, seed: int = 0, client=None, batch: int = BATCH,
-          progress: bool = False, command: str = "gam design sweep") -> dict:
+          progress: bool = False, command: str = "gam design sweep",
+          resume: bool = False) -> dict:
     """Evaluate the first ``n`` Sobol points of ``space`` on ``client`` (None: in this
     process, same rows); write Parquet ``out``.
 
+    Each batch is written to ``OUT.partial/`` as it finishes (:class:`BatchStore`); at the end
+    the batches are joined in order into ``out`` (atomically) and the partial directory is
+    removed. With ``resume``, the batches an interrupted run left are kept and only the missing
+    ones are evaluated: the rows are those of an uninterrupted run.
+
     Returns the summary {"n", "evaluated", "failed", "seconds", "per_second", "pareto_size",
-    "best"}.
+    "best", "resumed"} (``resumed``: the batches found on disk).
     """
     if n < 1:
         raise InputError(f"n must be at least 1, got {n}", field="--n")
     t0 = time.perf_counter()
-    surrogate = surrogate_for(space, client)
-    sink = ResultSink(space, out, metadata(space, seed, command))
+    meta = metadata(space, seed, command)
+    store = BatchStore(out, {"design_space_sha256": meta["design_space_sha256"], "seed": seed,
+                             "n": n, "batch": batch, "version": __version__})
+    store.open(resume)
     jobs = [(s, min(batch, n - s)) for s in range(0, n, batch)]
-    with atomic_path(out, field="--out") as tmp, _progress(n, progress) as bar:
+    todo = [j for j in jobs if not store.done(*j)]
+    with _progress(n, progress) as bar:
+        bar.update(n - sum(k for _, k in todo))
+        if todo:
+            _evaluate(space, todo, seed, client, store, bar)
+    sink = ResultSink(space, out, meta)
+    with atomic_path(out, field="--out") as tmp:
         try:
-            if client is None:       # in this process, batch after batch (same rows)
-                for start, size in jobs:
-                    cols = sweep_batch(space, surrogate, start, size, seed)
-                    sink.add(cols, tmp)
-                    bar.update(size)
-            else:
-                sur = client.scatter(surrogate, broadcast=True) if surrogate is not None else None
-                workers = max(1, len(client.scheduler_info()["workers"]))
-                submit = lambda s, k: client.submit(sweep_batch, space, sur, s, k, seed,  # noqa: E731
-                                                    pure=False)
-                _stream(client, sink, submit, jobs, tmp, bar, 2 * workers)
+            for start, size in jobs:
+                sink.add(store.get(start, size), tmp)
         finally:
             sink.close()
-    return _summary(sink, n, t0)
+    store.remove()
+    summary = _summary(sink, n, t0)
+    summary["resumed"] = len(jobs) - len(todo)
+    return summary
+
+
+def _evaluate(space, jobs, seed, client, store, bar) -> None:
+    """Evaluate ``jobs`` ((start, size) batches) and put each into ``store`` as it finishes."""
+    surrogate = surrogate_for(space, client)
+    if client is None:       # in this process, batch after batch (same rows)
+        for start, size in jobs:
+            store.put(start, size, sweep_batch(space, surrogate, start, size, seed))
+            bar.update(size)
+        return
+    sur = client.scatter(surrogate, broadcast=True) if surrogate is not None else None
+    workers = max(1, len(client.scheduler_info()["workers"]))
+    submit = lambda s, k: client.submit(sweep_batch, space, sur, s, k, seed,  # noqa: E731
+                                        pure=False)
+    _stream(client, _Put(store, jobs), submit, jobs, None, bar, 2 * workers)
+
+
+class _Put:
+    """A sink for :func:`_stream` that puts batch ``i`` of ``jobs`` into the store."""
+
+    def __init__(self, store: BatchStore, jobs: list):
+        self.store, self.jobs, self.i = store, jobs, 0
+
+    def add(self, cols: dict, _tmp) -> None:
+        """Store the next batch (``_stream`` hands them over in order)."""
+        start, size = self.jobs[self.i]
+        self.store.put(start, size, cols)
+        self.i += 1
 
 
 def _summary(sink, n, t0) -> dict:
