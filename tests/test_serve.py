@@ -412,3 +412,99 @@ def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, args, what):
     err = capsys.readouterr().err
     assert rc == 2 and err.count("\n") == 1 and what in err
     assert (tmp_path / "file").read_text() == "x" and not (tmp_path / "l").exists()
+
+
+# --------------------------------------------------------------------------------------------
+# a misbehaving host
+
+@pytest.mark.parametrize("line", ["N1 G28*\u00b2", "N1 G28*\u0661\u0662", "N\u00b9 G28*12",
+                                  "N1 G28*" + "9" * 5000, "N" + "9" * 5000 + " G28*1"])
+def test_non_ascii_or_huge_numbers_in_a_frame_are_refused_not_raised(line):
+    body, program_line, replies = HostProtocol().accept(line)
+    assert body is None and replies[0].startswith("Error:") and replies[-1] == "ok"
+
+
+def test_unicode_digits_are_no_command_numbers():
+    assert command_of("M\u0661\u0660\u0665") is None and command_of("M105") == "M105"
+
+
+@pytest.mark.parametrize("text", ["127.0.0.1:\u0668\u0662\u0665\u0660", "127.0.0.1:\uff18",
+                                  "127.0.0.1:8\u00b2", "127.0.0.1:" + "1" * 400])
+def test_tcp_ports_take_ascii_digits_only(text):
+    with pytest.raises(InputError, match="--tcp"):
+        parse_tcp(text)
+
+
+@pytest.mark.parametrize("args", [["--max-seconds", "1e308"], ["--max-seconds", "604801"],
+                                  ["--time-scale", "1e300"], ["--max-seconds", "\u0661"]])
+def test_time_options_are_bounded(tmp_path, capsys, args):
+    extra = [] if "--max-seconds" in args else ["--max-seconds", "2"]
+    t = time.monotonic()
+    assert main(["serve", "--link", str(tmp_path / "l"), *args, *extra]) == 2
+    assert time.monotonic() - t < STARTUP and args[0] in capsys.readouterr().err
+
+
+def test_a_misbehaving_tcp_host_gets_protocol_replies_and_the_server_survives(tmp_path):
+    import resource
+    import socket
+    seen = {}
+
+    def client(printed):
+        wait_for(lambda: "listening on" in printed(), STARTUP, "the listener")
+        host, port = printed().split("listening on ", 1)[1].split()[0].split(":")
+        with socket.create_connection((host, int(port)), timeout=STARTUP) as a:
+            f = a.makefile("rb")
+            assert f.readline() == b"start\n"
+
+            def ask(data: bytes, n: int) -> list:
+                a.sendall(data)
+                return [f.readline().decode().strip() for _ in range(n)]
+
+            junk = bytes(range(256)).replace(b"\n", b"").replace(b"\r", b"")
+            seen["garbage"] = ask(junk.replace(b"*", b"") + b"\n", 2)
+            seen["garbage*"] = ask(junk + b"\n", 3)
+            a.sendall(b"G0 X1 " * (10 * 1024 * 1024 // 6))       # 10 MB, no newline yet
+            seen["long"] = ask(b"\n", 3)
+            seen["bad checksum"] = ask(b"N1 G28*0\n", 3)
+            seen["storm"] = [ask(b"N5 G28*0\n", 3)[1] for _ in range(200)]
+            good = host_line(1, "G28")
+            seen["good"] = ask(f"{good}\n".encode(), 1)
+            seen["end"] = ask((host_line(2, "M2") + "\n").encode(), 1)
+            seen["after"] = ask(b"G0 X10\nM114\n", 2)
+            a.sendall(b"G0 X2")                     # vanishes in the middle of a line
+
+    rc, got, out = serve_in_process(tmp_path, ["--tcp", "127.0.0.1:0"], client, max_seconds=60)
+    assert seen["garbage"][0].startswith("echo:line 1: error [malformed]")
+    assert seen["garbage"][1] == "ok"
+    assert seen["garbage*"] == ["Error:No Line Number with checksum, Last Line: 0", "Resend: 1",
+                                "ok"]
+    assert seen["long"] == ["Error:line too long (over 4096 bytes), Last Line: 0", "Resend: 1",
+                            "ok"]
+    assert seen["bad checksum"] == ["Error:checksum mismatch, Last Line: 0", "Resend: 1", "ok"]
+    assert set(seen["storm"]) == {"Resend: 1"}
+    assert seen["good"] == ["ok"] and seen["end"] == ["ok"] and seen["after"] == ["ok", "ok"]
+    assert rc == 2 and "program end" in out and got["error_count"] == 1
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss < 1_000_000     # KB: < 1 GB
+
+
+def test_a_tcp_host_is_refused_while_a_pty_host_is_connected(tmp_path):
+    import socket
+    link, seen = tmp_path / "hyrel", []
+
+    def client(printed):
+        wait_for(lambda: "listening on" in printed() and link.is_symlink(), STARTUP, "both")
+        host, port = printed().split("listening on ", 1)[1].split()[0].split(":")
+        fd = os.open(link, os.O_RDWR | os.O_NOCTTY)
+        try:
+            seen.append(raw_exchange(fd, b"", 1))
+            seen.append(raw_exchange(fd, b"G28\n", 1))
+            with socket.create_connection((host, int(port)), timeout=STARTUP) as b:
+                seen.append([b.makefile().readline().strip()])
+            seen.append(raw_exchange(fd, b"M2\n", 1))
+        finally:
+            os.close(fd)
+
+    rc, got, out = serve_in_process(tmp_path, ["--link", str(link), "--tcp", "127.0.0.1:0"],
+                                   client)
+    assert seen == [["start"], ["ok"], ["Error:busy: another host is connected"], ["ok"]]
+    assert rc == 0 and "program end" in out
