@@ -57,14 +57,33 @@ def test_a_program_over_the_size_limit_is_refused_before_reading(tmp_path, capsy
     assert f"209,715,200 bytes, more than the {g.MAX_PROGRAM_BYTES:,}" in err
 
 
-def test_a_program_over_the_line_limit_is_refused_at_that_line(tmp_path, monkeypatch, capsys):
+def test_a_program_over_the_line_limit_is_refused_before_it_runs(tmp_path, monkeypatch,
+                                                                 capsys):
     monkeypatch.setattr(g, "MAX_PROGRAM_LINES", 10)
     p = tmp_path / "p.gcode"
-    p.write_text("G28\n" * 10)
-    assert _cli(capsys, "emulate", p)[0] == 0
+    for text in ("G28\n" * 10, "G28\r\n" * 10, "G28\r" * 9 + "G28"):
+        p.write_text(text, newline="")
+        assert _cli(capsys, "emulate", p)[0] == 0, text
+    for text in ("G28\n" * 11, "G28\r" * 11, "\n" * 11):
+        p.write_text(text, newline="")
+        rc, out, err = _cli(capsys, "emulate", p)
+        assert rc == 2 and f"{p}:11: the program has more than 10 lines" in err and out == ""
+
+
+def test_line_ends_are_counted_across_read_chunks(tmp_path):
+    p = tmp_path / "p.gcode"
+    p.write_bytes(b"x" * ((1 << 20) - 1) + b"\r\n" + b"G28\r\rG28\n")
+    assert g._count_lines(p) == 4
+
+
+def test_the_streamed_line_limit_holds_too(tmp_path, monkeypatch):
+    from gam.emulator import read_lines
+
+    monkeypatch.setattr(g, "MAX_PROGRAM_LINES", 10)
+    p = tmp_path / "p.gcode"
     p.write_text("G28\n" * 11)
-    rc, _, err = _cli(capsys, "emulate", p)
-    assert rc == 2 and f"{p}:11: the program has more than 10 lines" in err
+    with pytest.raises(InputError, match="more than 10 lines"):
+        list(read_lines(p))
 
 
 def test_at_most_16_commands_on_a_line():
@@ -165,3 +184,25 @@ def test_option_helpers_refuse_unicode_digits():
         with pytest.raises(InputError):
             option_int(bad, "--x", 0, 10, "a count")
     assert option_float("1.5e3", "--x") == 1500.0 and option_int("+7", "--x", 0, 10, "n") == 7
+
+
+def test_the_clear_box_shortcut_never_hides_a_low_travel(monkeypatch):
+    import numpy as np
+
+    from gam.emulator.tracker import ChipTracker
+
+    rng = np.random.default_rng(3)
+    # low moves around the A.3 wafer (chips at 250…272 mm) and over placed chips at 200 mm
+    pts = rng.uniform([185, 185], [285, 285], size=(300, 2))
+    body = "".join(f"G0 X{x:.3f} Y{y:.3f} Z{z}\n" + ("G4 P500\nG0 Z10\n" if i % 7 == 0 else "")
+                   for i, ((x, y), z) in enumerate(zip(pts, rng.choice([0.5, 1.0, 10.0], 300),
+                                                       strict=True)))
+    prog = "G28\nT0\nM660 H0 Z0\n" + body
+
+    def strikes():
+        res = run_program(prog, PROFILE, record_moves=False, max_findings_per_code=100_000)
+        return [(f.line, f.code) for f in res.findings]
+
+    fast = strikes()
+    monkeypatch.setattr(ChipTracker, "clear_box", lambda self, *box: False)
+    assert fast == strikes() and ("low-travel" in {c for _, c in fast})

@@ -400,4 +400,21 @@ def check_program_path(path: str | Path) -> Path:
     if st.st_size > MAX_PROGRAM_BYTES:
         _fail(f"the program is {st.st_size:,} bytes, more than the {MAX_PROGRAM_BYTES:,} "
               "gam emulates", None, path)
+    if st.st_size > MAX_PROGRAM_LINES and _count_lines(path) > MAX_PROGRAM_LINES:
+        # counted at memory speed before anything runs: a program of millions of empty or
+        # malformed lines is refused at once, not after emulating its first two million
+        _fail(f"the program has more than {MAX_PROGRAM_LINES:,} lines, the most gam emulates",
+              MAX_PROGRAM_LINES + 1, path)
     return path
+
+
+def _count_lines(path: Path) -> int:
+    r"""Line ends in a file (``\n``, ``\r\n`` and a lone ``\r`` each count once)."""
+    n, prev = 0, b""
+    with open(path, "rb") as fh:
+        while data := fh.read(1 << 20):
+            n += data.count(b"\n") + data.count(b"\r") - data.count(b"\r\n")
+            if prev == b"\r" and data[:1] == b"\n":
+                n -= 1
+            prev = data[-1:]
+    return n

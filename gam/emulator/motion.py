@@ -199,6 +199,10 @@ class Motion:
                          f"XY travel descending from Z {fmt_mm(p0[2])} to {fmt_mm(p1[2])} mm, "
                          f"below the {fmt_mm(safe)} mm safe height: clear of the neighbouring "
                          "chips only if Z arrives after XY")
+        # each axis moves monotonically from p0 to p1: a box clear of every chip needs no samples
+        if self.chips.clear_box(min(p0[0], p1[0]), max(p0[0], p1[0]),
+                                min(p0[1], p1[1]), max(p0[1], p1[1])):
+            return
         low = low_samples(p0, p1, v, a, safe)
         if low is None or not len(low[0]):
             return

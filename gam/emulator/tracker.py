@@ -162,6 +162,22 @@ class ChipTracker:
                     return k, wx, wy
         return None
 
+    def clear_box(self, x0: float, x1: float, y0: float, y1: float) -> bool:
+        """Whether a footprint anywhere in the box [x0, x1] × [y0, y1] (m) is certainly clear
+        of every wafer chip and every placed chip (False: it may strike one; sample it)."""
+        rx, ry = self.half_fp[0] + self.half[0], self.half_fp[1] + self.half[1]
+        wx0, wy0 = self.origin[0] - rx, self.origin[1] - ry
+        wx1 = self.origin[0] + (self.n[0] - 1) * self.pitch[0] + rx
+        wy1 = self.origin[1] + (self.n[1] - 1) * self.pitch[1] + ry
+        if not (x1 < wx0 or x0 > wx1 or y1 < wy0 or y0 > wy1):
+            return False
+        b, cx, cy = self.placed._bounds, self.placed.cell[0], self.placed.cell[1]
+        if b is None:
+            return True
+        # placed centres lie in cells b[0] … b[1] (x) and b[2] … b[3] (y); one cell of margin
+        return (x1 + rx < (b[0] - 1) * cx or x0 - rx > (b[1] + 2) * cx
+                or y1 + ry < (b[2] - 1) * cy or y0 - ry > (b[3] + 2) * cy)
+
     def first_strike(self, x, y) -> int | None:
         """Index of the first sample (x, y arrays, m) at which the gripper footprint overlaps a
         chip still on the wafer or one placed, or None."""
