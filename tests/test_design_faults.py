@@ -29,10 +29,15 @@ def _column_bytes(path) -> dict:
 
 
 def test_one_and_two_workers_give_the_same_rows_bit_for_bit(tmp_path):
+    import gam.design.search as search
+
     space = load_space(SHIPPED)
     for w in (1, 2):
+        search._SURROGATES.clear()          # as in a new process: precomputed on this cluster
         with dask_client(workers=w) as client:
+            client.wait_for_workers(w, timeout=60)
             sweep(space, 64, tmp_path / f"w{w}.parquet", seed=3, client=client, batch=32)
+    search._SURROGATES.clear()
     sweep(space, 64, tmp_path / "serial.parquet", seed=3, client=None, batch=32)
     one, two, serial = (_column_bytes(tmp_path / f"{x}.parquet") for x in ("w1", "w2", "serial"))
     assert pq.read_metadata(tmp_path / "w1.parquet").num_rows == 64 and "shear_coef" in one
