@@ -244,6 +244,9 @@ class BatchStore:
                                      field="--resume")
             return
         if self.dir.exists():
+            if not stamp.is_file():         # not ours: never delete what gam did not write
+                raise InputError("exists and is not an interrupted gam design sweep; move it "
+                                 "away", file=self.dir, field="--out")
             shutil.rmtree(self.dir)
         self.dir.mkdir(parents=True)
         write_text(stamp, json.dumps(self.key, indent=1) + "\n")
