@@ -16,13 +16,19 @@ import math
 import sys
 from pathlib import Path
 
-from ..emulator import default_profile_path, outcome, run_program
+from ..emulator import (
+    DEFAULT_MAX_PER_CODE,
+    MAX_PER_CODE,
+    default_profile_path,
+    outcome,
+    run_program,
+)
 from ..emulator.machine import MAX_CHIPS_PER_AXIS
 from ..errors import InputError
 from ..facts import MM
 from ..grippers import resolve_grasp_path
-from ..io import output_path, to_json, write_csv
-from . import COMMANDS
+from ..io import to_json, write_csv
+from . import COMMANDS, emit, input_file, output_file, refuse_overwriting_inputs
 
 
 def register(sub) -> None:
@@ -56,7 +62,33 @@ def register(sub) -> None:
                    help="seed of the outcome draws, an integer ≥ 0 (default 0)")
     p.add_argument("--lenient", action="store_true",
                    help="unknown commands and words are warnings, not errors")
+    add_max_findings(p)
     p.set_defaults(func=run)
+
+
+def add_max_findings(p) -> None:
+    """The ``--max-findings-per-code`` option (``gam emulate`` and ``gam serve``)."""
+    p.add_argument("--max-findings-per-code", metavar="N", default=None,
+                   help="findings listed in full per code, 1 … "
+                   f"{MAX_PER_CODE:,} (default {DEFAULT_MAX_PER_CODE:,}); later ones are "
+                   "counted (\"… and 249,000 more pick-no-chip errors\"), in the report, "
+                   "the JSON (error_count, omitted) and the --log (a count column)")
+
+
+def max_findings(text: str | None) -> int:
+    """``--max-findings-per-code``: ASCII digits, 1 … :data:`MAX_PER_CODE` (None: the default).
+
+    Raises
+    ------
+    InputError naming the option otherwise.
+    """
+    if text is None:
+        return DEFAULT_MAX_PER_CODE
+    n = int(text) if text.isascii() and text.isdigit() and len(text) <= 7 else 0
+    if not 1 <= n <= MAX_PER_CODE:
+        raise InputError(f"{text[:40]!r} is not an integer from 1 to {MAX_PER_CODE:,}",
+                         field="--max-findings-per-code")
+    return n
 
 
 def _seed(text: str) -> int:
@@ -94,6 +126,13 @@ def parse_wafer(text: str):
 _wafer = parse_wafer
 
 
+def gripper_file(name: str | None) -> Path | None:
+    """The grasp file ``--gripper`` names (None without the option), an input of the run."""
+    if name is None:
+        return None
+    return resolve_grasp_path(name, field="--gripper")
+
+
 def _gripper(name: str | None) -> str | None:
     """The ``--gripper`` value as load_workspace takes it; a named grasp file must exist."""
     if name is None:
@@ -105,56 +144,72 @@ def _gripper(name: str | None) -> str | None:
     return str(path) if name.endswith(".toml") else name
 
 
+#: Largest outcome model and machine profile files read (bytes); the shipped ones are ~3 kB.
+MAX_MODEL_BYTES = MAX_PROFILE_BYTES = 1 << 20
+
+
+def _model_path(args, machine: Path) -> Path:
+    return Path(args.model) if args.model else machine.parent / "placement_model.toml"
+
+
 def _write_outputs(args, res, machine: Path) -> str | None:
     """Write ``--log`` and ``--placements``; where the outcome model came from (or None)."""
     if args.log:
         write_csv(res.log_frame(), args.log)
     if not args.placements:
         return None
-    model_path = Path(args.model) if args.model else machine.parent / "placement_model.toml"
     g = args.gripper if args.gripper is not None else res.workspace.gripper
-    models = outcome.models_for(model_path, [g])
+    models = outcome.models_for(_model_path(args, machine), [g])
     model = models[outcome.gripper_key(g)]
     outcome.write_placement_csv(outcome.from_result(res, model, args.seed), args.placements)
     return f"outcome model of {model.gripper}: {outcome.source_note(model)}"
 
 
-def _report(program, res, as_json: bool, model_note: str | None = None) -> None:
+def _report(program, res, as_json: bool, limit: int, model_note: str | None = None) -> None:
     summary = res.summary()
     if model_note is not None:
         summary["outcome_model"] = model_note
     if as_json:
-        print(to_json(summary))
+        emit(to_json(summary) + "\n")
         return
     tpc = res.time_per_chip_s
-    print(f"{program}: {summary['picks']} picks, {summary['places']} places, cycle time "
-          f"{res.cycle_time_s:.3f} s" + (f", {tpc:.3f} s per chip" if tpc == tpc else ""))
+    out = [f"{program}: {summary['picks']} picks, {summary['places']} places, cycle time "
+           f"{res.cycle_time_s:.3f} s" + (f", {tpc:.3f} s per chip" if tpc == tpc else "")]
     if model_note is not None:
-        print(f"{program}: placements: {model_note}")
-    for f in res.findings:
-        print(f"{program}:{f.line}: {f.severity}: [{f.code}] {f.message}")
+        out.append(f"{program}: placements: {model_note}")
+    out += [f"{program}:{f.line}: {f.severity}: [{f.code}] {f.message}" for f in res.findings]
+    out += [f"{program}: {text} (--max-findings-per-code {limit:,})"
+            for text in res.omitted_lines()]
+    emit("\n".join(out) + "\n")
 
 
 def run(args) -> int:
     """``gam emulate``: run a program on the machine profile and print the report; exit status."""
     program = Path(args.program)                 # run_program reports a missing file
     machine = Path(args.machine) if args.machine else default_profile_path()
-    if not machine.is_file():
-        raise InputError("no such machine profile" if not machine.exists() else
-                         "the machine profile is not a file", file=machine, field="--machine")
-    # refuse a bad output path before the work, not after it
+    input_file(machine, "--machine", MAX_PROFILE_BYTES, "machine profile")
+    gripper = _gripper(args.gripper)
+    model = (input_file(_model_path(args, machine), "--model", MAX_MODEL_BYTES, "outcome model")
+             if args.placements or args.model else None)
+    # refuse a bad output path, or one that would overwrite an input, before the work
+    refuse_overwriting_inputs(
+        {"program": program, "--machine": machine, "--model": model,
+         "--gripper": gripper_file(args.gripper)},
+        {"--log": args.log, "--placements": args.placements})
     for opt, path in (("--log", args.log), ("--placements", args.placements)):
         if path:
-            output_path(path, opt)
+            output_file(path, opt)
     origin, counts = parse_wafer(args.wafer) if args.wafer else (None, None)
+    limit = max_findings(args.max_findings_per_code)
     res = run_program(program, machine, lenient=args.lenient,
-                      gripper=_gripper(args.gripper), wafer_origin=origin,
-                      wafer_counts=counts, record_moves=False)
+                      gripper=gripper, wafer_origin=origin,
+                      wafer_counts=counts, record_moves=False,
+                      max_findings_per_code=limit)
     try:
         note = _write_outputs(args, res, machine)
     except OSError as exc:
         raise InputError(f"cannot write: {exc.strerror or exc}", file=exc.filename) from None
-    _report(program, res, args.json, note)
+    _report(program, res, args.json, limit, note)
     problem = res.error_summary()
     if problem:
         print(f"gam emulate: error: {program}:{problem}", file=sys.stderr)
