@@ -190,7 +190,7 @@ def one_gripper(tmp_path_factory):
 
 
 def test_05_one_gripper_is_not_testable(one_gripper):
-    t = pd.read_csv(one_gripper / "tables" / "ch4_four_point_tests.csv")
+    t = pd.read_csv(one_gripper / "tables" / "ch4_lab_gripper_tests.csv")
     assert t.empty                                   # no other gripper in the file
     s = pd.read_csv(one_gripper / "tables" / "ch4_placement_summary.csv").set_index("axis")
     assert s.loc["theta", "rms"] == pytest.approx(math.sqrt(np.mean((0.1 * np.arange(10)) ** 2)))

@@ -143,3 +143,25 @@ def test_every_number_the_thesis_text_states_is_what_the_inversion_computes():
     rays = changes[(changes.change == "rays") & changes.reproduces].setting
     assert int(_printed(report.THESIS_TEXT["table41"], "≥ ")) == int(rays.min())
     assert changes[(changes.change == "rays") & (changes.setting > rays.min())].reproduces.all()
+
+
+def test_contacts_markdown_lists_each_design():
+    contacts = pd.DataFrame([
+        dict(grasp="rim5", status="assumed", zone="rim", side_face=False),
+        dict(grasp="rim5", status="assumed", zone="rim", side_face=False),
+        dict(grasp="gap", status="assumed", zone="gap", side_face=True),
+    ])
+    md = report.contacts_markdown(contacts)
+    assert "* **rim5** (assumed): 2 contacts — 2 rim" in md
+    assert "* **gap** (assumed): 1 contacts — 1 gap; 1 on a side face" in md
+
+
+def test_thesis_inversions_only_for_their_designs():
+    assert report.surface_candidates({"rim5": None}).columns.tolist() == (
+        report.SURFACE_CANDIDATE_COLUMNS)
+    assert report.surface_candidates({"rim5": None}).empty
+    full = report.surface_candidates({"surface": None})
+    assert full.columns.tolist() == report.SURFACE_CANDIDATE_COLUMNS and len(full)
+    assert "No `three_point` design" in report.inversion_text("three_point", {"rim5": 1}, False)
+    assert report.inversion_text("three_point", {"three_point": 1}, False) == ""
+    assert report.inversion_text("surface", {"surface": 1}, True) == report.THESIS_TEXT["surface"]

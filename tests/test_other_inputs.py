@@ -25,8 +25,7 @@ RIM5 = ROOT / "tests" / "data" / "grasps" / "rim5.toml"
 
 #: Sentences (or their telling parts) that describe only the thesis' own inputs.
 THESIS_ONLY = (
-    "five chips the script's comments name", "N = 10 per gripper", "C(20, 10)", "184 756",
-    "184,756", "six tests", "four-point grasp (`candidate`)", "at N = 10", "thesis value is "
+    "five chips the script's comments name", "N = 10 per gripper", "all C(20, 10) = 184 756", "six tests", "four-point grasp (`candidate`)", "at N = 10", "thesis value is "
     "computed from it", "head-7", "head 7's offset is set for head 6", "1 are on the front",
     "The 1 chosen designs", "= n/a", "RMS²_four-point",
 )
@@ -89,7 +88,7 @@ def _placement(path: Path) -> Path:
     df["gripper"] = df["gripper"].map(RENAME)
     df["x_error_mm"] = (0.8 * df["x_error_mm"] + 0.013).round(4)
     df["y_error_mm"] = (1.1 * df["y_error_mm"] - 0.007).round(4)
-    df["theta_error_deg"] = (0.6 * df["theta_error_deg"]).round(3)
+    df["theta_error_deg"] = (0.62 * df["theta_error_deg"]).round(3)
     df = df[~((df["gripper"] == "tri") & (df["trial"] > df["trial"].max() - 2))]
     df.to_csv(path, index=False)
     return path
@@ -145,12 +144,8 @@ def parameters(stem: str, i: dict) -> dict:
     }[stem]
 
 
-NOT_YET = ("other engineers are reworking notebooks 01-05 (plate step, ledger statuses); "
-           "they still print thesis sentences on other inputs")
-STEMS = [pytest.param(s, marks=pytest.mark.xfail(strict=False, reason=NOT_YET))
-         for s in ("01_workspace_wrench_matrix", "02_grasp_wrench_space", "03_plate_shear",
-                   "04_pull_tests", "05_placement")]
-STEMS += ["06_machine_emulator", "07_design_space"]
+STEMS = ["01_workspace_wrench_matrix", "02_grasp_wrench_space", "03_plate_shear",
+         "04_pull_tests", "05_placement", "06_machine_emulator", "07_design_space"]
 
 
 @pytest.mark.parametrize("stem", STEMS)
@@ -164,4 +159,10 @@ def test_notebook_states_its_own_run(stem, inputs):
     ledger = out / "ledger" / f"{stem}.csv"
     if ledger.is_file():
         rows = pd.read_csv(ledger, keep_default_na=False)
+        # Appendix A.2's rows are computed from A.2's own stated contacts, not from the inputs
+        rows = rows[~rows["id"].str.startswith("A2.")]
         assert set(rows["status"]) <= {"other-inputs"}, "a run on other inputs was scored"
+    if stem == "05_placement":
+        # the comparison table is named after this run's candidate
+        assert (out / "tables" / "ch4_rim5_tests.csv").is_file()
+        assert not (out / "tables" / "ch4_four_point_tests.csv").exists()

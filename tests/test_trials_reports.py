@@ -3,6 +3,8 @@ gam.reports.placement, gam.trials.provenance) on hand-made inputs with answers c
 
 from __future__ import annotations
 
+import math
+
 import pandas as pd
 import pytest
 
@@ -177,3 +179,47 @@ def test_no_grasp_file_gives_empty_tables_not_an_error(refs, root):
     lp, direc = pu.resistance_tables(grasps, {"lab_gripper": 0.2}, 2.5e-3)
     assert lp.empty and "max_pull_N" in lp.columns and direc.empty
     assert "no resistance" in pu.resistance_findings(lp)
+
+
+def _place(counts: dict) -> pd.DataFrame:
+    rows = [(g, t + 1, 0.01 * t * (i + 1), -0.02 * t, 0.1 * (t % 3) * (i + 1))
+            for i, (g, n) in enumerate(counts.items()) for t in range(n)]
+    return pd.DataFrame(rows, columns=["gripper", "trial", "x_error_mm", "y_error_mm",
+                                       "theta_error_deg"])
+
+
+def test_tests_markdown_states_the_run():
+    tests = stats.compare_grippers(_place({"rim5": 10, "tri": 12, "flat": 10}), "rim5")
+    md = pr.tests_markdown(tests, "rim5")
+    assert "Trials per gripper: rim5 10, flat 10, tri 12." in md
+    assert "RMS²_other − RMS²_rim5" in md
+    assert f"C(22, 10) = {math.comb(22, 10):,} splits" in md and "C(20, 10) = 184,756" in md
+    assert "covers the 6 testable tests together." in md
+    one = stats.compare_grippers(_place({"a": 10, "b": 1}), "a")
+    assert "covers the 0 testable tests" in pr.tests_markdown(one, "a")
+    assert "3 not testable" in pr.tests_markdown(one, "a")
+    big = stats.compare_grippers(_place({"a": 40, "b": 40}), "a")
+    assert f"{stats.N_RESAMPLES:,} seeded random splits" in pr.tests_markdown(big, "a")
+    empty = stats.compare_grippers(_place({"a": 10}), "a")
+    assert pr.tests_markdown(empty, "a") == "`a` has no other gripper to be compared with: no test."
+
+
+def test_tests_table_name_keeps_the_thesis_name():
+    assert pr.tests_table_name("four_point") == "ch4_four_point_tests"
+    assert pr.tests_table_name("rim5") == "ch4_rim5_tests"
+
+
+def test_interval_markdown_follows_the_counts():
+    assert pr.interval_markdown(_place({"a": 8, "b": 10})) == (
+        "Bootstrap intervals from 8–10 placements per gripper (a 8, b 10) — few values: these "
+        "intervals are wide and somewhat optimistic.")
+    assert "few values" not in pr.interval_markdown(_place({"a": 40}))
+
+
+def test_x_paragraph_repeat_without_thesis_values():
+    refs = load_references("data")
+    rep = pr.x_paragraph_repeat(refs)
+    on_thesis = pr.x_paragraph_repeat_markdown(rep)
+    other = pr.x_paragraph_repeat_markdown(rep, thesis=False)
+    value = f"{rep['repeated_paragraph_rms_mm'].iloc[0]:g} mm"
+    assert value in on_thesis and value not in other and "ch4_x_paragraph_repeat" in other

@@ -15,7 +15,8 @@ import pandas as pd
 
 from .. import ledger
 from ..grasp import GraspConfig
-from ..gws.evaluate import listing_wrench_set
+from ..gws import recover
+from ..gws.evaluate import LISTING_KEYS, listing_wrench_set
 from ..gws.quality import hull_quality
 from ..gws.recover import TABLE32_KEY, single_parameter_changes
 from ..plotting import gws as gplt
@@ -369,6 +370,44 @@ def save_hull_data(cfgs: dict, results_dir) -> list[str]:
             Path(tmp).write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
         names.append(f"{a}_hulls")
     return names
+
+
+def contacts_markdown(contacts: pd.DataFrame) -> str:
+    """One line per design of the run: its contacts and the zones they sit in (from
+    :func:`gam.gws.contacts_table`)."""
+    if contacts.empty:
+        return "No contacts in this run."
+    lines = []
+    for name, g in contacts.groupby("grasp", sort=False):
+        zones = g["zone"].value_counts(sort=False)
+        side = int(g["side_face"].sum())
+        lines.append(f"* **{name}** ({g['status'].iloc[0]}): {len(g)} contacts — "
+                     + ", ".join(f"{k} {z}" for z, k in zones.items())
+                     + (f"; {side} on a side face" if side else ""))
+    return "**Designs of this run**\n\n" + "\n".join(lines)
+
+
+#: Columns of :func:`gam.gws.recover.surface_candidates`.
+SURFACE_CANDIDATE_COLUMNS = ["layout", "n_contacts", "R_mm",
+                             *[f"{k}_N" for k in LISTING_KEYS]]
+
+
+def surface_candidates(designs, **listing_kw) -> pd.DataFrame:
+    """The face-contact candidates of the surface grasp's inversion
+    (:func:`gam.gws.recover.surface_candidates`) when the run has a ``surface`` design; an
+    empty table with the same columns otherwise."""
+    if "surface" not in designs:
+        return pd.DataFrame(columns=SURFACE_CANDIDATE_COLUMNS)
+    return recover.surface_candidates(**listing_kw)
+
+
+def inversion_text(name: str, designs, thesis: bool) -> str:
+    """The paragraph beside the inversion table of the thesis design ``name``: the thesis'
+    reading on the thesis' inputs, nothing for a run that has such a design on other inputs,
+    and that the inversion is not run when the run has no such design."""
+    if name not in designs:
+        return f"No `{name}` design in this run: its Table 3.2 inversion is not run."
+    return THESIS_TEXT[name] if thesis else ""
 
 
 def status_table(rows: list[dict]) -> pd.DataFrame:

@@ -8,13 +8,15 @@ ran on, and the statements about the thesis' summaries are labelled as such.
 
 from __future__ import annotations
 
+import math
+
 import pandas as pd
 
 from .. import ledger
 from ..facts import PLACEMENT_REQUIREMENT, Requirement
 from ..trials.provenance import TrialData
 from ..trials.reconstruct import AXES, STATS, reconstruction_sensitivity, rms_bounds
-from ..trials.stats import PLACEMENT_AXES, min_failures
+from ..trials.stats import MAX_SPLITS, N_RESAMPLES, PLACEMENT_AXES, min_failures
 
 #: Ledger tolerances: half the thesis' last printed digit (mm for x and y, deg for θ).
 TOLERANCE = {"mm": {"n": 0, "min": 0.005, "max": 0.005, "median": 0.005, "rms": 0.0005},
@@ -56,12 +58,14 @@ def x_paragraph_repeat(refs) -> pd.DataFrame:
                                    "same"])
 
 
-def x_paragraph_repeat_markdown(repeat: pd.DataFrame) -> str:
-    """The finding on §4.2.1's last paragraph, from :func:`x_paragraph_repeat`."""
+def x_paragraph_repeat_markdown(repeat: pd.DataFrame, thesis: bool = True) -> str:
+    """The finding on §4.2.1's last paragraph, from :func:`x_paragraph_repeat`; with
+    ``thesis`` False (a run on other data) the thesis' values are named by their table only."""
     if repeat.empty:
         return "No repeated paragraph among the references."
-    values = ", ".join(f"{r.gripper} {r.repeated_paragraph_rms_mm:g} mm"
-                       for r in repeat.itertuples(index=False))
+    values = (", ".join(f"{r.gripper} {r.repeated_paragraph_rms_mm:g} mm"
+                        for r in repeat.itertuples(index=False))
+              if thesis else "table `ch4_x_paragraph_repeat`")
     if not repeat["same"].all():
         return (f"§4.2.1's last paragraph prints {values}, which differ from its X paragraph's: "
                 "it is not a copy.")
@@ -120,6 +124,59 @@ def requirement_row(guaranteed: pd.DataFrame, refs, req: Requirement,
             + "; 'consistently ... precise' is read as none outside §3.1.2's requirement")
     return [ledger.entry(refs, rid, worst, 0, note=note,
                          thesis_inputs=req == PLACEMENT_REQUIREMENT)]
+
+
+def tests_table_name(candidate: str) -> str:
+    """The name of the candidate's comparison table: ``ch4_<candidate>_tests`` (the thesis'
+    candidate gives ``ch4_four_point_tests``)."""
+    return f"ch4_{candidate}_tests"
+
+
+def _sizes(place: pd.DataFrame) -> pd.Series:
+    return place.groupby("gripper", sort=False).size()
+
+
+def _count_range(n: pd.Series) -> str:
+    lo, hi = int(n.min()), int(n.max())
+    return f"{lo}" if lo == hi else f"{lo}–{hi}"
+
+
+def interval_markdown(place: pd.DataFrame) -> str:
+    """How far the bootstrap intervals of this run can be trusted, from its placements per
+    gripper."""
+    n = _sizes(place)
+    if n.empty:
+        return "No placements: no intervals."
+    few = " — few values: these intervals are wide and somewhat optimistic" if n.max() < 30 else ""
+    return (f"Bootstrap intervals from {_count_range(n)} placements per gripper"
+            f" ({', '.join(f'{g} {k}' for g, k in n.items())}){few}.")
+
+
+def tests_markdown(tests: pd.DataFrame, candidate: str) -> str:
+    """What this run's comparisons are: the candidate, the trials per gripper, the statistic,
+    how many splits each permutation test enumerates (C(n1 + n2, n1)) and how many tests the
+    Holm correction covers — from :func:`gam.trials.stats.compare_grippers`."""
+    if tests.empty:
+        return f"`{candidate}` has no other gripper to be compared with: no test."
+    n = {candidate: int(tests["n_candidate"].iloc[0])}
+    n.update({r.other: int(r.n_other) for r in tests.itertuples(index=False)})
+    testable = tests[tests["note"] == ""]
+    pairs = testable[["n_candidate", "n_other"]].drop_duplicates()
+    splits = []
+    for a, b in pairs.itertuples(index=False):
+        k = math.comb(int(a) + int(b), int(a))
+        how = ("all enumerated (exact)" if k <= MAX_SPLITS
+               else f"more than {MAX_SPLITS:,}: {N_RESAMPLES:,} seeded random splits")
+        splits.append(f"C({int(a) + int(b)}, {int(a)}) = {k:,} splits, {how}")
+    head = (f"**Is `{candidate}` more accurate?** Trials per gripper: "
+            + ", ".join(f"{g} {k}" for g, k in n.items()) + ".")
+    body = (f"Statistic RMS²_other − RMS²_{candidate}, `{candidate}` against each other gripper "
+            "on each axis; " + ("; ".join(splits) if splits else "no comparison is testable")
+            + f". Holm's correction covers the {len(testable)} testable test"
+            + ("s" if len(testable) != 1 else "") + " together")
+    untested = len(tests) - len(testable)
+    tail = f"; {untested} not testable (see `note`)." if untested else "."
+    return head + "\n\n" + body + tail
 
 
 def _axis_sentence(tests: pd.DataFrame, axis: str, candidate: str) -> str:

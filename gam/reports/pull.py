@@ -19,6 +19,7 @@ from ..grippers import order_grippers, resolve_grasp_path
 from ..gws import resistance
 from ..trials.provenance import TrialData
 from ..trials.stats import implied_epsilon, implied_peak, percent_difference
+from .gws import status_table as status_table  # notebook 04's ledger table
 
 #: Table 4.1's % difference is printed to two decimals; truncation (4.636 → 4.63) is one way
 #: the printed 4.63 follows from the printed ε and F.

@@ -222,7 +222,13 @@ def not_testable_reason(n_a: int, n_b: int) -> str:
     return ""
 
 
-def mse_permutation_test(a, b, max_splits: int = 2_000_000, n_resamples: int = 99_999,
+#: Largest number of splits :func:`mse_permutation_test` enumerates (beyond: random splits).
+MAX_SPLITS = 2_000_000
+#: Random splits :func:`mse_permutation_test` draws beyond :data:`MAX_SPLITS`.
+N_RESAMPLES = 99_999
+
+
+def mse_permutation_test(a, b, max_splits: int = MAX_SPLITS, n_resamples: int = N_RESAMPLES,
                          seed: int = 0) -> dict:
     """One-sided permutation test of H1: mean(a²) < mean(b²) (a: candidate, b: other).
 
