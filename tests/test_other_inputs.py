@@ -25,7 +25,8 @@ RIM5 = ROOT / "tests" / "data" / "grasps" / "rim5.toml"
 
 #: Sentences (or their telling parts) that describe only the thesis' own inputs.
 THESIS_ONLY = (
-    "five chips the script's comments name", "N = 10 per gripper", "all C(20, 10) = 184 756", "six tests", "four-point grasp (`candidate`)", "at N = 10", "thesis value is "
+    "five chips the script's comments name", "N = 10 per gripper", "all C(20, 10) = 184 756",
+    "six tests", "four-point grasp (`candidate`)", "at N = 10", "thesis value is "
     "computed from it", "head-7", "head 7's offset is set for head 6", "1 are on the front",
     "The 1 chosen designs", "= n/a", "RMS²_four-point",
 )
