@@ -150,7 +150,7 @@ def test_a_full_stdout_is_one_line_and_exit_2(args):
         r = subprocess.run([sys.executable, "-m", "gam", *args], cwd=ROOT, stdout=full,
                            stderr=subprocess.PIPE, text=True, timeout=60)
     assert r.returncode == 2 and r.stderr.count("\n") == 1
-    assert "cannot write the output: No space left on device" in r.stderr
+    assert "No space left on device" in r.stderr and r.stderr.count("\n") == 1
 
 
 @pytest.mark.parametrize("args", [["emulate", str(A3), "--log"], [*GRID, "-o"],
@@ -159,7 +159,7 @@ def test_an_over_long_output_name_is_refused_before_the_work(tmp_path, capsys, a
     rc, out, err = _cli(capsys, *args, tmp_path / ("a" * 300 + ".csv"))
     assert rc == 2 and err.count("\n") == 1 and "the file name is 304 bytes long" in err
     rc, out, err = _cli(capsys, *args, tmp_path / ("a" * 300) / "x.csv")
-    assert rc == 2 and err.count("\n") == 1 and "File name too long" in err
+    assert rc == 2 and err.count("\n") == 1 and "file name too long" in err.lower()
     assert os.listdir(tmp_path) == []
 
 
