@@ -12,12 +12,14 @@ import gam.gws.contacts
 import gam.gws.wrenches
 import gam.placement
 import gam.reports.designs
+import gam.reports.pull
 import gam.trials.schemas
 import gam.uncertainty
 import gam.workspace
 
-MODULES = [gam.grippers, gam.notebook, gam.placement, gam.gws.contacts, gam.reports.designs, gam.gws.wrenches,
-           gam.workspace, gam.datadir, gam.trials.schemas, gam.emulator, gam.uncertainty]
+MODULES = [gam.grippers, gam.notebook, gam.placement, gam.gws.contacts, gam.reports.designs,
+           gam.reports.pull, gam.gws.wrenches, gam.workspace, gam.datadir, gam.trials.schemas,
+           gam.emulator, gam.uncertainty]
 
 
 @pytest.mark.parametrize("module", MODULES, ids=lambda m: m.__name__)

@@ -139,9 +139,12 @@ def rounding_peaks(epsilon: float, pct: float, decimals: int) -> tuple[float, fl
     """The peaks F (an open-closed interval) for which 100(ε − F)/F rounds to ``pct`` at
     ``decimals`` decimals: an unprinted F that gives the printed % without truncation.
 
-    >>> lo, hi = rounding_peaks(0.1151, 4.63, 2)
+    A hand case: ε = 0.105 N and 5.00 % at two decimals need 100(ε − F)/F in [4.995, 5.005),
+    F = ε / (1 + p/100):
+
+    >>> lo, hi = rounding_peaks(0.105, 5.0, 2)
     >>> round(lo, 7), round(hi, 7)
-    (0.1100014, 0.1100119)
+    (0.0999952, 0.1000048)
     """
     half = 0.5 * 10.0 ** -decimals
     return (implied_peak(epsilon, pct + half, "experimental"),
