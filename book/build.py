@@ -295,7 +295,8 @@ CAPTIONS = BOOK / "figures.toml"
 #: The parts of the book a figure number's prefix names, in the gallery's order.
 PARTS = {"3": "Chapter 3 — grasp analysis and plate shear", "4": "Chapter 4 — experiments",
          "A": "Appendix A.3 — the pick-and-place program", "D": "Beyond the thesis — GAM as a "
-         "design tool"}
+         "design tool", "R": "Beyond the thesis — robust GAM (sensitivity to positional errors, "
+         "§2.3.3)"}
 
 
 def load_captions(path: Path = CAPTIONS) -> dict[str, dict]:

@@ -65,8 +65,9 @@ def _connect(client_class, scheduler: str):
         import dask
 
         t = f"{limits.SCHEDULER_TIMEOUT_S}s"
-        with dask.config.set({"distributed.comm.timeouts.connect": t,
-                              "distributed.comm.timeouts.tcp": t}):
+        # the connect timeout only: distributed's tcp (keep-alive) timeout must exceed its
+        # probe count ("Timeout too low" below ~11 s) and governs established connections
+        with dask.config.set({"distributed.comm.timeouts.connect": t}):
             return client_class(scheduler, timeout=t)
     except Exception as exc:             # noqa: BLE001 - any failure to connect is one line
         raise InputError(f"cannot reach the Dask scheduler at {scheduler} within "

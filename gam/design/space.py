@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import limits, tomlreader
+from ..errors import InputError
 from ..facts import MM, PLACEMENT_REQUIREMENT, Requirement
 from ..grasp import CONTACT_MODELS, WRENCH_MODELS, chip_from_table
 from ..limits import LINF_MAX_POINTS
@@ -196,13 +197,14 @@ def _gripper(t, doc_dir: Path) -> dict:
 
 
 def _check_placement_gripper(t, model_path: str, gripper: str) -> None:
-    """The gripper whose release scatter the candidates share must be a table of the model."""
-    from ..emulator.outcome import load_models
+    """The gripper whose release scatter the candidates share must have an outcome model: a
+    table of the model file, or a grasp file (gam.emulator.outcome.models_for)."""
+    from ..emulator.outcome import models_for
 
-    models = load_models(model_path)
-    if gripper not in models:
-        t.fail(f"{gripper!r} is not a gripper of {model_path} (it has: {', '.join(models)})",
-               "placement_gripper")
+    try:
+        models_for(model_path, [gripper])
+    except InputError as exc:
+        t.fail(exc.message, "placement_gripper")
 
 
 def _objectives(t) -> dict:
