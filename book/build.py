@@ -680,8 +680,10 @@ def stage(results: Path, stage_dir: Path, pdf: bool = False) -> list[Path]:
     pages, anchors = {}, []
     for nb in notebooks:
         shutil.copy2(nb, downloads / "notebooks" / nb.name)
+        # a figure with no manifest entry whose name gam builds (not the notebook's code) is
+        # "other": the inline images themselves decide whether it is this notebook's
         mine = {Path(n).stem: results / "figures" / n for n, o in fig_owner.items()
-                if o == nb.stem and (results / "figures" / n).exists()}
+                if o in (nb.stem, "other") and (results / "figures" / n).exists()}
         found = prepare_notebook(nb, nb_dir / nb.name, captions, mine, specs)
         tables = sorted(n for n, o in table_owner.items()
                         if o == nb.stem and (results / "tables" / n).exists())
