@@ -2,15 +2,13 @@
 127.0.0.1) equals the embedded LocalCluster's and the in-process result, row for row."""
 
 import json
-import os
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pandas as pd
 import pytest
+from dask_cluster import local_cluster
 
 from gam.design import load_space
 from gam.design.search import dask_client, sweep
@@ -20,52 +18,11 @@ pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "tests" / "data" / "design" / "tiny.toml"
-DASK = Path(sys.executable).parent / "dask"
-START_TIMEOUT = 120
-
-
-def _spawn(*args):
-    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
-    return subprocess.Popen([str(DASK), *args], cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-
-
-def _stop(procs):
-    for p in procs:
-        if p.poll() is None:
-            os.killpg(p.pid, signal.SIGTERM)
-    for p in procs:
-        try:
-            p.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            p.wait(timeout=10)
-
-
 @pytest.fixture
 def cluster(tmp_path):
     """Address of a scheduler with two single-thread workers; always torn down."""
-    from distributed import Client
-
-    sfile = tmp_path / "scheduler.json"
-    procs = [_spawn("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                    "--scheduler-file", str(sfile))]
-    try:
-        t0 = time.monotonic()
-        while not sfile.exists():
-            assert time.monotonic() - t0 < START_TIMEOUT, "scheduler did not start"
-            assert procs[0].poll() is None, "scheduler exited"
-            time.sleep(0.2)
-        time.sleep(0.5)
-        address = json.loads(sfile.read_text())["address"]
-        for _ in range(2):
-            procs.append(_spawn("worker", "--scheduler-file", str(sfile), "--nthreads", "1",
-                                "--nworkers", "1", "--no-dashboard", "--host", "127.0.0.1"))
-        with Client(address, timeout="30s") as c:
-            c.wait_for_workers(2, timeout=START_TIMEOUT)
+    with local_cluster(tmp_path, "--nworkers", "1") as (address, _):
         yield address
-    finally:
-        _stop(procs)
 
 
 def _cli(*args):

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
+from dask_cluster import local_cluster
 
 from gam.design import load_space
 from gam.design.search import dask_client, sweep
@@ -49,54 +50,16 @@ def test_one_and_two_workers_give_the_same_rows_bit_for_bit(tmp_path):
 # a real cluster: `dask scheduler` and two `dask worker` processes on 127.0.0.1
 
 TINY = ROOT / "tests" / "data" / "design" / "tiny.toml"
-DASK = Path(sys.executable).parent / "dask"
+#: Longest wait for both workers to run sweep batches, s.
 START_TIMEOUT = 60
-
-
-def _spawn(*args):
-    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
-               PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
-    return subprocess.Popen([str(DASK), *args], cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-
-
-def _stop(procs):
-    for p in procs:
-        if p.poll() is None:
-            os.killpg(p.pid, signal.SIGTERM)
-    for p in procs:
-        try:
-            p.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            p.wait(timeout=10)
 
 
 @pytest.fixture
 def cluster(tmp_path):
     """(scheduler address, the two worker processes): workers without a nanny, so that
     killing one's pid loses it for good; always torn down."""
-    from distributed import Client
-
-    sfile = tmp_path / "scheduler.json"
-    procs = [_spawn("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                    "--scheduler-file", str(sfile))]
-    try:
-        t0 = time.monotonic()
-        while not sfile.exists():
-            assert time.monotonic() - t0 < START_TIMEOUT, "scheduler did not start"
-            assert procs[0].poll() is None, "scheduler exited"
-            time.sleep(0.2)
-        time.sleep(0.5)
-        address = json.loads(sfile.read_text())["address"]
-        for _ in range(2):
-            procs.append(_spawn("worker", "--scheduler-file", str(sfile), "--nthreads", "1",
-                                "--no-nanny", "--no-dashboard", "--host", "127.0.0.1"))
-        with Client(address, timeout="30s") as c:
-            c.wait_for_workers(2, timeout=START_TIMEOUT)
-        yield address, procs[1:]
-    finally:
-        _stop(procs)
+    with local_cluster(tmp_path, "--no-nanny") as c:
+        yield c
 
 
 def test_a_worker_killed_mid_sweep_is_replaced_and_the_rows_are_the_same(cluster, tmp_path):
