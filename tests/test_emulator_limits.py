@@ -17,6 +17,9 @@ from gam.cli import main
 from gam.emulator import run_program
 from gam.errors import InputError
 
+#: Slow tier (full disks, FIFOs and oversized programs in subprocesses): run by make test, not by make check.
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 A3 = ROOT / "data" / "gcode" / "appendix_a3.gcode"
 PROFILE = ROOT / "data" / "machines" / "hyrel.toml"

@@ -26,6 +26,9 @@ from hypothesis import strategies as st
 
 from gam import cli
 
+#: Slow tier (every command in a subprocess under time and memory limits): make test only.
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 HOSTILE = ROOT / "tests" / "data" / "hostile"
 FOUR = ROOT / "data" / "grasps" / "four_point.toml"

@@ -23,6 +23,9 @@ from gam.plate.influence import InfluenceParams, build_surrogate, choose_pins
 from gam.plate.singular import RATE_SPREAD, rate_fit
 from gam.reports import plate as report
 
+#: Slow tier (the independent Morley-element reference solves): run by make test, not by make check.
+pytestmark = pytest.mark.slow
+
 MM = 1e-3
 A = 5 * MM
 T = 0.5 * MM
