@@ -11,6 +11,10 @@ can read it (gam.gws samples ε under it).
 :func:`load_uncertainty` validates every field (finite, in range, known keys) and raises
 :class:`gam.errors.InputError` naming the file, the TOML line and the field.
 
+The sampling of contact positions lives here too (:func:`sobol_uniforms`,
+:func:`moved_positions`, :func:`draw_positions`): gam.gws (robust ε) and gam.plate (robust
+shear) draw the same sampled contacts for the same seed, and neither domain imports the other.
+
 Units: the file is in millimetres and degrees (the key names say so); :class:`Uncertainty` is
 SI (m, rad).
 """
@@ -20,9 +24,13 @@ from __future__ import annotations
 import math
 import os
 import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
+
+import numpy as np
+from scipy.stats import norm, qmc
 
 from . import tomlreader
 from .datadir import data_subdir
@@ -203,3 +211,83 @@ def resolve_uncertainty_path(name_or_path, *, field: str = "uncertainty") -> Pat
         return data_subdir("uncertainty") / f"{text}.toml"
     raise InputError(f"{name_or_path!r} is neither an uncertainty model name nor a path to a "
                      ".toml file", field=field)
+
+
+# Sobol points are in [0, 1); clipped inside so the inverse normal is finite.
+_U_TINY = 2.0 ** -53
+
+
+def sample_dimensions(k: int) -> int:
+    """Sobol dimensions of one sample of a k-contact grasp: per contact x, y (position error)
+    and tilt error (columns 0..2k−1 the positions, contact-major; 2k..3k−1 the tilts); then μ
+    (3k) and the pocket's x, y offset and rotation (3k+1 .. 3k+3)."""
+    return 3 * int(k) + 4
+
+
+def sobol_uniforms(d: int, n: int, seed: int) -> np.ndarray:
+    """(n, d) scrambled Sobol points in (0, 1), seeded (``scipy.stats.qmc.Sobol``).
+
+    The caller checks n against its own limit before calling (the draw allocates n × d).
+    """
+    eng = qmc.Sobol(d, scramble=True, seed=np.random.default_rng(seed))
+    with warnings.catch_warnings():
+        # any n is allowed; powers of two keep the balance the warning is about
+        warnings.simplefilter("ignore", UserWarning)
+        u = eng.random(n)
+    return np.clip(u, _U_TINY, 1.0 - _U_TINY)
+
+
+def moved_positions(cfg, unc: Uncertainty, u: np.ndarray) -> np.ndarray:
+    """(N, k, 3) contact positions in the chip frame, m, of the samples u (N, 3k+4).
+
+    Each contact's (x, y) moves by its position error (Gaussian with σ per axis, or uniform in a
+    square of half-width √3 σ); then the chip moves in the pocket, the gripper does not: a
+    contact at g in the gripper frame is at Rot(−θ)(g − d) in the chip frame, d the offset
+    (uniform in a square of half-width ``unc.offset``) and θ the rotation (uniform in
+    ±``pocket_rotation``). z is unchanged. Zero uncertainty gives the nominal positions, bit
+    for bit.
+
+    Parameters
+    ----------
+    cfg : gam.grasp.GraspConfig
+        The nominal grasp (positions (k, 3), stopper clearance).
+    unc : Uncertainty
+    u : (N, 3k + 4) uniforms in (0, 1) (:func:`sobol_uniforms`, :func:`sample_dimensions`).
+    """
+    n, k = len(u), cfg.k
+    z = norm.ppf(u[:, :2 * k]).reshape(n, k, 2)
+    if unc.position_distribution == "uniform":
+        z = math.sqrt(3.0) * (2.0 * u[:, :2 * k] - 1.0).reshape(n, k, 2)
+    g = np.repeat(cfg.positions[None], n, axis=0)
+    g[:, :, :2] += unc.position_sigma * z
+    d = unc.offset(cfg.stopper_clearance) * (2.0 * u[:, 3 * k + 1:3 * k + 3] - 1.0)   # (n, 2)
+    th = unc.pocket_rotation * (2.0 * u[:, 3 * k + 3] - 1.0)                         # (n,)
+    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+    x, y = g[:, :, 0] - d[:, :1], g[:, :, 1] - d[:, 1:]
+    g[:, :, 0], g[:, :, 1] = c * x + s * y, c * y - s * x
+    return g
+
+
+def draw_positions(cfg, unc: Uncertainty, n: int, seed: int = 0) -> np.ndarray:
+    """(n, k, 3) sampled contact positions, m, chip frame: the positions gam.gws.robust.draw
+    gives for the same grasp, model, n and seed (the same Sobol points, the same map)."""
+    return moved_positions(cfg, unc, sobol_uniforms(sample_dimensions(cfg.k), n, seed))
+
+
+#: Bootstrap resamples of a quantile's interval, and its coverage (gam.gws.robust ε₀.₀₅,
+#: gam.plate.robust Q₀.₉₅).
+N_BOOT = 1000
+CI_LEVEL = 0.95
+
+
+def bootstrap_quantile(e: np.ndarray, q: float, seed: int, n_boot: int = N_BOOT,
+                       level: float = CI_LEVEL) -> tuple[float, float]:
+    """Percentile-bootstrap interval (low, high) of the q-quantile of values e (N,), seeded."""
+    if len(e) == 0:
+        return (math.nan, math.nan)
+    rng = np.random.default_rng([seed, 1])
+    chunk = max(1, 2 ** 22 // len(e))
+    qs = np.concatenate([np.quantile(e[rng.integers(0, len(e), (min(chunk, n_boot - i), len(e)))],
+                                     q, axis=1) for i in range(0, n_boot, chunk)])
+    lo, hi = np.quantile(qs, [(1.0 - level) / 2.0, (1.0 + level) / 2.0])
+    return (float(lo), float(hi))

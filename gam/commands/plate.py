@@ -4,6 +4,7 @@
               [--method auto|series|fem] [--mesh N] [--thickness T]
               [--q N_PER_MM2 | --total-load N] [--json]
     gam plate --grasp NAME|FILE.toml [--reading points|table|text] [--nu NU] [--mesh N] ...
+              [--uncertainty NAME|U.toml [--samples N] [--seed S]]
 
 With ``--grasp`` the supports come from the grasp file (gam.plate.grasps.supports_for_grasp):
 point contacts are point supports at their (x, y) on an otherwise free plate (``points``, the
@@ -11,6 +12,15 @@ default); a face grasp keeps its edge reading; ``table`` / ``text`` are Table 3.
 readings of the thesis' three designs. The chip's size and thickness are the file's ``[chip]``;
 the supports used are printed (``supports`` in JSON). The value designs are compared by is the
 finite shear "Q_far": the largest max(|Qx|, |Qy|) at distance >= t from the corners and supports.
+
+With ``--grasp`` and ``--uncertainty`` (a file ``data/uncertainty/*.toml`` or its name) the
+point supports move with N sampled contacts (the same samples ``gam gws --uncertainty`` draws
+for that seed; gam.plate.robust): Q_far's nominal value, mean, median, 5 % and 95 % quantiles
+and maximum, a bootstrap interval on the 95 % quantile (the bad tail: more shear is worse), and
+the samples that failed (collinear supports, a contact off the chip) or were near-singular (a
+support carrying more than 10 times the load), counted, never raised. A face grasp's edge
+supports do not move: it says so and reports the nominal value. ``--samples`` is at most
+gam.plate.robust.MAX_SAMPLES; the ``robust`` object of the JSON holds it all.
 
 Sizes, thickness and point coordinates are in millimetres, points measured from the corner
 (x, y) = (0, 0); edges are four letters S/C/F for x = 0, x = a, y = 0, y = b. Results are
@@ -35,8 +45,10 @@ from ..grippers import resolve_grasp_path
 from ..io import to_json
 from ..plate import Plate, dimensional, plate_maxima
 from ..plate.analysis import MESH, MIN_MESH
+from ..plate import robust as prb
 from ..plate.grasps import READINGS, plate_for_grasp, supports_for_grasp
-from . import COMMANDS
+from ..uncertainty import load_uncertainty, resolve_uncertainty_path
+from . import COMMANDS, option_int
 
 #: key -> label of the text output, coefficient and (with a load) unit
 _LABELS = {"w_max": ("w D/(q a^4)", "um"), "Mx_max": ("Mx/(q a^2)", "N mm/mm"),
@@ -105,6 +117,16 @@ def register(sub) -> None:
                       help="uniform load, N/mm²: also report N/mm, kPa, N and µm")
     load.add_argument("--total-load", type=float, default=None, metavar="N",
                       help="total force spread uniformly over the plate, N (q = N/(a b))")
+    p.add_argument("--uncertainty", metavar="NAME|U.toml", default=None,
+                   help="with --grasp: also give Q_far with the point supports moved by this "
+                   "uncertainty model's samples (data/uncertainty/NAME.toml or a file, format: "
+                   "data/uncertainty/README.md)")
+    p.add_argument("--samples", metavar="N", default=None,
+                   help=f"samples with --uncertainty (1 to {prb.MAX_SAMPLES:,}; default "
+                   f"{prb.DEFAULT_SAMPLES})")
+    p.add_argument("--seed", metavar="S", default=None,
+                   help="seed of the samples and the bootstrap with --uncertainty (integer ≥ 0; "
+                   "default 0)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
@@ -233,9 +255,45 @@ def _plain_plate(args, q_of):
     return plate, None, q
 
 
+def _robust_args(args):
+    """(Uncertainty or None, samples, seed) of --uncertainty/--samples/--seed, checked before
+    any solve."""
+    if args.uncertainty is None:
+        given = [o for o, v in (("--samples", args.samples), ("--seed", args.seed)) if v is not None]
+        if given:
+            raise InputError(f"{', '.join(given)} needs --uncertainty", field=given[0])
+        return None, 0, 0
+    if args.grasp is None:
+        raise InputError("--uncertainty needs --grasp: the supports move with a grasp file's "
+                         "contacts", field="--uncertainty")
+    samples = option_int(args.samples if args.samples is not None else str(prb.DEFAULT_SAMPLES),
+                         "--samples", 1, prb.MAX_SAMPLES, "a sample count")
+    seed = option_int(args.seed if args.seed is not None else "0", "--seed", 0, 2 ** 63 - 1,
+                      "a seed")
+    unc = load_uncertainty(resolve_uncertainty_path(args.uncertainty, field="--uncertainty"))
+    return unc, samples, seed
+
+
+def _robust_text(r: dict) -> list[str]:
+    u = r["uncertainty"]
+    lines = [f"  under {u['name']} ({u['file']}), {r['samples']} samples, seed {u['seed']}: "
+             f"{r['note']}",
+             f"  Q_far/(q a): nominal {r['nominal']:.5g}, mean {r['mean']:.5g}, median "
+             f"{r['median']:.5g}, p05 {r['p05']:.5g}, p95 {r['p95']:.5g} (the bad tail; "
+             f"{100 * r['ci_level']:g}% CI {r['p95_ci'][0]:.5g}–{r['p95_ci'][1]:.5g}), "
+             f"max {r['max']:.5g}"]
+    if "p95_N_per_mm" in r:
+        lines.append(f"  in N/mm: nominal {r['nominal_N_per_mm']:.5g}, p95 {r['p95_N_per_mm']:.5g}, "
+                     f"max {r['max_N_per_mm']:.5g}")
+    lines.append(f"  failed {r['failed']}, near-singular {r['near_singular']} (a support "
+                 f"carrying > {r['near_singular_reaction']:g} x the load; kept)")
+    return lines
+
+
 def run(args) -> int:
     """``gam plate``: solve one plate and print its maxima; exit status."""
     _check_args(args)
+    unc, samples, seed = _robust_args(args)
 
     def q_of(a, b):
         return _load(args, a, b)
@@ -244,11 +302,23 @@ def run(args) -> int:
     plate, supports, q = build(args, q_of)
     res = plate_maxima(plate, method=args.method, mesh=args.mesh)
     dim = None if q is None else dimensional(res, plate)
+    robust = None
+    if unc is not None:
+        cfg = load_grasp(resolve_grasp_path(args.grasp, field="--grasp"))
+        r = prb.robust_shear(cfg, unc, samples, seed, reading=args.reading, mesh=args.mesh,
+                             nu=float(args.nu))
+        robust = {**r.to_dict(None if q is None else dim["load"]["qa_N_per_mm"]),
+                  "uncertainty": {"file": unc.path, "name": unc.name, "samples": samples,
+                                  "seed": seed}}
     if args.json:
         out = res if dim is None else {**res, "dimensional": dim}
         if supports is not None:
             out = {**out, "supports": supports.to_dict()}
+        if robust is not None:
+            out = {**out, "robust": robust}
         print(to_json(out))
         return 0
     print("\n".join(_text(plate, res, dim, supports)))
+    if robust is not None:
+        print("\n".join(_robust_text(robust)))
     return 0

@@ -23,15 +23,22 @@ too large to build per sample.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import norm, qmc
+from scipy.stats import norm
 
 from ..errors import InputError
 from ..grasp import GraspConfig
-from ..uncertainty import Uncertainty
+from ..uncertainty import (  # noqa: F401  (N_BOOT: the bootstrap's size, re-exported)
+    CI_LEVEL,
+    N_BOOT,
+    Uncertainty,
+    bootstrap_quantile,
+    moved_positions,
+    sample_dimensions,
+    sobol_uniforms,
+)
 from .evaluate import SUBSPACES
 from .quality import epsilon_batch
 from .wrenches import grasp_wrench_set
@@ -41,9 +48,6 @@ DEFAULT_SAMPLES = 256
 #: Most samples one evaluation may draw: 2^16 wrench sets of the four-point grasp are about
 #: 0.1 GB, and the 6-D hulls of that many take minutes.
 MAX_SAMPLES = 2 ** 16
-#: Bootstrap resamples of the ε₀.₀₅ interval, and its coverage.
-N_BOOT = 1000
-CI_LEVEL = 0.95
 #: The robust ε is this quantile of the sampled ε.
 ROBUST_QUANTILE = 0.05
 #: Central-difference step of :func:`sensitivity`, m (10 µm: below every tolerance of the
@@ -51,8 +55,6 @@ ROBUST_QUANTILE = 0.05
 FD_STEP = 1e-5
 #: Samples built and evaluated at once (bounds the memory of one block of wrench sets).
 _BLOCK = 4096
-# Sobol points are in [0, 1); clipped inside so the inverse normal is finite.
-_U_TINY = 2.0 ** -53
 
 
 @dataclass(frozen=True)
@@ -124,16 +126,6 @@ def _check_model(cfg: GraspConfig) -> None:
                          f"{cfg.wrench_model}", file=cfg.path, field="grasp.wrench_model")
 
 
-def _sobol(d: int, n: int, seed: int) -> np.ndarray:
-    """(n, d) scrambled Sobol points in (0, 1), seeded."""
-    eng = qmc.Sobol(d, scramble=True, seed=np.random.default_rng(seed))
-    with warnings.catch_warnings():
-        # any n is allowed; powers of two keep the balance the warning is about
-        warnings.simplefilter("ignore", UserWarning)
-        u = eng.random(n)
-    return np.clip(u, _U_TINY, 1.0 - _U_TINY)
-
-
 def _mu(unc: Uncertainty, cfg: GraspConfig, u: np.ndarray) -> np.ndarray:
     """(N,) μ from uniforms u (N,)."""
     if unc.mu_range is None:
@@ -170,17 +162,8 @@ def draw(cfg: GraspConfig, unc: Uncertainty, n: int, seed: int = 0) -> Samples:
         Zero uncertainty gives n copies of the nominal grasp, bit for bit.
     """
     n, k = check_samples(n), cfg.k
-    u = _sobol(3 * k + 4, n, seed)
-    z = norm.ppf(u[:, :2 * k]).reshape(n, k, 2)
-    if unc.position_distribution == "uniform":
-        z = math.sqrt(3.0) * (2.0 * u[:, :2 * k] - 1.0).reshape(n, k, 2)
-    g = np.repeat(cfg.positions[None], n, axis=0)
-    g[:, :, :2] += unc.position_sigma * z
-    d = unc.offset(cfg.stopper_clearance) * (2.0 * u[:, 3 * k + 1:3 * k + 3] - 1.0)   # (n, 2)
-    th = unc.pocket_rotation * (2.0 * u[:, 3 * k + 3] - 1.0)                         # (n,)
-    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
-    x, y = g[:, :, 0] - d[:, :1], g[:, :, 1] - d[:, 1:]
-    g[:, :, 0], g[:, :, 1] = c * x + s * y, c * y - s * x
+    u = sobol_uniforms(sample_dimensions(k), n, seed)
+    g = moved_positions(cfg, unc, u)         # shared with gam.plate.robust: same seed, same contacts
     tilt = cfg.tilt + unc.tilt_sigma * norm.ppf(u[:, 2 * k:3 * k])
     return Samples(positions=g, tilt=tilt, mu=_mu(unc, cfg, u[:, 3 * k]))
 
@@ -212,19 +195,6 @@ def nominal_epsilon(cfg: GraspConfig, subspaces=SUBSPACES) -> dict:
     gam.gws.evaluate's to round-off; identical to a zero-uncertainty sample)."""
     one = Samples(cfg.positions[None], np.full((1, cfg.k), cfg.tilt), np.array([cfg.mu]))
     return {s: float(e[0]) for s, e in sample_epsilon(cfg, one, subspaces).items()}
-
-
-def bootstrap_quantile(e: np.ndarray, q: float, seed: int, n_boot: int = N_BOOT,
-                       level: float = CI_LEVEL) -> tuple[float, float]:
-    """Percentile-bootstrap interval (low, high) of the q-quantile of values e (N,), seeded."""
-    if len(e) == 0:
-        return (math.nan, math.nan)
-    rng = np.random.default_rng([seed, 1])
-    chunk = max(1, 2 ** 22 // len(e))
-    qs = np.concatenate([np.quantile(e[rng.integers(0, len(e), (min(chunk, n_boot - i), len(e)))],
-                                     q, axis=1) for i in range(0, n_boot, chunk)])
-    lo, hi = np.quantile(qs, [(1.0 - level) / 2.0, (1.0 + level) / 2.0])
-    return (float(lo), float(hi))
 
 
 def summarize(subspace: str, nominal: float, e: np.ndarray, seed: int) -> RobustEpsilon:

@@ -113,17 +113,23 @@ def _sampler(m, elem):
     return xy, shear
 
 
+def pinned_factor(K, pins):
+    """(free DOFs, Jacobi scale (ndofs,), LU of the scaled K on the free DOFs) of the plate
+    pinned at the u-DOFs ``pins``: a solve is U[free] = scale[free] · lu.solve(scale[free] F[free]).
+    The symmetric diagonal scaling keeps the Argyris system (DOFs of mixed powers of h) well
+    conditioned, as in :func:`gam.plate.fem.fem`."""
+    free = np.setdiff1d(np.arange(K.shape[0]), pins)
+    scale = 1.0 / np.sqrt(np.abs(K.diagonal()))
+    S = diags(scale)
+    return free, scale, splu((S @ K @ S).tocsr()[free][:, free].tocsc())
+
+
 def influence_chunk(p: InfluenceParams, columns) -> dict:
     """Solve the pinned reference plate for the load (column −1) and unit point forces at the
     sites ``columns`` (indices into ``p.sites``). Returns {"columns", "w" (len, N) deflection
     at every site, "Qx", "Qy" (len, P) shear at the sample points, "xy" (P, 2)}."""
     m, elem, basis, K, f, site_dofs = _model(p)
-    pins = site_dofs[list(p.pins)]
-    free = np.setdiff1d(np.arange(K.shape[0]), pins)
-    scale = 1.0 / np.sqrt(np.abs(K.diagonal()))
-    S = diags(scale)
-    Kc = (S @ K @ S).tocsr()[free][:, free].tocsc()
-    lu = splu(Kc)
+    free, scale, lu = pinned_factor(K, site_dofs[list(p.pins)])
     cols = list(columns)
     U = np.zeros((K.shape[0], len(cols)))
     xy, shear = _sampler(m, elem)
