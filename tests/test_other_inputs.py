@@ -146,7 +146,8 @@ def parameters(stem: str, i: dict) -> dict:
 
 
 STEMS = ["01_workspace_wrench_matrix", "02_grasp_wrench_space", "03_plate_shear",
-         "04_pull_tests", "05_placement", "06_machine_emulator", "07_design_space"]
+         "04_pull_tests", "05_placement", "06_machine_emulator", "07_design_space",
+         "08_robustness"]
 
 
 @pytest.mark.parametrize("stem", STEMS)

@@ -276,3 +276,37 @@ def test_bad_uncertainty_file_names_file_line_and_field(capsys, tmp_path):
     bad.write_text("[contacts]\nposition_sigma_mm = 0.8\n")
     rc, _, err = run(capsys, "--grasp", "three_point", "--uncertainty", str(bad))
     assert rc == 2 and "u.toml:2" in err and "contacts.position_sigma_mm" in err
+
+
+def test_first_samples_do_not_depend_on_how_many_follow(three, unc):
+    # the notebook's plate step takes the first samples of the ε step's draw
+    assert np.array_equal(draw_positions(three, unc, 8, seed=4),
+                          draw_positions(three, unc, 64, seed=4)[:8])
+
+
+# ------------------------------------------------------------------ the report
+
+def _table_row(grasp, **kw):
+    row = dict(grasp=grasp, sampled=True, nominal_coef=1.0, mean_coef=1.0, median_coef=1.0,
+               p05_coef=0.9, p95_coef=1.1, p95_ci_low_coef=1.05, p95_ci_high_coef=1.2,
+               max_coef=1.3, spread_pct=20.0, mesh_scatter_pct=3.0, samples=16, failed=0,
+               near_singular=0, note="")
+    return {**row, **kw}
+
+
+def test_plate_sentence_states_this_run_for_any_designs():
+    import pandas as pd
+
+    from gam.reports import robust as rr
+    t = pd.DataFrame([_table_row("my_rim", nominal_coef=2.0, p95_coef=0.5, failed=3,
+                                 near_singular=5, spread_pct=1.0),
+                      _table_row("flat", sampled=False, samples=0, mesh_scatter_pct=math.nan,
+                                 p95_coef=1.0)])
+    md = rr.plate_robust_markdown(t)
+    assert "my_rim: nominal 2.000" in md and "Q₀.₉₅ 0.500" in md
+    assert "3 of 16 samples failed" in md and "5 of 16 were near-singular" in md
+    assert "flat: the plate model's supports are the chip's edges" in md
+    assert "not the nominal" in md                      # the order flips between the columns
+    assert "below the mesh scatter" in md               # 1 % spread against 3 %
+    assert "three-point" not in md and "surface" not in md
+    assert rr.plate_samples(512) == prb.DEFAULT_SAMPLES and rr.plate_samples(8) == 8

@@ -307,7 +307,8 @@ def run(args) -> int:
         cfg = load_grasp(resolve_grasp_path(args.grasp, field="--grasp"))
         r = prb.robust_shear(cfg, unc, samples, seed, reading=args.reading, mesh=args.mesh,
                              nu=float(args.nu))
-        robust = {**r.to_dict(None if q is None else dim["load"]["qa_N_per_mm"]),
+        qa = None if q is None else q * plate.a * 1e-3          # N/mm, as dimensional's
+        robust = {**r.to_dict(qa),
                   "uncertainty": {"file": unc.path, "name": unc.name, "samples": samples,
                                   "seed": seed}}
     if args.json:

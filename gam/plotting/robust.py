@@ -1,5 +1,6 @@
-"""Figures of notebook 08: nominal against robust ε, and each contact's sensitivity drawn on
-the chip (§2.3.3). They draw the tables gam.reports.robust computes; nothing is computed here."""
+"""Figures of notebook 08: nominal against robust ε, each contact's sensitivity drawn on
+the chip (§2.3.3), and the plate shear under the same samples (§3.4). They draw the tables
+gam.reports.robust computes; nothing is computed here."""
 
 from __future__ import annotations
 
@@ -92,4 +93,34 @@ def sensitivity_figure(configs: dict, sens, subspace: str = "all"):
     fig.text(0.5, 0.01, f"arrows: ∇ε of the nominal ε, {1 / scale:.3f} N/mm per 1 mm of "
              "arrow; labels |∇ε| in N/mm", ha="center", fontsize=8)
     fig.tight_layout(rect=(0, 0.05, 1, 1))
+    return fig
+
+
+def plate_shear_figure(table):
+    """Q_far / (q a) per grasp under uncertainty: nominal (open), the 5–95 % band (bar), Q₀.₉₅
+    with its bootstrap interval (filled, the bad tail), the maximum (triangle).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        gam.reports.robust.plate_robust_table.
+    """
+    grasps = list(table.grasp)
+    colours = gripper_colors(grasps)
+    fig, ax = plt.subplots(figsize=(1.3 * len(grasps) + 2.2, 3.4))
+    for i, r in enumerate(table.itertuples()):
+        c = colours[r.grasp]
+        ax.plot(i - 0.15, r.nominal_coef, "o", mfc="white", mec=c, mew=1.6,
+                label="nominal" if i == 0 else None)
+        ax.plot([i + 0.15, i + 0.15], [r.p05_coef, r.p95_coef], "-", color=c, lw=5, alpha=0.35,
+                solid_capstyle="butt", label="5–95 % band" if i == 0 else None)
+        ax.errorbar(i + 0.15, r.p95_coef, yerr=[[r.p95_coef - r.p95_ci_low_coef],
+                                                [r.p95_ci_high_coef - r.p95_coef]],
+                    fmt="o", color=c, capsize=3, label="Q₀.₉₅ (95 % CI)" if i == 0 else None)
+        ax.plot(i + 0.15, r.max_coef, "^", color=c, ms=5, label="max" if i == 0 else None)
+    ax.set_xticks(range(len(grasps)), [gripper_label(g) for g in grasps], rotation=30)
+    ax.set_xlim(-0.6, len(grasps) - 0.4)
+    ax.set_ylabel("Q_far / (q a) (dimensionless)")
+    ax.legend(fontsize=7, loc="best")
+    fig.tight_layout()
     return fig

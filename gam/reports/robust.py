@@ -1,6 +1,7 @@
 """Robustness results for notebook 08: ε of the thesis' designs under an uncertainty model,
-their sensitivities, and the sentences that state them (every number computed here, none typed
-in; §2.3.3 "Practical implications", §2.3.4).
+their sensitivities, the plate shear with the supports moved by the same sampled contacts, and
+the sentences that state them (every number computed here, none typed in; §2.3.3 "Practical
+implications", §2.3.4, §3.4).
 """
 
 from __future__ import annotations
@@ -12,6 +13,10 @@ import pandas as pd
 from ..facts import MM, THESIS_GRIPPERS
 from ..gws import robust as rb
 from ..gws.evaluate import SUBSPACES
+from ..plate import robust as prb
+from ..plate.analysis import MESH, finite_shear, study_meshes
+from ..plate.fem import fem
+from ..plate.grasps import plate_for_grasp
 from ..uncertainty import Uncertainty
 
 #: The subspace the sentences lead with: the full 6-D ε.
@@ -146,3 +151,107 @@ def sensitivity_markdown(sens: pd.DataFrame, unc: Uncertainty, lead: str = LEAD)
     return (f"Largest |∇ε| of the nominal 6-D ε per grasp (central differences, "
             f"±{rb.FD_STEP / MM:g} mm; one σ = {unc.position_sigma / MM:g} mm of that contact "
             f"along the gradient, to first order): " + "; ".join(parts) + ".")
+
+
+# ------------------------------------------------------------------ plate shear (§3.4)
+
+def plate_samples(samples: int) -> int:
+    """The plate step's sample count for a notebook run of ``samples`` ε samples: at most
+    gam.plate.robust.DEFAULT_SAMPLES (a plate sample costs ~50 ms, an ε sample ~1 ms). Sobol's
+    first n points do not depend on how many follow, so these are the first samples of the
+    ε section's, the same contacts."""
+    return min(int(samples), prb.DEFAULT_SAMPLES)
+
+
+def _mesh_scatter(cfg) -> float:
+    """|Q_far(mesh 2/3 MESH) / Q_far(MESH) − 1| of the nominal point-support plate, %: how much
+    the reported shear itself moves between two meshes (a yardstick for a spread)."""
+    plate = plate_for_grasp(cfg)
+    coarse, fine = study_meshes(MESH)[1:]
+    q = [finite_shear(fem(plate, m)) / plate.a for m in (coarse, fine)]
+    return 100.0 * abs(q[0] / q[1] - 1.0)
+
+
+def plate_robust_table(configs: dict, unc: Uncertainty, n: int, seed: int = 0) -> pd.DataFrame:
+    """One row per grasp: Q_far / (q a) of its plate with the point supports moved by the
+    sampled contacts (gam.plate.robust.robust_shear), high tail the bad one.
+
+    Parameters
+    ----------
+    configs : {name: GraspConfig}
+    unc : Uncertainty
+    n, seed : samples and their seed (the contacts gam.gws.robust draws for that seed).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns grasp, sampled, nominal_coef, mean_coef, median_coef, p05_coef, p95_coef,
+        p95_ci_low_coef, p95_ci_high_coef, max_coef (all Q/(q a), dimensionless),
+        spread_pct (100 (p95 − p05) / median), mesh_scatter_pct (the nominal's change between
+        the meshes 2/3 MESH and MESH, NaN where nothing is sampled), samples, failed,
+        near_singular, rank_nominal, rank_p95 (1 = least shear), note.
+    """
+    rows = []
+    for name, cfg in configs.items():
+        r = prb.robust_shear(cfg, unc, n, seed)
+        rows.append(dict(grasp=name, sampled=r.sampled, nominal_coef=r.nominal,
+                         mean_coef=r.mean, median_coef=r.median, p05_coef=r.p05,
+                         p95_coef=r.p95, p95_ci_low_coef=r.p95_ci[0],
+                         p95_ci_high_coef=r.p95_ci[1], max_coef=r.max,
+                         spread_pct=100.0 * (r.p95 - r.p05) / r.median,
+                         mesh_scatter_pct=_mesh_scatter(cfg) if r.sampled else math.nan,
+                         samples=r.samples, failed=r.failed, near_singular=r.near_singular,
+                         note=r.note))
+    df = pd.DataFrame(rows)
+    df["rank_nominal"] = df["nominal_coef"].rank(method="min").astype(int)
+    df["rank_p95"] = df["p95_coef"].rank(method="min").astype(int)
+    return df
+
+
+def _shear_order(df: pd.DataFrame, column: str) -> str:
+    d = df.sort_values(column, kind="stable")
+    return " < ".join(f"{display_name(g)} ({v:.3f})" for g, v in zip(d.grasp, d[column],
+                                                                      strict=True))
+
+
+def _sampled_clause(r) -> str:
+    clause = (f"{display_name(r.grasp)}: nominal {r.nominal_coef:.3f}, median "
+              f"{r.median_coef:.3f}, Q₀.₉₅ {r.p95_coef:.3f} (95 % CI {r.p95_ci_low_coef:.3f}–"
+              f"{r.p95_ci_high_coef:.3f}), max {r.max_coef:.3f}; the 5–95 % spread is "
+              f"{r.spread_pct:.1f} % of the median, against a mesh scatter of "
+              f"{r.mesh_scatter_pct:.1f} %")
+    flags = []
+    if r.failed:
+        flags.append(f"{r.failed} of {r.samples} samples failed (supports on one line or a "
+                     "contact off the chip) and are left out")
+    if r.near_singular:
+        flags.append(f"{r.near_singular} of {r.samples} were near-singular (a support carrying "
+                     f"more than {prb.NEAR_SINGULAR_REACTION:g} times the load) and are kept")
+    return clause + ("; " + "; ".join(flags) if flags else "")
+
+
+def plate_robust_markdown(table: pd.DataFrame) -> str:
+    """What moving the supports with the sampled contacts does to each grasp's plate shear,
+    and whether the ranking by the bad tail (Q₀.₉₅, least is best) is the nominal one."""
+    s = table[table.sampled]
+    fixed = table[~table.sampled]
+    n = int(s.samples.max()) if len(s) else 0
+    parts = [f"Plate shear Q_far/(q a) with the point supports moved by the first {n} sampled "
+             "contacts (high shear is the bad tail, so the robust value is the 95 % quantile "
+             "Q₀.₉₅): " + "; ".join(_sampled_clause(r) for r in s.itertuples()) + "."
+             if len(s) else "No grasp here stands on point supports at its contacts."]
+    if len(fixed):
+        parts.append(f"{', '.join(display_name(g) for g in fixed.grasp)}: the plate model's "
+                     "supports are the chip's edges, which the contacts' errors do not move, so "
+                     "its shear is the nominal one (no spread).")
+    same = (list(table.sort_values("nominal_coef", kind="stable").grasp)
+            == list(table.sort_values("p95_coef", kind="stable").grasp))
+    parts.append(f"By Q₀.₉₅ the order is {_shear_order(table, 'p95_coef')}, "
+                 + ("the nominal order." if same else
+                    f"not the nominal {_shear_order(table, 'nominal_coef')}."))
+    unresolved = s[s.spread_pct < s.mesh_scatter_pct]
+    if len(unresolved):
+        parts.append(f"For {', '.join(display_name(g) for g in unresolved.grasp)} the spread is "
+                     "below the mesh scatter: at this mesh the tolerances' effect on the shear "
+                     "is not resolved from the discretisation's.")
+    return " ".join(parts)
