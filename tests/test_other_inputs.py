@@ -142,6 +142,7 @@ def parameters(stem: str, i: dict) -> dict:
                                     z_feeds_mm_s=[5, 150], plays_mm=[0.0, 0.05]),
         "07_design_space": dict(space_file=i["space"], n=48, n_variant=24, mu_values=[0.4],
                                 counts=[5]),
+        "08_robustness": dict(grasp_files=i["grasps"], samples=8),
     }[stem]
 
 

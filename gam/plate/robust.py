@@ -30,8 +30,16 @@ response to a unit force at each moved support (Argyris basis functions evaluate
 and balance the load — the influence method of :mod:`gam.plate.influence`, with supports at any
 point instead of at mesh nodes. The nominal layout gives exactly the finite-element solution
 ``gam plate`` reports (same mesh, same space); a moved layout the solution on that mesh with the
-support inside an element. Each sample costs k back-substitutions (~10–30 ms). Its agreement
-with full solves on perturbed layouts is tested (tests/test_plate_robust.py).
+support inside an element. Each sample costs k back-substitutions and one contraction
+(~50 ms for three or four supports). Its agreement with full solves on perturbed layouts is
+tested (tests/test_plate_robust.py: within 5 %, the scatter between meshes).
+
+Read a spread against the discretisation: Q_far is a maximum over the element lattice at ≥ t
+from the supports, so it moves by a few per cent between meshes, and the nominal layout (its
+supports at refined nodes) and a moved one (supports inside elements) do not share that error
+exactly — for the thesis' four-point grasp every moved sample lies a few per cent above the
+nominal, as the full solves of moved layouts and of finer meshes do too. notebook 08 states the
+nominal's mesh scatter beside each spread (gam.reports.robust.plate_robust_table).
 
 Failures are counted, never raised: a sample whose supports are collinear (no plate can stand on
 them), whose top-face contact left the chip, or whose solve is not finite is *failed* (NaN, left
