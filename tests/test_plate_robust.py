@@ -308,5 +308,7 @@ def test_plate_sentence_states_this_run_for_any_designs():
     assert "flat: the plate model's supports are the chip's edges" in md
     assert "not the nominal" in md                      # the order flips between the columns
     assert "below the mesh scatter" in md               # 1 % spread against 3 %
+    assert "my_rim" in md and "the nominal lies above the 95 % quantile" in md
+    assert md.count("the nominal lies") == 1            # flat's nominal is its only value
     assert "three-point" not in md and "surface" not in md
     assert rr.plate_samples(512) == prb.DEFAULT_SAMPLES and rr.plate_samples(8) == 8

@@ -221,6 +221,11 @@ def _sampled_clause(r) -> str:
               f"{r.spread_pct:.1f} % of the median, against a mesh scatter of "
               f"{r.mesh_scatter_pct:.1f} %")
     flags = []
+    if not r.p05_coef <= r.nominal_coef <= r.p95_coef:
+        side = "below the 5" if r.nominal_coef < r.p05_coef else "above the 95"
+        flags.append(f"the nominal lies {side} % quantile: the moved layouts differ from it by "
+                     "more than their own spread (the nominal's supports sit on refined mesh "
+                     "nodes, the moved ones inside elements; compare the mesh scatter)")
     if r.failed:
         flags.append(f"{r.failed} of {r.samples} samples failed (supports on one line or a "
                      "contact off the chip) and are left out")
