@@ -122,15 +122,15 @@ def gripper_label(name: str) -> str:
     return name.replace("_", "-") if name in THESIS_GRIPPERS else name
 
 
-def shared_legend(fig, axes) -> dict:
+def shared_legend(fig, axes, ncol: int | None = None) -> dict:
     """One legend below the panels for every distinct label drawn on ``axes`` (first handle of
-    each label wins); returns {label: handle}."""
+    each label wins), in ``ncol`` columns (default: one row); returns {label: handle}."""
     legend: dict = {}
     for ax in axes:
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             legend.setdefault(lab, h)
     fig.legend(list(legend.values()), list(legend.keys()), loc="lower center",
-               ncol=max(1, len(legend)), frameon=False)
+               ncol=ncol or max(1, len(legend)), frameon=False)
     return legend
 
 

@@ -10,8 +10,9 @@ from __future__ import annotations
 import numpy as np
 from matplotlib import pyplot as plt
 from matplotlib.artist import Artist
+from matplotlib.colors import LightSource
 from matplotlib.lines import Line2D
-from matplotlib.patches import Circle, Rectangle
+from matplotlib.patches import Circle, Patch, Rectangle
 from matplotlib.ticker import FixedLocator, MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
@@ -98,24 +99,33 @@ def workspace_figure(chip, designs: dict, wafer=None):
     return fig
 
 
-def _sphere(ax, r, colour="r", alpha=0.35):
-    u, v = np.mgrid[0:2 * np.pi:25j, 0:np.pi:13j]
+def _sphere(ax, r, colour=BALL_COLOUR, alpha=0.55):
+    """A shaded ball of radius ``r`` at the origin, with a few meridians and the equator drawn
+    so that it reads as a ball, not a flat disc."""
+    u, v = np.mgrid[0:2 * np.pi:37j, 0:np.pi:19j]
     ax.plot_surface(r * np.cos(u) * np.sin(v), r * np.sin(u) * np.sin(v), r * np.cos(v),
-                    color=colour, alpha=alpha, linewidth=0, shade=False)
+                    color=colour, alpha=alpha, linewidth=0, shade=True,
+                    lightsource=LightSource(azdeg=315, altdeg=35))
+    t = np.linspace(0, 2 * np.pi, 73)
+    ax.plot(r * np.cos(t), r * np.sin(t), 0 * t, color=colour, lw=0.7)          # equator
+    for phi in (0.0, np.pi / 2):                                                 # two meridians
+        ax.plot(r * np.cos(phi) * np.sin(t), r * np.sin(phi) * np.sin(t), r * np.cos(t),
+                color=colour, lw=0.5, alpha=0.8)
 
 
-def _inner_ticks(lo: float, hi: float) -> list[float]:
-    """−t and +t, t a 1-2-5 number at most 60 % of the smaller half-range (two ticks: on a
-    short axis three labels would run into each other)."""
-    half = 0.6 * max(min(-lo, hi), 1e-12)
-    mag = 10.0 ** np.floor(np.log10(half))
-    t = max(m * mag for m in (1, 2, 5) if m * mag <= half)
-    return [-t, t]
+def cube_limits(points: np.ndarray, epsilon: float, margin: float = 0.08) -> tuple[float, float]:
+    """(−L, L): one symmetric range for all three axes of a 3-D hull panel, L the largest
+    |coordinate| of ``points`` (or ε) plus ``margin`` of it. Equal ranges on a cubic box keep
+    the ε-ball round and give every panel the same size (a tall, thin hull is drawn thin in a
+    full panel instead of shrinking the panel to a sliver)."""
+    L = max(float(np.max(np.abs(points))) if np.size(points) else 0.0, max(epsilon, 0.0), 1e-9)
+    return -(1 + margin) * L, (1 + margin) * L
 
 
 def hull_3d(ax, q: HullQuality, axes: str, title: str = "") -> HullQuality:
     """The 3-D hull ``q`` of a wrench set's ``axes`` rows (computed by the caller with
-    :func:`gam.gws.quality.hull_quality`) with the ε-ball (if ε > 0) on axis ``ax`` (3-D)."""
+    :func:`gam.gws.quality.hull_quality`) with the ε-ball (if ε > 0) on axis ``ax`` (3-D),
+    on a cube with equal axis ranges (:func:`cube_limits`)."""
     P = q.points
     names = [WRENCH_AXES[i] for i in parse_axes(axes)]
     ax.scatter(P[:, 0], P[:, 1], P[:, 2], s=8, c="k", depthshade=False)
@@ -124,27 +134,35 @@ def hull_3d(ax, q: HullQuality, axes: str, title: str = "") -> HullQuality:
         ax.add_collection3d(Poly3DCollection(tri, facecolor=HULL_COLOUR, edgecolor="0.3",
                                              linewidths=0.3, alpha=0.12))
     if q.epsilon > 0:
-        _sphere(ax, q.epsilon, colour=BALL_COLOUR)
-    lo, hi = P.min(axis=0), P.max(axis=0)
-    lo, hi = np.minimum(lo, -max(q.epsilon, 0)), np.maximum(hi, max(q.epsilon, 0))
-    ax.set_box_aspect(np.maximum(hi - lo, 1e-9))
-    # Few ticks on short axes (the hulls are tall and thin), labels pushed off the ticks.
-    extent = (hi - lo) / max(float(np.max(hi - lo)), 1e-12)
-    for axis, nm, e, pad, low, high in zip((ax.xaxis, ax.yaxis, ax.zaxis), names, extent,
-                                      (8, 8, 16), lo, hi, strict=True):
-        if e < 0.45:   # short axis: ticks well inside, so labels do not meet at a corner
-            axis.set_major_locator(FixedLocator(_inner_ticks(low, high)))
-        else:
-            axis.set_major_locator(MaxNLocator(nbins=4, symmetric=True))
+        _sphere(ax, q.epsilon)
+    lo, hi = cube_limits(P, q.epsilon)
+    ax.set_box_aspect((1, 1, 1))
+    # ticks well inside the range: at the box corners the labels of two axes would meet
+    ticks = [t for t in MaxNLocator(nbins=4, symmetric=True).tick_values(0.8 * lo, 0.8 * hi)
+             if abs(t) <= 0.85 * hi]
+    for axis, set_lim, nm in zip((ax.xaxis, ax.yaxis, ax.zaxis),
+                                 (ax.set_xlim, ax.set_ylim, ax.set_zlim), names, strict=True):
+        set_lim(lo, hi)
+        axis.set_major_locator(FixedLocator(ticks))
         axis.set_label_text(_label(nm), fontsize=8)
-        axis.labelpad = pad
+        axis.labelpad = 4
     ax.zaxis.set_rotate_label(False)
     ax.zaxis.label.set_rotation(90)
-    ax.tick_params(labelsize=7, pad=1)
-    ax.zaxis.set_tick_params(pad=5)
-    ax.view_init(30, 45)
+    ax.tick_params(labelsize=7, pad=0)
+    ax.view_init(22, 45)
     ax.set_title(f"{title}\nε = {q.epsilon:.4f} N", fontsize=9)
     return q
+
+
+def _hull_legend_handles() -> tuple[list[Artist], list[str]]:
+    """Legend of the 3-D hull panels: what the points, the hull and the ball are."""
+    handles: list[Artist] = [
+        Line2D([], [], ls="none", marker="o", ms=4, color="k"),
+        Patch(fc=HULL_COLOUR, ec="0.3", alpha=0.25, lw=0.5),
+        Line2D([], [], ls="none", marker="o", ms=11, color=BALL_COLOUR, alpha=0.7)]
+    labels = ["wrenches (friction-cone rays and suction)", "convex hull of the wrenches",
+              "ε-ball: the largest ball about the origin inside the hull (radius ε)"]
+    return handles, labels
 
 
 def _slice(q, ia: int, ib: int) -> np.ndarray | None:
@@ -160,6 +178,19 @@ def _slice(q, ia: int, ib: int) -> np.ndarray | None:
         return None
 
 
+def projection_limits(points: np.ndarray, epsilon: float,
+                      margin: float = 0.08) -> tuple[tuple[float, float], tuple[float, float]]:
+    """((xmin, xmax), (ymin, ymax)) of a projection panel: the (n, 2) ``points`` and the
+    ε-circle, each axis widened by ``margin`` of its own span (at least half that of the larger
+    span), so that an equal-aspect panel is shaped by its data, not stretched to the figure."""
+    r = max(epsilon, 0.0)
+    lo = np.minimum(points.min(axis=0), -r)
+    hi = np.maximum(points.max(axis=0), r)
+    span = hi - lo
+    pad = np.maximum(margin * span, 0.5 * margin * float(np.max(span)))
+    return (lo[0] - pad[0], hi[0] + pad[0]), (lo[1] - pad[1], hi[1] + pad[1])
+
+
 def projection_2d(ax, q: HullQuality, axes: str, pair: tuple[str, str],
                   title: str = "") -> HullQuality:
     """2-D projection of the hull ``q`` of rows ``axes`` onto the axes ``pair`` (two names out
@@ -167,7 +198,8 @@ def projection_2d(ax, q: HullQuality, axes: str, pair: tuple[str, str],
     hull polygon, its slice through the origin in the same plane (dashed; the ε-ball's great
     circle lies inside it), the ε-ball's circle (ε of the 3-D subspace) and the failure
     direction arrow (the facet normal attaining ε, projected onto the plane, drawn to length
-    ε) — or, when that direction lies mostly out of the plane, a note saying so."""
+    ε) — or, when that direction lies mostly out of the plane, a short note saying so (placed
+    off the data). The legend entries are on the artists' labels, for one figure legend."""
     names = [WRENCH_AXES[i] for i in parse_axes(axes)]
     ia, ib = names.index(pair[0]), names.index(pair[1])
     P2 = q.points[:, [ia, ib]]
@@ -185,7 +217,7 @@ def projection_2d(ax, q: HullQuality, axes: str, pair: tuple[str, str],
                 label="slice of the hull through the origin")
     if q.epsilon > 0:
         ax.add_patch(Circle((0, 0), q.epsilon, fill=False, ec=BALL_COLOUR, lw=1.5,
-                            label=f"ε-ball outline (ε = {q.epsilon:.4f} N)"))
+                            label="ε-ball outline (radius ε)"))
         u = np.asarray(q.failure_direction)
         d = u[[ia, ib]] * q.epsilon
         share = float(np.hypot(*u[[ia, ib]]))
@@ -194,38 +226,52 @@ def projection_2d(ax, q: HullQuality, axes: str, pair: tuple[str, str],
                         arrowprops=dict(arrowstyle="-|>", color="k", lw=1.5))
             ax.plot([], [], color="k", lw=1.5, label="failure direction (to the facet at ε)")
         else:
-            comps = ", ".join(f"{n} {v:+.2f}" for n, v in zip(names, u, strict=True))
-            ax.plot([], [], ls="none", label=f"failure direction ({comps}) lies out of this "
-                    f"plane (in-plane part {100 * share:.0f} %):\nthe facet at distance ε is "
-                    "not seen edge-on, so the circle touches neither outline here")
-    # Below the panel, off the data.
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=1, fontsize=7,
-              frameon=False)
-    ax.set_aspect("equal", adjustable="datalim")
+            # under the axis label, where no data can be (the caption says why it matters)
+            ax.annotate(f"failure direction out of this plane\n(in-plane part {100 * share:.0f} %)",
+                        xy=(0.5, 0), xycoords="axes fraction", xytext=(0, -34),
+                        textcoords="offset points", ha="center", va="top", fontsize=7.5)
+    (x0, x1), (y0, y1) = projection_limits(P2, q.epsilon)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel(_label(pair[0]))
     ax.set_ylabel(_label(pair[1]))
-    ax.set_title(title, fontsize=9)
+    ax.set_title(f"{title}\nε = {q.epsilon:.4f} N" if title else f"ε = {q.epsilon:.4f} N",
+                 fontsize=9)
     return q
 
 
 def grasp_hulls_figure(hulls: dict[str, HullQuality], name: str):
-    """Figs. 3.6/3.8/3.10: the 3-D hulls ``{subspace: HullQuality}`` side by side, with ε-balls."""
-    fig = plt.figure(figsize=(10, 4.6))
+    """Figs. 3.6/3.8/3.10: the 3-D hulls ``{subspace: HullQuality}`` side by side, with ε-balls,
+    equal cubic panels and one legend for points, hull and ball below them."""
+    fig = plt.figure(figsize=(4.6 * max(len(hulls), 1), 5.2))
     for i, (s, q) in enumerate(hulls.items()):
         ax = fig.add_subplot(1, len(hulls), i + 1, projection="3d")
         hull_3d(ax, q, s, title=f"{gripper_label(name)}: {s}")
-    fig.tight_layout()
+    fig.legend(*_hull_legend_handles(), loc="lower center", ncol=1, frameon=False, fontsize=8)
+    fig.tight_layout(rect=(0, 0.12, 1, 1))
     return fig
 
 
 def grasp_projections_figure(hulls: dict[str, HullQuality], name: str, panels):
     """Figs. 3.7/3.9/3.11: 2-D projections with the ε circle and the failure direction;
-    ``panels`` are ``(subspace, (axis, axis))`` pairs, each subspace a key of ``hulls``."""
-    fig, axs = plt.subplots(1, len(panels), figsize=(11, 6.0))
-    for ax, (s, pair) in zip(np.atleast_1d(axs), panels, strict=True):
+    ``panels`` are ``(subspace, (axis, axis))`` pairs, each subspace a key of ``hulls``. Each
+    panel's width follows its data (equal aspect, axis ranges a margin beyond the data); one
+    legend below the panels."""
+    ratios = []
+    for s, pair in panels:
+        ia, ib = (s_axes := [WRENCH_AXES[i] for i in parse_axes(s)]).index(pair[0]), \
+            s_axes.index(pair[1])
+        (x0, x1), (y0, y1) = projection_limits(hulls[s].points[:, [ia, ib]], hulls[s].epsilon)
+        ratios.append(max((x1 - x0) / (y1 - y0), 0.35))
+    height = 4.6
+    fig, axs = plt.subplots(1, len(panels), squeeze=False, width_ratios=ratios,
+                            figsize=(height * sum(ratios) + 1.6 * len(panels), height + 1.4))
+    for ax, (s, pair) in zip(axs[0], panels, strict=True):
         projection_2d(ax, hulls[s], s, pair,
-                      title=f"{gripper_label(name)}: {s} projected on {pair[0]}–{pair[1]}")
-    fig.tight_layout()
+                      title=f"{gripper_label(name)}: {s} on {pair[0]}–{pair[1]}")
+    shared_legend(fig, axs[0], ncol=3)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
     return fig
 
 
@@ -289,15 +335,39 @@ def _crossings(t, v, target, rtol: float = 1e-3) -> np.ndarray:
     return np.sort(np.r_[t[k] - r[k] * (t[k + 1] - t[k]) / (r[k + 1] - r[k]), ends])
 
 
+def _root_label(value: float) -> str:
+    """A tilt as the axes write it: one decimal, a true minus sign."""
+    return f"{value:.1f}°".replace("-", "−")
+
+
+def _label_roots(ax, roots, y: float, t_range: tuple[float, float]) -> None:
+    """Write each root's tilt under its marker (alternating below/above where two roots are
+    closer than 8 % of the tilt range); a root at either end of the range is written inward,
+    so that no label sits on the axis spine."""
+    lo, hi = t_range
+    near = 0.08 * (hi - lo)
+    prev = -np.inf
+    up = False
+    for r in roots:
+        up = (not up) if r - prev < near else False
+        prev = r
+        ha = "left" if r - lo < near / 2 else "right" if hi - r < near / 2 else "center"
+        dx = {"left": 4, "right": -4, "center": 0}[ha]
+        ax.annotate(_root_label(r), (r, y), textcoords="offset points",
+                    xytext=(dx, 7 if up else -12), ha=ha, fontsize=7,
+                    bbox=dict(fc="white", ec="none", alpha=0.8, pad=0.5))
+
+
 def tilt_curve_figure(curves: dict, targets: dict | None = None, tilts_deg=None, *,
                       key: str = "FzTxTy", chosen: dict | None = None):
     """Listing values versus tilt (deg) for several grasps: {name: (tilts_deg, {key: values})};
     ``targets`` {name: value} draws the printed value as a horizontal line and marks every
     tilt where the listing's ``key`` value meets it (the roots of the inversion); ``chosen``
     {name: tilt_deg} rings the root the grasp file uses. A panel whose curves equal an earlier
-    panel's says so (the listing's values depend only on the contact positions and the tilt)."""
+    panel's says so in its title (the listing's values depend only on the contact positions
+    and the tilt), off the curves."""
     names = list(curves)
-    fig, axs = plt.subplots(1, len(names), figsize=(4.6 * len(names), 4.0), squeeze=False)
+    fig, axs = plt.subplots(1, len(names), figsize=(4.6 * len(names), 4.2), squeeze=False)
     for i, (ax, name) in enumerate(zip(axs[0], names, strict=True)):
         t, vals = curves[name]
         for j, (k, v) in enumerate(vals.items()):
@@ -308,21 +378,19 @@ def tilt_curve_figure(curves: dict, targets: dict | None = None, tilts_deg=None,
                 roots = _crossings(t, vals[key], targets[name])
                 ax.plot(roots, np.full(roots.size, targets[name]), "o", color="k", ms=5,
                         label=f"roots: '{key}' = Table 3.2")
-                for m, r in enumerate(roots):      # alternate below/above: roots can be close
-                    ax.annotate(f"{r:.1f}°", (r, targets[name]), textcoords="offset points",
-                                xytext=(0, -12 if m % 2 == 0 else 7), ha="center", fontsize=7)
+                _label_roots(ax, roots, targets[name], (float(np.min(t)), float(np.max(t))))
+                lo, hi = ax.get_ylim()     # room under the lowest root for its label
+                ax.set_ylim(min(lo, targets[name] - 0.12 * (hi - lo)), hi)
         if chosen and name in chosen:
             ax.plot([chosen[name]], [targets[name]] if targets and name in targets else [np.nan],
                     "o", ms=12, mfc="none", mec=OKABE_ITO[3], mew=2, label="used in the grasp file")
         twin = next((m for m in names[:i] if _same_curves(curves[m], curves[name])), None)
+        title = f"{gripper_label(name)} grasp"
         if twin:
-            ax.text(0.5, 0.97, f"curves identical to the {gripper_label(twin)} panel: the "
-                    "listing\nsees the same contact positions (only tilt varies)",
-                    transform=ax.transAxes, ha="center", va="top", fontsize=7,
-                    bbox=dict(fc="white", ec="0.7", alpha=0.9))
+            title += f"\n(curves identical to the {gripper_label(twin)} panel: same contact positions)"
+        ax.set_title(title, fontsize=10 if not twin else 9)
         ax.set_xlabel("contact tilt α (deg)")
         ax.set_ylabel("ε (N)")
-        ax.set_title(f"{gripper_label(name)} grasp")
     shared_legend(fig, axs[0])
     fig.tight_layout(rect=(0, 0.1, 1, 1))
     return fig

@@ -3,12 +3,16 @@ shear-stress maps, and the mesh-refinement study. Axes in mm, stresses in kPa.""
 
 from __future__ import annotations
 
+import re
+
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.ticker import NullLocator
+from matplotlib.lines import Line2D
+from matplotlib.ticker import NullFormatter
 from matplotlib.tri import Triangulation
 
-from . import OKABE_ITO, gripper_label, shared_legend
+from ..grippers import order_grippers
+from . import OKABE_ITO, gripper_colors, gripper_label, shared_legend
 
 _EDGE_STYLE = {"S": dict(color=OKABE_ITO[0], lw=2.5, ls="--"),
                "C": dict(color="black", lw=4.0, ls="-"),
@@ -48,22 +52,29 @@ def draw_plate(ax, plate, title: str = "", legend: bool = True) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
-    ax.set_title(title, fontsize=9)
+    ax.set_title(title, fontsize=10)
     if legend:
         ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
 
 
+def display_title(title: str) -> str:
+    """``title`` with the thesis' gripper names as the thesis writes them ("three_point —
+    points" -> "three-point — points"); other words unchanged."""
+    return re.sub(r"[A-Za-z0-9_]+", lambda m: gripper_label(m[0]), title)
+
+
 def plot_supports(panels, ncols: int = 3):
-    """``panels``: list of (title, Plate). Returns the figure."""
+    """``panels``: list of (title, Plate); titles are shown with the grippers' display names
+    (:func:`display_title`). Returns the figure."""
     nrows = int(np.ceil(len(panels) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 3.9 * nrows), squeeze=False)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 4.3 * nrows), squeeze=False)
     for ax, (title, plate) in zip(axes.flat, panels, strict=False):
-        draw_plate(ax, plate, title, legend=False)
+        draw_plate(ax, plate, display_title(title), legend=False)
         ax.grid(False)
     for ax in list(axes.flat)[len(panels):]:
         ax.set_visible(False)
     shared_legend(fig, axes.flat)    # one legend for every kind of support drawn
-    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    fig.tight_layout(rect=(0, 0.04, 1, 1), h_pad=2.5, w_pad=1.5)
     return fig
 
 
@@ -131,56 +142,156 @@ def _crossing(ax, st, coef: float, h: float, color) -> None:
     if not (np.isfinite(h) and h <= 2 * st.h_min.max()):   # far outside: no statement
         return
     if st.h_min.min() <= h <= st.h_min.max():
-        ax.plot(h * 1e3, coef, marker="*", ms=14, color=color, mec="k", zorder=5)
-        ax.annotate(f"thesis value reached\nat h ≈ {h * 1e3:.2g} mm", (h * 1e3, coef),
-                    textcoords="offset points", xytext=(8, -20), fontsize=7, color="k")
+        ax.plot(h * 1e3, coef, marker="*", ms=13, color=color, mec="k", zorder=5)
+        ax.annotate(f"thesis value\nat h ≈ {h * 1e3:.2g} mm", (h * 1e3, coef),
+                    textcoords="offset points", xytext=(0, -8), ha="center", va="top",
+                    fontsize=7, color="k")
     else:
-        ax.annotate(f"thesis value reached only outside the meshes computed\n"
-                    f"(h ≈ {h * 1e3:.2g} mm, extrapolated)", xy=(0.02, coef),
-                    xycoords=("axes fraction", "data"), xytext=(0, 4),
-                    textcoords="offset points", fontsize=7, color="k")
+        ax.annotate(f"thesis value reached only beyond\nthe meshes (h ≈ {h * 1e3:.2g} mm, "
+                    "extrapolated)", xy=(0.03, coef), xycoords=("axes fraction", "data"),
+                    xytext=(0, 4), textcoords="offset points", fontsize=7, color="k")
+
+
+_SUFFIX = re.compile(r"^(?P<name>.*) \((?P<reading>[^()]+)\)$")
+
+
+def _split_study_name(key: str) -> tuple[str, str | None]:
+    """("three_point", "points") from "three_point (points)"; (name, None) for a plain name
+    (a study under the thesis' reading, :func:`gam.reports.plate.figure_studies`)."""
+    m = _SUFFIX.match(key)
+    return (m["name"], m["reading"]) if m else (key, None)
+
+
+def _same_study(a, b) -> bool:
+    """Two studies of the same plate (edges and point supports) with the same maxima."""
+    return (a.plate.edges == b.plate.edges and list(a.plate.points) == list(b.plate.points)
+            and all(np.allclose(a.global_max[c], b.global_max[c]) for c in ("Qx", "Qy")))
+
+
+def _study_groups(studies: dict) -> dict[str, list[tuple[str, object]]]:
+    """{gripper: [(reading label, study)]} in display order; a study equal to one already in its
+    gripper's list (the same plate and maxima) is merged into it ("points = thesis reading")."""
+    groups: dict[str, list[tuple[str, object]]] = {}
+    for key, st in studies.items():
+        name, reading = _split_study_name(key)
+        label = reading or "thesis'"
+        entries = groups.setdefault(name, [])
+        same = next((k for k, (_, other) in enumerate(entries) if _same_study(other, st)), None)
+        if same is None:
+            entries.append((label, st))
+        else:
+            entries[same] = (f"{entries[same][0]} = {label}", entries[same][1])
+    return {g: groups[g] for g in order_grippers(groups)}
+
+
+def _spread(values: np.ndarray, gap: float) -> np.ndarray:
+    """Positions (axes fraction) as close to ``values`` as possible, at least ``gap`` apart,
+    order kept: labels stacked in the margin without overlapping."""
+    order = np.argsort(values)
+    out = np.asarray(values, float)[order].copy()
+    for i in range(1, out.size):
+        out[i] = max(out[i], out[i - 1] + gap)
+    if out.size and out[-1] > 1.0:          # pushed past the top: shift the stack down
+        out -= min(out[-1] - 1.0, max(out[0], 0.0))
+    res = np.empty_like(out)
+    res[order] = out
+    return res
+
+
+def _margin_labels(ax, items) -> None:
+    """``items`` (y data value, text, colour): written just right of the panel, each at its
+    value's height (spread apart where they would overlap), with a tick from the axis edge —
+    never on a line or curve of the panel."""
+    if not items:
+        return
+    lo, hi = (np.log10(v) for v in ax.get_ylim())
+    ys = np.array([(np.log10(y) - lo) / (hi - lo) for y, _, _ in items])
+    for y0, y1, (_, text, colour) in zip(ys, _spread(ys, 0.075), items, strict=True):
+        ax.annotate(text, xy=(1.0, y0), xycoords="axes fraction", xytext=(1.06, y1),
+                    textcoords="axes fraction", ha="left", va="center", fontsize=7,
+                    color=colour, annotation_clip=False,
+                    arrowprops=dict(arrowstyle="-", color=colour, lw=0.5, shrinkA=0,
+                                    shrinkB=0))
+
+
+def _h_ticks(h_mm: np.ndarray) -> list[float]:
+    """1-2-5 ticks (mm) within the element sizes, at least two."""
+    lo, hi = float(np.min(h_mm)), float(np.max(h_mm))
+    cand = [m * 10.0 ** e for e in range(-4, 3) for m in (1, 2, 5)]
+    ticks = [t for t in cand if lo <= t <= hi]
+    return ticks if len(ticks) >= 2 else [t for t in cand if lo / 3 <= t <= 3 * hi]
+
+
+#: Line and marker of each reading of a gripper (first: the model reading, then the thesis').
+_READING_STYLE = ({"marker": "o", "ls": "-"}, {"marker": "s", "ls": "-."})
 
 
 def plot_refinement(studies: dict, thesis: dict | None = None, qa_N_per_mm: float | None = None,
                     crossings: dict | None = None):
-    """Max |Qx| / (q a) (left) and max |Qy| / (q a) (right) against the element size h at the
-    corners and supports (mm), log–log, each with its fitted growth rate p (max ∝ h^−p; "not
-    converged" where the study says so), the finite
-    substitute (max at distance ≥ radius from the singular points) dashed, and thesis values
-    (``thesis[name]`` in N/mm divided by ``qa_N_per_mm``) dotted, with a star where a growing
-    maximum reaches it (``crossings[(name, comp)]``, the mesh size in m, from
-    :func:`gam.reports.plate.thesis_crossings`). The legend sits below the panels, off the data."""
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True, sharex=True)
-    for ax, comp in zip(axes, ("Qx", "Qy"), strict=True):
-        for k, (name, st) in enumerate(studies.items()):
-            c = f"C{k}"
-            label = gripper_label(name)
-            scale = st.plate.q * st.plate.a
-            ax.loglog(st.h_min * 1e3, st.global_max[comp] / scale, "o-", color=c,
-                      label=f"{label}: maximum over the plate" if comp == "Qx" else None)
-            ax.loglog(st.h_min * 1e3, st.far_max[comp] / scale, "s--", color=c, mfc="none",
-                      label=(f"{label}: max at ≥ {st.radius * 1e3:g} mm from singular points"
-                             if comp == "Qx" else None))
-            fitted = st.rate_converged.get(comp, False) or comp not in st.singular
-            ax.annotate(f"p = {st.rates[comp]:.2f}" if fitted else "p not converged",
-                        (st.h_min[-1] * 1e3, st.global_max[comp][-1] / scale),
-                        textcoords="offset points", xytext=(6, 0), va="center", fontsize=8,
-                        color=c)
-            if thesis and name in thesis and qa_N_per_mm:
-                coef = thesis[name] / qa_N_per_mm
-                ax.axhline(coef, color=c, ls=":", lw=1.2,
-                           label=f"{label}: thesis Table 3.4 / (q a)" if comp == "Qx" else None)
-                h_cross = (crossings or {}).get((name, comp))
-                if h_cross is not None:
-                    _crossing(ax, st, coef, h_cross, c)
-        ax.set_xlabel("element size at the corners and supports h (mm)")
-        ax.set_title(f"max |{comp}| under mesh refinement (p: fitted growth rate)")
-    h = np.unique(np.concatenate([st.h_min for st in studies.values()])) * 1e3
-    axes[0].set_xticks(h, [f"{v:.2g}" for v in h])
-    axes[0].xaxis.set_minor_locator(NullLocator())
-    axes[0].margins(x=0.15)
-    axes[0].invert_xaxis()
-    axes[0].set_ylabel("max |Q| / (q a)")
-    fig.legend(loc="lower center", ncol=3, frameon=False, fontsize=8)
-    fig.tight_layout(rect=(0, 0.16, 1, 1))
+    """Max |Qx| / (q a) (top row) and max |Qy| / (q a) (bottom row) against the element size h
+    at the corners and supports (mm), log–log, one column per gripper in its colour
+    (:func:`gam.plotting.gripper_colors`). In each panel: the maximum over the plate (filled
+    markers) with its fitted growth rate p (max ∝ h^−p; "not converged" where the study says
+    so), the finite substitute (max at distance ≥ radius from the singular points; open
+    markers, dashed; drawn only where it differs from the maximum) and the thesis value
+    (``thesis[name]`` in N/mm divided by ``qa_N_per_mm``; black dotted), with a star where a
+    growing maximum reaches it (``crossings[(name, comp)]``, the mesh size in m, from
+    :func:`gam.reports.plate.thesis_crossings`). Studies are keyed "name (reading)" or, under
+    the thesis' reading, "name" (:func:`gam.reports.plate.figure_studies`); every series is
+    named at its right end, in the margin, so no label lies on a line."""
+    groups = _study_groups(studies)
+    colours = gripper_colors(list(groups))
+    n = max(len(groups), 1)
+    fig, axes = plt.subplots(2, n, figsize=(4.9 * n, 7.4), sharey=True, sharex=True,
+                             squeeze=False)
+    all_h = np.concatenate([st.h_min for st in studies.values()]) * 1e3
+    margin_items: dict[tuple[int, int], list] = {}
+    for j, (name, entries) in enumerate(groups.items()):
+        c = colours[name]
+        for i, comp in enumerate(("Qx", "Qy")):
+            ax = axes[i, j]
+            items = []
+            for k, (reading, st) in enumerate(entries):
+                sty = _READING_STYLE[min(k, len(_READING_STYLE) - 1)]
+                scale = st.plate.q * st.plate.a
+                h, top, far = st.h_min * 1e3, st.global_max[comp] / scale, st.far_max[comp] / scale
+                ax.loglog(h, top, color=c, ms=5, **sty)
+                fitted = st.rate_converged.get(comp, False) or comp not in st.singular
+                p = f"p = {st.rates[comp]:.2f}" if fitted else "p not converged"
+                if np.allclose(far, top, rtol=1e-3):
+                    items.append((top[-1], f"{reading}: max = far, {p}", c))
+                else:
+                    items.append((top[-1], f"{reading}: max, {p}", c))
+                    ax.loglog(h, far, color=c, ms=5, mfc="white", marker=sty["marker"], ls="--")
+                    items.append((far[-1], f"{reading}: max at ≥ {st.radius * 1e3:g} mm", c))
+                if thesis and name in thesis and qa_N_per_mm and reading.endswith("thesis'"):
+                    coef = thesis[name] / qa_N_per_mm
+                    ax.axhline(coef, color="k", ls=":", lw=1.0)
+                    items.append((coef, "Table 3.4 / (q a)", "k"))
+                    h_cross = (crossings or {}).get((name, comp))
+                    if h_cross is not None:
+                        _crossing(ax, st, coef, h_cross, c)
+            ax.set_title(f"{gripper_label(name)}: max |{comp}|", color="k")
+            ax.grid(True, which="major")
+            margin_items[(i, j)] = items     # labelled once the shared y-range is known
+        axes[1, j].set_xlabel("element size at corners\nand supports h (mm)")
+    ticks = _h_ticks(all_h)
+    axes[0, 0].set_xticks(ticks, [f"{t:g}" for t in ticks])
+    axes[0, 0].xaxis.set_minor_formatter(NullFormatter())
+    axes[0, 0].set_xlim(all_h.max() * 1.25, all_h.min() / 1.25)    # refinement: left to right
+    for i, comp in enumerate(("Qx", "Qy")):
+        axes[i, 0].set_ylabel(f"max |{comp}| / (q a)")
+    for (i, j), items in margin_items.items():
+        _margin_labels(axes[i, j], items)
+    handles = [Line2D([], [], color="0.3", marker="o", ls="-", ms=5),
+               Line2D([], [], color="0.3", marker="o", mfc="white", ls="--", ms=5),
+               Line2D([], [], color="k", ls=":")]
+    labels = ["maximum over the plate (p: fitted growth rate, max ∝ h^−p)",
+              "maximum at a distance from the singular points (finite substitute)",
+              "thesis Table 3.4 value / (q a)"]
+    if any(len(e) > 1 for e in groups.values()):
+        handles.append(Line2D([], [], color="0.3", marker="s", ls="-.", ms=5))
+        labels.append("thesis': the supports as the thesis reads them (Table 3.3 / §3.4)")
+    fig.legend(handles, labels, loc="lower center", ncol=2, frameon=False, fontsize=8)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     return fig
