@@ -11,6 +11,7 @@ colour for a gripper in every chapter), :data:`REQUIREMENT_COLOR` for requiremen
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 from cycler import cycler
@@ -34,7 +35,7 @@ OKABE_ITO = ("#0072B2", "#E69F00", "#009E73", "#D55E00", "#CC79A7", "#56B4E9", "
 GREY = "#7F7F7F"
 #: Requirement and limit lines (±0.4 mm, ±1°, safe heights): vermillion, dashed.
 REQUIREMENT_COLOR = OKABE_ITO[3]
-REQUIREMENT_STYLE = dict(color=REQUIREMENT_COLOR, ls="--", lw=1.0)
+REQUIREMENT_STYLE: dict[str, Any] = dict(color=REQUIREMENT_COLOR, ls="--", lw=1.0)
 #: The thesis' grippers keep one colour each in every figure.
 _THESIS_COLORS = dict(zip(THESIS_GRIPPERS, (GREY, OKABE_ITO[1], OKABE_ITO[0]), strict=True))
 #: Colours for further grippers, in display order (none of them reused by a thesis gripper).

@@ -7,9 +7,11 @@ from typing import TYPE_CHECKING, Any
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.artist import Artist
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
-from ..facts import MM
+from ..facts import MM, PLACEMENT_REQUIREMENT, Requirement
 from ..grippers import order_grippers
 from ..placement import PLACEMENT_AXES
 from . import (
@@ -20,7 +22,7 @@ from . import (
     gripper_colors,
     gripper_label,
 )
-from .trials import AXIS_LABEL
+from .trials import AXIS_LABEL, _requirement_of, _tolerance_lines
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -59,40 +61,90 @@ def _chips(ax, result):
                                2 * hy / MM, fc=OKABE_ITO[0], alpha=0.3, ec=OKABE_ITO[0]))
 
 
+def _marks(result) -> list[tuple[float, float, int, str]]:
+    """(x mm, y mm, G-code line, kind) of every pick, place and failed pick/place, in line
+    order; kind "pick", "place" or "failed"."""
+    out = [(e.x / MM, e.y / MM, e.line, e.kind) for e in result.events]
+    bad = [f.line for f in result.errors
+           if f.code in ("pick-no-chip", "place-empty", "place-overlap")]
+    out += [(x / MM, y / MM, ln, "failed")
+            for ln, (_, x, y) in zip(bad, _at_lines(result, bad), strict=True)]
+    return sorted(out, key=lambda m: m[2])
+
+
+def _clusters(marks, radius_mm: float) -> list[list[tuple[float, float, int, str]]]:
+    """Marks grouped by position: each within ``radius_mm`` of its group's first mark."""
+    groups: list[list] = []
+    for m in marks:
+        g = next((g for g in groups if np.hypot(m[0] - g[0][0], m[1] - g[0][1]) <= radius_mm),
+                 None)
+        if g is None:
+            groups.append([m])
+        else:
+            g.append(m)
+    return groups
+
+
+def _count_text(group) -> str:
+    kinds = [m[3] for m in group]
+    parts = [f"{kinds.count(k)} {w}" for k, w in (("pick", "pick"), ("place", "place"),
+                                                  ("failed", "failed")) if k in kinds]
+    return ", ".join(parts)
+
+
+def _draw_marks(ax, marks, size: float) -> None:
+    for kind, st in (*_EVENT_STYLE.items(),
+                     ("failed", dict(marker="x", color=OKABE_ITO[3]))):
+        ms = [m for m in marks if m[3] == kind]
+        if ms:
+            ax.scatter([m[0] for m in ms], [m[1] for m in ms], s=size, zorder=3 + (kind == "failed"),
+                       label="failed pick / place" if kind == "failed" else kind, **st)
+
+
 def toolpath(result, samples: int = 48, title: str = "", zoom: bool = True, *,
              data_label: str | None = None):
-    """XY path over the wafer map and substrate (left), the wafer region enlarged (middle, if
-    ``zoom``), Z against time (right)."""
+    """XY path over the wafer map and substrate (left; coincident picks, places and failures
+    are counted beside their pile), the pick positions enlarged (middle, if ``zoom``; each
+    mark labelled with its G-code line), Z against time (right)."""
     path = result.path(samples)
     pf = result.profile
     ncol = 3 if zoom else 2
-    fig, axes = plt.subplots(1, ncol, figsize=(13 if zoom else 11, 4.2),
-                             gridspec_kw={"width_ratios": [1, 1, 1.5][-ncol:]})
+    fig, axes = plt.subplots(1, ncol, figsize=(14 if zoom else 11, 4.6),
+                             gridspec_kw={"width_ratios": [1, 1, 1.4][-ncol:]})
     xy_axes = axes[:-1]
-    bad = [f.line for f in result.errors
-           if f.code in ("pick-no-chip", "place-empty", "place-overlap")]
-    bad_xy = _at_lines(result, bad)[:, 1:]
+    marks = _marks(result)
     for a in xy_axes:
         _chips(a, result)
         a.plot(path["x_mm"], path["y_mm"], color="k", lw=0.8, label="tool path")
-        for kind, st in _EVENT_STYLE.items():
-            ev = [e for e in result.events if e.kind == kind]
-            a.scatter([e.x / MM for e in ev], [e.y / MM for e in ev], s=40, label=kind,
-                      zorder=3, **st)
-        if len(bad_xy):
-            a.scatter(bad_xy[:, 0] / MM, bad_xy[:, 1] / MM, marker="x",
-                      color=OKABE_ITO[3], s=50, label="failed pick / place", zorder=4)
         a.set_aspect("equal")
         a.set_xlabel("X (mm)")
         a.set_ylabel("Y (mm)")
-    xy_axes[0].legend(loc="upper left")
+    over = xy_axes[0]
+    _draw_marks(over, marks, 30)
+    span = float(np.ptp(np.r_[path["x_mm"], path["y_mm"]])) if len(path) else 1.0
+    for g in _clusters(marks, 0.03 * span):
+        if len(g) > 1:
+            over.annotate(_count_text(g), (g[0][0], g[0][1]), textcoords="offset points",
+                          xytext=(-8, 10), ha="right", fontsize=7,
+                          bbox=dict(fc="white", ec="0.7", alpha=0.9, pad=1.5))
+    over.legend(loc="lower right", fontsize=7)
+    over.set_title("whole path", fontsize=9)
     if zoom:
-        c = result.workspace.wafer.centres() / MM
-        h = np.asarray(result.workspace.wafer.chip.half) / MM
         a = xy_axes[1]
-        a.set_xlim(c[:, 0].min() - 3 * h[0], c[:, 0].max() + 1.5 * h[0])
-        a.set_ylim(c[:, 1].min() - 3 * h[1], c[:, 1].max() + 1.5 * h[1])
-        a.set_title("wafer", fontsize=9)
+        picks = [m for m in marks if m[3] == "pick" or
+                 (m[3] == "failed" and _near_wafer(result, m))] or marks
+        _draw_marks(a, picks, 60)
+        xs, ys = np.array([m[0] for m in picks]), np.array([m[1] for m in picks])
+        h = np.asarray(result.workspace.wafer.chip.half) / MM
+        cx, cy = (xs.min() + xs.max()) / 2, (ys.min() + ys.max()) / 2
+        r = max(float(np.ptp(xs)), float(np.ptp(ys)), 2 * h[0]) / 2 + 1.5
+        a.set_xlim(cx - r, cx + r)
+        a.set_ylim(cy - r, cy + r)
+        for k, m in enumerate(picks):      # staggered: consecutive marks are close together
+            a.annotate(f"L{m[2]}", (m[0], m[1]), textcoords="offset points",
+                       xytext=(0, 8 + 10 * (k % 2)), ha="center",
+                       fontsize=7, clip_on=True)
+        a.set_title("pick positions enlarged (labels: G-code line)", fontsize=9)
     b = axes[-1]
     b.plot(path["t_s"], path["z_mm"], color="k", lw=0.9)
     b.axhline(pf.safe_height / MM, color=OKABE_ITO[1], ls="--", lw=0.9, label="safe travel height")
@@ -108,6 +160,14 @@ def toolpath(result, samples: int = 48, title: str = "", zoom: bool = True, *,
     add_data_label(fig, data_label)
     fig.tight_layout()
     return fig
+
+
+def _near_wafer(result, mark) -> bool:
+    """Whether a mark lies over the wafer (a failed pick) rather than the substrate."""
+    c = result.workspace.wafer.centres() / MM
+    h = np.asarray(result.workspace.wafer.chip.half) / MM
+    return bool(c[:, 0].min() - 2 * h[0] <= mark[0] <= c[:, 0].max() + 2 * h[0]
+                and c[:, 1].min() - 2 * h[1] <= mark[1] <= c[:, 1].max() + 2 * h[1])
 
 
 def _findings_row(ax, result, severity: str, y: float, style: dict) -> None:
@@ -163,11 +223,13 @@ def timeline(result, title: str = "", *, data_label: str | None = None):
 
 
 def campaign(df, measured=None, grippers=None, *, data_label: str | None = None,
-             measured_label: str = "Chapter 4 data", emulated_label: str = "emulated"):
+             measured_label: str = "Chapter 4 data", emulated_label: str = "emulated",
+             requirement: Requirement | None = PLACEMENT_REQUIREMENT):
     """Box plots of x, y (mm) and θ (deg) errors per gripper (every placement overlaid as a
     point): the emulated campaign filled, the comparison data (``measured``, named by
     ``measured_label`` — say "reconstruction" when it is one) hatched beside it, each in the
-    gripper's colour. ``grippers``: which to show (default: every gripper of ``df``)."""
+    gripper's colour. ``grippers``: which to show (default: every gripper of ``df``);
+    ``requirement`` (default the §3.1.2 facts; None: none) draws the ±limits, labelled."""
     names = df["gripper"].unique() if grippers is None else grippers
     gs = [g for g in order_grippers(names) if (df["gripper"] == g).any()]
     colors = gripper_colors(gs)
@@ -194,9 +256,15 @@ def campaign(df, measured=None, grippers=None, *, data_label: str | None = None,
         ax.set_ylabel(AXIS_LABEL[a])
         ax.axhline(0, color="k", lw=0.5)
         ax.grid(axis="x", visible=False)
-    handles = [Patch(facecolor="0.6", edgecolor="k", alpha=0.45, label=emulated_label)]
+        if requirement is not None:
+            _tolerance_lines(ax, *_requirement_of(a, requirement))
+            ax.margins(y=0.08)
+    handles: list[Artist] = [Patch(facecolor="0.6", edgecolor="k", alpha=0.45,
+                                   label=emulated_label)]
     if measured is not None:
         handles.append(Patch(facecolor="none", edgecolor="0.3", hatch="///", label=measured_label))
+    if requirement is not None:
+        handles.append(Line2D([], [], **REQUIREMENT_STYLE, label="requirement (§3.1.2)"))
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
     # The label describes the comparison data; the emulated campaign is named beside it.
     add_data_label(fig, f"{emulated_label} vs. {data_label}"
@@ -205,32 +273,40 @@ def campaign(df, measured=None, grippers=None, *, data_label: str | None = None,
     return fig
 
 
-def clearance_sweep(sweeps: dict, requirement_mm: float = 0.4, requirement_deg: float = 1.0, *,
-                    data_label: str | None = None):
+def clearance_sweep(sweeps: dict, requirement_mm: float | None = None,
+                    requirement_deg: float | None = None, *, data_label: str | None = None):
     """RMS translation (mm) and rotation (deg) against stopper play (mm), one line per entry
-    of ``sweeps`` ({label: clearance_sweep table}); pass rate when present."""
+    of ``sweeps`` ({label: clearance_sweep table}); pass rate when present. The requirement
+    lines (default the §3.1.2 facts, :data:`gam.facts.PLACEMENT_REQUIREMENT`) are labelled
+    outside the panel's right edge, where no curve can run through the label."""
+    req_mm = PLACEMENT_REQUIREMENT.position_mm if requirement_mm is None else requirement_mm
+    req_deg = PLACEMENT_REQUIREMENT.rotation_deg if requirement_deg is None else requirement_deg
     has_pass = all("pass_rate" in s for s in sweeps.values())
-    fig, axes = plt.subplots(1, 3 if has_pass else 2, figsize=(12, 3.9))
+    fig, axes = plt.subplots(1, 3 if has_pass else 2, figsize=(12.5, 3.9))
     for j, (label, s) in enumerate(sweeps.items()):
         c = OKABE_ITO[j % len(OKABE_ITO)]
         axes[0].plot(s["play_mm"], s["rms_x_mm"], color=c, label=label)
         axes[1].plot(s["play_mm"], s["rms_theta_deg"], color=c)
         if has_pass:
             axes[2].plot(s["play_mm"], s["pass_rate"], color=c)
-    for ax, value, text in ((axes[0], requirement_mm, f"{requirement_mm:g} mm"),
-                            (axes[1], requirement_deg, f"{requirement_deg:g}°")):
+    for ax, value, text in ((axes[0], req_mm, f"{req_mm:g} mm"),
+                            (axes[1], req_deg, f"{req_deg:g}°")):
         ax.axhline(value, **REQUIREMENT_STYLE)
-        ax.annotate(f"requirement ±{text} (§3.1.2)", xy=(0.02, value),
-                    xycoords=("axes fraction", "data"), xytext=(0, 3),
-                    textcoords="offset points", fontsize=7, color=REQUIREMENT_STYLE["color"])
+        ax.annotate(f"±{text}\n(§3.1.2)", xy=(1, value), xycoords=("axes fraction", "data"),
+                    xytext=(3, 0), textcoords="offset points", ha="left", va="center",
+                    fontsize=7, color=REQUIREMENT_STYLE["color"], annotation_clip=False)
+        ax.set_ylim(0, max(ax.get_ylim()[1], 1.1 * value))
     axes[0].set_ylabel("RMS x error (mm)")
     axes[1].set_ylabel("RMS θ error (deg)")
     if has_pass:
-        axes[2].set_ylabel(f"fraction within ±{requirement_mm:g} mm\nand ±{requirement_deg:g}°")
+        axes[2].set_ylabel(f"fraction within ±{req_mm:g} mm\nand ±{req_deg:g}°")
         axes[2].set_ylim(0, 1.02)
     for ax in axes:
         ax.set_xlabel("stopper play per side (mm)")
-    fig.legend(loc="lower center", ncol=min(len(sweeps), 3), frameon=False)
+    handles, labels = axes[0].get_legend_handles_labels()
+    handles.append(Line2D([], [], **REQUIREMENT_STYLE))
+    labels.append("requirement (§3.1.2)")
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 3), frameon=False)
     add_data_label(fig, data_label)
     fig.tight_layout(rect=(0, 0.1, 1, 1))
     return fig

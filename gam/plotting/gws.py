@@ -36,7 +36,7 @@ def _label(axis: str) -> str:
     return f"{axis} (N)" if axis.startswith("F") else f"{axis}/R (N)"
 
 
-def workspace_figure(chip, designs: dict, wafer=None):
+def workspace_figure(chip, designs: dict, wafer=None, names: dict | None = None):
     """Fig. 3.2 reproduced: the chip's no-go zone, green rim, the gaps and the neighbouring
     chips, with each design's contacts and gripper footprint; one panel per design (mm).
 
@@ -44,7 +44,9 @@ def workspace_figure(chip, designs: dict, wafer=None):
     ----------
     chip : gam.workspace.Chip. designs : {name: GraspConfig}.
     wafer : gam.workspace.Wafer centred so that one chip sits at the origin (default 3×3).
+    names : {name: display name} for titles and the legend (default :func:`gripper_label`).
     """
+    shown = {n: (names or {}).get(n, gripper_label(n)) for n in designs}
     wafer = wafer or Wafer(chip=chip, nx=3, ny=3, origin=(-chip.pitch[0], -chip.pitch[1]))
     n = max(1, len(designs))
     markers = gripper_markers(designs)
@@ -81,7 +83,8 @@ def workspace_figure(chip, designs: dict, wafer=None):
         ax.set_aspect("equal")
         ax.set_xlabel("x (mm)")
         ax.set_ylabel("y (mm)")
-        ax.set_title(f"{gripper_label(name)} grasp" if cfg is not None else name)
+        ax.set_title(f"{shown[name]} grasp" if cfg is not None and not names else
+                     shown.get(name, name))
         ax.grid(False)
     handles: list[Artist] = [
         Rectangle((0, 0), 1, 1, fc=ZONE_COLOURS["no-go"], ec="k", hatch="//"),
@@ -91,11 +94,13 @@ def workspace_figure(chip, designs: dict, wafer=None):
     for name in designs:
         handles.append(Line2D([], [], ls="none", marker=markers[name],
                               color=CONTACT_COLOUR, mfc="white", mew=1.8, ms=8))
-        labels.append(f"{gripper_label(name)} contacts")
+        labels.append(f"{shown[name]} contacts")
     handles.append(Rectangle((0, 0), 1, 1, fill=False, ls="--", lw=1.2, ec=OKABE_ITO[0]))
     labels.append("gripper footprint (assumed)")
-    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 4), frameon=False)
-    fig.tight_layout(rect=(0, 0.12, 1, 1))
+    # no wider than the panels, so a single panel stays centred over its legend
+    ncol = min(len(labels), 4 if n > 1 else 2)
+    fig.legend(handles, labels, loc="lower center", ncol=ncol, frameon=False)
+    fig.tight_layout(rect=(0, 0.12 if n > 1 else 0.05 * int(np.ceil(len(labels) / ncol)), 1, 1))
     return fig
 
 

@@ -4,6 +4,7 @@ shear-stress maps, and the mesh-refinement study. Axes in mm, stresses in kPa.""
 from __future__ import annotations
 
 import re
+from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -168,10 +169,10 @@ def _same_study(a, b) -> bool:
             and all(np.allclose(a.global_max[c], b.global_max[c]) for c in ("Qx", "Qy")))
 
 
-def _study_groups(studies: dict) -> dict[str, list[tuple[str, object]]]:
+def _study_groups(studies: dict) -> dict[str, list[tuple[str, Any]]]:
     """{gripper: [(reading label, study)]} in display order; a study equal to one already in its
     gripper's list (the same plate and maxima) is merged into it ("points = thesis reading")."""
-    groups: dict[str, list[tuple[str, object]]] = {}
+    groups: dict[str, list[tuple[str, Any]]] = {}
     for key, st in studies.items():
         name, reading = _split_study_name(key)
         label = reading or "thesis'"

@@ -8,7 +8,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..facts import THESIS_GRIPPERS
+from ..facts import PLACEMENT_REQUIREMENT, THESIS_GRIPPERS, Requirement
 from ..grippers import order_grippers
 from ..placement import PLACEMENT_AXES
 from . import REQUIREMENT_STYLE, add_data_label, gripper_colors, gripper_label
@@ -60,28 +60,49 @@ def pull_curves(df, trials=None, *, data_label: str | None = None):
     return fig
 
 
-def rms_bars(intervals, axes=("x", "y"), thesis=None, *, data_label: str | None = None):
+def _requirement_of(axis: str, requirement: Requirement) -> tuple[float, str]:
+    """The §3.1.2 limit of one placement axis in its display unit: (value, unit)."""
+    unit = PLACEMENT_AXES[axis][1]
+    return (requirement.rotation_deg, unit) if axis == "theta" else (requirement.position_mm, unit)
+
+
+def rms_bars(intervals, axes=("x", "y"), thesis=None, *, data_label: str | None = None,
+             requirement: Requirement | None = PLACEMENT_REQUIREMENT):
     """RMS per gripper and axis with bootstrap intervals; ``thesis`` {(gripper, axis): value}
-    adds the reported values as markers."""
+    adds the reported values as markers; ``requirement`` (default the §3.1.2 facts; None: no
+    line) draws the ±limit an RMS is judged against, labelled outside the panel. Same size,
+    text and legend placement as :func:`error_boxes` (Figs. 4.4/4.6/4.7a beside 4.5/4.7b)."""
     gs = _grippers(intervals["gripper"])
     colors = gripper_colors(gs)
-    fig, axs = plt.subplots(1, len(axes), figsize=(max(4.2, 1.2 * len(gs) + 1.5) * len(axes), 3.6),
+    fig, axs = plt.subplots(1, len(axes), figsize=(max(4.2, 1.2 * len(gs) + 1.5) * len(axes), 3.8),
                             squeeze=False)
     for ax, a in zip(axs[0], axes, strict=True):
         s = intervals[intervals["axis"] == a].set_index("gripper").loc[gs]
         x = np.arange(len(gs))
         err = np.vstack([s["rms"] - s["ci_low"], s["ci_high"] - s["rms"]])
-        ax.bar(x, s["rms"], color=[colors[g] for g in gs], yerr=err, capsize=4, width=0.6,
-               label=f"RMS with {100 * s['level'].iloc[0]:.3g}% bootstrap CI")
+        ax.bar(x, s["rms"], color=[colors[g] for g in gs], yerr=err, capsize=4, width=0.6)
+        # legend keys in black and white: a grey patch would read as the surface gripper
+        ax.bar([], [], color="white", ec="k", lw=0.8, label="RMS (bar colour: gripper)")
+        ax.errorbar([], [], yerr=[], color="k", capsize=4, ls="none",
+                    label=f"{100 * s['level'].iloc[0]:.3g}% bootstrap CI")
         ref = [thesis.get((g, a), np.nan) for g in gs] if thesis else []
         if thesis:
             ax.plot(x, ref, "k_", ms=22, mew=2.5, label="value reported in the thesis")
         top = np.nanmax(np.r_[s["ci_high"].to_numpy(), ref])
-        ax.set_ylim(0, 1.45 * top)                 # room for the legend above the bars
+        if requirement is not None:
+            limit, unit = _requirement_of(a, requirement)
+            ax.axhline(limit, **REQUIREMENT_STYLE)
+            ax.annotate(f"±{limit:g} {unit}\n(§3.1.2)", xy=(1, limit),
+                        xycoords=("axes fraction", "data"), xytext=(3, 0),
+                        textcoords="offset points", ha="left", va="center", fontsize=7,
+                        color=REQUIREMENT_STYLE["color"], annotation_clip=False)
+            ax.plot([], [], **REQUIREMENT_STYLE, label="requirement (§3.1.2)")
+            top = max(top, limit)
+        ax.set_ylim(0, 1.12 * top)
         ax.set_xticks(x, [gripper_label(g) for g in gs])
         ax.set_ylabel(f"RMS {AXIS_LABEL[a]}")
-        ax.legend(loc="upper left")
         ax.grid(axis="x", visible=False)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, frameon=False)
     add_data_label(fig, data_label)
     fig.tight_layout()
     return fig

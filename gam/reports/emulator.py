@@ -230,7 +230,7 @@ def save_generated_toolpath(results: dict, results_dir) -> list[str]:
     if not generated:
         return []
     r = results[generated[0]]
-    fig = eplot.toolpath(r, title=f"{generated[0]}: {len(r.places)} chip(s) placed")
+    fig = eplot.toolpath(r, title=f"Tool path of the corrected program: {len(r.places)} chip(s) placed")
     save_figure(fig, results_dir, "emulator_generated_toolpath")
     return ["emulator_generated_toolpath"]
 
