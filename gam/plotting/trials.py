@@ -7,6 +7,9 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.artist import Artist
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 from ..facts import PLACEMENT_REQUIREMENT, THESIS_GRIPPERS, Requirement
 from ..grippers import order_grippers
@@ -82,27 +85,31 @@ def rms_bars(intervals, axes=("x", "y"), thesis=None, *, data_label: str | None 
         err = np.vstack([s["rms"] - s["ci_low"], s["ci_high"] - s["rms"]])
         ax.bar(x, s["rms"], color=[colors[g] for g in gs], yerr=err, capsize=4, width=0.6)
         # legend keys in black and white: a grey patch would read as the surface gripper
-        ax.bar([], [], color="white", ec="k", lw=0.8, label="RMS (bar colour: gripper)")
-        ax.errorbar([], [], yerr=[], color="k", capsize=4, ls="none",
-                    label=f"{100 * s['level'].iloc[0]:.3g}% bootstrap CI")
+        keys: list[Artist] = [Patch(fc="white", ec="k", lw=0.8),
+                              Line2D([], [], color="k", marker="|", ms=12, mew=1.5, ls="none")]
+        names = ["RMS (bar colour: gripper)", f"{100 * s['level'].iloc[0]:.3g}% bootstrap CI"]
         ref = [thesis.get((g, a), np.nan) for g in gs] if thesis else []
         if thesis:
-            ax.plot(x, ref, "k_", ms=22, mew=2.5, label="value reported in the thesis")
+            ax.plot(x, ref, "k_", ms=22, mew=2.5, zorder=4)
+            keys.append(Line2D([], [], color="k", marker="_", ms=16, mew=2.5, ls="none"))
+            names.append("value reported in the thesis")
         top = np.nanmax(np.r_[s["ci_high"].to_numpy(), ref])
         if requirement is not None:
             limit, unit = _requirement_of(a, requirement)
-            ax.axhline(limit, **REQUIREMENT_STYLE)
+            ax.axhline(limit, **REQUIREMENT_STYLE, zorder=3)
             ax.annotate(f"±{limit:g} {unit}\n(§3.1.2)", xy=(1, limit),
                         xycoords=("axes fraction", "data"), xytext=(3, 0),
                         textcoords="offset points", ha="left", va="center", fontsize=7,
                         color=REQUIREMENT_STYLE["color"], annotation_clip=False)
-            ax.plot([], [], **REQUIREMENT_STYLE, label="requirement (§3.1.2)")
+            keys.append(Line2D([], [], **REQUIREMENT_STYLE))
+            names.append("requirement (§3.1.2)")
             top = max(top, limit)
         ax.set_ylim(0, 1.12 * top)
         ax.set_xticks(x, [gripper_label(g) for g in gs])
         ax.set_ylabel(f"RMS {AXIS_LABEL[a]}")
         ax.grid(axis="x", visible=False)
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, frameon=False)
+        ax.legend(keys, names, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2,
+                  frameon=False)
     add_data_label(fig, data_label)
     fig.tight_layout()
     return fig
