@@ -398,6 +398,21 @@ def match_figures(images: list[bytes], saved: dict[str, Path]) -> list[str | Non
 # --------------------------------------------------------------------------------------------
 # Interactive wrench spaces: plotly figures of the hulls notebook 02 saved as JSON.
 
+def projection_camera(axes, view, distance: float = 2.0) -> dict:
+    """A plotly scene camera that shows a 2-D projection of a 3-D subspace: orthographic,
+    looking along the axis not in ``view`` (two names of ``axes``), with ``view[0]`` pointing
+    right and ``view[1]`` up, as in the static panel (eye = e0 × e1 · distance, up = e1)."""
+    import numpy as np
+
+    e = np.eye(3)
+    e0, e1 = e[list(axes).index(view[0])], e[list(axes).index(view[1])]
+    eye = np.cross(e0, e1) * distance
+    return {"eye": dict(zip("xyz", map(float, eye), strict=True)),
+            "up": dict(zip("xyz", map(float, e1), strict=True)),
+            "center": {"x": 0.0, "y": 0.0, "z": 0.0},
+            "projection": {"type": "orthographic"}}
+
+
 def gws_spec(doc: dict) -> dict:
     """A plotly figure (as JSON-ready dict) of ``<figure>.json`` (gam.reports.gws.save_hull_data):
     per subspace the hull, the wrenches, the ε-ball, the failure direction, one legend."""
@@ -409,8 +424,10 @@ def gws_spec(doc: dict) -> dict:
 
     spaces = doc["subspaces"]
     fig = make_subplots(rows=1, cols=len(spaces), specs=[[{"type": "scene"}] * len(spaces)],
-                        subplot_titles=[f"{doc['label']}: {s['subspace']}, "
-                                        f"ε = {s['epsilon_N']:.4f} N" for s in spaces],
+                        subplot_titles=[f"{doc['label']}: {s['subspace']}"
+                                        + (f" on {s['view'][0]}–{s['view'][1]}" if "view" in s
+                                           else "")
+                                        + f", ε = {s['epsilon_N']:.4f} N" for s in spaces],
                         horizontal_spacing=0.02)
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
     for col, s in enumerate(spaces, start=1):
@@ -445,6 +462,8 @@ def gws_spec(doc: dict) -> dict:
         # torques are divided by the torque scale R, as in the static figure
         t = [f"{a}/R (N)" if a.startswith("T") else f"{a} (N)" for a in s["axes"]]
         scene = dict(aspectmode="data", xaxis_title=t[0], yaxis_title=t[1], zaxis_title=t[2])
+        if "view" in s:
+            scene["camera"] = projection_camera(s["axes"], s["view"])
         fig.update_layout(**{f"scene{'' if col == 1 else col}": scene})
     fig.update_layout(height=520, margin=dict(l=0, r=0, t=40, b=0), template="plotly_white",
                       legend=dict(orientation="h", y=-0.02))

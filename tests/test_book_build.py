@@ -108,3 +108,22 @@ def test_a_ledger_value_is_found_where_it_is_printed(build):
     assert build._shows("Q 0.3462", "0.34621")
     assert not build._shows("0.35", "0.3462")          # too few digits to tell
     assert not build._shows("0.3471", "0.3462")
+
+
+@pytest.mark.parametrize("view", [("Fx", "Fz"), ("Fy", "Fz"), ("Fz", "Fx"), ("Fx", "Fy")])
+def test_projection_camera_shows_the_panel_as_drawn(build, view):
+    """The rotatable projection starts as the static panel: orthographic, looking along the
+    third axis, the panel's first axis to the right and its second up (right = view
+    direction × up, the camera's convention)."""
+    import numpy as np
+
+    axes = ["Fx", "Fy", "Fz"]
+    cam = build.projection_camera(axes, view)
+    eye = np.array([cam["eye"][k] for k in "xyz"])
+    up = np.array([cam["up"][k] for k in "xyz"])
+    e = np.eye(3)
+    e0, e1 = e[axes.index(view[0])], e[axes.index(view[1])]
+    assert cam["projection"]["type"] == "orthographic"
+    assert abs(eye @ e0) < 1e-12 and abs(eye @ e1) < 1e-12 and np.linalg.norm(eye) > 0
+    assert np.allclose(up, e1)
+    assert np.allclose(np.cross(-eye / np.linalg.norm(eye), up), e0)

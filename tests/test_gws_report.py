@@ -165,3 +165,20 @@ def test_thesis_inversions_only_for_their_designs():
     assert "No `three_point` design" in report.inversion_text("three_point", {"rim5": 1}, False)
     assert report.inversion_text("three_point", {"three_point": 1}, False) == ""
     assert report.inversion_text("surface", {"surface": 1}, True) == report.THESIS_TEXT["surface"]
+
+
+def test_hull_data_holds_the_projections_with_their_view(tmp_path):
+    """Figs. 3.7/3.9/3.11 get a rotatable view too: one JSON per projection figure, each
+    subspace with the panel's two axes, in the subspace's axis order; the hull data of the
+    3-D figure carries no view."""
+    import json
+
+    cfgs = designs.load_designs([str(DATA / "grasps" / "surface.toml")], DATA)
+    names = report.save_hull_data(cfgs, tmp_path)
+    assert names == ["ch3_fig3_6_surface_hulls", "ch3_fig3_7_surface_projections"]
+    proj = json.loads((tmp_path / "figures" / f"{names[1]}.json").read_text())
+    views = [(s["subspace"], tuple(s["view"])) for s in proj["subspaces"]]
+    assert views == list(report.THESIS_PANELS["surface"])
+    assert all(set(s["view"]) <= set(s["axes"]) for s in proj["subspaces"])
+    hulls = json.loads((tmp_path / "figures" / f"{names[0]}.json").read_text())
+    assert not any("view" in s for s in hulls["subspaces"])

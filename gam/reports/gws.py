@@ -334,41 +334,59 @@ def save_hull_figures(cfgs: dict, results_dir) -> list[str]:
     return names
 
 
-def save_hull_data(cfgs: dict, results_dir) -> list[str]:
-    """The 3-D hulls of Figs. 3.6/3.8/3.10 as data for an interactive view: one JSON file per
-    design, ``results_dir/figures/<hull figure name>.json``, beside the figure it redraws.
+def _space_doc(q, subspace: str, view: tuple[str, str] | None = None) -> dict:
+    """One subspace of a hull JSON document (:func:`save_hull_data`); ``view``: the two axes
+    of a 2-D projection the viewer starts looking along (the other axis points at it)."""
+    doc = {
+        "subspace": subspace, "axes": [subspace[i:i + 2] for i in range(0, len(subspace), 2)],
+        "epsilon_N": float(q.epsilon), "dim": int(q.dim),
+        "failure_direction": [round(float(v), 9) for v in q.failure_direction],
+        "points": [[round(float(v), 9) for v in p] for p in q.points],
+        "simplices": [[int(i) for i in t] for t in q.simplices],
+    }
+    if view is not None:
+        doc["view"] = list(view)
+    return doc
 
-    Each holds, per subspace of the figure, the wrench points, qhull's triangulated facets (the
-    very hull ε was computed on), the signed ε and the failure direction, in the subspace's
-    axes (N; torques divided by the torque scale). Returns the names written.
-    """
+
+def _write_json(doc: dict, results_dir, stem: str) -> str:
     import json
 
     from ..io import atomic_path
+
+    path = Path(results_dir) / "figures" / f"{stem}.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
+    return stem
+
+
+def save_hull_data(cfgs: dict, results_dir) -> list[str]:
+    """The 3-D hulls of Figs. 3.6–3.11 as data for an interactive view: one JSON file per
+    design and figure, ``results_dir/figures/<figure name>.json``, beside the figure it
+    redraws (the hulls of Figs. 3.6/3.8/3.10, and the projections of Figs. 3.7/3.9/3.11 as
+    the same hulls seen along the axis each panel projects out, rotatable from there).
+
+    Each holds, per subspace of the figure, the wrench points, qhull's triangulated facets (the
+    very hull ε was computed on), the signed ε and the failure direction, in the subspace's
+    axes (N; torques divided by the torque scale); a projection's subspaces also hold
+    ``view``, the panel's two axes. Returns the names written.
+    """
     from ..plotting import gripper_label
 
     names = []
     for name, cfg in cfgs.items():
         W = listing_wrench_set(cfg)
-        a = f"ch3_fig3_{THESIS_FIGURES[name][0]}_{name}" if name in THESIS_FIGURES \
-            else f"ch3_{name}"
-        spaces = []
-        for s in HULL_SUBSPACES:
-            q = hull_quality(W, s)
-            spaces.append({
-                "subspace": s, "axes": [s[i:i + 2] for i in range(0, len(s), 2)],
-                "epsilon_N": float(q.epsilon), "dim": int(q.dim),
-                "failure_direction": [round(float(v), 9) for v in q.failure_direction],
-                "points": [[round(float(v), 9) for v in p] for p in q.points],
-                "simplices": [[int(i) for i in t] for t in q.simplices],
-            })
-        doc = {"figure": f"{a}_hulls", "grasp": name, "label": gripper_label(name),
-               "subspaces": spaces}
-        path = Path(results_dir) / "figures" / f"{a}_hulls.json"
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with atomic_path(path) as tmp:
-            Path(tmp).write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
-        names.append(f"{a}_hulls")
+        panels = THESIS_PANELS.get(name, DEFAULT_PANELS)
+        a, b = (f"ch3_fig3_{n}_{name}" for n in THESIS_FIGURES[name]) \
+            if name in THESIS_FIGURES else (f"ch3_{name}", f"ch3_{name}")
+        hulls = {s: hull_quality(W, s) for s in dict.fromkeys([*HULL_SUBSPACES, *(s for s, _ in panels)])}
+        for stem, spaces in (
+                (f"{a}_hulls", [_space_doc(hulls[s], s) for s in HULL_SUBSPACES]),
+                (f"{b}_projections", [_space_doc(hulls[s], s, pair) for s, pair in panels])):
+            doc = {"figure": stem, "grasp": name, "label": gripper_label(name),
+                   "subspaces": spaces}
+            names.append(_write_json(doc, results_dir, stem))
     return names
 
 
