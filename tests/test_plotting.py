@@ -341,3 +341,11 @@ def test_fronts_use_a_linear_axis_over_a_narrow_range_and_log_over_decades():
     fig = dplot.fronts_figure(wide)
     assert fig.axes[0].get_xscale() == "log"
     plt.close(fig)
+
+
+def test_piles_are_single_linkage_rows_and_spaced_marks_stay_apart():
+    row = [(250 + 0.5 * k, 250.0, k, "failed") for k in range(5)]       # A.3's 0.5 mm steps
+    spaced = [(250 + 5.5 * k, 250.0, 10 + k, "pick") for k in range(5)]  # one chip pitch apart
+    assert sorted(len(g) for g in eplot._clusters(row, 1.0)) == [5]
+    assert sorted(len(g) for g in eplot._clusters(spaced, 4.0)) == [1] * 5
+    assert eplot._count_text(row[:1] + [(250, 250, 9, "pick")]) == "1 pick, 1 failed"

@@ -72,17 +72,16 @@ def _marks(result) -> list[tuple[float, float, int, str]]:
     return sorted(out, key=lambda m: m[2])
 
 
-def _clusters(marks, radius_mm: float) -> list[list[tuple[float, float, int, str]]]:
-    """Marks grouped by position: each within ``radius_mm`` of its group's first mark."""
+def _clusters(marks, link_mm: float) -> list[list[tuple[float, float, int, str]]]:
+    """Marks grouped into piles: a mark within ``link_mm`` of any mark of a pile joins it
+    (single linkage, so a row of close marks is one pile)."""
     groups: list[list] = []
     for m in marks:
-        g = next((g for g in groups if np.hypot(m[0] - g[0][0], m[1] - g[0][1]) <= radius_mm),
-                 None)
-        if g is None:
-            groups.append([m])
-        else:
-            g.append(m)
-    return groups
+        near = [g for g in groups if any(np.hypot(m[0] - o[0], m[1] - o[1]) <= link_mm
+                                         for o in g)]
+        merged = [m] + [o for g in near for o in g]
+        groups = [g for g in groups if not any(g is n for n in near)] + [merged]
+    return [sorted(g, key=lambda o: o[2]) for g in groups]
 
 
 def _count_text(group) -> str:
@@ -122,7 +121,7 @@ def toolpath(result, samples: int = 48, title: str = "", zoom: bool = True, *,
     over = xy_axes[0]
     _draw_marks(over, marks, 30)
     span = float(np.ptp(np.r_[path["x_mm"], path["y_mm"]])) if len(path) else 1.0
-    for g in _clusters(marks, 0.03 * span):
+    for g in _clusters(marks, 0.015 * span):     # piles that overlap at this scale
         if len(g) > 1:
             over.annotate(_count_text(g), (g[0][0], g[0][1]), textcoords="offset points",
                           xytext=(-8, 10), ha="right", fontsize=7,
