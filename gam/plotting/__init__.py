@@ -11,6 +11,7 @@ colour for a gripper in every chapter), :data:`REQUIREMENT_COLOR` for requiremen
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 from cycler import cycler
@@ -34,7 +35,7 @@ OKABE_ITO = ("#0072B2", "#E69F00", "#009E73", "#D55E00", "#CC79A7", "#56B4E9", "
 GREY = "#7F7F7F"
 #: Requirement and limit lines (±0.4 mm, ±1°, safe heights): vermillion, dashed.
 REQUIREMENT_COLOR = OKABE_ITO[3]
-REQUIREMENT_STYLE = dict(color=REQUIREMENT_COLOR, ls="--", lw=1.0)
+REQUIREMENT_STYLE: dict[str, Any] = dict(color=REQUIREMENT_COLOR, ls="--", lw=1.0)
 #: The thesis' grippers keep one colour each in every figure.
 _THESIS_COLORS = dict(zip(THESIS_GRIPPERS, (GREY, OKABE_ITO[1], OKABE_ITO[0]), strict=True))
 #: Colours for further grippers, in display order (none of them reused by a thesis gripper).
@@ -122,15 +123,15 @@ def gripper_label(name: str) -> str:
     return name.replace("_", "-") if name in THESIS_GRIPPERS else name
 
 
-def shared_legend(fig, axes) -> dict:
+def shared_legend(fig, axes, ncol: int | None = None) -> dict:
     """One legend below the panels for every distinct label drawn on ``axes`` (first handle of
-    each label wins); returns {label: handle}."""
+    each label wins), in ``ncol`` columns (default: one row); returns {label: handle}."""
     legend: dict = {}
     for ax in axes:
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             legend.setdefault(lab, h)
     fig.legend(list(legend.values()), list(legend.keys()), loc="lower center",
-               ncol=max(1, len(legend)), frameon=False)
+               ncol=ncol or max(1, len(legend)), frameon=False)
     return legend
 
 
