@@ -82,6 +82,12 @@ MAX_SEED = 2**32 - 1
 #: Design search: candidates of one sweep, population × generations of one optimisation.
 MAX_CANDIDATES = 10_000_000
 MAX_EVALUATIONS = 10_000_000
+#: Sampled grippers of one robust ε (``--samples``): 2^16 wrench sets of the four-point grasp
+#: are about 0.1 GB, and the 6-D hulls of that many take minutes.
+MAX_ROBUST_SAMPLES = 2 ** 16
+#: Robust design search (``--uncertainty``): candidates × samples per candidate. 10⁴ × 256
+#: take about 2–3 min on the 2-core machine with 2 workers, so 10⁸ is hours, not days.
+MAX_SAMPLED_GRASPS = 100_000_000
 #: Largest NSGA-II population (each generation holds it in memory at once).
 MAX_POPULATION = 100_000
 #: Most Dask worker processes per core of this machine.

@@ -1,9 +1,11 @@
 """``gam design sweep|optimize SPACE.toml ...``: search a design space (data/design/README.md).
 
     gam design sweep SPACE.toml --n N [--workers W | --scheduler ADDRESS] [--seed S]
+                     [--uncertainty U.toml [--samples N] [--sample-seed S]]
                      --out OUT.parquet [--resume] [--json]
     gam design optimize SPACE.toml [--generations G --population P]
-                     [--workers W | --scheduler ADDRESS] [--seed S] --out OUT.parquet
+                     [--workers W | --scheduler ADDRESS] [--seed S]
+                     [--uncertainty U.toml [--samples N] [--sample-seed S]] --out OUT.parquet
                      [--best-grasp BEST.toml] [--json]
 
 Rows go to Parquet (design space, its SHA-256, seed and gam version in the file metadata);
@@ -11,7 +13,15 @@ a sweep writes each batch as it finishes to ``OUT.parquet.partial/`` and joins t
 ``OUT.parquet`` at the end, so an interrupted sweep (SIGINT, SIGKILL) continues with
 ``--resume``, evaluating only the missing batches, to the rows of an uninterrupted run.
 ``--json`` prints {"n", "evaluated", "failed", "seconds", "per_second", "pareto_size",
-"best"} (a sweep adds "resumed", the batches found on disk). The
+"best"} (a sweep adds "resumed", the batches found on disk).
+
+``--uncertainty`` (a file ``data/uncertainty/*.toml`` or its name) makes the search robust: each
+candidate's ε per subspace is scored as ε₀.₀₅, the 5 % quantile of the ε of ``--samples``
+sampled grippers (gam.design.robust; the same samples for every candidate, seeded by
+``--sample-seed``, not by ``--seed``, so that a new sweep of other candidates meets the same
+errors); the nominal ε, median, mean, P(force closure) and the failed samples are extra
+columns, and ``--resume`` refuses an interrupted sweep of another model, sample count or sample
+seed. The
 cluster is an embedded Dask LocalCluster of ``--workers`` processes (one thread each), or the
 scheduler at ``--scheduler tcp://HOST:8786``. Bad input exits 2 with a one-line message.
 """
@@ -22,11 +32,17 @@ import importlib
 import os
 import re
 import sys
+from pathlib import Path
 
 from .. import limits
 from ..errors import InputError
 from ..io import guard_outputs, to_json
-from . import COMMANDS
+from . import COMMANDS, option_int
+
+#: Samples per candidate unless --samples says otherwise (gam.gws.robust.DEFAULT_SAMPLES, which
+#: this module does not import at start-up: it pulls in scipy.stats; a test checks they agree).
+DEFAULT_SAMPLES = 256
+MAX_SAMPLES = limits.MAX_ROBUST_SAMPLES
 
 #: A scheduler address: tcp://HOST:PORT, HOST a name, an IPv4 address or a bracketed IPv6 one.
 _ADDRESS = re.compile(r"tcp://([A-Za-z0-9](?:[A-Za-z0-9.-]{0,252})|\[[0-9A-Fa-f:.]{2,45}\])"
@@ -49,6 +65,17 @@ def _common(p):
     p.add_argument("--seed", type=int, default=0, help="seed of the Sobol scrambling / NSGA-II")
     p.add_argument("--out", required=True, metavar="OUT.parquet", help="result rows (Parquet)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--uncertainty", metavar="NAME|U.toml", default=None,
+                   help="robust search: score ε as ε₀.₀₅ of sampled grippers under this "
+                   "uncertainty model (data/uncertainty/NAME.toml or a file; format: "
+                   "data/uncertainty/README.md); the nominal ε stays a column")
+    p.add_argument("--samples", metavar="N", default=None,
+                   help=f"sampled grippers per candidate with --uncertainty (1 to "
+                   f"{MAX_SAMPLES:,}, default {DEFAULT_SAMPLES}; candidates × samples at most "
+                   f"{limits.MAX_SAMPLED_GRASPS:,})")
+    p.add_argument("--sample-seed", metavar="S", default=None,
+                   help="seed of the samples with --uncertainty (default 0; separate from "
+                   "--seed, so that every sweep meets the same sampled errors)")
 
 
 def register(sub) -> None:
@@ -107,6 +134,32 @@ def _check_cluster(args) -> None:
     _bounded(args.seed, "--seed", 0, limits.MAX_SEED)
 
 
+def _robust(args, candidates: int):
+    """The RobustSpec of ``--uncertainty`` (None without it): the sample count, its seed and
+    candidates × samples checked before the file is read."""
+    if args.uncertainty is None:
+        for opt, v in (("--samples", args.samples), ("--sample-seed", args.sample_seed)):
+            if v is not None:
+                raise InputError("needs --uncertainty", field=opt)
+        return None
+    samples = int(option_int(args.samples or str(DEFAULT_SAMPLES), "--samples", 1, MAX_SAMPLES,
+                             "a sample count") or 0)
+    seed = int(option_int(args.sample_seed or "0", "--sample-seed", 0, limits.MAX_SEED,
+                          "a seed") or 0)
+    if candidates * samples > limits.MAX_SAMPLED_GRASPS:
+        raise InputError(f"{candidates:,} candidates × {samples:,} samples is "
+                         f"{candidates * samples:,} sampled grippers, more than "
+                         f"{limits.MAX_SAMPLED_GRASPS:,}", field="--samples")
+    from ..uncertainty import load_uncertainty, resolve_uncertainty_path
+
+    path = resolve_uncertainty_path(args.uncertainty, field="--uncertainty")
+    guard_outputs({"--out": args.out, "--best-grasp": getattr(args, "best_grasp", None)},
+                  {"--uncertainty": path})
+    unc = load_uncertainty(path)
+    return _design("robust").RobustSpec(unc, samples, seed,
+                                        text=Path(path).read_text(encoding="utf-8"))
+
+
 def _check(args):
     _check_cluster(args)
     if not str(args.out).endswith(".parquet"):
@@ -122,7 +175,7 @@ def _check(args):
     return space
 
 
-def _report(args, summary):
+def _report(args, summary, space):
     summary.pop("front", None)
     if args.json:
         print(to_json(summary))
@@ -132,8 +185,11 @@ def _report(args, summary):
           f"{summary['pareto_size']} designs -> {args.out}")
     b = summary["best"]
     if b:
-        eps = ", ".join(f"{k[4:-2]} {v:.4f} N" for k, v in b.items() if k.startswith("eps_"))
-        print(f"best: {b['k']} contacts, tilt {b['tilt_deg']:.1f} deg, ε {eps}" +
+        robust = f"eps_{space.epsilon[0]}_p05_N" in b if space.epsilon else False
+        eps = ", ".join(f"{k} {b[f'eps_{k}_p05_N']:.4f} N (nominal {b[f'eps_{k}_N']:.4f} N)"
+                        if robust else f"{k} {b[f'eps_{k}_N']:.4f} N" for k in space.epsilon)
+        print(f"best: {b['k']} contacts, tilt {b['tilt_deg']:.1f} deg, "
+              f"{'ε₀.₀₅' if robust else 'ε'} {eps}" +
               (f", shear Q/(qa) {b['shear_coef']:.4f}" if "shear_coef" in b else ""))
     return 0
 
@@ -146,17 +202,20 @@ def run_sweep(args) -> int:
     """``gam design sweep``: a Sobol sweep of the space, streamed to Parquet; exit status."""
     _bounded(args.n, "--n", 1, limits.MAX_CANDIDATES, " candidates")
     space = _check(args)
+    robust = _robust(args, args.n)
     search = _design("search")
+    if robust is not None:
+        _design("robust").check(space, robust, args.n)
     try:
         with search.dask_client(args.workers, args.scheduler) as client:
             summary = search.sweep(space, args.n, args.out, seed=args.seed, client=client,
                                    progress=_progress(args), command=" ".join(sys.argv[1:]),
-                                   resume=args.resume)
+                                   resume=args.resume, robust=robust)
     except KeyboardInterrupt:
         print(f"gam design sweep: interrupted; the finished batches are kept in "
               f"{args.out}.partial (run again with --resume)", file=sys.stderr)
         return 130
-    return _report(args, summary)
+    return _report(args, summary, space)
 
 
 def run_optimize(args) -> int:
@@ -168,10 +227,14 @@ def run_optimize(args) -> int:
                          f"{args.population * args.generations:,} evaluations, more than "
                          f"{limits.MAX_EVALUATIONS:,}", field="--population")
     space = _check(args)
+    robust = _robust(args, args.population * args.generations)
+    if robust is not None:
+        _design("robust").check(space, robust, args.population * args.generations)
     with _design("search").dask_client(args.workers, args.scheduler) as client:
         summary = _design("optimize").optimize(space, args.out, generations=args.generations,
                            population=args.population, seed=args.seed, client=client,
-                           progress=_progress(args), command=" ".join(sys.argv[1:]))
+                           progress=_progress(args), command=" ".join(sys.argv[1:]),
+                           robust=robust)
     if args.best_grasp is not None:
         best = summary["best"]
         if best is None:
@@ -182,4 +245,4 @@ def run_optimize(args) -> int:
                            source=f"gam design optimize {args.space} (seed {args.seed}), row "
                            f"{best['index']}")
         cand.write_grasp(cfg, args.best_grasp)
-    return _report(args, summary)
+    return _report(args, summary, space)

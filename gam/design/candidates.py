@@ -20,6 +20,7 @@ from scipy.stats import qmc
 
 from ..facts import MM
 from ..grasp import GraspConfig
+from ..gws.wrenches import grasp_wrench_set
 from ..io import write_text
 from .space import DesignSpace
 
@@ -90,6 +91,20 @@ def decode(space: DesignSpace, U, index=None) -> Candidates:
     return Candidates(k=k, sites=sites, positions=pos, tilt=_lerp(space.tilt, U[:, 1]),
                       mu=_lerp(space.mu, U[:, 2]), clearance=_lerp(space.clearance, U[:, 3]),
                       index=idx)
+
+
+def wrench_sets(space: DesignSpace, positions, tilt, mu) -> np.ndarray:
+    """(B, 6, M) wrench sets of B grasps under the space's grasp model (rays, force bound,
+    suction, wrench and contact model; torques about the centre of mass, R = mean distance):
+    positions (B, k, 3), m; tilt (B, 1) or (B, k), rad; mu (B, 1) or (B, k). What ``gam gws``
+    builds for the grasp file :func:`grasp_config` writes (a frictionless contact: one ray,
+    μ = 0)."""
+    frictionless = space.contact_model == "PWoF"
+    return grasp_wrench_set(positions, tilt, 0.0 if frictionless else mu,
+                            1 if frictionless else space.n_rays, -space.force_bound,
+                            reference="com", R="mean",
+                            suction=-space.force_bound if space.suction else None,
+                            model=space.wrench_model)
 
 
 def from_row(row) -> dict:

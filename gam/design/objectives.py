@@ -25,8 +25,8 @@ import numpy as np
 from ..emulator.outcome import OutcomeModel, gripper_key, models_for, predicted_rms
 from ..facts import MM
 from ..gws.quality import epsilon_batch
-from ..gws.wrenches import grasp_wrench_set
-from .candidates import Candidates
+from .candidates import Candidates, wrench_sets
+from .robust import RobustSpec, robust_columns
 from .space import DesignSpace
 
 
@@ -44,15 +44,10 @@ def placement_base(space: DesignSpace) -> OutcomeModel:
 def _epsilons(space: DesignSpace, cand: Candidates) -> dict:
     """{key: (B,) ε, N}: wrench sets built per contact count, batched."""
     out = {key: np.full(len(cand), np.nan) for key in space.epsilon}
-    frictionless = space.contact_model == "PWoF"
     for k in np.unique(cand.k):
         rows = np.flatnonzero(cand.k == k)
-        p = cand.positions[rows, :k]
-        mu = 0.0 if frictionless else cand.mu[rows, None]
-        Ws = grasp_wrench_set(p, cand.tilt[rows, None], mu, 1 if frictionless else space.n_rays,
-                              -space.force_bound, reference="com", R="mean",
-                              suction=-space.force_bound if space.suction else None,
-                              model=space.wrench_model)
+        Ws = wrench_sets(space, cand.positions[rows, :k], cand.tilt[rows, None],
+                         cand.mu[rows, None])
         for key in space.epsilon:
             out[key][rows] = epsilon_batch(Ws, None if key == "all" else key, failed="nan")
     return out
@@ -70,11 +65,21 @@ def _placement(space, cand, base):
     return (np.array([r["x"] for r in rms]), np.array([r["theta"] for r in rms]))
 
 
-def evaluate_batch(space: DesignSpace, cand: Candidates, surrogate=None, base=None) -> dict:
+def epsilon_column(key: str, cols) -> str:
+    """The column a subspace's ε objective is read from: ``eps_KEY_p05_N`` (ε₀.₀₅) in a robust
+    search's rows, else ``eps_KEY_N``."""
+    robust = f"eps_{key}_p05_N"
+    return robust if robust in cols else f"eps_{key}_N"
+
+
+def evaluate_batch(space: DesignSpace, cand: Candidates, surrogate=None, base=None,
+                   robust: RobustSpec | None = None) -> dict:
     """Columns of result rows for the candidates (dict of (B,) arrays, fixed column order).
 
     ``surrogate`` : :class:`gam.plate.influence.ShearSurrogate` (required when the space
     minimises shear). ``base`` : outcome model (default :func:`placement_base`).
+    ``robust`` : score ε as ε₀.₀₅ under this uncertainty model (:mod:`gam.design.robust`);
+    ε_min then applies to ε₀.₀₅, and a candidate whose every sample failed is failed.
     """
     B = len(cand)
     cols: dict[str, np.ndarray] = {"index": np.asarray(cand.index, dtype=np.int64),
@@ -83,11 +88,13 @@ def evaluate_batch(space: DesignSpace, cand: Candidates, surrogate=None, base=No
         cols[f"site{i}"] = cand.sites[:, i]
     cols.update(tilt_deg=np.degrees(cand.tilt), mu=cand.mu.copy(),
                 clearance_mm=cand.clearance / MM)
-    for key, e in _epsilons(space, cand).items():
-        cols[f"eps_{key}_N"] = e
+    if robust is None:
+        cols.update({f"eps_{key}_N": e for key, e in _epsilons(space, cand).items()})
+    else:
+        cols.update(robust_columns(space, cand, robust))
     failed = np.zeros(B, dtype=bool)
     for key in space.epsilon:
-        failed |= np.isnan(cols[f"eps_{key}_N"])
+        failed |= np.isnan(cols[f"eps_{key}_N"]) | np.isnan(cols[epsilon_column(key, cols)])
     feasible = np.ones(B, dtype=bool)
     if space.shear:
         sh = np.array([surrogate.shear(cand.sites[b, :cand.k[b]]) for b in range(B)])
@@ -102,7 +109,7 @@ def evaluate_batch(space: DesignSpace, cand: Candidates, surrogate=None, base=No
     spacing_ok = cols["min_spacing_mm"] * MM >= space.min_spacing * (1 - 1e-12)
     eps_ok = np.ones(B, dtype=bool)
     for key in space.epsilon:
-        eps_ok &= np.nan_to_num(cols[f"eps_{key}_N"], nan=-math.inf) > space.epsilon_min
+        eps_ok &= np.nan_to_num(cols[epsilon_column(key, cols)], nan=-math.inf) > space.epsilon_min
     if space.placement:
         feasible &= cols["placement_ok"]
     if space.footprint:
@@ -113,8 +120,9 @@ def evaluate_batch(space: DesignSpace, cand: Candidates, surrogate=None, base=No
 
 
 def objectives_matrix(space: DesignSpace, cols: dict) -> np.ndarray:
-    """(B, m) minimised objectives: −ε per subspace, then shear."""
-    F = [-cols[f"eps_{k}_N"] for k in space.epsilon]
+    """(B, m) minimised objectives: −ε per subspace (−ε₀.₀₅ in a robust search's rows), then
+    shear."""
+    F = [-np.asarray(cols[epsilon_column(k, cols)]) for k in space.epsilon]
     if space.shear:
         F.append(cols["shear_coef"])
     return np.column_stack(F)

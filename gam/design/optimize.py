@@ -5,7 +5,9 @@ population per generation — one batch of Dask tasks, like a sweep — where op
 ask/tell loop hands out trials one at a time; pymoo also takes constraints (g ≤ 0) directly
 and is seeded end to end. Variables are the design space's unit cube (:mod:`gam.design.
 candidates`); objectives are −ε per named subspace and the shear coefficient; the one
-constraint is feasibility (placement, footprint, spacing, ε_min, no failure).
+constraint is feasibility (placement, footprint, spacing, ε_min, no failure). With an
+uncertainty model the ε objectives are ε₀.₀₅ (:mod:`gam.design.robust`; the samples are common
+to every candidate of every generation).
 """
 
 from __future__ import annotations
@@ -17,10 +19,13 @@ import numpy as np
 from ..errors import InputError
 from ..io import atomic_path
 from .objectives import constraints_matrix, objectives_matrix
+from .robust import RobustSpec
+from .robust import check as check_robust
 from .search import (
     ResultSink,
     _progress,
     _summary,
+    default_batch,
     metadata,
     points_batch,
     surrogate_for,
@@ -28,7 +33,7 @@ from .search import (
 from .space import DesignSpace
 
 
-def _problem(space, client, sur, sink, tmp, bar, batch):
+def _problem(space, client, sur, sink, tmp, bar, batch, robust):
     from pymoo.core.problem import Problem
 
     state = {"count": 0, "generation": 0}
@@ -40,7 +45,7 @@ def _problem(space, client, sur, sink, tmp, bar, batch):
 
         def _evaluate(self, X, out, *args, **kwargs):
             starts = list(range(0, len(X), batch))
-            args = [(space, sur, X[s:s + batch], state["count"] + s) for s in starts]
+            args = [(space, sur, X[s:s + batch], state["count"] + s, robust) for s in starts]
             if client is None:
                 parts = [points_batch(*a) for a in args]
             else:
@@ -58,26 +63,34 @@ def _problem(space, client, sur, sink, tmp, bar, batch):
 
 
 def optimize(space: DesignSpace, out, generations: int = 20, population: int = 64,
-             seed: int = 0, client=None, batch: int = 64, progress: bool = False,
-             command: str = "gam design optimize") -> dict:
+             seed: int = 0, client=None, batch: int | None = None, progress: bool = False,
+             command: str = "gam design optimize", robust: RobustSpec | None = None) -> dict:
     """Run NSGA-II for ``generations`` × ``population`` evaluations; every evaluated row goes
     to Parquet ``out`` (column ``generation``). Returns the sweep summary plus ``front``
-    (the final feasible Pareto rows, a dict of arrays)."""
+    (the final feasible Pareto rows, a dict of arrays).
+
+    ``batch`` candidates per Dask task (None: 64, or :func:`gam.design.search.default_batch`
+    with ``robust``). With ``robust`` the ε objectives are ε₀.₀₅ under its uncertainty model;
+    generations × population × samples is checked against gam.limits.MAX_SAMPLED_GRASPS first.
+    """
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
 
     if generations < 1 or population < 4:
         raise InputError("need --generations ≥ 1 and --population ≥ 4", field="--population")
+    if robust is not None:
+        check_robust(space, robust, generations * population)
+    batch = default_batch(robust, 64) if batch is None else batch
     t0 = time.perf_counter()
     surrogate = surrogate_for(space, client)
     sur = surrogate
     if client is not None and surrogate is not None:
         sur = client.scatter(surrogate, broadcast=True)
-    sink = ResultSink(space, out, metadata(space, seed, command))
+    sink = ResultSink(space, out, metadata(space, seed, command, robust))
     n = generations * population
     with atomic_path(out, field="--out") as tmp, _progress(n, progress) as bar:
         try:
-            problem = _problem(space, client, sur, sink, tmp, bar, batch)
+            problem = _problem(space, client, sur, sink, tmp, bar, batch, robust)
             minimize(problem, NSGA2(pop_size=population), ("n_gen", generations), seed=seed,
                      verbose=False)
         finally:

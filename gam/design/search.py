@@ -33,12 +33,15 @@ from ..io import atomic_path, jsonable, write_text
 from .candidates import decode, sobol_points
 from .objectives import evaluate_batch, objectives_matrix, placement_base
 from .pareto import pareto_mask
+from .robust import RobustSpec, task_candidates
+from .robust import check as check_robust
 from .space import DesignSpace
 
 if TYPE_CHECKING:
     # annotations only: pyarrow itself is imported where a batch is written
     import pyarrow.parquet as pq
 
+#: Candidates per Dask task of a nominal sweep (a robust one: gam.design.robust.task_candidates).
 BATCH = 256
 
 
@@ -117,17 +120,25 @@ def surrogate_for(space: DesignSpace, client=None):
     return _SURROGATES[key]
 
 
-def sweep_batch(space: DesignSpace, surrogate, start: int, size: int, seed: int) -> dict:
+def sweep_batch(space: DesignSpace, surrogate, start: int, size: int, seed: int,
+                robust: RobustSpec | None = None) -> dict:
     """One sweep batch: Sobol points start … start+size−1 evaluated (a Dask task)."""
     U = sobol_points(space, start, size, seed)
     cand = decode(space, U, index=np.arange(start, start + size))
-    return evaluate_batch(space, cand, surrogate, placement_base(space))
+    return evaluate_batch(space, cand, surrogate, placement_base(space), robust)
 
 
-def points_batch(space: DesignSpace, surrogate, U, start: int) -> dict:
+def points_batch(space: DesignSpace, surrogate, U, start: int,
+                 robust: RobustSpec | None = None) -> dict:
     """Evaluate given unit-cube points (NSGA-II populations), indices start, start+1, …"""
     cand = decode(space, U, index=np.arange(start, start + len(U)))
-    return evaluate_batch(space, cand, surrogate, placement_base(space))
+    return evaluate_batch(space, cand, surrogate, placement_base(space), robust)
+
+
+def default_batch(robust: RobustSpec | None, nominal: int = BATCH) -> int:
+    """Candidates per Dask task: ``nominal``, or about gam.design.robust.TASK_SAMPLES sampled
+    grippers in a robust search (a task of a few seconds, tens of MB)."""
+    return nominal if robust is None else task_candidates(robust)
 
 
 class ResultSink:
@@ -178,7 +189,8 @@ class ResultSink:
             self.writer.close()
 
     def best(self) -> dict | None:
-        """The front's row with the largest first-named ε (ties: smaller shear)."""
+        """The front's row with the largest first-named ε objective (ε₀.₀₅ in a robust search;
+        ties: smaller shear)."""
         if self.front is None or not len(self.front["index"]):
             return None
         F = objectives_matrix(self.space, self.front)
@@ -197,12 +209,21 @@ def space_hash(space: DesignSpace) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def metadata(space: DesignSpace, seed: int, command: str) -> dict:
-    """What goes into the Parquet file metadata."""
+def metadata(space: DesignSpace, seed: int, command: str,
+             robust: RobustSpec | None = None) -> dict:
+    """What goes into the Parquet file metadata: the design space (dict, TOML text, SHA-256),
+    the seed, gam's version and the command; a robust search adds the uncertainty model (dict,
+    file path and text, SHA-256), the samples, their seed and the quantile (``null`` in a
+    nominal search's file)."""
     text = Path(space.path).read_text(encoding="utf-8") if space.path and Path(space.path).is_file() else None
-    return {"design_space": space.to_dict(), "design_space_toml": text,
-            "design_space_sha256": space_hash(space), "seed": seed,
-            "version": __version__, "command": command}
+    md = {"design_space": space.to_dict(), "design_space_toml": text,
+          "design_space_sha256": space_hash(space), "seed": seed,
+          "version": __version__, "command": command}
+    rob = robust.to_dict() if robust is not None else dict.fromkeys(
+        ("uncertainty", "uncertainty_path", "samples", "sample_seed", "quantile"))
+    md.update(rob, uncertainty_toml=robust.text if robust is not None else None,
+              uncertainty_sha256=robust.sha256() if robust is not None else None)
+    return md
 
 
 def _progress(total, show):
@@ -307,11 +328,15 @@ class BatchStore:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
-def sweep(space: DesignSpace, n: int, out, seed: int = 0, client=None, batch: int = BATCH,
+def sweep(space: DesignSpace, n: int, out, seed: int = 0, client=None, batch: int | None = None,
           progress: bool = False, command: str = "gam design sweep",
-          resume: bool = False) -> dict:
+          resume: bool = False, robust: RobustSpec | None = None) -> dict:
     """Evaluate the first ``n`` Sobol points of ``space`` on ``client`` (None: in this
     process, same rows); write Parquet ``out``.
+
+    ``batch`` candidates per task (None: :func:`default_batch`). With ``robust``, ε is scored
+    as ε₀.₀₅ under its uncertainty model (:mod:`gam.design.robust`); candidates × samples is
+    checked against gam.limits.MAX_SAMPLED_GRASPS before anything is drawn.
 
     Each batch is written to ``OUT.partial/`` as it finishes (:class:`BatchStore`); at the end
     the batches are joined in order into ``out`` (atomically) and the partial directory is
@@ -323,17 +348,23 @@ def sweep(space: DesignSpace, n: int, out, seed: int = 0, client=None, batch: in
     """
     if n < 1:
         raise InputError(f"n must be at least 1, got {n}", field="--n")
+    if robust is not None:
+        check_robust(space, robust, n)
+    batch = default_batch(robust) if batch is None else batch
     t0 = time.perf_counter()
-    meta = metadata(space, seed, command)
+    meta = metadata(space, seed, command, robust)
     store = BatchStore(out, {"design_space_sha256": meta["design_space_sha256"], "seed": seed,
-                             "n": n, "batch": batch, "version": __version__})
+                             "n": n, "batch": batch,
+                             "uncertainty_sha256": meta["uncertainty_sha256"],
+                             "samples": meta["samples"], "sample_seed": meta["sample_seed"],
+                             "version": __version__})
     store.open(resume)
     jobs = [(s, min(batch, n - s)) for s in range(0, n, batch)]
     todo = [j for j in jobs if not store.done(*j)]
     with _progress(n, progress) as bar:
         bar.update(n - sum(k for _, k in todo))
         if todo:
-            _evaluate(space, todo, seed, client, store, bar)
+            _evaluate(space, todo, seed, client, store, bar, robust)
     sink = ResultSink(space, out, meta)
     with atomic_path(out, field="--out") as tmp:
         try:
@@ -347,18 +378,18 @@ def sweep(space: DesignSpace, n: int, out, seed: int = 0, client=None, batch: in
     return summary
 
 
-def _evaluate(space, jobs, seed, client, store, bar) -> None:
+def _evaluate(space, jobs, seed, client, store, bar, robust=None) -> None:
     """Evaluate ``jobs`` ((start, size) batches) and put each into ``store`` as it finishes."""
     surrogate = surrogate_for(space, client)
     if client is None:       # in this process, batch after batch (same rows)
         for start, size in jobs:
-            store.put(start, size, sweep_batch(space, surrogate, start, size, seed))
+            store.put(start, size, sweep_batch(space, surrogate, start, size, seed, robust))
             bar.update(size)
         return
     sur = client.scatter(surrogate, broadcast=True) if surrogate is not None else None
     workers = max(1, len(client.scheduler_info()["workers"]))
     submit = lambda s, k: client.submit(sweep_batch, space, sur, s, k, seed,  # noqa: E731
-                                        pure=False)
+                                        robust, pure=False)
     _stream(client, _Put(store, jobs), submit, jobs, None, bar, 2 * workers)
 
 

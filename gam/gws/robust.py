@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import norm, qmc
 
+from .. import limits
 from ..errors import InputError
 from ..grasp import GraspConfig
 from ..uncertainty import Uncertainty
@@ -38,9 +39,8 @@ from .wrenches import grasp_wrench_set
 
 #: Samples the CLI draws unless told otherwise (a power of two keeps Sobol's balance).
 DEFAULT_SAMPLES = 256
-#: Most samples one evaluation may draw: 2^16 wrench sets of the four-point grasp are about
-#: 0.1 GB, and the 6-D hulls of that many take minutes.
-MAX_SAMPLES = 2 ** 16
+#: Most samples one evaluation may draw (gam.limits.MAX_ROBUST_SAMPLES).
+MAX_SAMPLES = limits.MAX_ROBUST_SAMPLES
 #: Bootstrap resamples of the ε₀.₀₅ interval, and its coverage.
 N_BOOT = 1000
 CI_LEVEL = 0.95
@@ -134,10 +134,10 @@ def _sobol(d: int, n: int, seed: int) -> np.ndarray:
     return np.clip(u, _U_TINY, 1.0 - _U_TINY)
 
 
-def _mu(unc: Uncertainty, cfg: GraspConfig, u: np.ndarray) -> np.ndarray:
-    """(N,) μ from uniforms u (N,)."""
+def _mu(unc: Uncertainty, mu: float, u: np.ndarray) -> np.ndarray:
+    """(N,) μ from uniforms u (N,); ``mu`` the grasp's own (used when the model has no range)."""
     if unc.mu_range is None:
-        return np.full(len(u), cfg.mu)
+        return np.full(len(u), mu)
     lo, hi = unc.mu_range
     if unc.mu_distribution == "lognormal":
         m, s = 0.5 * (math.log(lo) + math.log(hi)), (math.log(hi) - math.log(lo)) / (
@@ -150,8 +150,9 @@ def draw(cfg: GraspConfig, unc: Uncertainty, n: int, seed: int = 0) -> Samples:
     """N sampled grasps of ``cfg`` under ``unc`` (scrambled Sobol, seeded).
 
     Dimensions, drawn whether a tolerance is zero or not: per contact x, y (position error) and
-    tilt error; μ; the pocket's x, y offset and rotation. The chip moves, the gripper does not:
-    a contact at g in the gripper frame is at Rot(−θ)(g − d) in the chip frame.
+    tilt error; μ; the pocket's x, y offset and rotation (:func:`perturb` says how each
+    uniform is used). The chip moves, the gripper does not: a contact at g in the gripper
+    frame is at Rot(−θ)(g − d) in the chip frame.
 
     Parameters
     ----------
@@ -170,19 +171,38 @@ def draw(cfg: GraspConfig, unc: Uncertainty, n: int, seed: int = 0) -> Samples:
         Zero uncertainty gives n copies of the nominal grasp, bit for bit.
     """
     n, k = check_samples(n), cfg.k
-    u = _sobol(3 * k + 4, n, seed)
+    return perturb(cfg.positions, cfg.tilt, cfg.mu, cfg.stopper_clearance, unc,
+                   uniforms(3 * k + 4, n, seed))
+
+
+def uniforms(d: int, n: int, seed: int) -> np.ndarray:
+    """(n, d) scrambled Sobol points in (0, 1), seeded: what :func:`draw` perturbs a grasp of
+    k = (d − 4) / 3 contacts with (a design sweep draws them once for all its candidates)."""
+    return _sobol(d, n, seed)
+
+
+def perturb(positions, tilt: float, mu: float, clearance: float, unc: Uncertainty,
+            u: np.ndarray) -> Samples:
+    """Grasps of k contacts at ``positions`` (k, 3), m, tilt (rad), μ and stopper clearance (m)
+    moved by uniforms u (n, 3k + 4) in (0, 1) under ``unc``.
+
+    Columns of u: 0 … 2k−1 the contacts' x, y errors (contact i: 2i, 2i+1), 2k … 3k−1 their
+    tilt errors, 3k μ, 3k+1 and 3k+2 the pocket offset, 3k+3 the pocket rotation.
+    """
+    positions = np.asarray(positions, dtype=float)
+    n, k = len(u), len(positions)
     z = norm.ppf(u[:, :2 * k]).reshape(n, k, 2)
     if unc.position_distribution == "uniform":
         z = math.sqrt(3.0) * (2.0 * u[:, :2 * k] - 1.0).reshape(n, k, 2)
-    g = np.repeat(cfg.positions[None], n, axis=0)
+    g = np.repeat(positions[None], n, axis=0)
     g[:, :, :2] += unc.position_sigma * z
-    d = unc.offset(cfg.stopper_clearance) * (2.0 * u[:, 3 * k + 1:3 * k + 3] - 1.0)   # (n, 2)
-    th = unc.pocket_rotation * (2.0 * u[:, 3 * k + 3] - 1.0)                         # (n,)
+    d = unc.offset(clearance) * (2.0 * u[:, 3 * k + 1:3 * k + 3] - 1.0)   # (n, 2)
+    th = unc.pocket_rotation * (2.0 * u[:, 3 * k + 3] - 1.0)             # (n,)
     c, s = np.cos(th)[:, None], np.sin(th)[:, None]
     x, y = g[:, :, 0] - d[:, :1], g[:, :, 1] - d[:, 1:]
     g[:, :, 0], g[:, :, 1] = c * x + s * y, c * y - s * x
-    tilt = cfg.tilt + unc.tilt_sigma * norm.ppf(u[:, 2 * k:3 * k])
-    return Samples(positions=g, tilt=tilt, mu=_mu(unc, cfg, u[:, 3 * k]))
+    t = tilt + unc.tilt_sigma * norm.ppf(u[:, 2 * k:3 * k])
+    return Samples(positions=g, tilt=t, mu=_mu(unc, mu, u[:, 3 * k]))
 
 
 def wrench_sets(cfg: GraspConfig, positions, tilt, mu) -> np.ndarray:
@@ -227,18 +247,24 @@ def bootstrap_quantile(e: np.ndarray, q: float, seed: int, n_boot: int = N_BOOT,
     return (float(lo), float(hi))
 
 
-def summarize(subspace: str, nominal: float, e: np.ndarray, seed: int) -> RobustEpsilon:
-    """The statistics of sampled ε values e (N,), N; NaN entries count as failed."""
+def sample_statistics(e: np.ndarray) -> tuple[float, float, float, float, int]:
+    """(mean, median, ε₀.₀₅, P(ε > 0), failed) of sampled ε values e (N,), N; NaN entries are
+    failed samples and left out (all NaN when every sample failed)."""
     ok = e[~np.isnan(e)]
     if len(ok) == 0:
-        nan = math.nan
-        return RobustEpsilon(subspace, nominal, nan, nan, nan, (nan, nan), nan, len(e), len(e))
+        return (math.nan, math.nan, math.nan, math.nan, len(e))
     # shifted by a sample: equal samples give their value exactly, not a rounded sum / N
     mean = float(ok[0] + np.mean(ok - ok[0]))
-    return RobustEpsilon(subspace, nominal, mean, float(np.median(ok)),
-                         float(np.quantile(ok, ROBUST_QUANTILE)),
-                         bootstrap_quantile(ok, ROBUST_QUANTILE, seed),
-                         float(np.mean(ok > 0.0)), len(e), len(e) - len(ok))
+    return (mean, float(np.median(ok)), float(np.quantile(ok, ROBUST_QUANTILE)),
+            float(np.mean(ok > 0.0)), len(e) - len(ok))
+
+
+def summarize(subspace: str, nominal: float, e: np.ndarray, seed: int) -> RobustEpsilon:
+    """The statistics of sampled ε values e (N,), N; NaN entries count as failed."""
+    mean, median, p05, pfc, failed = sample_statistics(e)
+    ok = e[~np.isnan(e)]
+    ci = bootstrap_quantile(ok, ROBUST_QUANTILE, seed) if len(ok) else (math.nan, math.nan)
+    return RobustEpsilon(subspace, nominal, mean, median, p05, ci, pfc, len(e), failed)
 
 
 def robust_epsilon(cfg: GraspConfig, unc: Uncertainty, n: int = DEFAULT_SAMPLES, seed: int = 0,
