@@ -30,7 +30,7 @@ DATA_03_plate_shear             := data/grasps data/thesis_values
 DATA_04_pull_tests              := data/trials/pull.csv data/grasps data/thesis_values
 DATA_05_placement               := data/trials/placement.csv data/thesis_values
 DATA_06_machine_emulator        := data/gcode data/machines data/grasps data/trials/placement.csv data/thesis_values
-DATA_08_robustness              := data/grasps data/uncertainty
+DATA_08_robustness              := data/grasps data/uncertainty data/design data/machines
 data_files = $(shell find $(or $(DATA_$(1)),data) -type f -not -name '*.md')
 
 # Reproducibility of figures and hashes; no display needed.

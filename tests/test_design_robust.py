@@ -240,9 +240,15 @@ def test_the_cli_default_sample_count_is_gws_robusts():
     assert design.MAX_SAMPLES == rb.MAX_SAMPLES
 
 
-def _gam(*args, cwd=ROOT):
-    return subprocess.run([sys.executable, "-m", "gam", "design", *map(str, args)],
-                          capture_output=True, text=True, cwd=cwd, timeout=120)
+def _gam(capsys, *args):
+    """``gam design ARGS`` in this process (as `python -m gam` runs it): (status, stderr)."""
+    from gam.cli import main
+
+    try:
+        status = main(["design", *map(str, args)])
+    except SystemExit as exc:            # argparse's own errors
+        status = exc.code
+    return status, capsys.readouterr().err
 
 
 def _malformed(tmp_path, text):
@@ -265,7 +271,7 @@ def _malformed(tmp_path, text):
     ("malformed", "contacts.position_sigma_mm"),
     ("not toml", "u.toml:1"),
 ])
-def test_cli_hostile_robust_input_exits_2_with_one_line(extra, field, tmp_path):
+def test_cli_hostile_robust_input_exits_2_with_one_line(extra, field, tmp_path, capsys):
     base = ["sweep", TINY, "--n", "8", "--out", tmp_path / "o.parquet"]
     if extra == "malformed":
         extra = ["--uncertainty", _malformed(tmp_path, "[contacts]\nposition_sigma_mm = 5.0\n")]
@@ -273,26 +279,42 @@ def test_cli_hostile_robust_input_exits_2_with_one_line(extra, field, tmp_path):
         extra = ["--uncertainty", _malformed(tmp_path, "position = [\n")]
     elif "--uncertainty" not in extra:
         extra = ["--uncertainty", THESIS_LIKE, *extra]
-    r = _gam(*base, *extra)
-    assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
-    assert field in r.stderr and "Traceback" not in r.stderr, r.stderr
+    status, err = _gam(capsys, *base, *extra)
+    assert status == 2 and err.count("\n") == 1, err
+    assert field in err and "Traceback" not in err, err
     assert not (tmp_path / "o.parquet").exists()
 
 
-def test_cli_sample_options_need_an_uncertainty_model_and_an_l1_space(tmp_path):
-    r = _gam("optimize", TINY, "--samples", "8", "--out", tmp_path / "o.parquet")
-    assert r.returncode == 2 and "--samples" in r.stderr and "--uncertainty" in r.stderr
+def test_cli_sample_options_need_an_uncertainty_model_and_an_l1_space(tmp_path, capsys):
+    status, err = _gam(capsys, "optimize", TINY, "--samples", "8", "--out", tmp_path / "o.parquet")
+    assert status == 2 and "--samples" in err and "--uncertainty" in err
     linf = tmp_path / "linf.toml"
     linf.write_text(TINY.read_text().replace('wrench_model = "L1"', 'wrench_model = "Linf"'))
-    r = _gam("sweep", linf, "--n", "4", "--uncertainty", "thesis_like", "--out",
-             tmp_path / "o.parquet")
-    assert r.returncode == 2 and "grasp.wrench_model" in r.stderr and "L1" in r.stderr, r.stderr
+    status, err = _gam(capsys, "sweep", linf, "--n", "4", "--uncertainty", "thesis_like",
+                       "--out", tmp_path / "o.parquet")
+    assert status == 2 and "grasp.wrench_model" in err and "L1" in err, err
     u = tmp_path / "u.toml"
     u.write_text(THESIS_LIKE.read_text())
-    r = _gam("optimize", TINY, "--uncertainty", u, "--out", tmp_path / "o.parquet",
-             "--best-grasp", u)
-    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--best-grasp" in r.stderr
+    status, err = _gam(capsys, "optimize", TINY, "--uncertainty", u, "--out",
+                       tmp_path / "o.parquet", "--best-grasp", u)
+    assert status == 2 and err.count("\n") == 1 and "--best-grasp" in err, err
     assert u.read_text() == THESIS_LIKE.read_text()
+
+
+@pytest.mark.slow
+def test_cli_robust_sweep_end_to_end(tmp_path):
+    """`python -m gam design sweep --uncertainty` on one worker: exit 0, the summary names the
+    robust objective, the rows carry it."""
+    r = subprocess.run([sys.executable, "-m", "gam", "design", "sweep", str(TINY), "--n", "6",
+                        "--workers", "1", "--uncertainty", "thesis_like", "--samples", "8",
+                        "--sample-seed", "3", "--out", str(tmp_path / "o.parquet")],
+                       capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert "ε₀.₀₅ FzTxTy" in r.stdout and "nominal" in r.stdout, r.stdout
+    rows = pd.read_parquet(tmp_path / "o.parquet")
+    assert len(rows) == 6 and {"eps_FzTxTy_p05_N", "failed_samples"} <= set(rows)
+    md = pq.read_schema(tmp_path / "o.parquet").metadata
+    assert json.loads(md[b"gam.sample_seed"]) == 3 and json.loads(md[b"gam.samples"]) == 8
 
 
 @pytest.mark.slow

@@ -79,7 +79,8 @@ def evaluate_batch(space: DesignSpace, cand: Candidates, surrogate=None, base=No
     ``surrogate`` : :class:`gam.plate.influence.ShearSurrogate` (required when the space
     minimises shear). ``base`` : outcome model (default :func:`placement_base`).
     ``robust`` : score ε as ε₀.₀₅ under this uncertainty model (:mod:`gam.design.robust`);
-    ε_min then applies to ε₀.₀₅, and a candidate whose every sample failed is failed.
+    ε_min then applies to ε₀.₀₅, a candidate whose every sample failed is failed, and
+    ``feasible_nominal`` says whether the constraints hold with the nominal ε instead.
     """
     B = len(cand)
     cols: dict[str, np.ndarray] = {"index": np.asarray(cand.index, dtype=np.int64),
@@ -115,6 +116,12 @@ def evaluate_batch(space: DesignSpace, cand: Candidates, surrogate=None, base=No
     if space.footprint:
         feasible &= cols["footprint_ok"]
     cols["feasible"] = feasible & spacing_ok & eps_ok & ~failed
+    if robust is not None:
+        # the same constraints with the nominal ε: what a nominal search would have admitted
+        nom_ok = np.ones(B, dtype=bool)
+        for key in space.epsilon:
+            nom_ok &= np.nan_to_num(cols[f"eps_{key}_N"], nan=-math.inf) > space.epsilon_min
+        cols["feasible_nominal"] = feasible & spacing_ok & nom_ok & ~failed
     cols["failed"] = failed
     return cols
 

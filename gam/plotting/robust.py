@@ -62,12 +62,17 @@ def sensitivity_figure(configs: dict, sens, subspace: str = "all"):
     Parameters
     ----------
     configs : {name: GraspConfig}
-        The grasps (their chips are drawn).
+        The grasps (their chips are drawn); none gives a figure that says so.
     sens : pandas.DataFrame
         gam.reports.robust.sensitivity_table.
     subspace : str
         Which ε.
     """
+    if not configs:
+        fig, ax = plt.subplots(figsize=(3.3, 1.2))
+        ax.text(0.5, 0.5, "no design to draw", ha="center", va="center")
+        ax.set_axis_off()
+        return fig
     d = sens[sens.subspace == subspace]
     big = float(d.grad_N_per_mm.max()) or 1.0
     scale = 1.5 / big          # mm of arrow per N/mm: the largest gradient is 1.5 mm long
@@ -92,4 +97,43 @@ def sensitivity_figure(configs: dict, sens, subspace: str = "all"):
     fig.text(0.5, 0.01, f"arrows: ∇ε of the nominal ε, {1 / scale:.3f} N/mm per 1 mm of "
              "arrow; labels |∇ε| in N/mm", ha="center", fontsize=8)
     fig.tight_layout(rect=(0, 0.05, 1, 1))
+    return fig
+
+
+def design_robust_figure(rows, subspace: str, best=None, title: str = ""):
+    """Nominal ε against ε₀.₀₅ of every sampled design of a robust search (grey: infeasible
+    with ε₀.₀₅), the line ε₀.₀₅ = ε, and the picked designs labelled.
+
+    Parameters
+    ----------
+    rows : pandas.DataFrame
+        Rows of ``gam design sweep --uncertainty`` (columns eps_KEY_N, eps_KEY_p05_N,
+        feasible).
+    subspace : str
+        The axes key KEY.
+    best : pandas.DataFrame, optional
+        Rows with a ``pick`` column (gam.reports.robust.best_designs).
+    title : str
+        Figure title.
+    """
+    nom, rob = f"eps_{subspace}_N", f"eps_{subspace}_p05_N"
+    fig, ax = plt.subplots(figsize=(4.8, 4.2))
+    feas = rows["feasible"].to_numpy(dtype=bool)
+    ax.plot(rows[nom][~feas], rows[rob][~feas], ".", color="0.75", ms=3,
+            label="infeasible with ε₀.₀₅")
+    ax.plot(rows[nom][feas], rows[rob][feas], ".", color="#0072B2", ms=3, label="feasible")
+    lo = float(np.nanmin([rows[nom].min(), rows[rob].min(), 0.0]))
+    hi = float(np.nanmax([rows[nom].max(), rows[rob].max()]))
+    ax.plot([lo, hi], [lo, hi], "--", color="0.4", lw=0.8, label="ε₀.₀₅ = nominal ε")
+    if best is not None:
+        for _, r in best.iterrows():
+            ax.plot(r[nom], r[rob], "o", mfc="none", mec=ARROW_COLOUR, mew=1.5, ms=9)
+            ax.annotate(r["pick"], (r[nom], r[rob]), xytext=(-8, -14),
+                        textcoords="offset points", ha="right", fontsize=7, color=ARROW_COLOUR)
+    ax.set_xlabel(f"nominal ε {subspace} (N)")
+    ax.set_ylabel(f"ε₀.₀₅ {subspace} (N)")
+    if title:
+        ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
     return fig

@@ -27,14 +27,15 @@ def variant(space: DesignSpace, **changes) -> DesignSpace:
 
 
 def run_sweep(space: DesignSpace, n: int, out, seed: int = 0, workers: int = 0,
-              scheduler: str | None = None) -> pd.DataFrame:
+              scheduler: str | None = None, robust=None) -> pd.DataFrame:
     """Sweep ``n`` candidates (in this process for ``workers = 0`` and no scheduler, else on
-    Dask) into Parquet ``out``; returns the rows."""
+    Dask) into Parquet ``out``; returns the rows. ``robust``: a
+    :class:`gam.design.robust.RobustSpec` (ε₀.₀₅ objectives)."""
     if workers or scheduler:
         with dask_client(workers or None, scheduler) as client:
-            sweep(space, n, out, seed=seed, client=client)
+            sweep(space, n, out, seed=seed, client=client, robust=robust)
     else:
-        sweep(space, n, out, seed=seed, client=None)
+        sweep(space, n, out, seed=seed, client=None, robust=robust)
     return pd.read_parquet(out)
 
 

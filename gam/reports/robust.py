@@ -6,13 +6,19 @@ in; §2.3.3 "Practical implications", §2.3.4).
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
+from ..design.robust import RobustSpec
+from ..design.space import DesignSpace, load_space
 from ..facts import MM, THESIS_GRIPPERS
 from ..gws import robust as rb
 from ..gws.evaluate import SUBSPACES
+from ..gws.quality import axes_key
 from ..uncertainty import Uncertainty
+from . import design as rd
 
 #: The subspace the sentences lead with: the full 6-D ε.
 LEAD = "all"
@@ -74,7 +80,19 @@ def robust_table(configs: dict, unc: Uncertainty, n: int, seed: int = 0,
                              median_N=r.median, p05_N=r.p05, p05_ci_low_N=r.p05_ci[0],
                              p05_ci_high_N=r.p05_ci[1], p_force_closure=r.p_force_closure,
                              samples=r.samples, failed=r.failed))
-    df = pd.DataFrame(rows)
+    return rank_table(pd.DataFrame(rows, columns=_ROBUST_COLUMNS))
+
+
+_ROBUST_COLUMNS = ["grasp", "subspace", "nominal_N", "mean_N", "median_N", "p05_N",
+                   "p05_ci_low_N", "p05_ci_high_N", "p_force_closure", "samples", "failed"]
+_SENSITIVITY_COLUMNS = ["grasp", "contact", "subspace", "x_mm", "y_mm", "d_eps_dx_N_per_mm",
+                        "d_eps_dy_N_per_mm", "grad_N_per_mm"]
+
+
+def rank_table(table: pd.DataFrame) -> pd.DataFrame:
+    """``table`` (rows of :func:`robust_table`, possibly of several calls) with rank_nominal and
+    rank_p05 (1 = largest ε of its subspace) recomputed over all its grasps."""
+    df = table.reset_index(drop=True).copy()
     by = df.groupby("subspace", sort=False)
     df["rank_nominal"] = by["nominal_N"].rank(ascending=False, method="min").astype(int)
     df["rank_p05"] = by["p05_N"].rank(ascending=False, method="min").astype(int)
@@ -133,7 +151,7 @@ def sensitivity_table(configs: dict, subspaces=SUBSPACES) -> pd.DataFrame:
                                  x_mm=cfg.positions[i, 0] / MM, y_mm=cfg.positions[i, 1] / MM,
                                  d_eps_dx_N_per_mm=dx, d_eps_dy_N_per_mm=dy,
                                  grad_N_per_mm=math.hypot(dx, dy)))
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=_SENSITIVITY_COLUMNS)
 
 
 def sensitivity_markdown(sens: pd.DataFrame, unc: Uncertainty, lead: str = LEAD) -> str:
@@ -146,3 +164,110 @@ def sensitivity_markdown(sens: pd.DataFrame, unc: Uncertainty, lead: str = LEAD)
     return (f"Largest |∇ε| of the nominal 6-D ε per grasp (central differences, "
             f"±{rb.FD_STEP / MM:g} mm; one σ = {unc.position_sigma / MM:g} mm of that contact "
             f"along the gradient, to first order): " + "; ".join(parts) + ".")
+
+
+# --------------------------------------------------------------------------------------------
+# the design search under uncertainty (gam design sweep --uncertainty)
+
+#: How many of the best designs the top-list overlap compares.
+TOP = 10
+
+
+def design_search(space_file, unc: Uncertainty, n: int, samples: int, out, subspace: str,
+                  seed: int = 0, sample_seed: int = 0,
+                  workers: int = 0) -> tuple[DesignSpace, pd.DataFrame]:
+    """A robust sweep of a design space scored on one subspace's ε (no plate shear: one
+    objective, so each ranking has one best design).
+
+    Parameters
+    ----------
+    space_file : path of the design space (data/design/README.md).
+    unc : the uncertainty model. n : Sobol candidates. samples : sampled grippers per candidate
+        (the same for every candidate, gam.design.robust). out : the Parquet file.
+    subspace : axes of the ε (e.g. ``"FzTxTy"``). seed, sample_seed : of the candidates and of
+        the samples. workers : 0 in this process, else a Dask LocalCluster.
+
+    Returns
+    -------
+    (DesignSpace, DataFrame)
+        The space as searched and its rows (``eps_KEY_N`` nominal, ``eps_KEY_p05_N`` robust,
+        ``feasible`` with ε₀.₀₅, ``feasible_nominal`` with the nominal ε).
+    """
+    space = rd.variant(load_space(space_file), epsilon=(axes_key(subspace),), shear=False)
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    rows = rd.run_sweep(space, n, out, seed=seed, workers=workers,
+                        robust=RobustSpec(unc, samples, sample_seed))
+    return space, rows
+
+
+def _ranked(rows: pd.DataFrame, subspace: str) -> pd.DataFrame:
+    """``rows`` with rank_nominal (among the nominally feasible, by ε) and rank_p05 (among the
+    robustly feasible, by ε₀.₀₅), 1 = best, NaN where not feasible in that sense."""
+    key = axes_key(subspace)
+    nom, rob = f"eps_{key}_N", f"eps_{key}_p05_N"
+    df = rows.copy()
+    df["rank_nominal"] = df[nom].where(df["feasible_nominal"]).rank(ascending=False, method="min")
+    df["rank_p05"] = df[rob].where(df["feasible"]).rank(ascending=False, method="min")
+    return df
+
+
+def best_designs(rows: pd.DataFrame, subspace: str) -> pd.DataFrame:
+    """The best design by nominal ε and the best by ε₀.₀₅ (pick ``best nominal``, ``best
+    robust``; one row ``best nominal and robust`` when they coincide), each with its ranks in
+    both orders (:func:`_ranked`); empty picks are left out."""
+    df = _ranked(rows, subspace)
+    picks = {}
+    for pick, col in (("best nominal", "rank_nominal"), ("best robust", "rank_p05")):
+        if df[col].notna().any():
+            # lowest index among ties: the sweep's own order decides, reproducibly
+            i = int(df[df[col] == df[col].min()]["index"].min())
+            picks[i] = f"{picks[i]} and robust" if i in picks else pick
+    out = df[df["index"].isin(list(picks))].copy()
+    out["pick"] = out["index"].map(picks)
+    return out.sort_values("pick").reset_index(drop=True)
+
+
+def _rank_text(r) -> str:
+    return "infeasible" if not np.isfinite(r) else f"{int(r)}"
+
+
+def _design_text(r, key: str) -> str:
+    return (f"row {int(r['index'])}: {int(r['k'])} contacts, tilt {r['tilt_deg']:.1f}°, "
+            f"clearance {r['clearance_mm']:.3f} mm; nominal ε_{key} = {r[f'eps_{key}_N']:.4f} N, "
+            f"ε₀.₀₅ = {r[f'eps_{key}_p05_N']:.4f} N, P(force closure) = "
+            f"{r[f'p_force_closure_{key}']:.3f}")
+
+
+def search_ranking_markdown(rows: pd.DataFrame, subspace: str, best: pd.DataFrame,
+                            samples: int, unc_name: str) -> str:
+    """Whether scoring by ε₀.₀₅ changes which design a search picks and how it orders the
+    rest: the two best designs, where each ranks in the other order, Spearman's ρ of the two
+    orders over the designs feasible in both senses, and the overlap of their top lists."""
+    key = axes_key(subspace)
+    df = _ranked(rows, subspace)
+    nf, rf = int(df["feasible_nominal"].sum()), int(df["feasible"].sum())
+    head = (f"Of {len(df)} sampled designs, {nf} meet the space's constraints with the nominal "
+            f"ε_{key} and {rf} with ε₀.₀₅ ({samples} sampled grippers each under `{unc_name}`, "
+            f"the same samples for every design; {int(df['failed_samples'].sum())} sampled "
+            "hulls failed to certify).")
+    if not len(best):
+        return head + " No design is feasible, so there is nothing to rank."
+    lines = [head]
+    for _, r in best.iterrows():
+        lines.append(f"- **{r['pick']}** ({_design_text(r, key)}): rank "
+                     f"{_rank_text(r['rank_nominal'])} by nominal ε, "
+                     f"{_rank_text(r['rank_p05'])} by ε₀.₀₅.")
+    both = df[df["feasible_nominal"] & df["feasible"]]
+    if len(best) == 1:
+        verdict = "The robust search picks the same design as the nominal one."
+    else:
+        verdict = "The robust search picks another design than the nominal one."
+    if len(both) >= 3:
+        rho = both[[f"eps_{key}_N", f"eps_{key}_p05_N"]].corr(method="spearman").iloc[0, 1]
+        t = min(TOP, len(both))
+        top_n = set(both.nsmallest(t, "rank_nominal", keep="first")["index"])
+        top_r = set(both.nsmallest(t, "rank_p05", keep="first")["index"])
+        verdict += (f" Over the {len(both)} designs feasible in both senses, Spearman's rank "
+                    f"correlation of nominal ε and ε₀.₀₅ is {rho:.3f}, and {len(top_n & top_r)} "
+                    f"of the {t} best by nominal ε are among the {t} best by ε₀.₀₅.")
+    return "\n".join(lines) + "\n\n" + verdict
