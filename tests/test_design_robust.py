@@ -334,3 +334,47 @@ def test_one_and_two_workers_give_the_same_robust_rows_bit_for_bit(space, unc, t
         a, b, c = (t[name].combine_chunks().buffers() for t in (one, two, serial))
         assert [x.to_pybytes() for x in a if x] == [x.to_pybytes() for x in b if x] == \
             [x.to_pybytes() for x in c if x], name
+
+
+# --------------------------------------------------------------------------------------------
+# notebook 08's sentences on hand-made rows (gam.reports.robust)
+
+def _rows(nom, p05, feas_nom=None, feas=None):
+    n = len(nom)
+    return pd.DataFrame({
+        "index": range(n), "k": [4] * n, "tilt_deg": [-20.0] * n, "clearance_mm": [0.05] * n,
+        "eps_FzTxTy_N": nom, "eps_FzTxTy_p05_N": p05, "p_force_closure_FzTxTy": [1.0] * n,
+        "feasible_nominal": feas_nom if feas_nom is not None else [True] * n,
+        "feasible": feas if feas is not None else [True] * n, "failed_samples": [0] * n})
+
+
+def test_best_designs_and_the_ranking_sentence_when_the_robust_pick_differs():
+    from gam.reports import robust as rr
+
+    # row 0 is best nominally but loses most under the tolerances; row 2 is robustly best
+    rows = _rows([0.30, 0.20, 0.25, 0.10], [0.05, 0.15, 0.22, 0.08])
+    best = rr.best_designs(rows, "FzTxTy")
+    assert dict(zip(best["pick"], best["index"], strict=True)) == {"best nominal": 0,
+                                                                  "best robust": 2}
+    r = best.set_index("pick")
+    assert (r.loc["best nominal", "rank_p05"], r.loc["best robust", "rank_nominal"]) == (4, 2)
+    md = rr.search_ranking_markdown(rows, "FzTxTy", best, 32, "model")
+    assert "picks another design" in md and "Of 4 sampled designs, 4 meet" in md
+    # ρ of ranks (1, 3, 2, 4) against (4, 2, 1, 3): d = (−3, 1, 1, 1), Σd² = 12,
+    # 1 − 6·Σd²/(n(n²−1)) = 1 − 72/60 = −0.2
+    assert "is -0.200" in md and "4 of the 4 best" in md
+
+
+def test_best_designs_coincide_and_infeasible_rows_are_not_ranked():
+    from gam.reports import robust as rr
+
+    rows = _rows([0.3, 0.5, 0.1], [0.2, 0.4, 0.05], feas=[True, False, True],
+                 feas_nom=[True, False, True])
+    best = rr.best_designs(rows, "FzTxTy")
+    assert list(best["pick"]) == ["best nominal and robust"] and list(best["index"]) == [0]
+    md = rr.search_ranking_markdown(rows, "FzTxTy", best, 8, "model")
+    assert "picks the same design" in md and "2 meet" in md and "Spearman" not in md
+    none = _rows([0.1], [0.0], feas=[False], feas_nom=[False])
+    assert rr.best_designs(none, "FzTxTy").empty
+    assert "No design is feasible" in rr.search_ranking_markdown(
+        none, "FzTxTy", rr.best_designs(none, "FzTxTy"), 8, "model")

@@ -142,11 +142,14 @@ def parameters(stem: str, i: dict) -> dict:
                                     z_feeds_mm_s=[5, 150], plays_mm=[0.0, 0.05]),
         "07_design_space": dict(space_file=i["space"], n=48, n_variant=24, mu_values=[0.4],
                                 counts=[5]),
+        "08_robustness": dict(grasp_files=i["grasps"], samples=64, design_space_file=i["space"],
+                              design_candidates=128, design_samples=32),
     }[stem]
 
 
 STEMS = ["01_workspace_wrench_matrix", "02_grasp_wrench_space", "03_plate_shear",
-         "04_pull_tests", "05_placement", "06_machine_emulator", "07_design_space"]
+         "04_pull_tests", "05_placement", "06_machine_emulator", "07_design_space",
+         "08_robustness"]
 
 
 @pytest.mark.parametrize("stem", STEMS)
