@@ -82,7 +82,11 @@ def register(sub) -> None:
     """Add ``gam design`` (sweep, optimize) to the sub-command parser ``sub``."""
     p = sub.add_parser("design", help=COMMANDS["design"],
                        description="Search a design space of contact layouts: Sobol sweeps or "
-                       "NSGA-II, evaluated on Dask, written to Parquet.")
+                       "NSGA-II, evaluated on Dask, written to Parquet. With --uncertainty the "
+                       "search is robust: each candidate's ε is scored as ε₀.₀₅, the 5 % quantile "
+                       "of the ε of --samples sampled grippers, the same samples for every "
+                       "candidate (common random numbers, seeded by --sample-seed); the nominal ε "
+                       "stays a column (data/design/README.md).")
     ds = p.add_subparsers(dest="design_command", metavar="{sweep,optimize}")
     ds.required = True
     s = ds.add_parser("sweep", help="quasi-random (Sobol) sweep")
@@ -91,7 +95,7 @@ def register(sub) -> None:
     s.add_argument("--resume", action="store_true",
                    help="continue an interrupted sweep: keep the batches it left in "
                    "OUT.parquet.partial/ and evaluate only the missing ones (refused when the "
-                   "space, seed or --n differ)")
+                   "space, seed, --n, uncertainty model, --samples or --sample-seed differ)")
     s.set_defaults(func=run_sweep)
     o = ds.add_parser("optimize", help="multi-objective optimisation (NSGA-II)")
     _common(o)

@@ -216,7 +216,7 @@ def best_designs(rows: pd.DataFrame, subspace: str) -> pd.DataFrame:
     robust``; one row ``best nominal and robust`` when they coincide), each with its ranks in
     both orders (:func:`_ranked`); empty picks are left out."""
     df = _ranked(rows, subspace)
-    picks = {}
+    picks: dict[int, str] = {}
     for pick, col in (("best nominal", "rank_nominal"), ("best robust", "rank_p05")):
         if df[col].notna().any():
             # lowest index among ties: the sweep's own order decides, reproducibly
