@@ -49,6 +49,10 @@ def _peak_rss_mb():
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+def _cpu_s():
+    return time.process_time()
+
+
 def _load() -> str:
     return "/".join(f"{x:.2f}" for x in os.getloadavg())
 
@@ -57,12 +61,13 @@ def run(space, n, workers, out, spec, seed):
     with dask_client(workers=workers) as client:
         client.wait_for_workers(workers, timeout=120)
         client.run(compile_all)           # workers up, numba kernels loaded, before the clock
-        before = _load()
+        before, cpu0 = _load(), client.run(_cpu_s)
         t0 = time.perf_counter()
         s = sweep(space, n, out, seed=seed, client=client, robust=spec)
         dt = time.perf_counter() - t0
+        cpu = sum(v - cpu0[w] for w, v in client.run(_cpu_s).items())
         rss = sorted(client.run(_peak_rss_mb).values())
-    return dt, s, rss, before, _load()
+    return dt, s, rss, before, _load(), cpu
 
 
 def main(argv=None):
@@ -84,13 +89,15 @@ def main(argv=None):
           f"{', '.join(SUBSPACES)}, seed {args.seed}")
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "robust.parquet"
-        dt, s, rss, before, after = run(space, args.n, args.workers, out, spec, args.seed)
+        dt, s, rss, before, after, cpu = run(space, args.n, args.workers, out, spec, args.seed)
         grippers = args.n * args.samples
         print(f"{args.workers} worker(s): {dt:8.1f} s  {grippers / dt:9.0f} sampled grippers/s  "
               f"({3 * grippers / dt:.0f} eps/s)  failed candidates {s['failed']}  "
               f"failed samples {int(pd.read_parquet(out, columns=['failed_samples']).sum().iloc[0])}  "
               f"peak RSS per worker {', '.join(f'{r:.0f}' for r in rss)} MB  "
               f"load average (1/5/15 min) before {before}, after {after}")
+        print(f"workers' CPU time {cpu:.1f} s in all ({cpu / dt:.2f} cores busy on average): "
+              f"on {args.workers} otherwise idle cores about {cpu / args.workers:.1f} s")
         print(f"extrapolated 10^4 x 256 with {args.workers} worker(s): "
               f"{1e4 * 256 / grippers * dt / 60:.2f} min (target <= 3)")
         if not args.no_figure:
