@@ -117,7 +117,7 @@ def test_common_random_numbers(space, unc):
     # and a k < k_max candidate is sampled with exactly those columns (perturb's order)
     k3 = int(np.flatnonzero(c.k == 3)[0])
     cfg = grasp_config(space, c.sites[k3, :3], c.tilt[k3], c.mu[k3], c.clearance[k3])
-    s = rb.perturb(cfg.positions, cfg.tilt, cfg.mu, cfg.stopper_clearance, unc, u3)
+    s = rb.perturb(cfg, unc, u3)
     e = rb.sample_epsilon(cfg, s, KEYS)["FzTxTy"]
     got = evaluate_batch(space, _take(c, [k3]), robust=spec)["eps_FzTxTy_p05_N"][0]
     assert got == pytest.approx(np.quantile(e, 0.05), rel=1e-12, abs=1e-15)

@@ -35,8 +35,8 @@ from ..errors import InputError
 from ..gws import robust as rb
 from ..gws.quality import epsilon_batch
 from ..io import jsonable
-from ..uncertainty import Uncertainty
-from .candidates import Candidates, wrench_sets
+from ..uncertainty import Uncertainty, sample_dimensions, sobol_uniforms
+from .candidates import Candidates, grasp_config, wrench_sets
 from .space import DesignSpace
 
 #: Sampled grippers per Dask task: 16,384 four- to six-contact sets are about 2 s of one core
@@ -110,24 +110,25 @@ def task_candidates(spec: RobustSpec) -> int:
 
 @functools.lru_cache(maxsize=4)
 def _uniforms(d: int, n: int, seed: int) -> np.ndarray:
-    u = rb.uniforms(d, n, seed)
+    u = sobol_uniforms(d, n, seed)
     u.flags.writeable = False
     return u
 
 
 def candidate_uniforms(space: DesignSpace, spec: RobustSpec, k: int) -> np.ndarray:
-    """(N, 3k + 4) uniforms of a candidate with k contacts, in gam.gws.robust.perturb's column
-    order, taken from the search's one (N, 3 k_max + 4) block (common random numbers)."""
+    """(N, 3k + 4) uniforms of a candidate with k contacts, in gam.uncertainty.sample_dimensions'
+    column order, taken from the search's one (N, 3 k_max + 4) block (common random numbers)."""
     K = space.k_max
-    u = _uniforms(3 * K + 4, spec.samples, spec.seed)
+    u = _uniforms(sample_dimensions(K), spec.samples, spec.seed)
     return np.concatenate([u[:, :2 * k], u[:, 2 * K:2 * K + k], u[:, 3 * K:]], axis=1)
 
 
 def _grasps(space, cand, b, spec):
     """(positions (N+1, k, 3), tilt (N+1, k), mu (N+1,)): candidate b, then its samples."""
     k = int(cand.k[b])
-    s = rb.perturb(cand.positions[b, :k], float(cand.tilt[b]), float(cand.mu[b]),
-                   float(cand.clearance[b]), spec.uncertainty, candidate_uniforms(space, spec, k))
+    # the candidate's grasp file: its stopper clearance is the pocket play of "clearance"
+    cfg = grasp_config(space, cand.sites[b, :k], cand.tilt[b], cand.mu[b], cand.clearance[b])
+    s = rb.perturb(cfg, spec.uncertainty, candidate_uniforms(space, spec, k))
     return (np.concatenate([cand.positions[b, None, :k], s.positions]),
             np.concatenate([np.full((1, k), cand.tilt[b]), s.tilt]),
             np.concatenate([cand.mu[b:b + 1], s.mu]))

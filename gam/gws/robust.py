@@ -23,16 +23,23 @@ too large to build per sample.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import norm, qmc
+from scipy.stats import norm
 
 from .. import limits
 from ..errors import InputError
 from ..grasp import GraspConfig
-from ..uncertainty import Uncertainty
+from ..uncertainty import (  # noqa: F401  (N_BOOT: the bootstrap's size, re-exported)
+    CI_LEVEL,
+    N_BOOT,
+    Uncertainty,
+    bootstrap_quantile,
+    moved_positions,
+    sample_dimensions,
+    sobol_uniforms,
+)
 from .evaluate import SUBSPACES
 from .quality import epsilon_batch
 from .wrenches import grasp_wrench_set
@@ -41,9 +48,6 @@ from .wrenches import grasp_wrench_set
 DEFAULT_SAMPLES = 256
 #: Most samples one evaluation may draw (gam.limits.MAX_ROBUST_SAMPLES).
 MAX_SAMPLES = limits.MAX_ROBUST_SAMPLES
-#: Bootstrap resamples of the ε₀.₀₅ interval, and its coverage.
-N_BOOT = 1000
-CI_LEVEL = 0.95
 #: The robust ε is this quantile of the sampled ε.
 ROBUST_QUANTILE = 0.05
 #: Central-difference step of :func:`sensitivity`, m (10 µm: below every tolerance of the
@@ -51,8 +55,6 @@ ROBUST_QUANTILE = 0.05
 FD_STEP = 1e-5
 #: Samples built and evaluated at once (bounds the memory of one block of wrench sets).
 _BLOCK = 4096
-# Sobol points are in [0, 1); clipped inside so the inverse normal is finite.
-_U_TINY = 2.0 ** -53
 
 
 @dataclass(frozen=True)
@@ -124,20 +126,10 @@ def _check_model(cfg: GraspConfig) -> None:
                          f"{cfg.wrench_model}", file=cfg.path, field="grasp.wrench_model")
 
 
-def _sobol(d: int, n: int, seed: int) -> np.ndarray:
-    """(n, d) scrambled Sobol points in (0, 1), seeded."""
-    eng = qmc.Sobol(d, scramble=True, seed=np.random.default_rng(seed))
-    with warnings.catch_warnings():
-        # any n is allowed; powers of two keep the balance the warning is about
-        warnings.simplefilter("ignore", UserWarning)
-        u = eng.random(n)
-    return np.clip(u, _U_TINY, 1.0 - _U_TINY)
-
-
-def _mu(unc: Uncertainty, mu: float, u: np.ndarray) -> np.ndarray:
-    """(N,) μ from uniforms u (N,); ``mu`` the grasp's own (used when the model has no range)."""
+def _mu(unc: Uncertainty, cfg: GraspConfig, u: np.ndarray) -> np.ndarray:
+    """(N,) μ from uniforms u (N,)."""
     if unc.mu_range is None:
-        return np.full(len(u), mu)
+        return np.full(len(u), cfg.mu)
     lo, hi = unc.mu_range
     if unc.mu_distribution == "lognormal":
         m, s = 0.5 * (math.log(lo) + math.log(hi)), (math.log(hi) - math.log(lo)) / (
@@ -150,9 +142,8 @@ def draw(cfg: GraspConfig, unc: Uncertainty, n: int, seed: int = 0) -> Samples:
     """N sampled grasps of ``cfg`` under ``unc`` (scrambled Sobol, seeded).
 
     Dimensions, drawn whether a tolerance is zero or not: per contact x, y (position error) and
-    tilt error; μ; the pocket's x, y offset and rotation (:func:`perturb` says how each
-    uniform is used). The chip moves, the gripper does not: a contact at g in the gripper
-    frame is at Rot(−θ)(g − d) in the chip frame.
+    tilt error; μ; the pocket's x, y offset and rotation. The chip moves, the gripper does not:
+    a contact at g in the gripper frame is at Rot(−θ)(g − d) in the chip frame.
 
     Parameters
     ----------
@@ -170,39 +161,18 @@ def draw(cfg: GraspConfig, unc: Uncertainty, n: int, seed: int = 0) -> Samples:
     Samples
         Zero uncertainty gives n copies of the nominal grasp, bit for bit.
     """
-    n, k = check_samples(n), cfg.k
-    return perturb(cfg.positions, cfg.tilt, cfg.mu, cfg.stopper_clearance, unc,
-                   uniforms(3 * k + 4, n, seed))
+    n = check_samples(n)
+    return perturb(cfg, unc, sobol_uniforms(sample_dimensions(cfg.k), n, seed))
 
 
-def uniforms(d: int, n: int, seed: int) -> np.ndarray:
-    """(n, d) scrambled Sobol points in (0, 1), seeded: what :func:`draw` perturbs a grasp of
-    k = (d − 4) / 3 contacts with (a design sweep draws them once for all its candidates)."""
-    return _sobol(d, n, seed)
-
-
-def perturb(positions, tilt: float, mu: float, clearance: float, unc: Uncertainty,
-            u: np.ndarray) -> Samples:
-    """Grasps of k contacts at ``positions`` (k, 3), m, tilt (rad), μ and stopper clearance (m)
-    moved by uniforms u (n, 3k + 4) in (0, 1) under ``unc``.
-
-    Columns of u: 0 … 2k−1 the contacts' x, y errors (contact i: 2i, 2i+1), 2k … 3k−1 their
-    tilt errors, 3k μ, 3k+1 and 3k+2 the pocket offset, 3k+3 the pocket rotation.
-    """
-    positions = np.asarray(positions, dtype=float)
-    n, k = len(u), len(positions)
-    z = norm.ppf(u[:, :2 * k]).reshape(n, k, 2)
-    if unc.position_distribution == "uniform":
-        z = math.sqrt(3.0) * (2.0 * u[:, :2 * k] - 1.0).reshape(n, k, 2)
-    g = np.repeat(positions[None], n, axis=0)
-    g[:, :, :2] += unc.position_sigma * z
-    d = unc.offset(clearance) * (2.0 * u[:, 3 * k + 1:3 * k + 3] - 1.0)   # (n, 2)
-    th = unc.pocket_rotation * (2.0 * u[:, 3 * k + 3] - 1.0)             # (n,)
-    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
-    x, y = g[:, :, 0] - d[:, :1], g[:, :, 1] - d[:, 1:]
-    g[:, :, 0], g[:, :, 1] = c * x + s * y, c * y - s * x
-    t = tilt + unc.tilt_sigma * norm.ppf(u[:, 2 * k:3 * k])
-    return Samples(positions=g, tilt=t, mu=_mu(unc, mu, u[:, 3 * k]))
+def perturb(cfg: GraspConfig, unc: Uncertainty, u: np.ndarray) -> Samples:
+    """The grasps of ``cfg`` moved by uniforms u (N, 3k + 4) in (0, 1) under ``unc``
+    (columns as gam.uncertainty.sample_dimensions says): what :func:`draw` gives for its own
+    Sobol points, and what a design sweep gives every candidate for one shared block."""
+    k = cfg.k
+    g = moved_positions(cfg, unc, u)         # shared with gam.plate.robust: same seed, same contacts
+    tilt = cfg.tilt + unc.tilt_sigma * norm.ppf(u[:, 2 * k:3 * k])
+    return Samples(positions=g, tilt=tilt, mu=_mu(unc, cfg, u[:, 3 * k]))
 
 
 def wrench_sets(cfg: GraspConfig, positions, tilt, mu) -> np.ndarray:
@@ -232,19 +202,6 @@ def nominal_epsilon(cfg: GraspConfig, subspaces=SUBSPACES) -> dict:
     gam.gws.evaluate's to round-off; identical to a zero-uncertainty sample)."""
     one = Samples(cfg.positions[None], np.full((1, cfg.k), cfg.tilt), np.array([cfg.mu]))
     return {s: float(e[0]) for s, e in sample_epsilon(cfg, one, subspaces).items()}
-
-
-def bootstrap_quantile(e: np.ndarray, q: float, seed: int, n_boot: int = N_BOOT,
-                       level: float = CI_LEVEL) -> tuple[float, float]:
-    """Percentile-bootstrap interval (low, high) of the q-quantile of values e (N,), seeded."""
-    if len(e) == 0:
-        return (math.nan, math.nan)
-    rng = np.random.default_rng([seed, 1])
-    chunk = max(1, 2 ** 22 // len(e))
-    qs = np.concatenate([np.quantile(e[rng.integers(0, len(e), (min(chunk, n_boot - i), len(e)))],
-                                     q, axis=1) for i in range(0, n_boot, chunk)])
-    lo, hi = np.quantile(qs, [(1.0 - level) / 2.0, (1.0 + level) / 2.0])
-    return (float(lo), float(hi))
 
 
 def sample_statistics(e: np.ndarray) -> tuple[float, float, float, float, int]:
