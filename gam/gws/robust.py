@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import norm
 
+from .. import limits
 from ..errors import InputError
 from ..grasp import GraspConfig
 from ..uncertainty import (  # noqa: F401  (N_BOOT: the bootstrap's size, re-exported)
@@ -45,9 +46,8 @@ from .wrenches import grasp_wrench_set
 
 #: Samples the CLI draws unless told otherwise (a power of two keeps Sobol's balance).
 DEFAULT_SAMPLES = 256
-#: Most samples one evaluation may draw: 2^16 wrench sets of the four-point grasp are about
-#: 0.1 GB, and the 6-D hulls of that many take minutes.
-MAX_SAMPLES = 2 ** 16
+#: Most samples one evaluation may draw (gam.limits.MAX_ROBUST_SAMPLES).
+MAX_SAMPLES = limits.MAX_ROBUST_SAMPLES
 #: The robust ε is this quantile of the sampled ε.
 ROBUST_QUANTILE = 0.05
 #: Central-difference step of :func:`sensitivity`, m (10 µm: below every tolerance of the
@@ -161,8 +161,15 @@ def draw(cfg: GraspConfig, unc: Uncertainty, n: int, seed: int = 0) -> Samples:
     Samples
         Zero uncertainty gives n copies of the nominal grasp, bit for bit.
     """
-    n, k = check_samples(n), cfg.k
-    u = sobol_uniforms(sample_dimensions(k), n, seed)
+    n = check_samples(n)
+    return perturb(cfg, unc, sobol_uniforms(sample_dimensions(cfg.k), n, seed))
+
+
+def perturb(cfg: GraspConfig, unc: Uncertainty, u: np.ndarray) -> Samples:
+    """The grasps of ``cfg`` moved by uniforms u (N, 3k + 4) in (0, 1) under ``unc``
+    (columns as gam.uncertainty.sample_dimensions says): what :func:`draw` gives for its own
+    Sobol points, and what a design sweep gives every candidate for one shared block."""
+    k = cfg.k
     g = moved_positions(cfg, unc, u)         # shared with gam.plate.robust: same seed, same contacts
     tilt = cfg.tilt + unc.tilt_sigma * norm.ppf(u[:, 2 * k:3 * k])
     return Samples(positions=g, tilt=tilt, mu=_mu(unc, cfg, u[:, 3 * k]))
@@ -197,18 +204,24 @@ def nominal_epsilon(cfg: GraspConfig, subspaces=SUBSPACES) -> dict:
     return {s: float(e[0]) for s, e in sample_epsilon(cfg, one, subspaces).items()}
 
 
-def summarize(subspace: str, nominal: float, e: np.ndarray, seed: int) -> RobustEpsilon:
-    """The statistics of sampled ε values e (N,), N; NaN entries count as failed."""
+def sample_statistics(e: np.ndarray) -> tuple[float, float, float, float, int]:
+    """(mean, median, ε₀.₀₅, P(ε > 0), failed) of sampled ε values e (N,), N; NaN entries are
+    failed samples and left out (all NaN when every sample failed)."""
     ok = e[~np.isnan(e)]
     if len(ok) == 0:
-        nan = math.nan
-        return RobustEpsilon(subspace, nominal, nan, nan, nan, (nan, nan), nan, len(e), len(e))
+        return (math.nan, math.nan, math.nan, math.nan, len(e))
     # shifted by a sample: equal samples give their value exactly, not a rounded sum / N
     mean = float(ok[0] + np.mean(ok - ok[0]))
-    return RobustEpsilon(subspace, nominal, mean, float(np.median(ok)),
-                         float(np.quantile(ok, ROBUST_QUANTILE)),
-                         bootstrap_quantile(ok, ROBUST_QUANTILE, seed),
-                         float(np.mean(ok > 0.0)), len(e), len(e) - len(ok))
+    return (mean, float(np.median(ok)), float(np.quantile(ok, ROBUST_QUANTILE)),
+            float(np.mean(ok > 0.0)), len(e) - len(ok))
+
+
+def summarize(subspace: str, nominal: float, e: np.ndarray, seed: int) -> RobustEpsilon:
+    """The statistics of sampled ε values e (N,), N; NaN entries count as failed."""
+    mean, median, p05, pfc, failed = sample_statistics(e)
+    ok = e[~np.isnan(e)]
+    ci = bootstrap_quantile(ok, ROBUST_QUANTILE, seed) if len(ok) else (math.nan, math.nan)
+    return RobustEpsilon(subspace, nominal, mean, median, p05, ci, pfc, len(e), failed)
 
 
 def robust_epsilon(cfg: GraspConfig, unc: Uncertainty, n: int = DEFAULT_SAMPLES, seed: int = 0,
