@@ -60,17 +60,30 @@ def input_stat(path: str | Path, *, field: str | None = None) -> os.stat_result:
     return st
 
 
-def read_bytes(path: str | Path, max_bytes: int, *, field: str | None = None,
-               what: str = "input") -> bytes:
-    """The contents of the regular file ``path``, refused when over ``max_bytes``.
+def input_file(path: str | Path, max_bytes: int, *, field: str | None = None,
+               what: str = "input") -> Path:
+    """``path`` if it is a regular file of at most ``max_bytes`` (checked on ``stat``, before a
+    byte is read; a command checks every input this way before any work).
 
-    The size is checked on ``stat`` before reading, and the read stops one byte past the limit,
-    so a file that grows while it is read is refused too.
+    Raises
+    ------
+    InputError naming ``path`` and ``field``: see :func:`input_stat`, or a file over the limit.
     """
     st = input_stat(path, field=field)
     if st.st_size > max_bytes:
         raise InputError(f"{what} is {st.st_size:,} bytes, more than the {max_bytes:,} this "
                          "command reads", file=path, field=field)
+    return Path(path)
+
+
+def read_bytes(path: str | Path, max_bytes: int, *, field: str | None = None,
+               what: str = "input") -> bytes:
+    """The contents of the regular file ``path``, refused when over ``max_bytes``.
+
+    The size is checked on ``stat`` before reading (:func:`input_file`), and the read stops one
+    byte past the limit, so a file that grows while it is read is refused too.
+    """
+    input_file(path, max_bytes, field=field, what=what)
     try:
         with open(path, "rb") as fh:
             data = fh.read(max_bytes + 1)

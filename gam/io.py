@@ -1,12 +1,23 @@
-"""Deterministic, atomic result writing.
+"""Deterministic, atomic result writing — the one home of the output rule.
 
 Tables are CSV with a fixed float format so that two runs give byte-identical files; every
 file is written to a temporary sibling and renamed into place, so a crash never leaves a
 half-written result.
+
+The rule every command that writes follows, in one place: before any work it calls
+:func:`guard_outputs` with every file it writes and every file it reads. No output may be one of
+the inputs or another output (resolved paths and device/inode compared, so a symlink or a hard
+link is caught), nor a directory, device or FIFO, nor have a name too long for its temporary
+sibling; standard output may not be redirected onto an input. Writes go through
+:func:`atomic_path` (temporary file in the target's directory, then rename); an OS error on the
+way (a full disk, a read-only directory, a name too long) is an :class:`InputError` naming the
+output and its option, and nothing half-written is left. Errors writing standard output are
+turned into one line by the CLI's single handler (:func:`gam.cli.run`).
 """
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
@@ -24,23 +35,57 @@ from .inputs import identity, os_error_text
 FLOAT_FORMAT = "%.6g"
 
 
+#: Longest file name (bytes) an output may have: the file system's 255 less what the atomic
+#: write's temporary sibling (``.NAME.XXXXXXXX.suffix``) adds.
+MAX_OUTPUT_NAME = 255 - 10
+
+#: OS errors of a write that are the output's (not the program's): a full disk or quota, a file
+#: too large, a read-only file system, an I/O error, no permission, a name too long.
+_WRITE_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EIO, errno.EACCES,
+                 errno.EPERM, errno.ENAMETOOLONG, errno.ENOTDIR, errno.ELOOP}
+
+
+def _short(path) -> str:
+    """``path`` for a message: at most 200 characters (an over-long name is the problem)."""
+    text = os.fspath(path) if not isinstance(path, str) else path
+    text = os.fsdecode(text) if isinstance(text, bytes) else text
+    return text if len(text) <= 200 else f"{text[:60]}…{text[-40:]}"
+
+
+def _check_name(path: Path, field: str | None) -> None:
+    name = os.fsencode(path.name)
+    suffix = os.fsencode(path.suffix)
+    if len(name) + len(suffix) > MAX_OUTPUT_NAME:
+        raise InputError(f"the file name is {len(name)} bytes long; an output's name may have "
+                         f"{MAX_OUTPUT_NAME - len(suffix)}", file=_short(path), field=field)
+
+
 def output_path(path: str | Path, field: str | None = None) -> Path:
     """The regular file an output should be written to.
 
     A symlink is followed to its target (the link itself stays); a directory, a device, a FIFO
     or a socket is refused with :class:`InputError` naming ``path`` (and ``field``, e.g. the
-    CLI option) — an output never replaces anything but a regular file.
+    CLI option) — an output never replaces anything but a regular file. So is a file name too
+    long for the atomic write's temporary sibling (:data:`MAX_OUTPUT_NAME`), a path the system
+    cannot look up (a component too long, a symlink loop, a file where a directory should be)
+    and a name with a NUL byte.
     """
-    path = Path(path)
     try:
+        path = Path(path)
+        _check_name(path, field)
         # realpath, not Path.resolve: a symlink loop must reach stat (ELOOP), not RuntimeError
         target = Path(os.path.realpath(path)) if path.is_symlink() else path
+        _check_name(target, field)
         mode = target.stat().st_mode
     except FileNotFoundError:
         return target
     except OSError as exc:
-        raise InputError(f"cannot write here: {os_error_text(exc)}", file=path,
+        raise InputError(f"cannot write here: {os_error_text(exc)}", file=_short(path),
                          field=field) from None
+    except InputError:
+        raise
+    except ValueError:                   # an embedded NUL byte
+        raise InputError("not a valid file name", file=repr(_short(path)), field=field) from None
     if not stat.S_ISREG(mode):
         kind = "a directory" if stat.S_ISDIR(mode) else "not a regular file"
         raise InputError(f"is {kind}; give a file name to write to", file=path, field=field)
@@ -125,31 +170,53 @@ def atomic_path(path: str | Path, field: str | None = None):
     """Yield a temporary path beside ``path``; rename it onto ``path`` only on success.
 
     The file gets the permissions a plain ``open(path, "w")`` would give (0666 less the
-    umask), not ``mkstemp``'s 0600; see :func:`output_path` for what may be replaced.
+    umask), not ``mkstemp``'s 0600; see :func:`output_path` for what may be replaced. An OS
+    error of the write (creating the directory or the temporary file, a full disk while the
+    caller writes, the rename) is an :class:`InputError` naming ``path`` and ``field``; the
+    temporary file is removed whatever happens.
     """
+    shown = path
     path = output_path(path, field)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
+    tmp = None
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+        os.close(fd)
         os.chmod(tmp, 0o666 & ~_umask())
         yield Path(tmp)
         os.replace(tmp, path)
+    except OSError as exc:
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
+        if not _is_write_error(exc, tmp):
+            raise
+        raise InputError(f"cannot write: {os_error_text(exc)}", file=_short(shown),
+                         field=field) from None
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
         raise
 
 
-def write_text(path: str | Path, text: str) -> Path:
-    """Write ``text`` (UTF-8) to ``path``, atomically."""
-    with atomic_path(path) as tmp:
+def _is_write_error(exc: OSError, tmp) -> bool:
+    """Whether ``exc`` is the output's: an errno of :data:`_WRITE_ERRNOS`, about the temporary
+    file or its directory, or (pyarrow gives no errno) the words of a full disk."""
+    names = {os.fspath(n) for n in (exc.filename, exc.filename2) if n is not None}
+    return (exc.errno in _WRITE_ERRNOS or (tmp is not None and tmp in names)
+            or "No space left on device" in str(exc))
+
+
+def write_text(path: str | Path, text: str, field: str | None = None) -> Path:
+    """Write ``text`` (UTF-8) to ``path``, atomically (``field``: the option naming it)."""
+    with atomic_path(path, field) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return Path(path)
 
 
-def write_csv(df: pd.DataFrame, path: str | Path, float_format: str = FLOAT_FORMAT) -> Path:
+def write_csv(df: pd.DataFrame, path: str | Path, float_format: str = FLOAT_FORMAT,
+              field: str | None = None) -> Path:
     r"""Write ``df`` as CSV (no index, ``\n`` line ends, fixed float format), atomically."""
-    with atomic_path(path) as tmp:
+    with atomic_path(path, field) as tmp:
         df.to_csv(tmp, index=False, float_format=float_format, lineterminator="\n")
     return Path(path)
 

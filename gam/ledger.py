@@ -380,8 +380,8 @@ def collate(results_dir: str | Path) -> pd.DataFrame:
           else pd.DataFrame(columns=LEDGER_COLUMNS))
     df = df[LEDGER_COLUMNS].sort_values(["id"], kind="stable").reset_index(drop=True)
     df["claim"] = df["id"].map(claim_of)
-    write_csv(_inert_frame(df), outs["ledger.csv"])
-    write_text(outs["ledger.md"], to_markdown(df))
+    write_csv(_inert_frame(df), outs["ledger.csv"], field="ledger.csv")
+    write_text(outs["ledger.md"], to_markdown(df), field="ledger.md")
     return df
 
 

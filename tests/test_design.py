@@ -53,6 +53,17 @@ def _line_of(text, key):
     (("inset_mm = 0.3", "inset_mm = 0.7"), "contacts.inset_mm"),
     (("count = [3, 4]", "count = [4, 3]"), "contacts.count"),
     (("n_rays = 4", "n_rays = 0"), "grasp.n_rays"),
+    # zero-size ranges: a fixed value is one number
+    (("tilt_deg = [-90.0, -30.0]", "tilt_deg = [-30.0, -30.0]"), "grasp.tilt_deg"),
+    (("mu = 0.3", "mu = [0.3, 0.30000000000000004]"), "grasp.mu"),
+    (("stopper_clearance_mm = [0.02, 0.1]", "stopper_clearance_mm = [0.05, 0.05]"),
+     "gripper.stopper_clearance_mm"),
+    (("count = [3, 4]", "count = [4, 4]"), "contacts.count"),
+    (("count = [3, 4]", "count = 0"), "contacts.count"),
+    (("count = [3, 4]", "count = 1"), "contacts.count"),
+    (("count = [3, 4]", "count = [1, 4]"), "contacts.count"),
+    (('epsilon = ["FzTxTy"]\nshear = true', "epsilon = []\nshear = false"),
+     "objectives.epsilon"),
 ])
 def test_bad_space_names_file_line_field(edit, field):
     text = TINY.read_text().replace(*edit)
@@ -62,6 +73,28 @@ def test_bad_space_names_file_line_field(edit, field):
         parse_space(text, "space.toml")
     assert e.value.field == field and e.value.line == line and e.value.file == "space.toml"
     assert str(e.value).startswith(f"space.toml:{line}: field '{field}'")
+
+
+def test_a_fixed_value_is_one_number_and_a_narrow_range_is_kept():
+    """``count = 4`` and ``mu = 0.3`` are fixed; a range 10⁻⁵ of its span wide is a range."""
+    text = TINY.read_text().replace("count = [3, 4]", "count = 4")
+    sp = parse_space(text.replace("mu = 0.3", "mu = [0.3, 0.3001]"), "space.toml")
+    assert sp.count == (4, 4) and sp.mu == (0.3, 0.3001)
+
+
+@pytest.mark.parametrize("command", [["sweep", "--n", "4"], ["optimize"]])
+def test_sweep_and_optimize_refuse_a_zero_size_range(command, tmp_path, capsys):
+    from gam import cli
+
+    space = tmp_path / "s.toml"
+    space.write_text(TINY.read_text().replace("tilt_deg = [-90.0, -30.0]",
+                                              "tilt_deg = [-30.0, -30.0]"))
+    rc = cli.main(["design", command[0], str(space), *command[1:],
+                   "--out", str(tmp_path / "o.parquet")])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and "zero size" in err
+    assert f"{space}:{_line_of(space.read_text(), 'tilt_deg')}: field 'grasp.tilt_deg'" in err
+    assert not (tmp_path / "o.parquet").exists()
 
 
 def test_an_linf_space_too_large_to_build_is_refused():

@@ -20,7 +20,7 @@ thickness_mm = 0.5
 rim_mm = 0.5
 gap_mm = 0.5
 [contacts]
-count = [4, 4]
+count = 4
 inset_mm = 0.3
 sites_per_side = 2
 height_mm = 0.25

@@ -312,7 +312,7 @@ def test_bad_seed_and_machine_options_exit_2(tmp_path, capsys):
         main(["emulate", str(A3), "--seed", "-1"])
     assert e.value.code == 2 and "--seed" in capsys.readouterr().err
     rc, _, err = _cli(capsys, A3, "--machine", tmp_path)
-    assert rc == 2 and "not a file" in err
+    assert rc == 2 and "not a regular file" in err
 
 
 def test_over_long_lines_are_skipped_with_an_error(tmp_path, monkeypatch):

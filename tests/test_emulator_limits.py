@@ -5,6 +5,7 @@ non-ASCII digits. Each case ends with exit 2 and one line, quickly, and no input
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 import time
@@ -119,7 +120,7 @@ def test_special_files_are_refused_before_reading(tmp_path, where, special):
     # in a child process, bounded: a FIFO that were opened would block for ever
     r = subprocess.run([sys.executable, "-m", "gam", "emulate", *map(str, args)], cwd=ROOT,
                        capture_output=True, text=True, timeout=60)
-    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "not a file" in r.stderr
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and re.search("not a (regular )?file", r.stderr)
     assert not (tmp_path / "pl.csv").exists()
 
 
@@ -130,14 +131,14 @@ def test_outputs_that_are_inputs_are_refused_and_nothing_changes(tmp_path, capsy
     os.link(prog, tmp_path / "hard.gcode")
     (tmp_path / "alias.gcode").symlink_to(prog)
     cases = [
-        (["emulate", prog, "--log", prog], "would overwrite program"),
-        (["emulate", prog, "--log", tmp_path / "hard.gcode"], "would overwrite program"),
-        (["emulate", prog, "--log", tmp_path / "alias.gcode"], "would overwrite program"),
-        (["emulate", prog, "--machine", machine, "--log", machine], "would overwrite --machine"),
+        (["emulate", prog, "--log", prog], "is the input program"),
+        (["emulate", prog, "--log", tmp_path / "hard.gcode"], "is the input program"),
+        (["emulate", prog, "--log", tmp_path / "alias.gcode"], "is the input program"),
+        (["emulate", prog, "--machine", machine, "--log", machine], "is the input --machine"),
         (["emulate", prog, "--log", tmp_path / "x", "--placements", tmp_path / "x"],
-         "writes to the same file as --log"),
-        (["emulate", prog, "--placements", prog], "would overwrite program"),
-        ([*GRID, "--machine", machine, "-o", machine], "would overwrite --machine"),
+         "is also the output of --log"),
+        (["emulate", prog, "--placements", prog], "is the input program"),
+        ([*GRID, "--machine", machine, "-o", machine], "is the input --machine"),
     ]
     for args, what in cases:
         rc, out, err = _cli(capsys, *args)

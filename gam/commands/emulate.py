@@ -27,8 +27,9 @@ from ..emulator.machine import MAX_CHIPS_PER_AXIS
 from ..errors import InputError
 from ..facts import MM
 from ..grippers import resolve_grasp_path
-from ..io import to_json, write_csv
-from . import COMMANDS, emit, input_file, output_file, refuse_overwriting_inputs
+from ..inputs import input_file
+from ..io import guard_outputs, to_json, write_csv
+from . import COMMANDS
 
 
 def register(sub) -> None:
@@ -155,7 +156,7 @@ def _model_path(args, machine: Path) -> Path:
 def _write_outputs(args, res, machine: Path) -> str | None:
     """Write ``--log`` and ``--placements``; where the outcome model came from (or None)."""
     if args.log:
-        write_csv(res.log_frame(), args.log)
+        write_csv(res.log_frame(), args.log, field="--log")
     if not args.placements:
         return None
     g = args.gripper if args.gripper is not None else res.workspace.gripper
@@ -170,7 +171,7 @@ def _report(program, res, as_json: bool, limit: int, model_note: str | None = No
     if model_note is not None:
         summary["outcome_model"] = model_note
     if as_json:
-        emit(to_json(summary) + "\n")
+        sys.stdout.write(to_json(summary) + "\n")
         return
     tpc = res.time_per_chip_s
     out = [f"{program}: {summary['picks']} picks, {summary['places']} places, cycle time "
@@ -180,35 +181,28 @@ def _report(program, res, as_json: bool, limit: int, model_note: str | None = No
     out += [f"{program}:{f.line}: {f.severity}: [{f.code}] {f.message}" for f in res.findings]
     out += [f"{program}: {text} (--max-findings-per-code {limit:,})"
             for text in res.omitted_lines()]
-    emit("\n".join(out) + "\n")
+    sys.stdout.write("\n".join(out) + "\n")
 
 
 def run(args) -> int:
     """``gam emulate``: run a program on the machine profile and print the report; exit status."""
     program = Path(args.program)                 # run_program reports a missing file
     machine = Path(args.machine) if args.machine else default_profile_path()
-    input_file(machine, "--machine", MAX_PROFILE_BYTES, "machine profile")
+    input_file(machine, MAX_PROFILE_BYTES, field="--machine", what="machine profile")
     gripper = _gripper(args.gripper)
-    model = (input_file(_model_path(args, machine), "--model", MAX_MODEL_BYTES, "outcome model")
-             if args.placements or args.model else None)
+    model = (input_file(_model_path(args, machine), MAX_MODEL_BYTES, field="--model",
+                        what="outcome model") if args.placements or args.model else None)
     # refuse a bad output path, or one that would overwrite an input, before the work
-    refuse_overwriting_inputs(
-        {"program": program, "--machine": machine, "--model": model,
-         "--gripper": gripper_file(args.gripper)},
-        {"--log": args.log, "--placements": args.placements})
-    for opt, path in (("--log", args.log), ("--placements", args.placements)):
-        if path:
-            output_file(path, opt)
+    guard_outputs({"--log": args.log, "--placements": args.placements},
+                  {"program": program, "--machine": machine, "--model": model,
+                   "--gripper": gripper_file(args.gripper)})
     origin, counts = parse_wafer(args.wafer) if args.wafer else (None, None)
     limit = max_findings(args.max_findings_per_code)
     res = run_program(program, machine, lenient=args.lenient,
                       gripper=gripper, wafer_origin=origin,
                       wafer_counts=counts, record_moves=False,
                       max_findings_per_code=limit)
-    try:
-        note = _write_outputs(args, res, machine)
-    except OSError as exc:
-        raise InputError(f"cannot write: {exc.strerror or exc}", file=exc.filename) from None
+    note = _write_outputs(args, res, machine)
     _report(program, res, args.json, limit, note)
     problem = res.error_summary()
     if problem:

@@ -20,16 +20,9 @@ from ..emulator.machine import MAX_HEADS, default_profile_path, load_profile, lo
 from ..emulator.program import TargetGrid, pick_place_grid
 from ..errors import InputError
 from ..facts import MM
-from ..io import write_text
-from . import (
-    COMMANDS,
-    emit,
-    input_file,
-    option_float,
-    option_int,
-    output_file,
-    refuse_overwriting_inputs,
-)
+from ..inputs import input_file
+from ..io import guard_outputs, write_text
+from . import COMMANDS, option_float, option_int
 from .emulate import MAX_PROFILE_BYTES, gripper_file
 from .emulate import _gripper as gripper_option
 
@@ -98,12 +91,10 @@ def _float(text: str | None, option: str):
 
 def run(args) -> int:
     """``gam gcode pick-place``: write a program for a chip grid; exit status."""
-    machine = input_file(args.machine or default_profile_path(), "--machine",
-                         MAX_PROFILE_BYTES, "machine profile")
-    refuse_overwriting_inputs({"--machine": machine,
-                               "--gripper": gripper_file(args.gripper)},
-                              {"-o": args.output})
-    out = output_file(args.output, "-o") if args.output else None
+    machine = input_file(args.machine or default_profile_path(), MAX_PROFILE_BYTES,
+                         field="--machine", what="machine profile")
+    out = guard_outputs({"-o": args.output},
+                        {"--machine": machine, "--gripper": gripper_file(args.gripper)}).get("-o")
     x0, y0, nx, ny = _numbers(args.wafer, 4, (2, 3), "--from", "X0,Y0,NX,NY")
     tx, ty, tnx, tny, pitch = _numbers(args.target, 5, (2, 3), "--to", "X0,Y0,NX,NY,PITCH")
     if pitch <= 0:
@@ -119,10 +110,7 @@ def run(args) -> int:
                            head=head, dwell_ms=dwell, n_chips=chips,
                            travel_z=None if travel is None else travel * MM)
     if out is not None:
-        try:
-            write_text(out, text)
-        except OSError as exc:      # a full disk, a name too long: nothing is left behind
-            raise InputError(f"cannot write: {exc.strerror or exc}", file=out, field="-o") from None
+        write_text(out, text, field="-o")   # a full disk: one line, nothing left behind
     else:
-        emit(text)
+        sys.stdout.write(text)
     return 0

@@ -32,7 +32,7 @@ from ..errors import InputError
 from ..facts import MM
 from ..grasp import load_grasp
 from ..grippers import resolve_grasp_path
-from ..io import to_json
+from ..io import guard_outputs, to_json
 from ..plate import Plate, dimensional, plate_maxima
 from ..plate.analysis import MESH, MIN_MESH
 from ..plate.grasps import READINGS, plate_for_grasp, supports_for_grasp
@@ -211,7 +211,9 @@ def _grasp_plate(args, q_of):
     if given:
         raise InputError(f"{', '.join(given)} cannot be combined with --grasp: the grasp file's "
                          "[chip] and contacts define the plate", field="--grasp")
-    cfg = load_grasp(resolve_grasp_path(args.grasp, field="--grasp"))
+    path = resolve_grasp_path(args.grasp, field="--grasp")
+    guard_outputs({}, {"--grasp": path})          # stdout may not be redirected onto it
+    cfg = load_grasp(path)
     supports = supports_for_grasp(cfg, args.reading)
     q = q_of(cfg.chip.size_x, cfg.chip.size_y)
     plate = plate_for_grasp(cfg, args.reading, nu=float(args.nu), q=1.0 if q is None else q)

@@ -23,15 +23,9 @@ from ..emulator.runner import Emulator
 from ..emulator.serve import Session, open_pty, open_tcp, parse_tcp
 from ..emulator.serve import run as serve_loop
 from ..errors import InputError
-from ..io import to_json, write_text
-from . import (
-    COMMANDS,
-    emit,
-    input_file,
-    option_float,
-    output_file,
-    refuse_overwriting_inputs,
-)
+from ..inputs import input_file
+from ..io import guard_outputs, to_json, write_text
+from . import COMMANDS, option_float
 from .emulate import _gripper as gripper_option
 from .emulate import MAX_PROFILE_BYTES, add_max_findings, gripper_file, max_findings, parse_wafer
 
@@ -94,13 +88,13 @@ def run(args) -> int:
     limit = max_findings(args.max_findings_per_code)
     tcp = parse_tcp(args.tcp) if args.tcp else None
     machine = input_file(Path(args.machine) if args.machine else default_profile_path(),
-                         "--machine", MAX_PROFILE_BYTES, "machine profile")
-    refuse_overwriting_inputs({"--machine": machine,
-                               "--gripper": gripper_file(args.gripper)},
-                              {"--report": args.report, "--link": args.link})
+                         MAX_PROFILE_BYTES, field="--machine", what="machine profile")
+    # the pty link is an output too, unless it is a symlink (open_pty replaces only its own)
+    link_out = args.link if args.link and not Path(args.link).is_symlink() else None
+    guard_outputs({"--report": args.report, "--link": link_out},
+                  {"--machine": machine, "--gripper": gripper_file(args.gripper)})
     origin, counts = parse_wafer(args.wafer) if args.wafer else (None, None)
-    # refuse a report path that cannot be written before serving, not after
-    report_path = output_file(args.report, "--report") if args.report else None
+    report_path = args.report
     profile = load_profile(machine)
     ws = load_workspace(machine, gripper=gripper_option(args.gripper),
                         wafer_origin=origin, wafer_counts=counts)
@@ -137,15 +131,11 @@ def run(args) -> int:
     result = session.emulator.finish()
     report = to_json(result.summary())
     if report_path is not None:
-        try:
-            write_text(report_path, report + "\n")
-        except OSError as exc:        # a full disk: nothing half-written is left behind
-            raise InputError(f"cannot write: {exc.strerror or exc}", file=report_path,
-                             field="--report") from None
-        emit(f"gam serve: stopped ({reason}) after {session.n_lines} program lines; "
+        write_text(report_path, report + "\n", field="--report")   # a full disk: one line
+        sys.stdout.write(f"gam serve: stopped ({reason}) after {session.n_lines} program lines; "
              f"report in {args.report}\n")
     else:
-        emit(report + "\n")
+        sys.stdout.write(report + "\n")
     problem = result.error_summary()
     if problem:
         print(f"gam serve: error: line {problem}", file=sys.stderr)

@@ -146,6 +146,6 @@ def grasp_toml(cfg: GraspConfig) -> str:
     return "\n".join(lines)
 
 
-def write_grasp(cfg: GraspConfig, path: str | Path) -> Path:
-    """Write ``cfg`` as a grasp TOML file (atomic)."""
-    return write_text(path, grasp_toml(cfg))
+def write_grasp(cfg: GraspConfig, path: str | Path, field: str | None = "--best-grasp") -> Path:
+    """Write ``cfg`` as a grasp TOML file (atomic; ``field`` names the option in an error)."""
+    return write_text(path, grasp_toml(cfg), field=field)

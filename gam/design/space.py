@@ -133,16 +133,43 @@ class DesignSpace:
                 "path": self.path}
 
 
+#: A [low, high] range narrower than this fraction of its admissible span is a fixed value in
+#: disguise (a zero-size range, or one below any meaningful resolution): give one number.
+RANGE_RESOLUTION = 1e-6
+
+
 def _range(t, key, lo=None, hi=None, scale=1.0):
-    """A number (fixed) or [lo, hi] (lo ≤ hi), as a (lo, hi) tuple scaled to SI."""
+    """A number (fixed) or [lo, hi] (lo < hi, a design variable), as a (lo, hi) tuple in SI.
+
+    A reversed range and a zero-size one ([a, a], or narrower than :data:`RANGE_RESOLUTION` of
+    the admissible span ``hi − lo``) are refused at the field's line: a fixed value is one
+    number.
+    """
     v = t.data.get(key)
     if isinstance(v, list):
         r = t.vec(key, length=2, lo=lo, hi=hi)
         if r[0] > r[1]:
             t.fail(f"range [{r[0]:g}, {r[1]:g}] is reversed: give [low, high]", key)
+        span = (hi - lo) if lo is not None and hi is not None else max(abs(r[0]), abs(r[1]))
+        if not r[1] - r[0] > RANGE_RESOLUTION * span:
+            t.fail(f"range [{r[0]:.17g}, {r[1]:.17g}] has (next to) zero size (at least "
+                   f"{RANGE_RESOLUTION:g} × {span:g} wide); a fixed value is one number, e.g. "
+                   f"{key} = {r[0]:g}", key)
         return (float(r[0]) * scale, float(r[1]) * scale)
     x = t.float(key, lo=lo, hi=hi) * scale
     return (x, x)
+
+
+def _count(t) -> tuple:
+    """``count``: a whole number (fixed) or [min, max] with min < max, each 2–12."""
+    if isinstance(t.data.get("count"), int):
+        k = t.int("count", lo=2, hi=12)
+        return (k, k)
+    count = t.vec("count", length=2, lo=2, hi=12)
+    if count[0] >= count[1] or np.any(count != np.round(count)):
+        t.fail(f"expected [min, max] whole numbers with min < max (a fixed count is one number, "
+               f"count = 4), got [{count[0]:g}, {count[1]:g}]", "count")
+    return (int(count[0]), int(count[1]))
 
 
 def _chip(t) -> Chip:
@@ -151,9 +178,7 @@ def _chip(t) -> Chip:
 
 def _contacts(t, chip: Chip) -> dict:
     t.keys(_CONTACTS)
-    count = t.vec("count", length=2, lo=2, hi=12)
-    if count[0] > count[1] or np.any(count != np.round(count)):
-        t.fail(f"expected [min, max] whole numbers with min ≤ max, got {list(count)}", "count")
+    count = _count(t)
     inset = t.float("inset_mm", lo=0, lo_open=True) * MM
     if inset > chip.rim:
         t.fail(f"inset {inset / MM:g} mm puts the contacts in the no-go zone (rim "
@@ -166,7 +191,7 @@ def _contacts(t, chip: Chip) -> dict:
         t.fail(f"contacts at z = {height / MM:g} mm are not on the chip's top or bottom face "
                f"(z = ±{chip.top_z / MM:g} mm): over the rim they would be inside the chip",
                "height_mm")
-    return dict(count=(int(count[0]), int(count[1])), inset=inset, sites_per_side=n,
+    return dict(count=count, inset=inset, sites_per_side=n,
                 height=height,
                 min_spacing=t.float("min_spacing_mm", 0.0, lo=0) * MM)
 

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .machine import trapezoid_position, trapezoid_time_at
+from .machine import ramp, trapezoid_position, trapezoid_time_at
 
 ERROR, WARNING = "error", "warning"
 TOL = 1e-9
@@ -57,6 +57,24 @@ class Finding:
         return {"line": self.line, "code": self.code, "message": self.message}
 
 
+def _low_interval(p0, p1, v, a, safe_z):
+    """(d, lo, hi): the axis distances (m) and the time interval (s) in which a move's XY is
+    still moving below ``safe_z``; None when there is none (see :func:`low_samples`)."""
+    d = [abs(p1[i] - p0[i]) for i in range(3)]
+    if d[0] + d[1] <= TOL or min(p0[2], p1[2]) >= safe_z - TOL:
+        return None
+    t_xy = max(trapezoid_time_at(d[i], v[i], a[i], d[i]) for i in range(2))
+    # z(t) is monotone: find the time interval where z < safe_z
+    if p0[2] < safe_z - TOL and p1[2] < safe_z - TOL:
+        lo, hi = 0.0, t_xy
+    else:
+        t_cross = trapezoid_time_at(d[2], v[2], a[2], abs(safe_z - p0[2]))
+        lo, hi = (t_cross, t_xy) if p1[2] < p0[2] else (0.0, min(t_cross, t_xy))
+    if hi <= lo:
+        return None
+    return d, lo, hi
+
+
 def low_samples(p0, p1, v, a, safe_z, step=0.1e-3):
     """Sampled positions of one move while XY is still moving below ``safe_z``.
 
@@ -72,21 +90,101 @@ def low_samples(p0, p1, v, a, safe_z, step=0.1e-3):
     -------
     None (no XY travel below ``safe_z``), or (x, y, z) arrays of the samples in time order, m.
     """
-    d = [abs(p1[i] - p0[i]) for i in range(3)]
-    if d[0] + d[1] <= TOL or min(p0[2], p1[2]) >= safe_z - TOL:
+    span = _low_interval(p0, p1, v, a, safe_z)
+    if span is None:
         return None
-    t_xy = max(trapezoid_time_at(d[i], v[i], a[i], d[i]) for i in range(2))
-    # z(t) is monotone: find the time interval where z < safe_z
-    if p0[2] < safe_z - TOL and p1[2] < safe_z - TOL:
-        lo, hi = 0.0, t_xy
-    else:
-        t_cross = trapezoid_time_at(d[2], v[2], a[2], abs(safe_z - p0[2]))
-        lo, hi = (t_cross, t_xy) if p1[2] < p0[2] else (0.0, min(t_cross, t_xy))
-    if hi <= lo:
-        return None
+    d, lo, hi = span
     n = int(min(max(math.hypot(d[0], d[1]) / step, 8), 4096)) + 1
     t = np.linspace(lo, hi, n)
     x, y, z = (p0[i] + math.copysign(1.0, p1[i] - p0[i]) * trapezoid_position(d[i], v[i], a[i], t)
                for i in range(3))
     low = z < safe_z - TOL
     return x[low], y[low], z[low]
+
+
+def low_probes(p0, p1, v, a, safe_z, step=0.1e-3, probes=(0.5, 0.25, 0.75)):
+    """A few of the samples of :func:`low_samples` — those at the fractions ``probes`` of the
+    sample index — as a list of (x, y), m (the probes above ``safe_z`` are left out).
+
+    Each is bit for bit the sample :func:`low_samples` computes (the same times, the arithmetic
+    of :func:`gam.emulator.machine.trapezoid_position` on scalars), so a probe that strikes a
+    chip proves the move strikes one, without sampling all of it.
+    """
+    span = _low_interval(p0, p1, v, a, safe_z)
+    if span is None:
+        return []
+    d, lo, hi = span
+    n = int(min(max(math.hypot(d[0], d[1]) / step, 8), 4096)) + 1
+    t = np.linspace(lo, hi, n)
+    out = []
+    for f in probes:
+        ti = float(t[int(f * (n - 1))])
+        x, y, z = (p0[i] + math.copysign(1.0, p1[i] - p0[i]) * _position_at(d[i], v[i], a[i], ti)
+                   for i in range(3))
+        if z < safe_z - TOL:
+            out.append((x, y))
+    return out
+
+
+def _position_at(d: float, v: float, a: float, t: float) -> float:
+    """:func:`gam.emulator.machine.trapezoid_position` of one move at one time, operation for
+    operation (``x * x`` where NumPy squares an array), so bit-identical to it."""
+    if not (d > 0 and v > 0 and a > 0):
+        return 0.0
+    ta, T = ramp(d, v, a)
+    vp = a * ta
+    tc = min(max(t, 0.0), T)
+    if tc < ta:
+        return 0.5 * a * (tc * tc)
+    if tc <= T - ta:
+        return 0.5 * a * (ta * ta) + vp * (tc - ta)
+    return d - 0.5 * a * ((T - tc) * (T - tc))
+
+
+def low_path_clear(p0, p1, v, a, safe_z, clear_box, depth: int = 8) -> bool:
+    """Whether the low part of a move (the samples of :func:`low_samples`) is certainly clear
+    of every chip, proved without sampling.
+
+    Each axis moves monotonically, so the path in a time interval lies in the box spanned by
+    its end points; the low interval is halved (depth first, at most ``depth`` times) until
+    every piece's box is clear by ``clear_box(x0, x1, y0, y1)`` (sound: clear with the chips'
+    1 nm tolerance to spare). False means "not proved": the caller samples the move as before,
+    so a finding is never lost and never changes — this only skips work. A move whose low path
+    passes close beside the wafer costs a few dozen box tests here instead of ~1 ms of sampling.
+    """
+    span = _low_interval(p0, p1, v, a, safe_z)
+    if span is None:
+        return True
+    d, lo, hi = span
+    sx, sy = math.copysign(1.0, p1[0] - p0[0]), math.copysign(1.0, p1[1] - p0[1])
+
+    def at(t):
+        return (p0[0] + sx * _distance(d[0], v[0], a[0], t),
+                p0[1] + sy * _distance(d[1], v[1], a[1], t))
+
+    stack = [(lo, hi, at(lo), at(hi), depth)]
+    while stack:
+        ta, tb, qa, qb, k = stack.pop()
+        if clear_box(min(qa[0], qb[0]), max(qa[0], qb[0]), min(qa[1], qb[1]),
+                     max(qa[1], qb[1])):
+            continue
+        if k == 0:
+            return False
+        tm = 0.5 * (ta + tb)
+        qm = at(tm)
+        stack += [(tm, tb, qm, qb, k - 1), (ta, tm, qa, qm, k - 1)]
+    return True
+
+
+def _distance(d: float, v: float, a: float, t: float) -> float:
+    """Distance (m) at time ``t`` (s) of a rest-to-rest trapezoid (scalar
+    :func:`gam.emulator.machine.trapezoid_position`, for bounding boxes only)."""
+    if not (d > 0 and v > 0 and a > 0):
+        return 0.0
+    ta, T = ramp(d, v, a)
+    tc = min(max(t, 0.0), T)
+    if tc < ta:
+        return 0.5 * a * tc * tc
+    if tc <= T - ta:
+        return 0.5 * a * ta * ta + a * ta * (tc - ta)
+    return d - 0.5 * a * (T - tc) ** 2

@@ -78,6 +78,8 @@ def trapezoid_time(d, v, a):
 def trapezoid_position(d, v, a, t):
     """Distance travelled (m) at time ``t`` (s) along a rest-to-rest trapezoidal move
     (see :func:`ramp`); ``t`` is clipped to [0, T]. Broadcasts over arrays."""
+    if np.ndim(d) == 0 and np.ndim(v) == 0 and np.ndim(a) == 0:
+        return _position_one_move(float(d), float(v), float(a), np.asarray(t, float))
     d, v, a, t = np.broadcast_arrays(*(np.asarray(x, float) for x in (d, v, a, t)))
     moving = (d > 0) & (v > 0) & (a > 0)
     ta, T = np.zeros(d.shape), np.zeros(d.shape)
@@ -93,6 +95,27 @@ def trapezoid_position(d, v, a, t):
         s_dec = d - 0.5 * safe_a * (T - tc) ** 2
         s = np.where(tc < ta, s_acc, np.where(tc <= T - ta, s_cru, s_dec))
     return np.where(moving, s, 0.0)
+
+
+def _position_one_move(d: float, v: float, a: float, t: np.ndarray) -> np.ndarray:
+    """:func:`trapezoid_position` of one move (scalar ``d``, ``v``, ``a``) at the times ``t``.
+
+    The low-travel check samples every move below the safe height this way: the ramp is
+    computed once, not once per sample (which made that check ~1 ms a move). The arithmetic is
+    the general case's, operation for operation, so the positions are bit-identical.
+    """
+    if not (d > 0 and v > 0 and a > 0):
+        return np.zeros(t.shape)
+    ta, T = ramp(d, v, a)
+    vp = a * ta
+    tc = np.clip(t, 0.0, T)
+    with np.errstate(over="ignore", invalid="ignore"):
+        s_acc = 0.5 * a * tc ** 2
+        # ta * ta, not ta ** 2: the general case squares an array (x·x); a Python float's
+        # ** 2 goes through pow() and may differ in the last bit
+        s_cru = 0.5 * a * (ta * ta) + vp * (tc - ta)
+        s_dec = d - 0.5 * a * (T - tc) ** 2
+        return np.where(tc < ta, s_acc, np.where(tc <= T - ta, s_cru, s_dec))
 
 
 def trapezoid_time_at(d: float, v: float, a: float, s: float) -> float:

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .checks import ERROR, WARNING, low_samples
+from .checks import ERROR, WARNING, low_path_clear, low_probes, low_samples
 from .heads import Heads
 from .machine import MM, MachineProfile, axes_time, path_motion
 from .pickplace import PickPlace
@@ -202,6 +202,15 @@ class Motion:
         # each axis moves monotonically from p0 to p1: a box clear of every chip needs no samples
         if self.chips.clear_box(min(p0[0], p1[0]), max(p0[0], p1[0]),
                                 min(p0[1], p1[1]), max(p0[1], p1[1])):
+            return
+        # nor does a path whose pieces are each in a clear box (a move beside the wafer)
+        if low_path_clear(p0, p1, v, a, safe, self.chips.clear_box):
+            return
+        # past the findings kept per code only the count matters: one sample that strikes
+        # proves it (a program repeating one low move must not sample each in full)
+        if not self.log.keeps("low-travel") and any(
+                self.chips.strikes_at(x, y) for x, y in low_probes(p0, p1, v, a, safe)):
+            self.log.add(line, "low-travel", ERROR, "")
             return
         low = low_samples(p0, p1, v, a, safe)
         if low is None or not len(low[0]):

@@ -302,9 +302,10 @@ def from_result(result, model: OutcomeModel, seed: int = 0) -> pd.DataFrame:
     return simulate(model, len(result.places), seed)
 
 
-def write_placement_csv(df: pd.DataFrame, path: str | Path) -> Path:
+def write_placement_csv(df: pd.DataFrame, path: str | Path, field: str | None = "--placements"
+                        ) -> Path:
     """Write placement rows exactly as data/trials/placement.csv is laid out (atomic)."""
-    return write_csv(df[PLACEMENT_COLUMNS], path)
+    return write_csv(df[PLACEMENT_COLUMNS], path, field=field)
 
 
 def clearance_sweep(model: OutcomeModel, plays, n: int = 0, seed: int = 0,

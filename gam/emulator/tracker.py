@@ -32,6 +32,15 @@ def _axis_candidates(u, reach: float, pitch: float, n: int, origin: float):
     return idx, valid
 
 
+def _near_indices(u: float, reach: float, pitch: float, n: int, origin: float) -> list[int]:
+    """:func:`_axis_candidates` of one coordinate: the valid wafer columns (rows) within
+    ``reach`` of ``u``, with the same arithmetic."""
+    lo = min(max(math.floor((u - reach - origin) / pitch), -1), n)
+    hi = min(max(math.ceil((u + reach - origin) / pitch), -1), n)
+    return [i for i in range(lo, hi + 1)
+            if 0 <= i < n and abs(origin + i * pitch - u) < reach - TOL]
+
+
 class Placed:
     """Chips placed so far, hashed by cell (cell = chip size) for O(1) overlap queries.
 
@@ -185,6 +194,31 @@ class ChipTracker:
         hits = [k for k in (self._wafer_strike(x, y, rx, ry), self._placed_strike(x, y, rx, ry))
                 if k is not None]
         return min(hits) if hits else None
+
+    def strikes_at(self, x: float, y: float) -> bool:
+        """Whether the gripper footprint centred at one sample (x, y), m, overlaps a chip still
+        on the wafer or one placed: :meth:`first_strike` of that one sample, the same
+        arithmetic on scalars."""
+        rx, ry = self.half_fp[0] + self.half[0], self.half_fp[1] + self.half[1]
+        cols = _near_indices(x, rx, self.pitch[0], self.n[0], self.origin[0])
+        rows = _near_indices(y, ry, self.pitch[1], self.n[1], self.origin[1])
+        if any(r * self.n[0] + c not in self.picked for r in rows for c in cols):
+            return True
+        pl = self.placed
+        b = pl._bounds
+        if b is None:
+            return False
+        i0, i1 = (min(max(math.floor(u / pl.cell[0]), b[0] - 1), b[1] + 1)
+                  for u in (x - rx, x + rx))
+        j0, j1 = (min(max(math.floor(u / pl.cell[1]), b[2] - 1), b[3] + 1)
+                  for u in (y - ry, y + ry))
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                for k in pl.grid.get((i, j), ()):
+                    cx, cy = pl.items[k][0], pl.items[k][1]
+                    if rx - abs(cx - x) > TOL and ry - abs(cy - y) > TOL:
+                        return True
+        return False
 
     def _wafer_strike(self, x, y, rx, ry):
         ix, okx = _axis_candidates(x, rx, self.pitch[0], self.n[0], self.origin[0])
