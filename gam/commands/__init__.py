@@ -8,8 +8,11 @@ the CLI's single handler's (:func:`gam.cli.run`).
 
 from __future__ import annotations
 
+import argparse
 import math
 import re
+import sys
+from typing import overload
 
 from ..errors import InputError
 
@@ -48,6 +51,14 @@ def option_float(text: str | None, option: str, what: str = "a finite number") -
     return value
 
 
+@overload
+def option_int(text: str, option: str, lo: int, hi: int, what: str) -> int: ...
+@overload
+def option_int(text: None, option: str, lo: int, hi: int, what: str) -> None: ...
+@overload
+def option_int(text: str | None, option: str, lo: int, hi: int, what: str) -> int | None: ...
+
+
 def option_int(text: str | None, option: str, lo: int, hi: int, what: str) -> int | None:
     """``text`` of ``option`` as an integer of ASCII digits in ``lo … hi`` (None stays None).
 
@@ -63,3 +74,27 @@ def option_int(text: str | None, option: str, lo: int, hi: int, what: str) -> in
     if n is None or not lo <= n <= hi:
         raise InputError(f"{text[:40]!r} is not {what} from {lo:,} to {hi:,}", field=option)
     return n
+
+
+def ascii_int(text: str) -> int:
+    """The argparse ``type`` of an integer option: ASCII digits only, at most 20 of them (``int()``
+    would take ``"١٢"``, ``"１２"``, ``"1_000"`` and 4,300-digit numbers). The range is checked
+    by the command, which states it."""
+    t = text.strip()
+    if len(t) > 20 or not _ASCII_INT.fullmatch(t):
+        raise argparse.ArgumentTypeError(f"{text[:40]!r} is not an integer (ASCII digits, at "
+                                         "most 20)")
+    return int(t)
+
+
+def ascii_float(text: str) -> float:
+    """The argparse ``type`` of a number option: ASCII digits only and finite (``float()`` would
+    take ``"٣"``, ``"nan"`` and ``"1e999"`` = inf). Ranges are checked by the command."""
+    t = text.strip()
+    value = float(t) if len(t) <= 400 and _ASCII_NUMBER.fullmatch(t) else math.nan
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text[:40]!r} is not a finite number (ASCII digits)")
+    if value != 0 and abs(value) < sys.float_info.min:
+        raise argparse.ArgumentTypeError(f"{text[:40]!r} is a subnormal number (|x| < 2.2e-308): "
+                                         "no physical quantity")
+    return value

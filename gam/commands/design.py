@@ -26,7 +26,7 @@ import sys
 from .. import limits
 from ..errors import InputError
 from ..io import guard_outputs, to_json
-from . import COMMANDS
+from . import COMMANDS, ascii_int
 
 #: A scheduler address: tcp://HOST:PORT, HOST a name, an IPv4 address or a bracketed IPv6 one.
 _ADDRESS = re.compile(r"tcp://([A-Za-z0-9](?:[A-Za-z0-9.-]{0,252})|\[[0-9A-Fa-f:.]{2,45}\])"
@@ -42,11 +42,11 @@ def _design(name):
 
 def _common(p):
     p.add_argument("space", metavar="SPACE.toml", help="design space (data/design/README.md)")
-    p.add_argument("--workers", type=int, default=None,
+    p.add_argument("--workers", type=ascii_int, default=None,
                    help="embedded LocalCluster worker processes (default 1)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="use an existing Dask scheduler, e.g. tcp://HOST:8786")
-    p.add_argument("--seed", type=int, default=0, help="seed of the Sobol scrambling / NSGA-II")
+    p.add_argument("--seed", type=ascii_int, default=0, help="seed of the Sobol scrambling / NSGA-II")
     p.add_argument("--out", required=True, metavar="OUT.parquet", help="result rows (Parquet)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
 
@@ -60,7 +60,7 @@ def register(sub) -> None:
     ds.required = True
     s = ds.add_parser("sweep", help="quasi-random (Sobol) sweep")
     _common(s)
-    s.add_argument("--n", type=int, required=True, help="number of candidates")
+    s.add_argument("--n", type=ascii_int, required=True, help="number of candidates")
     s.add_argument("--resume", action="store_true",
                    help="continue an interrupted sweep: keep the batches it left in "
                    "OUT.parquet.partial/ and evaluate only the missing ones (refused when the "
@@ -68,8 +68,8 @@ def register(sub) -> None:
     s.set_defaults(func=run_sweep)
     o = ds.add_parser("optimize", help="multi-objective optimisation (NSGA-II)")
     _common(o)
-    o.add_argument("--generations", type=int, default=20)
-    o.add_argument("--population", type=int, default=64)
+    o.add_argument("--generations", type=ascii_int, default=20)
+    o.add_argument("--population", type=ascii_int, default=64)
     o.add_argument("--best-grasp", default=None, metavar="BEST.toml",
                    help="write the best design as a grasp file (data/grasps format)")
     o.set_defaults(func=run_optimize)

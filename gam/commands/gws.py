@@ -29,7 +29,7 @@ from ..gws import LISTING_KEYS, SUBSPACES, evaluate, listing_values
 from ..gws import robust as rb
 from ..io import guard_outputs, to_json
 from ..uncertainty import load_uncertainty, resolve_uncertainty_path
-from . import COMMANDS
+from . import COMMANDS, option_int
 
 
 def register(sub) -> None:
@@ -57,17 +57,6 @@ def register(sub) -> None:
                    help="seed of the samples and the bootstrap (integer ≥ 0; default 0)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=run)
-
-
-def _int_option(text: str, field: str, lo: int, hi: int) -> int:
-    """An integer option in [lo, hi], InputError naming ``field`` otherwise."""
-    try:
-        v = int(text)
-    except ValueError:
-        v = None
-    if v is None or not lo <= v <= hi:
-        raise InputError(f"expected an integer from {lo:,} to {hi:,}, got {text!r}", field=field)
-    return v
 
 
 def robust_result(cfg, unc, samples: int, seed: int) -> dict:
@@ -101,8 +90,8 @@ def _fmt_dir(d) -> str:
 def run(args) -> int:
     """``gam gws``: ε per subspace of one grasp file, as text or JSON; exit status."""
     path = resolve_grasp_path(args.config, field="NAME|CONFIG.toml")
-    samples = _int_option(args.samples, "--samples", 1, rb.MAX_SAMPLES)
-    seed = _int_option(args.seed, "--seed", 0, 2 ** 63 - 1)
+    samples = option_int(args.samples, "--samples", 1, rb.MAX_SAMPLES, "a sample count")
+    seed = option_int(args.seed, "--seed", 0, 2 ** 63 - 1, "a seed")
     guard_outputs({}, {"NAME|CONFIG.toml": path})
     cfg = load_grasp(path)
     if args.model is not None:

@@ -36,7 +36,7 @@ from ..io import guard_outputs, to_json
 from ..plate import Plate, dimensional, plate_maxima
 from ..plate.analysis import MESH, MIN_MESH
 from ..plate.grasps import READINGS, plate_for_grasp, supports_for_grasp
-from . import COMMANDS
+from . import COMMANDS, ascii_float, ascii_int
 
 #: key -> label of the text output, coefficient and (with a load) unit
 _LABELS = {"w_max": ("w D/(q a^4)", "um"), "Mx_max": ("Mx/(q a^2)", "N mm/mm"),
@@ -84,11 +84,11 @@ def register(sub) -> None:
     p.add_argument("--reading", default="points", choices=READINGS,
                    help="with --grasp: points (point supports at the contacts; default), or "
                    "table / text (Table 3.3 / §3.4, thesis designs and face grasps)")
-    p.add_argument("--size", nargs=2, type=float, metavar=("A", "B"), default=None,
+    p.add_argument("--size", nargs=2, type=ascii_float, metavar=("A", "B"), default=None,
                    help="side lengths along x and y (mm); default 5 5, the thesis chip")
-    p.add_argument("--thickness", type=float, default=None, metavar="T",
+    p.add_argument("--thickness", type=ascii_float, default=None, metavar="T",
                    help="thickness (mm), for the shear stress; default 0.5")
-    p.add_argument("--nu", type=float, default=0.3, help="Poisson's ratio; default 0.3")
+    p.add_argument("--nu", type=ascii_float, default=0.3, help="Poisson's ratio; default 0.3")
     p.add_argument("--edges", default=None,
                    help="S/C/F for the edges x=0, x=a, y=0, y=b; default SSSS")
     p.add_argument("--points", default=None,
@@ -96,14 +96,14 @@ def register(sub) -> None:
     p.add_argument("--method", default="auto", choices=("auto", "series", "fem"),
                    help="auto: Lévy series when two opposite edges are simply supported and "
                    "there are no points, else finite elements")
-    p.add_argument("--mesh", type=int, default=MESH,
+    p.add_argument("--mesh", type=ascii_int, default=MESH,
                    help="finite-element mesh density (cells per side) of the finest of the "
                    f"three meshes solved (mesh/3, 2 mesh/3, mesh), 6–{limits.PLATE_MAX_MESH}; "
                    f"default {MESH}")
     load = p.add_mutually_exclusive_group()
-    load.add_argument("--q", type=float, default=None, metavar="N_PER_MM2",
+    load.add_argument("--q", type=ascii_float, default=None, metavar="N_PER_MM2",
                       help="uniform load, N/mm²: also report N/mm, kPa, N and µm")
-    load.add_argument("--total-load", type=float, default=None, metavar="N",
+    load.add_argument("--total-load", type=ascii_float, default=None, metavar="N",
                       help="total force spread uniformly over the plate, N (q = N/(a b))")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)

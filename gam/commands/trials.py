@@ -14,7 +14,7 @@ from ..facts import MM, PLACEMENT_REQUIREMENT, PULL_LEVER, Requirement
 from ..grippers import check_gripper_name, order_grippers
 from ..io import guard_outputs, to_json
 from ..trials import schemas, stats
-from . import COMMANDS
+from . import COMMANDS, ascii_float, ascii_int
 
 
 def register(sub) -> None:
@@ -26,20 +26,20 @@ def register(sub) -> None:
     tsub.required = True
     pp = tsub.add_parser("pull", help="per-trial peak force, displacement at peak, torque; mean ± sd")
     pp.add_argument("file", help="pull CSV: gripper,trial,sample,displacement_mm,force_N")
-    pp.add_argument("--lever-mm", type=float, default=PULL_LEVER / MM,
+    pp.add_argument("--lever-mm", type=ascii_float, default=PULL_LEVER / MM,
                     help="lever arm of the pull about the centre of mass, mm (default: §4.1's %(default)g)")
     pp.add_argument("--json", action="store_true", help="print JSON instead of tables")
     pp.set_defaults(func=run)
     pl = tsub.add_parser("placement", help="RMS, median, quartiles, range, pass/fail, bootstrap CIs")
     pl.add_argument("file", help="placement CSV: gripper,trial,x_error_mm,y_error_mm,theta_error_deg")
-    pl.add_argument("--position-tol-mm", type=float, default=PLACEMENT_REQUIREMENT.position_mm,
+    pl.add_argument("--position-tol-mm", type=ascii_float, default=PLACEMENT_REQUIREMENT.position_mm,
                     help="requirement on |x|, |y|, mm (default: §3.1.2's ±%(default)g)")
-    pl.add_argument("--rotation-tol-deg", type=float, default=PLACEMENT_REQUIREMENT.rotation_deg,
+    pl.add_argument("--rotation-tol-deg", type=ascii_float, default=PLACEMENT_REQUIREMENT.rotation_deg,
                     help="requirement on |θ|, deg (default: §3.1.2's ±%(default)g)")
-    pl.add_argument("--bootstrap", type=int, default=stats.DEFAULT_BOOTSTRAP, metavar="B",
+    pl.add_argument("--bootstrap", type=ascii_int, default=stats.DEFAULT_BOOTSTRAP, metavar="B",
                     help="bootstrap resamples for the RMS confidence intervals (0: none; "
                     f"at most {limits.MAX_BOOTSTRAP:,}; default %(default)d, as in notebook 05)")
-    pl.add_argument("--seed", type=int, default=0,
+    pl.add_argument("--seed", type=ascii_int, default=0,
                     help=f"bootstrap seed, 0–{limits.MAX_SEED}")
     pl.add_argument("--compare", metavar="CANDIDATE", default=None,
                     help="test whether CANDIDATE's errors are smaller than every other gripper's "

@@ -44,16 +44,29 @@ BATCH = 256
 
 def _probe(scheduler: str) -> None:
     """Fail fast when nothing listens at ``tcp://HOST:PORT`` (distributed would retry a refused
-    connection until its timeout)."""
+    connection until its timeout), or when what listens is not a Dask scheduler.
+
+    A scheduler sends its handshake as soon as it accepts a connection; a listener that sends
+    nothing within :data:`gam.limits.SCHEDULER_TIMEOUT_S` (an HTTP server, which waits for a
+    request; a full accept queue) would leave distributed's handshake waiting for ever.
+    """
     import socket
 
     host, _, port = scheduler.removeprefix("tcp://").rpartition(":")
     try:
-        socket.create_connection((host.strip("[]"), int(port)),
-                                 timeout=limits.SCHEDULER_TIMEOUT_S).close()
+        with socket.create_connection((host.strip("[]"), int(port)),
+                                      timeout=limits.SCHEDULER_TIMEOUT_S) as sock:
+            first = sock.recv(1)
+    except TimeoutError:
+        raise InputError(f"{scheduler} accepts connections but sends no Dask handshake within "
+                         f"{limits.SCHEDULER_TIMEOUT_S} s: not a Dask scheduler",
+                         field="--scheduler") from None
     except (OSError, ValueError) as exc:
         raise InputError(f"cannot reach the Dask scheduler at {scheduler}: "
                          f"{getattr(exc, 'strerror', None) or exc}", field="--scheduler") from None
+    if not first:
+        raise InputError(f"{scheduler} closed the connection without a Dask handshake: not a "
+                         "Dask scheduler", field="--scheduler")
 
 
 def _connect(client_class, scheduler: str):

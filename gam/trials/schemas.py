@@ -87,6 +87,13 @@ def _finite(s: pd.Series) -> pd.Series:
     return pd.Series(np.isfinite(s.to_numpy(dtype=float)), index=s.index)
 
 
+def _normal(s: pd.Series) -> pd.Series:
+    """Zero or a normal float: a subnormal (|x| < 2.2e-308) is no measurement, and is refused
+    as the TOML reader refuses it."""
+    x = np.abs(s.to_numpy(dtype=float))
+    return pd.Series((x == 0) | ~(x < np.finfo(float).tiny), index=s.index)
+
+
 def _is_gripper_name(s: pd.Series) -> pd.Series:
     return s.map(lambda v: isinstance(v, str) and len(v) <= limits.MAX_NAME_LENGTH
                  and GRIPPER_NAME.fullmatch(v) is not None)
@@ -107,6 +114,8 @@ def _typed_schema(columns: dict, key: tuple, name: str) -> pa.DataFrameSchema:
             cols[col] = pa.Column("int64", checks, description=desc, title=unit)
             continue
         checks.append(pa.Check(_finite, error="must be a finite number (not NaN or inf)"))
+        checks.append(pa.Check(_normal, error="a subnormal number (|x| < 2.2e-308) is not a "
+                               "measurement"))
         if col in limits.TRIAL_BOUNDS:
             top = limits.TRIAL_BOUNDS[col]
             checks.append(pa.Check(lambda s, top=top: ~(s.abs() > top),
@@ -147,8 +156,9 @@ def _too_many_grippers(raw: pd.DataFrame, path, label: str) -> None:
 def _load(path, columns, text_schema, schema, key, label) -> pd.DataFrame:
     path = Path(path)
     raw = csvtable.read_rows(path, label)
+    if "gripper" in raw.columns:         # before the row-by-row checks: 10⁵ grippers are slow
+        _too_many_grippers(raw, path, label)
     raw = _validate(text_schema, raw, columns, key, path, label)
-    _too_many_grippers(raw, path, label)
     df = pd.DataFrame(index=raw.index)
     for col, (kind, _, _) in columns.items():
         s = raw[col]                         # cells already stripped by _read_text
