@@ -121,6 +121,16 @@ ARGS = [
                                "--out", "o.parquet"]),
     ("design-generations-1e9", ["design", "optimize", TINY, "--generations", "1000000000",
                                 "--out", "o.parquet"]),
+    # numbers Python takes and gam does not: non-ASCII digits, subnormals (gam.commands.ascii_*)
+    ("plate-mesh-arabic", ["plate", "--mesh", "\u0661\u0662"]),
+    ("plate-load-subnormal", ["plate", "--total-load", "5e-324"]),
+    ("trials-bootstrap-arabic", ["trials", "placement", PLACEMENT, "--bootstrap", "\u0661"]),
+    ("trials-tol-subnormal", ["trials", "placement", PLACEMENT, "--position-tol-mm", "5e-324"]),
+    ("design-n-fullwidth", ["design", "sweep", TINY, "--n", "\uff14", "--out", "o.parquet"]),
+    ("emulate-wafer-arabic", ["emulate", ROOT / "data" / "gcode" / "appendix_a3.gcode",
+                              "--wafer", "\u0662\u0665\u0660,250"]),
+    ("gws-samples-arabic", ["gws", FOUR, "--uncertainty", "thesis_like", "--samples",
+                            "\u0661\u0660"]),
 ] + [(f"design-scheduler-{i}", ["design", "sweep", TINY, "--n", "4", "--out", "o.parquet",
                                 "--scheduler", a])
      for i, a in enumerate(["garbage", "tls://127.0.0.1:8786", "inproc://x", "ucx://h:1",

@@ -27,9 +27,9 @@ from ..emulator.machine import MAX_CHIPS_PER_AXIS
 from ..errors import InputError
 from ..facts import MM
 from ..grippers import resolve_grasp_path
-from ..inputs import input_file
+from ..inputs import input_file, input_stat
 from ..io import guard_outputs, to_json, write_csv
-from . import COMMANDS
+from . import _ASCII_NUMBER, COMMANDS
 
 
 def register(sub) -> None:
@@ -113,7 +113,8 @@ def parse_wafer(text: str):
         raise InputError("--wafer takes X0,Y0 or X0,Y0,NX,NY (mm, mm, count, count)",
                          field="--wafer")
     try:
-        x0, y0 = float(parts[0]), float(parts[1])
+        # ASCII only: float() would also take Arabic-Indic and fullwidth digits
+        x0, y0 = (float(p) if _ASCII_NUMBER.fullmatch(p) else math.nan for p in parts[:2])
         if not (math.isfinite(x0) and math.isfinite(y0) and abs(x0) < 1e9 and abs(y0) < 1e9):
             raise ValueError
         counts = (_count(parts[2]), _count(parts[3])) if len(parts) == 4 else None
@@ -139,9 +140,10 @@ def _gripper(name: str | None) -> str | None:
     if name is None:
         return None
     path = resolve_grasp_path(name, field="--gripper")
-    if not path.is_file():
+    if not path.exists() and not path.is_symlink():
         raise InputError("no such grasp file (a gripper name is found as "
                          "data/grasps/<NAME>.toml)", file=path, field="--gripper")
+    input_stat(path, field="--gripper")     # a FIFO, a device, a symlink loop: say which
     return str(path) if name.endswith(".toml") else name
 
 

@@ -102,8 +102,11 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
             client.close()
         return
     n = 1 if workers is None else int(workers)
+    # the scheduler's HTTP routes on a free port, not 8787: with another cluster on the machine
+    # distributed would warn on stderr (four lines) that the port is taken
     with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                       dashboard_address=None, worker_dashboard_address=None,
+                      scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
                       silence_logs=50) as cluster, Client(cluster) as client:
         yield client
 

@@ -60,10 +60,11 @@ class Finding:
 def _low_interval(p0, p1, v, a, safe_z):
     """(d, lo, hi): the axis distances (m) and the time interval (s) in which a move's XY is
     still moving below ``safe_z``; None when there is none (see :func:`low_samples`)."""
-    d = [abs(p1[i] - p0[i]) for i in range(3)]
+    d = [abs(p1[0] - p0[0]), abs(p1[1] - p0[1]), abs(p1[2] - p0[2])]
     if d[0] + d[1] <= TOL or min(p0[2], p1[2]) >= safe_z - TOL:
         return None
-    t_xy = max(trapezoid_time_at(d[i], v[i], a[i], d[i]) for i in range(2))
+    t_xy = max(trapezoid_time_at(d[0], v[0], a[0], d[0]),
+               trapezoid_time_at(d[1], v[1], a[1], d[1]))
     # z(t) is monotone: find the time interval where z < safe_z
     if p0[2] < safe_z - TOL and p1[2] < safe_z - TOL:
         lo, hi = 0.0, t_xy

@@ -26,6 +26,8 @@ from .tracker import ChipTracker
 #: What ``Words.get`` returns for a word the line lacks (None means a bare letter).
 _ABSENT: Any = object()
 _ZERO3 = (0.0, 0.0, 0.0)
+#: Most low-move proofs remembered (a bounded memo: ~200 bytes each).
+_MAX_CLEAR_PATHS = 4096
 
 
 class Motion:
@@ -54,6 +56,7 @@ class Motion:
         self._homed_or_reported = False
         self._g0_shared = profile.g0_feed == "shared"
         self._lo = tuple(lo - 1e-9 for lo, _ in profile.limits)
+        self._clear_paths: dict[tuple, bool] = {}     # low_path_clear of moves seen
         self._hi = tuple(hi + 1e-9 for _, hi in profile.limits)
 
     # ------------------------------------------------------------------------ timeline
@@ -203,8 +206,17 @@ class Motion:
         if self.chips.clear_box(min(p0[0], p1[0]), max(p0[0], p1[0]),
                                 min(p0[1], p1[1]), max(p0[1], p1[1])):
             return
-        # nor does a path whose pieces are each in a clear box (a move beside the wafer)
-        if low_path_clear(p0, p1, v, a, safe, self.chips.clear_box):
+        # nor does a path whose pieces are each in a clear box (a move beside the wafer); the
+        # proof depends only on the move and on where chips may be placed, so a program that
+        # repeats a move reuses it
+        key = (*p0, *p1, *v, *a, self.chips.placed._bounds)
+        clear = self._clear_paths.get(key)
+        if clear is None:
+            if len(self._clear_paths) >= _MAX_CLEAR_PATHS:
+                self._clear_paths.clear()
+            clear = self._clear_paths[key] = low_path_clear(p0, p1, v, a, safe,
+                                                            self.chips.clear_box)
+        if clear:
             return
         # past the findings kept per code only the count matters: one sample that strikes
         # proves it (a program repeating one low move must not sample each in full)

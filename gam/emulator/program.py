@@ -228,7 +228,7 @@ def pick_place_grid(profile: MachineProfile, workspace: Workspace, target: Targe
                          field="--dwell-ms")
     z = pf.safe_height if travel_z is None else travel_z
     if not (math.isfinite(z) and pf.safe_height - 1e-12 <= z <= pf.limits[2][1] + 1e-12):
-        raise InputError(f"travel height {_mm(z) if math.isfinite(z) else z} mm: must be from "
+        raise InputError(f"travel height {z / MM:.6g} mm: must be from "
                          f"the safe height {_mm(pf.safe_height)} to the Z limit "
                          f"{_mm(pf.limits[2][1])} mm", field="--travel-z")
     vacuum = None
