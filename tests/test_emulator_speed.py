@@ -54,7 +54,7 @@ def test_probes_are_samples_of_the_move_bit_for_bit():
         p0, p1, v, a = _random_move(rng)
         span = checks._low_interval(p0, p1, v, a, safe)
         if span is None:
-            assert checks.low_probes(p0, p1, v, a, safe) == []
+            assert list(checks.low_probes(p0, p1, v, a, safe)) == []
             continue
         d, lo, hi = span
         n = int(min(max(np.hypot(d[0], d[1]) / 0.1e-3, 8), 4096)) + 1
@@ -63,7 +63,7 @@ def test_probes_are_samples_of_the_move_bit_for_bit():
                 * machine.trapezoid_position(d[i], v[i], a[i], t) for i in range(3)]
         expected = [(full[0][k], full[1][k]) for k in (int(f * (n - 1)) for f in (0.5, 0.25, 0.75))
                     if full[2][k] < safe - checks.TOL]
-        got = checks.low_probes(p0, p1, v, a, safe)
+        got = list(checks.low_probes(p0, p1, v, a, safe))
         assert np.array_equal(_bits(got).reshape(-1), _bits(expected).reshape(-1))
         checked += len(got)
     assert checked > 100

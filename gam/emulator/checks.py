@@ -105,26 +105,28 @@ def low_samples(p0, p1, v, a, safe_z, step=0.1e-3):
 
 def low_probes(p0, p1, v, a, safe_z, step=0.1e-3, probes=(0.5, 0.25, 0.75)):
     """A few of the samples of :func:`low_samples` — those at the fractions ``probes`` of the
-    sample index — as a list of (x, y), m (the probes above ``safe_z`` are left out).
+    sample index — yielded one by one as (x, y), m (the probes above ``safe_z`` are left out).
 
-    Each is bit for bit the sample :func:`low_samples` computes (the same times, the arithmetic
-    of :func:`gam.emulator.machine.trapezoid_position` on scalars), so a probe that strikes a
-    chip proves the move strikes one, without sampling all of it.
+    Each is bit for bit the sample :func:`low_samples` computes (``np.linspace``'s times,
+    ``i · step + lo``, and the arithmetic of :func:`gam.emulator.machine.trapezoid_position` on
+    scalars), so a probe that strikes a chip proves the move strikes one, without sampling all
+    of it; lazily, so the first probe that strikes ends the search.
     """
     span = _low_interval(p0, p1, v, a, safe_z)
     if span is None:
-        return []
+        return
     d, lo, hi = span
     n = int(min(max(math.hypot(d[0], d[1]) / step, 8), 4096)) + 1
-    t = np.linspace(lo, hi, n)
-    out = []
+    dt = (hi - lo) / (n - 1)
+    times = np.linspace(lo, hi, n) if dt == 0.0 else None   # linspace's subnormal branch
+    sign = [math.copysign(1.0, p1[i] - p0[i]) for i in range(3)]
     for f in probes:
-        ti = float(t[int(f * (n - 1))])
-        x, y, z = (p0[i] + math.copysign(1.0, p1[i] - p0[i]) * _position_at(d[i], v[i], a[i], ti)
-                   for i in range(3))
+        k = int(f * (n - 1))
+        ti = float(times[k]) if times is not None else (hi if k == n - 1 else k * dt + lo)
+        z = p0[2] + sign[2] * _position_at(d[2], v[2], a[2], ti)
         if z < safe_z - TOL:
-            out.append((x, y))
-    return out
+            yield (p0[0] + sign[0] * _position_at(d[0], v[0], a[0], ti),
+                   p0[1] + sign[1] * _position_at(d[1], v[1], a[1], ti))
 
 
 def _position_at(d: float, v: float, a: float, t: float) -> float:
