@@ -57,6 +57,7 @@ class Motion:
         self._g0_shared = profile.g0_feed == "shared"
         self._lo = tuple(lo - 1e-9 for lo, _ in profile.limits)
         self._clear_paths: dict[tuple, bool] = {}     # low_path_clear of moves seen
+        self._strikes: dict[tuple, bool] = {}         # _probe_strikes of moves seen
         self._hi = tuple(hi + 1e-9 for _, hi in profile.limits)
 
     # ------------------------------------------------------------------------ timeline
@@ -220,8 +221,7 @@ class Motion:
             return
         # past the findings kept per code only the count matters: one sample that strikes
         # proves it (a program repeating one low move must not sample each in full)
-        if not self.log.keeps("low-travel") and any(
-                self.chips.strikes_at(x, y) for x, y in low_probes(p0, p1, v, a, safe)):
+        if not self.log.keeps("low-travel") and self._probe_strikes(p0, p1, v, a, safe):
             self.log.add(line, "low-travel", ERROR, "")
             return
         low = low_samples(p0, p1, v, a, safe)
@@ -234,6 +234,21 @@ class Motion:
                          f"XY travel at Z {fmt_mm(z)} mm (below the {fmt_mm(safe)} mm safe "
                          f"height) over a chip at ({fmt_mm(x)}, {fmt_mm(y)}) mm: the gripper "
                          "would strike it")
+
+    def _probe_strikes(self, p0, p1, v, a, safe: float) -> bool:
+        """Whether a probe sample of the move strikes a chip (:func:`low_probes`). Chips are
+        only ever picked and placed, never put back, so the counts of both name the state the
+        answer depends on: a program that repeats a move reuses it (memo bounded like the
+        proofs')."""
+        ch = self.chips
+        key = (*p0, *p1, *v, *a, len(ch.picked), len(ch.placed.items))
+        hit = self._strikes.get(key)
+        if hit is None:
+            if len(self._strikes) >= _MAX_CLEAR_PATHS:
+                self._strikes.clear()
+            hit = self._strikes[key] = any(ch.strikes_at(x, y)
+                                           for x, y in low_probes(p0, p1, v, a, safe))
+        return hit
 
     # ------------------------------------------------------------------------ G28, G4
     def home(self, c: str, line: int, w: Words) -> None:
