@@ -42,13 +42,13 @@ from ..errors import InputError
 from ..facts import MM
 from ..grasp import load_grasp
 from ..grippers import resolve_grasp_path
-from ..io import to_json
+from ..io import guard_outputs, to_json
 from ..plate import Plate, dimensional, plate_maxima
 from ..plate.analysis import MESH, MIN_MESH
 from ..plate import robust as prb
 from ..plate.grasps import READINGS, plate_for_grasp, supports_for_grasp
 from ..uncertainty import load_uncertainty, resolve_uncertainty_path
-from . import COMMANDS, option_int
+from . import COMMANDS, ascii_float, ascii_int, option_int
 
 #: key -> label of the text output, coefficient and (with a load) unit
 _LABELS = {"w_max": ("w D/(q a^4)", "um"), "Mx_max": ("Mx/(q a^2)", "N mm/mm"),
@@ -96,11 +96,11 @@ def register(sub) -> None:
     p.add_argument("--reading", default="points", choices=READINGS,
                    help="with --grasp: points (point supports at the contacts; default), or "
                    "table / text (Table 3.3 / §3.4, thesis designs and face grasps)")
-    p.add_argument("--size", nargs=2, type=float, metavar=("A", "B"), default=None,
+    p.add_argument("--size", nargs=2, type=ascii_float, metavar=("A", "B"), default=None,
                    help="side lengths along x and y (mm); default 5 5, the thesis chip")
-    p.add_argument("--thickness", type=float, default=None, metavar="T",
+    p.add_argument("--thickness", type=ascii_float, default=None, metavar="T",
                    help="thickness (mm), for the shear stress; default 0.5")
-    p.add_argument("--nu", type=float, default=0.3, help="Poisson's ratio; default 0.3")
+    p.add_argument("--nu", type=ascii_float, default=0.3, help="Poisson's ratio; default 0.3")
     p.add_argument("--edges", default=None,
                    help="S/C/F for the edges x=0, x=a, y=0, y=b; default SSSS")
     p.add_argument("--points", default=None,
@@ -108,14 +108,14 @@ def register(sub) -> None:
     p.add_argument("--method", default="auto", choices=("auto", "series", "fem"),
                    help="auto: Lévy series when two opposite edges are simply supported and "
                    "there are no points, else finite elements")
-    p.add_argument("--mesh", type=int, default=MESH,
+    p.add_argument("--mesh", type=ascii_int, default=MESH,
                    help="finite-element mesh density (cells per side) of the finest of the "
                    f"three meshes solved (mesh/3, 2 mesh/3, mesh), 6–{limits.PLATE_MAX_MESH}; "
                    f"default {MESH}")
     load = p.add_mutually_exclusive_group()
-    load.add_argument("--q", type=float, default=None, metavar="N_PER_MM2",
+    load.add_argument("--q", type=ascii_float, default=None, metavar="N_PER_MM2",
                       help="uniform load, N/mm²: also report N/mm, kPa, N and µm")
-    load.add_argument("--total-load", type=float, default=None, metavar="N",
+    load.add_argument("--total-load", type=ascii_float, default=None, metavar="N",
                       help="total force spread uniformly over the plate, N (q = N/(a b))")
     p.add_argument("--uncertainty", metavar="NAME|U.toml", default=None,
                    help="with --grasp: also give Q_far with the point supports moved by this "
@@ -233,7 +233,9 @@ def _grasp_plate(args, q_of):
     if given:
         raise InputError(f"{', '.join(given)} cannot be combined with --grasp: the grasp file's "
                          "[chip] and contacts define the plate", field="--grasp")
-    cfg = load_grasp(resolve_grasp_path(args.grasp, field="--grasp"))
+    path = resolve_grasp_path(args.grasp, field="--grasp")
+    guard_outputs({}, {"--grasp": path})          # stdout may not be redirected onto it
+    cfg = load_grasp(path)
     supports = supports_for_grasp(cfg, args.reading)
     q = q_of(cfg.chip.size_x, cfg.chip.size_y)
     plate = plate_for_grasp(cfg, args.reading, nu=float(args.nu), q=1.0 if q is None else q)

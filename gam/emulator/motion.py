@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .checks import ERROR, WARNING, low_samples
+from .checks import ERROR, WARNING, low_path_clear, low_probes, low_samples
 from .heads import Heads
 from .machine import MM, MachineProfile, axes_time, path_motion
 from .pickplace import PickPlace
@@ -26,6 +26,8 @@ from .tracker import ChipTracker
 #: What ``Words.get`` returns for a word the line lacks (None means a bare letter).
 _ABSENT: Any = object()
 _ZERO3 = (0.0, 0.0, 0.0)
+#: Most low-move proofs remembered (a bounded memo: ~200 bytes each).
+_MAX_CLEAR_PATHS = 4096
 
 
 class Motion:
@@ -54,6 +56,8 @@ class Motion:
         self._homed_or_reported = False
         self._g0_shared = profile.g0_feed == "shared"
         self._lo = tuple(lo - 1e-9 for lo, _ in profile.limits)
+        self._clear_paths: dict[tuple, bool] = {}     # low_path_clear of moves seen
+        self._strikes: dict[tuple, bool] = {}         # _probe_strikes of moves seen
         self._hi = tuple(hi + 1e-9 for _, hi in profile.limits)
 
     # ------------------------------------------------------------------------ timeline
@@ -203,6 +207,23 @@ class Motion:
         if self.chips.clear_box(min(p0[0], p1[0]), max(p0[0], p1[0]),
                                 min(p0[1], p1[1]), max(p0[1], p1[1])):
             return
+        # nor does a path whose pieces are each in a clear box (a move beside the wafer); the
+        # proof depends only on the move and on where chips may be placed, so a program that
+        # repeats a move reuses it
+        key = (*p0, *p1, *v, *a, self.chips.placed._bounds)
+        clear = self._clear_paths.get(key)
+        if clear is None:
+            if len(self._clear_paths) >= _MAX_CLEAR_PATHS:
+                self._clear_paths.clear()
+            clear = self._clear_paths[key] = low_path_clear(p0, p1, v, a, safe,
+                                                            self.chips.clear_box)
+        if clear:
+            return
+        # past the findings kept per code only the count matters: one sample that strikes
+        # proves it (a program repeating one low move must not sample each in full)
+        if not self.log.keeps("low-travel") and self._probe_strikes(p0, p1, v, a, safe):
+            self.log.add(line, "low-travel", ERROR, "")
+            return
         low = low_samples(p0, p1, v, a, safe)
         if low is None or not len(low[0]):
             return
@@ -213,6 +234,21 @@ class Motion:
                          f"XY travel at Z {fmt_mm(z)} mm (below the {fmt_mm(safe)} mm safe "
                          f"height) over a chip at ({fmt_mm(x)}, {fmt_mm(y)}) mm: the gripper "
                          "would strike it")
+
+    def _probe_strikes(self, p0, p1, v, a, safe: float) -> bool:
+        """Whether a probe sample of the move strikes a chip (:func:`low_probes`). Chips are
+        only ever picked and placed, never put back, so the counts of both name the state the
+        answer depends on: a program that repeats a move reuses it (memo bounded like the
+        proofs')."""
+        ch = self.chips
+        key = (*p0, *p1, *v, *a, len(ch.picked), len(ch.placed.items))
+        hit = self._strikes.get(key)
+        if hit is None:
+            if len(self._strikes) >= _MAX_CLEAR_PATHS:
+                self._strikes.clear()
+            hit = self._strikes[key] = any(ch.strikes_at(x, y)
+                                           for x, y in low_probes(p0, p1, v, a, safe))
+        return hit
 
     # ------------------------------------------------------------------------ G28, G4
     def home(self, c: str, line: int, w: Words) -> None:
