@@ -47,7 +47,7 @@ all: notebooks ledger book-pdf ## regenerate every figure, table, the ledger, th
 
 # The fast tier first in `make help`: what to run before every commit.
 check: lint types contracts $(STAMP) ## lint, types, import contracts and the unit tests (no notebook, no book), < 90 s
-	$(BIN)/python -m pytest -q -n 2 --dist loadscope -m "not notebooks and not book and not slow"
+	$(BIN)/python -m pytest -q -n 2 --dist loadscope --no-loadscope-reorder -m "not notebooks and not book and not slow"
 
 lint: $(STAMP) ## ruff (pyflakes, pycodestyle, bugbear, numpydoc rules; config in pyproject.toml)
 	$(BIN)/ruff check gam tests benchmarks mk book
@@ -129,7 +129,7 @@ results/book/downloads/gam-book.pdf: $(EXECUTED) results/ledger.csv $(BOOK_SRC) 
 	@touch results/book/index.html $@
 
 test: lint types contracts $(STAMP) ## everything CI runs: static checks, then all tests on both cores (notebooks, book in Chromium)
-	$(BIN)/python -m pytest -n 2 --dist loadscope
+	$(BIN)/python -m pytest -n 2 --dist loadscope --no-loadscope-reorder
 
 benchmarks: $(STAMP) ## run the benchmark scripts (figures quoted in README.md)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done

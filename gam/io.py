@@ -14,9 +14,12 @@ import stat
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
+
+if TYPE_CHECKING:      # annotations only: `gam --help` and the refusals need no pandas (0.7 s)
+    import pandas as pd
 
 from .errors import InputError
 from .inputs import identity, os_error_text

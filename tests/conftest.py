@@ -75,13 +75,35 @@ def executed(session_results):
     return run
 
 
+def _run_free_notebooks(session_results: Path) -> None:
+    """Execute, once, every notebook that no other xdist worker is executing right now, skipping
+    (not waiting for) those whose lock is held: two workers that both need every notebook share
+    the executions instead of one waiting while the other runs them one after another."""
+    for nb in NOTEBOOKS:
+        done = session_results / f".{nb.stem}.done"
+        if done.exists():
+            continue
+        with open(session_results / f".{nb.stem}.lock", "a") as f:
+            try:
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                continue                     # another worker runs it; `executed` waits below
+            try:
+                if not done.exists():
+                    execute_notebook(nb, session_results)
+                    done.touch()
+            finally:
+                fcntl.flock(f, fcntl.LOCK_UN)
+
+
 @pytest.fixture(scope="session")
 def regenerated(executed, session_results) -> Path:
     """A results directory regenerated from scratch by running every notebook."""
     from gam.ledger import collate
 
+    _run_free_notebooks(session_results)
     for nb in NOTEBOOKS:
-        executed(nb.stem)
+        executed(nb.stem)                    # waits for those another worker was running
     with _locked(session_results / ".ledger.lock"):
         if not (session_results / ".ledger.done").exists():
             collate(session_results)
@@ -89,12 +111,33 @@ def regenerated(executed, session_results) -> Path:
     return session_results
 
 
+#: The slowest test modules, slowest first (seconds of one full run, measured 2026-12-17 with
+#: --durations on a loaded machine: only the order matters). The modules are collected in this
+#: order, the others after them as pytest finds them, and ``make test`` hands whole modules to
+#: the two xdist workers in collection order (``--dist loadscope --no-loadscope-reorder``): the
+#: longest first, so no worker starts a two-minute module while the other is nearly done. A
+#: module missing here is only scheduled later; nothing else depends on the list.
+SLOWEST_FIRST = (
+    "test_design_faults", "test_readme", "test_notebooks", "test_book", "test_other_inputs",
+    "test_cli_gws", "test_design_distributed", "test_plate_notebook", "test_ch3_notebooks",
+    "test_ch4_notebooks", "test_fuzz_cli", "test_plate_supports", "test_emulator_notebook",
+    "test_design_notebook", "test_influence",
+)
+
+
+def _module_rank(item) -> int:
+    stem = Path(str(item.fspath)).stem
+    return SLOWEST_FIRST.index(stem) if stem in SLOWEST_FIRST else len(SLOWEST_FIRST)
+
+
 def pytest_collection_modifyitems(config, items):
     """Tests that execute notebooks (through the fixtures above) carry the ``notebooks``
-    marker, so ``make check`` can leave them out without a list to keep in step."""
+    marker, so ``make check`` can leave them out without a list to keep in step; the slowest
+    modules come first (:data:`SLOWEST_FIRST`; a stable sort keeps each module's own order)."""
     for item in items:
         if {"executed", "regenerated"} & set(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.notebooks)
+    items.sort(key=_module_rank)
 
 
 @pytest.fixture(scope="session")
