@@ -19,6 +19,7 @@ All from gam's own verified methods:
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -41,18 +42,32 @@ def placement_base(space: DesignSpace) -> OutcomeModel:
     return base.with_(chip_size=min(space.chip.size_x, space.chip.size_y), rotation_pocket=True)
 
 
-def _epsilons(space: DesignSpace, cand: Candidates) -> dict:
-    """{key: (B,) ε, N}: wrench sets built per contact count, batched."""
-    out = {key: np.full(len(cand), np.nan) for key in space.epsilon}
+def wrench_sets(space: DesignSpace, cand: Candidates) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """The candidates' wrench sets, one batch per contact count (same M within a batch).
+
+    Yields
+    ------
+    rows : numpy.ndarray
+        Indices into ``cand`` of the candidates with this contact count.
+    Ws : numpy.ndarray
+        (len(rows), 6, M) their wrench sets, N (:func:`gam.gws.grasp_wrench_set`).
+    """
     frictionless = space.contact_model == "PWoF"
     for k in np.unique(cand.k):
         rows = np.flatnonzero(cand.k == k)
         p = cand.positions[rows, :k]
         mu = 0.0 if frictionless else cand.mu[rows, None]
-        Ws = grasp_wrench_set(p, cand.tilt[rows, None], mu, 1 if frictionless else space.n_rays,
-                              -space.force_bound, reference="com", R="mean",
-                              suction=-space.force_bound if space.suction else None,
-                              model=space.wrench_model)
+        yield rows, grasp_wrench_set(p, cand.tilt[rows, None], mu,
+                                     1 if frictionless else space.n_rays, -space.force_bound,
+                                     reference="com", R="mean",
+                                     suction=-space.force_bound if space.suction else None,
+                                     model=space.wrench_model)
+
+
+def _epsilons(space: DesignSpace, cand: Candidates) -> dict:
+    """{key: (B,) ε, N}: wrench sets built per contact count, batched."""
+    out = {key: np.full(len(cand), np.nan) for key in space.epsilon}
+    for rows, Ws in wrench_sets(space, cand):
         for key in space.epsilon:
             out[key][rows] = epsilon_batch(Ws, None if key == "all" else key, failed="nan")
     return out

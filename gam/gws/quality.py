@@ -33,6 +33,7 @@ from ..errors import InputError
 from .certificate import (BOUNDARY_RTOL, RANK_RTOL, HullError, _affine_rank, _hull, _Hull,
                           _zero_spread, certify_surface)
 from .hull3 import FALLBACK, epsilon3_batch
+from .hulld import epsilond_batch
 from .nearest import _outside_distance
 
 WRENCH_AXES = ("Fx", "Fy", "Fz", "Tx", "Ty", "Tz")
@@ -320,10 +321,11 @@ def epsilon_batch(Ws: ArrayLike, axes: Axes = None, failed: str | None = None,
         e = np.minimum(hi, -lo)
         return np.where(full, _snap_many(e, scale), 0.0)
     sets = np.flatnonzero(full)
-    if d == 3:
-        e3, status = epsilon3_batch(P, sets, BOUNDARY_RTOL * scale, reuse=reuse)
+    compiled = epsilon3_batch if d == 3 else epsilond_batch if d >= 4 else None
+    if compiled is not None:
+        ec, status = compiled(P, sets, BOUNDARY_RTOL * scale, reuse=reuse)
         done = sets[status[sets] != FALLBACK]
-        out[done] = _snap_many(e3[done], scale[done])
+        out[done] = _snap_many(ec[done], scale[done])
         sets = sets[status[sets] == FALLBACK]
     _epsilon_qhull(P, sets, scale, out, failed, reuse)
     return out

@@ -1,0 +1,844 @@
+"""Compiled, certified hulls in 4 to 6 dimensions for the 6-D ε of many wrench sets (thesis §2.3.4).
+
+A design sweep asks for the 6-D ε of every candidate; qhull spends ~4 ms on each (25–49 points,
+500–2,800 triangulated facets), most of a sweep's time. Design-sweep candidates are random
+layouts, so reusing a neighbour's facets (as :mod:`gam.gws.hull3` does for structured sweeps)
+rarely applies; this module therefore *builds* each hull in compiled code (numba) — a plain
+beneath-beyond insertion with facet adjacency — and uses it only when it is *certified*.
+
+The certificate (checked after the build, on the final facets, whatever the build did):
+
+(a) every facet is a proper simplex: its normal, by cofactors of the edge vectors (one
+    fully pivoted elimination), has length above ``VOLUME_RTOL`` · ∏|edges| (Hadamard's
+    bound is 1), so the sign of its orientation is not round-off;
+(b) the facets are paired across every ridge (each of a facet's d ridges names exactly one
+    neighbour that holds the same d − 1 vertices and names it back), and the two orientations
+    the pair induces on their ridge are opposite — purely combinatorial: the oriented facets
+    form a cycle (their boundary cancels);
+(c) every facet is oriented outward: the interior point c (the mean of d + 1 affinely
+    independent points of the set) lies more than ``tol`` inside its plane;
+(d) every point lies within ``tol`` of the inner side of every facet plane, and every facet
+    vertex within ``tol`` of its plane.
+
+Why that is the hull: project the facets radially from c onto a sphere. By (c) every facet
+projects with the same orientation, by (b) they form a cycle, so the projection has a degree
+that is constant and at least one where any facet lands — every ray from c meets a facet. Let
+H be the intersection of the facet half-spaces. A point x of H on the ray from c through a
+facet point y lies between c and y (the plane's value is negative at c, zero at y, and ≤ 0 at
+x), so x ∈ conv(P): H ⊆ conv(P). By (d) conv(P) ⊆ H widened by ``tol``. Hence for the origin
+inside, ε(conv P) lies between min over facets of −offset and that plus ``tol`` — the same
+bracket as qhull's certified hull (:mod:`gam.gws.certificate`); ``tol`` is the boundary tolerance
+``BOUNDARY_RTOL`` · max|P| that :func:`gam.gws.quality.epsilon_batch` snaps ε with. No
+genus count is needed in d dimensions: the degree argument covers the whole sphere.
+
+Coplanar points (each contact's friction-cone rays lie in a 2-plane, symmetric layouts put many
+points on one facet) are handled as qhull's ``Qt`` does: a point within ``tol`` of a facet
+does not see it, so such facets are triangulated into coplanar simplices, each certified on
+its own. A set whose hull does not certify — a near-flat new facet, a horizon that is not a
+sphere, the facet capacity exceeded, extreme coordinates — gets status ``FALLBACK`` and the
+caller uses qhull for it (the same option chain as before); no jitter, no approximation.
+
+For the origin outside (ε < −tol), ε = −dist(0, conv P): the minimum-norm point of the set by
+Wolfe's algorithm, compiled, with the certificate of :func:`gam.gws.nearest.min_norm_point`
+(x·p_i ≥ ‖x‖² − 10·tol·max‖p‖²); if it does not certify, the set falls back too.
+
+With ``reuse`` the previous built hull's facets (vertex tuples and adjacency, already checked
+for (b)) are tried first on the next set: planes through the new points in the same vertex
+order, then (a), (c), (d) — a structured sweep (one layout, a parameter stepped) rarely
+changes the hull's combinatorics.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from .hull3 import BUILT, FALLBACK, REDUCE_MATH, REUSED
+
+__all__ = ["BUILT", "FALLBACK", "REUSED", "epsilond_batch", "hulld"]
+
+# The flatness test multiplies the squared lengths of d − 1 = 5 edges (scale¹⁰): sets scaled
+# beyond this go to qhull, so no product under- or overflows.
+SCALE_RANGE = (1e-25, 1e25)
+# |facet normal by cofactors| / ∏|edges| below this: the simplex is too flat for its
+# orientation sign to be trusted (the cofactors' round-off is ~ d!·2⁻⁵³ ≈ 1e-13 of that bound).
+VOLUME_RTOL = 1e-9
+# |cofactor normal| / ∏|edges| below this: the straight-line Laplace expansion (d = 6) is
+# redone by pivoted elimination, whose planes pass through the vertices to ~1e-16 relative.
+LAPLACE_RTOL = 1e-2
+# Above this many points per set qhull's O(M log M)-ish build wins, and a point index must fit
+# the ridge keys (d − 2 indices in base M in one int64).
+MAX_POINTS = 512
+MIN_DIM, MAX_DIM = 4, 6
+# live + recently freed facets allocated per input point; a design-sweep hull of 49 points in
+# 6-D has ≤ ~2,900 facets. More than that: status FALLBACK (qhull).
+FACE_CAPACITY = 128
+DEAD = -1e300          # offset of a freed facet slot: no point is ever outside it
+WOLFE_TOL = 1e-12      # as gam.gws.nearest.min_norm_point
+WOLFE_ZERO = 1e-14     # weights at or below this leave the corral (as nearest._minor_cycles)
+
+
+# ---------------------------------------------------------------------------------------------
+# facet planes
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _normal6(E, n):
+    """Cofactor vector n (6,) of the edge rows E (5, 6): n·x = det[E; x] (Laplace expansion
+    from the last rows up, 62 straight-line minors — no pivoting, no branches)."""
+    m01 = E[3, 0] * E[4, 1] - E[3, 1] * E[4, 0]
+    m02 = E[3, 0] * E[4, 2] - E[3, 2] * E[4, 0]
+    m03 = E[3, 0] * E[4, 3] - E[3, 3] * E[4, 0]
+    m04 = E[3, 0] * E[4, 4] - E[3, 4] * E[4, 0]
+    m05 = E[3, 0] * E[4, 5] - E[3, 5] * E[4, 0]
+    m12 = E[3, 1] * E[4, 2] - E[3, 2] * E[4, 1]
+    m13 = E[3, 1] * E[4, 3] - E[3, 3] * E[4, 1]
+    m14 = E[3, 1] * E[4, 4] - E[3, 4] * E[4, 1]
+    m15 = E[3, 1] * E[4, 5] - E[3, 5] * E[4, 1]
+    m23 = E[3, 2] * E[4, 3] - E[3, 3] * E[4, 2]
+    m24 = E[3, 2] * E[4, 4] - E[3, 4] * E[4, 2]
+    m25 = E[3, 2] * E[4, 5] - E[3, 5] * E[4, 2]
+    m34 = E[3, 3] * E[4, 4] - E[3, 4] * E[4, 3]
+    m35 = E[3, 3] * E[4, 5] - E[3, 5] * E[4, 3]
+    m45 = E[3, 4] * E[4, 5] - E[3, 5] * E[4, 4]
+    m012 = E[2, 0] * m12 - E[2, 1] * m02 + E[2, 2] * m01
+    m013 = E[2, 0] * m13 - E[2, 1] * m03 + E[2, 3] * m01
+    m014 = E[2, 0] * m14 - E[2, 1] * m04 + E[2, 4] * m01
+    m015 = E[2, 0] * m15 - E[2, 1] * m05 + E[2, 5] * m01
+    m023 = E[2, 0] * m23 - E[2, 2] * m03 + E[2, 3] * m02
+    m024 = E[2, 0] * m24 - E[2, 2] * m04 + E[2, 4] * m02
+    m025 = E[2, 0] * m25 - E[2, 2] * m05 + E[2, 5] * m02
+    m034 = E[2, 0] * m34 - E[2, 3] * m04 + E[2, 4] * m03
+    m035 = E[2, 0] * m35 - E[2, 3] * m05 + E[2, 5] * m03
+    m045 = E[2, 0] * m45 - E[2, 4] * m05 + E[2, 5] * m04
+    m123 = E[2, 1] * m23 - E[2, 2] * m13 + E[2, 3] * m12
+    m124 = E[2, 1] * m24 - E[2, 2] * m14 + E[2, 4] * m12
+    m125 = E[2, 1] * m25 - E[2, 2] * m15 + E[2, 5] * m12
+    m134 = E[2, 1] * m34 - E[2, 3] * m14 + E[2, 4] * m13
+    m135 = E[2, 1] * m35 - E[2, 3] * m15 + E[2, 5] * m13
+    m145 = E[2, 1] * m45 - E[2, 4] * m15 + E[2, 5] * m14
+    m234 = E[2, 2] * m34 - E[2, 3] * m24 + E[2, 4] * m23
+    m235 = E[2, 2] * m35 - E[2, 3] * m25 + E[2, 5] * m23
+    m245 = E[2, 2] * m45 - E[2, 4] * m25 + E[2, 5] * m24
+    m345 = E[2, 3] * m45 - E[2, 4] * m35 + E[2, 5] * m34
+    m0123 = E[1, 0] * m123 - E[1, 1] * m023 + E[1, 2] * m013 - E[1, 3] * m012
+    m0124 = E[1, 0] * m124 - E[1, 1] * m024 + E[1, 2] * m014 - E[1, 4] * m012
+    m0125 = E[1, 0] * m125 - E[1, 1] * m025 + E[1, 2] * m015 - E[1, 5] * m012
+    m0134 = E[1, 0] * m134 - E[1, 1] * m034 + E[1, 3] * m014 - E[1, 4] * m013
+    m0135 = E[1, 0] * m135 - E[1, 1] * m035 + E[1, 3] * m015 - E[1, 5] * m013
+    m0145 = E[1, 0] * m145 - E[1, 1] * m045 + E[1, 4] * m015 - E[1, 5] * m014
+    m0234 = E[1, 0] * m234 - E[1, 2] * m034 + E[1, 3] * m024 - E[1, 4] * m023
+    m0235 = E[1, 0] * m235 - E[1, 2] * m035 + E[1, 3] * m025 - E[1, 5] * m023
+    m0245 = E[1, 0] * m245 - E[1, 2] * m045 + E[1, 4] * m025 - E[1, 5] * m024
+    m0345 = E[1, 0] * m345 - E[1, 3] * m045 + E[1, 4] * m035 - E[1, 5] * m034
+    m1234 = E[1, 1] * m234 - E[1, 2] * m134 + E[1, 3] * m124 - E[1, 4] * m123
+    m1235 = E[1, 1] * m235 - E[1, 2] * m135 + E[1, 3] * m125 - E[1, 5] * m123
+    m1245 = E[1, 1] * m245 - E[1, 2] * m145 + E[1, 4] * m125 - E[1, 5] * m124
+    m1345 = E[1, 1] * m345 - E[1, 3] * m145 + E[1, 4] * m135 - E[1, 5] * m134
+    m2345 = E[1, 2] * m345 - E[1, 3] * m245 + E[1, 4] * m235 - E[1, 5] * m234
+    m01234 = E[0, 0] * m1234 - E[0, 1] * m0234 + E[0, 2] * m0134 - E[0, 3] * m0124 + E[0, 4] * m0123
+    m01235 = E[0, 0] * m1235 - E[0, 1] * m0235 + E[0, 2] * m0135 - E[0, 3] * m0125 + E[0, 5] * m0123
+    m01245 = E[0, 0] * m1245 - E[0, 1] * m0245 + E[0, 2] * m0145 - E[0, 4] * m0125 + E[0, 5] * m0124
+    m01345 = E[0, 0] * m1345 - E[0, 1] * m0345 + E[0, 3] * m0145 - E[0, 4] * m0135 + E[0, 5] * m0134
+    m02345 = E[0, 0] * m2345 - E[0, 2] * m0345 + E[0, 3] * m0245 - E[0, 4] * m0235 + E[0, 5] * m0234
+    m12345 = E[0, 1] * m2345 - E[0, 2] * m1345 + E[0, 3] * m1245 - E[0, 4] * m1235 + E[0, 5] * m1234
+    n[0] = -m12345
+    n[1] = m02345
+    n[2] = -m01345
+    n[3] = m01245
+    n[4] = -m01235
+    n[5] = m01234
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _normal(E, n, cols, w):
+    """Cofactor vector n (d,) of the edge rows E ((d − 1), d) for any d: n·x = det[E; x], by
+    fully pivoted elimination (E is overwritten) and the Schur complement of the last row."""
+    r, d = E.shape
+    for j in range(d):
+        cols[j] = j
+        n[j] = 0.0
+    sign = 1.0
+    for i in range(r):
+        best, ai, bi = -1.0, i, i
+        for a in range(i, r):
+            for b in range(i, d):
+                v = abs(E[a, cols[b]])
+                if v > best:
+                    best, ai, bi = v, a, b
+        if not best > 0.0:
+            return
+        if ai != i:
+            for b in range(d):
+                E[i, b], E[ai, b] = E[ai, b], E[i, b]
+            sign = -sign
+        if bi != i:
+            cols[i], cols[bi] = cols[bi], cols[i]
+            sign = -sign
+        piv = E[i, cols[i]]
+        for a in range(i + 1, r):
+            m = E[a, cols[i]] / piv
+            if m != 0.0:
+                for b in range(i, d):
+                    E[a, cols[b]] -= m * E[i, cols[b]]
+    det = sign
+    for i in range(r):
+        det *= E[i, cols[i]]
+    for i in range(r - 1, -1, -1):                         # w = U1⁻¹ u
+        s = E[i, cols[r]]
+        for j in range(i + 1, r):
+            s -= E[i, cols[j]] * w[j]
+        w[i] = s / E[i, cols[i]]
+    for j in range(r):
+        n[cols[j]] = -det * w[j]
+    n[cols[r]] = det
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _plane(P, t, c, PL, f, tol, flip, E, cols, w):
+    """Plane of the facet with vertex tuple t (d,) of points P (M, d) into column f of PL.
+
+    The normal is the cofactor vector of the edge rows e_i = P[t_i] − P[t_0] (n·x = det[e; x]),
+    normalised; offset o = −n·P[t_0]. Its sign follows the vertex order, so it carries the
+    facet's orientation. Outward means c more than tol inside. With ``flip`` an inward tuple
+    has its last two vertices swapped (in place; the plane negated); without it, it is refused.
+    Returns False for a flat simplex (certificate (a)) or c within tol of the plane.
+
+    E (d − 1, d), cols (d,), w (2, d) are scratch.
+    """
+    d = P.shape[1]
+    r = d - 1
+    t0 = t[0]
+    hadamard = 1.0
+    for i in range(r):
+        s = 0.0
+        ti = t[i + 1]
+        for j in range(d):
+            e = P[ti, j] - P[t0, j]
+            E[i, j] = e
+            s += e * e
+        hadamard *= s
+    n = w[0]
+    norm = 0.0
+    if d == 6:
+        _normal6(E, n)
+        for j in range(d):
+            norm += n[j] * n[j]
+    if not norm > LAPLACE_RTOL * LAPLACE_RTOL * hadamard:
+        # a thin simplex: the expansion's cancellation (~1e-14 ∏|e_i| absolute) would tilt
+        # the plane; pivoted elimination is backward stable
+        _normal(E, n, cols, w[1])
+        norm = 0.0
+        for j in range(d):
+            norm += n[j] * n[j]
+    if not norm > VOLUME_RTOL * VOLUME_RTOL * hadamard:   # |n| > VOLUME_RTOL ∏|e_i|
+        return False
+    scl = 1.0 / np.sqrt(norm)
+    off = 0.0
+    inner = 0.0
+    for j in range(d):
+        nj = n[j] * scl
+        PL[j, f] = nj
+        off -= nj * P[t0, j]
+        inner += nj * c[j]
+    inner += off
+    if inner >= -tol:
+        if not flip or inner <= tol:
+            return False
+        t[r - 1], t[r] = t[r], t[r - 1]
+        for j in range(d):
+            PL[j, f] = -PL[j, f]
+        off = -off
+    PL[d, f] = off
+    return True
+
+
+# ---------------------------------------------------------------------------------------------
+# the build
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _seed(P, tol, out, B):
+    """d + 1 affinely independent extreme points into out (d + 1,): the lowest first
+    coordinate, then repeatedly the point farthest from the affine span so far (Gram–Schmidt
+    basis in B (d, d)). False when some step gains no more than tol."""
+    M, d = P.shape
+    i0 = 0
+    for i in range(M):
+        if P[i, 0] < P[i0, 0]:
+            i0 = i
+    out[0] = i0
+    for s in range(d):
+        best, bi = 0.0, -1
+        for i in range(M):
+            q = 0.0
+            for j in range(d):
+                B[s, j] = P[i, j] - P[i0, j]
+            for u in range(s):
+                dot = 0.0
+                for j in range(d):
+                    dot += B[s, j] * B[u, j]
+                for j in range(d):
+                    B[s, j] -= dot * B[u, j]
+            for j in range(d):
+                q += B[s, j] * B[s, j]
+            if q > best:
+                best, bi = q, i
+        if bi < 0 or not np.sqrt(best) > tol:
+            return False
+        out[s + 1] = bi
+        for j in range(d):                                 # recompute the chosen direction
+            B[s, j] = P[bi, j] - P[i0, j]
+        for u in range(s):
+            dot = 0.0
+            for j in range(d):
+                dot += B[s, j] * B[u, j]
+            for j in range(d):
+                B[s, j] -= dot * B[u, j]
+        r = 0.0
+        for j in range(d):
+            r += B[s, j] * B[s, j]
+        r = np.sqrt(r)
+        for j in range(d):
+            B[s, j] /= r
+    return True
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _position(V, g, v):
+    """Position of vertex v in facet g's tuple, −1 if absent."""
+    for j in range(V.shape[1]):
+        if V[g, j] == v:
+            return j
+    return -1
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _ridge_key(t, k, p, M, tmp):
+    """Key of the (d − 3)-face t minus {t[k], p}: its d − 2 indices sorted, in base M."""
+    n = 0
+    for j in range(t.shape[0]):
+        if j != k and t[j] != p:
+            v = t[j]
+            i = n
+            while i > 0 and tmp[i - 1] > v:               # insertion sort (≤ 4 entries)
+                tmp[i] = tmp[i - 1]
+                i -= 1
+            tmp[i] = v
+            n += 1
+    key = 0
+    for i in range(n):
+        key = key * M + tmp[i]
+    return key
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=REDUCE_MATH)
+def _visible(PL, nf, x, d, tol, vis, acc):
+    """Slots (into vis) of the facets point x (d,) is more than tol outside; returns count.
+    acc (≥ nf,) scratch: the plane values, accumulated coordinate by coordinate (vectorised
+    over facets)."""
+    for f in range(nf):
+        acc[f] = PL[d, f]
+    for j in range(d):
+        xj = x[j]
+        for f in range(nf):
+            acc[f] += PL[j, f] * xj
+    nv = 0
+    for f in range(nf):
+        if acc[f] > tol:
+            vis[nv] = f
+            nv += 1
+    return nv
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _insert(P, p, c, tol, ws, nf, nfree):
+    """Add point p: free the facets it sees, cone their horizon to p, pair the new facets.
+    Returns (facet slots used, free slots), or (−1, 0) when the cone cannot be built (flat
+    facet, a horizon that is not a sphere, capacity)."""
+    V, NB, PL, free, vis, mark, hor, hg = ws[0], ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7]
+    E, cols, w, tmp = ws[9], ws[10], ws[11], ws[12]
+    M, d = P.shape
+    nv = _visible(PL, nf, P[p], d, tol, vis, ws[17])
+    if nv == 0:
+        return nf, nfree
+    for i in range(nv):
+        mark[vis[i]] = True
+    nh = 0
+    for i in range(nv):                                    # horizon ridges
+        f = vis[i]
+        for k in range(d):
+            g = NB[f, k]
+            if mark[g]:
+                continue
+            if nh >= hor.shape[0]:
+                return -1, 0
+            for j in range(d):
+                hor[nh, j] = V[f, j]
+            hor[nh, k] = p
+            hg[nh, 0], hg[nh, 1] = g, k
+            nh += 1
+    for i in range(nv):
+        f = vis[i]
+        mark[f] = False
+        PL[d, f] = DEAD
+        free[nfree] = f
+        nfree += 1
+    for h in range(nh):
+        if nfree > 0:
+            nfree -= 1
+            s = free[nfree]
+        elif nf < V.shape[0]:
+            s = nf
+            nf += 1
+        else:
+            return -1, 0
+        t = hor[h]
+        if not _plane(P, t, c, PL, s, tol, False, E, cols, w):
+            return -1, 0
+        g, k = hg[h, 0], hg[h, 1]
+        # g's vertex opposite the shared ridge: the one not in t
+        jg = -1
+        for j in range(d):
+            v = V[g, j]
+            found = False
+            for i in range(d):
+                if t[i] == v:
+                    found = True
+                    break
+            if not found:
+                jg = j
+                break
+        if jg < 0:
+            return -1, 0
+        for j in range(d):
+            V[s, j] = t[j]
+        NB[s, k] = g
+        NB[g, jg] = s
+        hg[h, 0] = s                                       # from here on: the new slot
+    # pair the new facets across their ridges through p by the (d − 3)-face they share:
+    # an open-addressing table (slots stamped with this insertion, so never cleared)
+    hkey, hval, hstamp, stamp = ws[13], ws[14], ws[15], ws[16]
+    stamp[0] += 1
+    now = stamp[0]
+    mask = hkey.shape[0] - 1
+    opened = 0
+    for h in range(nh):
+        s, kk = hg[h, 0], hg[h, 1]
+        for k in range(d):
+            if k == kk:
+                continue
+            key = _ridge_key(V[s], k, p, M, tmp)
+            slot = (key * 0x9E3779B1) & mask
+            while True:
+                if hstamp[slot] != now:                    # empty: first facet of this face
+                    hstamp[slot], hkey[slot], hval[slot] = now, key, s * d + k
+                    opened += 1
+                    break
+                if hkey[slot] == key:
+                    o = hval[slot]
+                    if o < 0:                              # a third facet: not a sphere
+                        return -1, 0
+                    NB[s, k] = o // d
+                    NB[o // d, o % d] = s
+                    hval[slot] = -1
+                    opened -= 1
+                    break
+                slot = (slot + 1) & mask
+    if opened != 0:
+        return -1, 0
+    return nf, nfree
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _cycle(V, NB, PL, nf, pos):
+    """Certificate (b) on the live facets (slots 0 … nf − 1, freed ones have offset DEAD):
+    across each ridge, the neighbour named is live, holds exactly that ridge's d − 1
+    vertices and names this facet back, and the two induce opposite orientations on the
+    ridge (g's tuple with its other vertex replaced by f's is an odd permutation of f's).
+    pos (d,) scratch."""
+    d = V.shape[1]
+    live = 0
+    for f in range(nf):
+        if PL[d, f] == DEAD:
+            continue
+        live += 1
+        for k in range(d):
+            g = NB[f, k]
+            if g < 0 or g >= nf or g == f or PL[d, g] == DEAD:
+                return False
+            jg = -1
+            for a in range(d):                             # pos[a]: where g's vertex a is in f
+                pos[a] = -1
+                v = V[g, a]
+                for b in range(d):
+                    if V[f, b] == v:
+                        pos[a] = b
+                if pos[a] < 0:
+                    if jg >= 0:
+                        return False                       # two vertices not shared
+                    jg = a
+                elif pos[a] == k:
+                    return False                           # g holds f's opposite vertex
+            if jg < 0 or NB[g, jg] != f:
+                return False
+            pos[jg] = k
+            inv = 0
+            for a in range(d):
+                for b in range(a + 1, d):
+                    if pos[a] > pos[b]:
+                        inv += 1
+            if inv % 2 == 0:
+                return False
+    return live > d
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=REDUCE_MATH)
+def _supporting(T, V, PL, nf, tol, acc):
+    """Certificate (d): no point more than tol outside any live facet plane, no facet vertex
+    more than tol inside it. T (d, M) the points by coordinate; acc (M,) scratch (the plane's
+    values, accumulated coordinate by coordinate: vectorised over points)."""
+    d, M = T.shape
+    for f in range(nf):
+        off = PL[d, f]
+        if off == DEAD:
+            continue
+        for i in range(M):
+            acc[i] = off
+        for j in range(d):
+            nj = PL[j, f]
+            for i in range(M):
+                acc[i] += nj * T[j, i]
+        mx = -np.inf
+        for i in range(M):
+            mx = max(mx, acc[i])
+        if mx > tol:
+            return False
+        for k in range(d):
+            if acc[V[f, k]] < -tol:
+                return False
+    return True
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _build(P, tol, ws, seed, B, c, order_key):
+    """Certified hull of P (M, d) in the workspace: returns the slots used (live facets have
+    an offset other than DEAD), or 0 when it does not certify."""
+    V, NB, PL, free = ws[0], ws[1], ws[2], ws[3]
+    E, cols, w = ws[9], ws[10], ws[11]
+    M, d = P.shape
+    if not _seed(P, tol, seed, B):
+        return 0
+    for j in range(d):
+        s = 0.0
+        for i in range(d + 1):
+            s += P[seed[i], j]
+        c[j] = s / (d + 1)
+    t = np.empty(d, dtype=np.int64)
+    for f in range(d + 1):                                 # facet f: the seed without seed[f]
+        n = 0
+        for i in range(d + 1):
+            if i != f:
+                t[n] = seed[i]
+                n += 1
+        if not _plane(P, t, c, PL, f, tol, True, E, cols, w):
+            return 0
+        for j in range(d):
+            V[f, j] = t[j]
+    for f in range(d + 1):
+        for g in range(d + 1):
+            if g != f:
+                NB[f, _position(V, f, seed[g])] = g        # across the ridge without seed[g]
+    nf, nfree = d + 1, 0
+    for i in range(M):
+        s = 0.0
+        for j in range(d):
+            s += (P[i, j] - c[j]) ** 2
+        order_key[i] = -s
+    for p in np.argsort(order_key, kind="mergesort"):     # far points first: fewer facets
+        skip = False
+        for i in range(d + 1):
+            if seed[i] == p:
+                skip = True
+        if skip:
+            continue
+        nf, nfree = _insert(P, p, c, tol, ws, nf, nfree)
+        if nf < 0:
+            return 0
+    return nf
+
+
+# ---------------------------------------------------------------------------------------------
+# origin outside: the minimum-norm point (Wolfe 1976), as gam.gws.nearest.min_norm_point
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _solve(K, rhs):
+    """Solve K a = rhs (k × k) by partial-pivoting elimination in place; False if singular."""
+    k = K.shape[0]
+    for i in range(k):
+        p = i
+        for a in range(i + 1, k):
+            if abs(K[a, i]) > abs(K[p, i]):
+                p = a
+        if not abs(K[p, i]) > 1e-300:
+            return False
+        if p != i:
+            for b in range(k):
+                K[i, b], K[p, b] = K[p, b], K[i, b]
+            rhs[i], rhs[p] = rhs[p], rhs[i]
+        for a in range(i + 1, k):
+            m = K[a, i] / K[i, i]
+            for b in range(i, k):
+                K[a, b] -= m * K[i, b]
+            rhs[a] -= m * rhs[i]
+    for i in range(k - 1, -1, -1):
+        s = rhs[i]
+        for b in range(i + 1, k):
+            s -= K[i, b] * rhs[b]
+        rhs[i] = s / K[i, i]
+    return True
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _min_norm(P):
+    """dist(0, conv P) for points P (M, d) by Wolfe's algorithm, certified (x·p_i ≥ ‖x‖² −
+    10·tol·max‖p‖²); −1.0 when it does not certify or a corral system is singular."""
+    M, d = P.shape
+    n2 = np.empty(M)
+    for i in range(M):
+        n2[i] = P[i] @ P[i]
+    big = n2.max()
+    S = np.empty(d + 2, dtype=np.int64)
+    wt = np.empty(d + 2)
+    S[0], wt[0], ns = np.argmin(n2), 1.0, 1
+    x = P[S[0]].copy()
+    for _ in range(50 * (M + 5)):
+        g = P @ x
+        j = np.argmin(g)
+        if x @ x - g[j] <= WOLFE_TOL * big:
+            break
+        dup = False
+        for i in range(ns):
+            dup = dup or S[i] == j
+        if dup or ns == d + 2:
+            break
+        S[ns], wt[ns] = j, 0.0
+        ns += 1
+        while True:                                        # minor cycles
+            K = np.zeros((ns + 1, ns + 1))
+            for a in range(ns):
+                for b in range(ns):
+                    K[a, b] = P[S[a]] @ P[S[b]]
+                K[a, ns] = K[ns, a] = 1.0
+            rhs = np.zeros(ns + 1)
+            rhs[ns] = 1.0
+            if not _solve(K, rhs):
+                return -1.0
+            a_ = rhs[:ns]
+            if np.all(a_ > WOLFE_ZERO):
+                wt[:ns] = a_
+                x = a_ @ P[S[:ns]]
+                break
+            theta = np.inf
+            for i in range(ns):
+                if a_[i] <= WOLFE_ZERO:
+                    theta = min(theta, wt[i] / (wt[i] - a_[i]))
+            n = 0
+            tot = 0.0
+            for i in range(ns):
+                v = wt[i] + theta * (a_[i] - wt[i])
+                if v > WOLFE_ZERO:
+                    S[n], wt[n] = S[i], v
+                    tot += v
+                    n += 1
+            ns = n
+            for i in range(ns):
+                wt[i] /= tot
+            if ns == 1:
+                x = P[S[0]].copy()
+                break
+    if (P @ x).min() < x @ x - 10 * WOLFE_TOL * big:
+        return -1.0
+    return np.sqrt(x @ x)
+
+
+# ---------------------------------------------------------------------------------------------
+# batches
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _workspace(M, d):
+    cap = FACE_CAPACITY * M + 64
+    size = 1 << int(np.ceil(np.log2(4 * (d - 1) * cap)))   # ridge table: ≤ 1/4 full
+    return (np.empty((cap, d), dtype=np.int64), np.full((cap, d), -1, dtype=np.int64),
+            np.empty((d + 1, cap)), np.empty(cap, dtype=np.int64),
+            np.empty(cap, dtype=np.int64), np.zeros(cap, dtype=np.bool_),
+            np.empty((cap, d), dtype=np.int64), np.empty((cap, 2), dtype=np.int64),
+            np.empty((1, 3), dtype=np.int64),
+            np.empty((d - 1, d)), np.empty(d, dtype=np.int64), np.empty((2, d)),
+            np.empty(d, dtype=np.int64),
+            np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64),
+            np.zeros(size, dtype=np.int64), np.zeros(1, dtype=np.int64), np.empty(cap), np.empty(M))
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _reuse(P, tol, SV, ns, ws, c):
+    """The facets SV[:ns] of an earlier certified hull (their cycle certified then), as the
+    hull of P: planes through P's points in the same vertex order, outward from P's mean,
+    then certificates (a), (c), (d). Returns ns, or 0 when that fails."""
+    V, PL, E, cols, w = ws[0], ws[2], ws[9], ws[10], ws[11]
+    M, d = P.shape
+    for j in range(d):
+        c[j] = P[:, j].mean()
+    for f in range(ns):
+        for j in range(d):
+            V[f, j] = SV[f, j]
+        if not _plane(P, V[f], c, PL, f, tol, False, E, cols, w):
+            return 0
+    return ns
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _epsilon(P, T, ws, nf, tol):
+    """Unsnapped signed ε of the certified hull in slots 0 … nf − 1, or NaN when the origin
+    is outside and the minimum-norm point does not certify."""
+    PL = ws[2]
+    d = P.shape[1]
+    eps = np.inf
+    for f in range(nf):
+        if PL[d, f] != DEAD:
+            eps = min(eps, -PL[d, f])
+    if eps >= -tol:
+        return eps
+    dist = _min_norm(P)
+    return -dist if dist >= 0.0 else np.nan
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _epsilon_batch(P, sets, tol, reuse):
+    B, M, d = P.shape
+    eps = np.zeros(B)
+    status = np.zeros(B, dtype=np.int64)
+    ws = _workspace(M, d)
+    V, NB, PL = ws[0], ws[1], ws[2]
+    seed = np.empty(d + 1, dtype=np.int64)
+    Bm = np.empty((d, d))
+    c = np.empty(d)
+    order_key = np.empty(M)
+    SV = np.empty_like(V)
+    ns = 0
+    for i in sets:
+        Pi = P[i]
+        scale = np.abs(Pi).max()
+        if not SCALE_RANGE[0] < scale < SCALE_RANGE[1]:
+            status[i] = FALLBACK
+            continue
+        T = np.ascontiguousarray(Pi.T)
+        nf = _reuse(Pi, tol[i], SV, ns, ws, c) if reuse and ns > 0 else 0
+        if nf > 0 and _supporting(T, V, PL, nf, tol[i], ws[18]):
+            status[i] = REUSED
+        else:
+            nf = _build(Pi, tol[i], ws, seed, Bm, c, order_key)
+            if nf > 0 and not (_cycle(V, NB, PL, nf, ws[12])
+                               and _supporting(T, V, PL, nf, tol[i], ws[18])):
+                nf = 0
+            if nf == 0:
+                status[i] = FALLBACK
+                continue
+            status[i] = BUILT
+            if reuse:                                      # keep the live facets, compacted
+                ns = 0
+                for f in range(nf):
+                    if PL[d, f] != DEAD:
+                        SV[ns] = V[f]
+                        ns += 1
+        e = _epsilon(Pi, T, ws, nf, tol[i])
+        if np.isnan(e):
+            status[i] = FALLBACK
+        else:
+            eps[i] = e
+    return eps, status
+
+
+def _checked(P: np.ndarray) -> np.ndarray:
+    P = np.ascontiguousarray(P, dtype=float)
+    if P.ndim not in (2, 3) or not MIN_DIM <= P.shape[-1] <= MAX_DIM:
+        raise ValueError(f"P must be (B×)M×d with {MIN_DIM} ≤ d ≤ {MAX_DIM}, got {P.shape}")
+    if not np.all(np.isfinite(P)):    # the kernels' max-reductions assume no NaN
+        raise ValueError("P contains NaN or infinity")
+    return P
+
+
+def epsilond_batch(P, sets, tol, reuse=False):
+    """Unsnapped signed ε of the d-D point sets P (B, M, d), 4 ≤ d ≤ 6, listed in ``sets``.
+
+    Parameters
+    ----------
+    P : array_like
+        (B, M, d) points, N (each set full-dimensional: the caller's rank test).
+    sets : array_like of int
+        Indices of the sets to evaluate.
+    tol : array_like
+        (B,) absolute tolerance per set (visibility and certificate), N.
+    reuse : bool
+        Try the last built hull's facets first (a structured sweep); used only when
+        certified for the new points.
+
+    Returns
+    -------
+    eps : numpy.ndarray
+        (B,) ε, N: exact to round-off where status is ``BUILT`` or ``REUSED``.
+    status : numpy.ndarray
+        (B,) ``BUILT``, ``REUSED``, or ``FALLBACK`` (no certified hull here: use qhull).
+        Sets not in ``sets`` get ε = 0 and status ``BUILT``.
+    """
+    P = _checked(P)
+    if P.ndim != 3:
+        raise ValueError(f"P must be B×M×d, got shape {P.shape}")
+    if P.shape[1] > MAX_POINTS or P.shape[1] < P.shape[2] + 1:
+        return np.zeros(P.shape[0]), np.full(P.shape[0], FALLBACK, dtype=np.int64)
+    return _epsilon_batch(P, np.asarray(sets, dtype=np.int64), np.asarray(tol, dtype=float),
+                          bool(reuse))
+
+
+def hulld(P, tol):
+    """Certified hull of P (M, d), 4 ≤ d ≤ 6: (equations (F, d + 1), simplices (F, d)) or
+    None (use qhull; also for more than :data:`MAX_POINTS` points).
+
+    equations are unit outward planes n·x + offset ≤ 0 through the simplices' original points;
+    each simplex's vertex order is positively oriented with its outward normal.
+    """
+    P = _checked(P)
+    if P.ndim != 2:
+        raise ValueError(f"P must be M×d, got shape {P.shape}")
+    M, d = P.shape
+    if M > MAX_POINTS or M < d + 1:
+        return None
+    return _hulld(P, float(tol))
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _hulld_kernel(P, tol):
+    M, d = P.shape
+    ws = _workspace(M, d)
+    seed = np.empty(d + 1, dtype=np.int64)
+    c = np.empty(d)
+    scale = np.abs(P).max()
+    if not SCALE_RANGE[0] < scale < SCALE_RANGE[1]:
+        return 0, ws
+    nf = _build(P, tol, ws, seed, np.empty((d, d)), c, np.empty(M))
+    T = np.ascontiguousarray(P.T)
+    if nf > 0 and not (_cycle(ws[0], ws[1], ws[2], nf, ws[12])
+                       and _supporting(T, ws[0], ws[2], nf, tol, ws[18])):
+        nf = 0
+    return nf, ws
+
+
+def _hulld(P: np.ndarray, tol: float):
+    nf, ws = _hulld_kernel(P, tol)
+    if nf == 0:
+        return None
+    V, PL = ws[0][:nf], ws[2][:, :nf]
+    live = PL[-1] != DEAD
+    return PL[:, live].T.copy(), V[live].copy()
