@@ -8,9 +8,9 @@ beneath-beyond insertion with facet adjacency — and uses it only when it is *c
 
 The certificate (checked after the build, on the final facets, whatever the build did):
 
-(a) every facet is a proper simplex: its normal, by cofactors of the edge vectors (one
-    fully pivoted elimination), has length above ``VOLUME_RTOL`` · ∏|edges| (Hadamard's
-    bound is 1), so the sign of its orientation is not round-off;
+(a) every facet is a proper simplex: the volume factor det[edges; n] of its unit normal n
+    (Householder QR of the edge vectors, backward stable) exceeds ``VOLUME_RTOL`` · ∏|edges|
+    (Hadamard's bound is 1), so the sign of its orientation is not round-off;
 (b) the facets are paired across every ridge (each of a facet's d ridges names exactly one
     neighbour that holds the same d − 1 vertices and names it back), and the two orientations
     the pair induces on their ridge are opposite — purely combinatorial: the oriented facets
@@ -60,12 +60,9 @@ __all__ = ["BUILT", "FALLBACK", "REUSED", "epsilond_batch", "hulld"]
 # The flatness test multiplies the squared lengths of d − 1 = 5 edges (scale¹⁰): sets scaled
 # beyond this go to qhull, so no product under- or overflows.
 SCALE_RANGE = (1e-25, 1e25)
-# |facet normal by cofactors| / ∏|edges| below this: the simplex is too flat for its
-# orientation sign to be trusted (the cofactors' round-off is ~ d!·2⁻⁵³ ≈ 1e-13 of that bound).
+# |det[edges; n]| / ∏|edges| below this: the simplex is too flat for its orientation sign
+# to be trusted (Householder QR's round-off is ~ d·2⁻⁵³ of that bound).
 VOLUME_RTOL = 1e-9
-# |cofactor normal| / ∏|edges| below this: the straight-line Laplace expansion (d = 6) is
-# redone by pivoted elimination, whose planes pass through the vertices to ~1e-16 relative.
-LAPLACE_RTOL = 1e-2
 # Above this many points per set qhull's O(M log M)-ish build wins, and a point index must fit
 # the ridge keys (d − 2 indices in base M in one int64).
 MAX_POINTS = 512
@@ -83,128 +80,62 @@ WOLFE_ZERO = 1e-14     # weights at or below this leave the corral (as nearest._
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def _normal6(E, n):
-    """Cofactor vector n (6,) of the edge rows E (5, 6): n·x = det[E; x] (Laplace expansion
-    from the last rows up, 62 straight-line minors — no pivoting, no branches)."""
-    m01 = E[3, 0] * E[4, 1] - E[3, 1] * E[4, 0]
-    m02 = E[3, 0] * E[4, 2] - E[3, 2] * E[4, 0]
-    m03 = E[3, 0] * E[4, 3] - E[3, 3] * E[4, 0]
-    m04 = E[3, 0] * E[4, 4] - E[3, 4] * E[4, 0]
-    m05 = E[3, 0] * E[4, 5] - E[3, 5] * E[4, 0]
-    m12 = E[3, 1] * E[4, 2] - E[3, 2] * E[4, 1]
-    m13 = E[3, 1] * E[4, 3] - E[3, 3] * E[4, 1]
-    m14 = E[3, 1] * E[4, 4] - E[3, 4] * E[4, 1]
-    m15 = E[3, 1] * E[4, 5] - E[3, 5] * E[4, 1]
-    m23 = E[3, 2] * E[4, 3] - E[3, 3] * E[4, 2]
-    m24 = E[3, 2] * E[4, 4] - E[3, 4] * E[4, 2]
-    m25 = E[3, 2] * E[4, 5] - E[3, 5] * E[4, 2]
-    m34 = E[3, 3] * E[4, 4] - E[3, 4] * E[4, 3]
-    m35 = E[3, 3] * E[4, 5] - E[3, 5] * E[4, 3]
-    m45 = E[3, 4] * E[4, 5] - E[3, 5] * E[4, 4]
-    m012 = E[2, 0] * m12 - E[2, 1] * m02 + E[2, 2] * m01
-    m013 = E[2, 0] * m13 - E[2, 1] * m03 + E[2, 3] * m01
-    m014 = E[2, 0] * m14 - E[2, 1] * m04 + E[2, 4] * m01
-    m015 = E[2, 0] * m15 - E[2, 1] * m05 + E[2, 5] * m01
-    m023 = E[2, 0] * m23 - E[2, 2] * m03 + E[2, 3] * m02
-    m024 = E[2, 0] * m24 - E[2, 2] * m04 + E[2, 4] * m02
-    m025 = E[2, 0] * m25 - E[2, 2] * m05 + E[2, 5] * m02
-    m034 = E[2, 0] * m34 - E[2, 3] * m04 + E[2, 4] * m03
-    m035 = E[2, 0] * m35 - E[2, 3] * m05 + E[2, 5] * m03
-    m045 = E[2, 0] * m45 - E[2, 4] * m05 + E[2, 5] * m04
-    m123 = E[2, 1] * m23 - E[2, 2] * m13 + E[2, 3] * m12
-    m124 = E[2, 1] * m24 - E[2, 2] * m14 + E[2, 4] * m12
-    m125 = E[2, 1] * m25 - E[2, 2] * m15 + E[2, 5] * m12
-    m134 = E[2, 1] * m34 - E[2, 3] * m14 + E[2, 4] * m13
-    m135 = E[2, 1] * m35 - E[2, 3] * m15 + E[2, 5] * m13
-    m145 = E[2, 1] * m45 - E[2, 4] * m15 + E[2, 5] * m14
-    m234 = E[2, 2] * m34 - E[2, 3] * m24 + E[2, 4] * m23
-    m235 = E[2, 2] * m35 - E[2, 3] * m25 + E[2, 5] * m23
-    m245 = E[2, 2] * m45 - E[2, 4] * m25 + E[2, 5] * m24
-    m345 = E[2, 3] * m45 - E[2, 4] * m35 + E[2, 5] * m34
-    m0123 = E[1, 0] * m123 - E[1, 1] * m023 + E[1, 2] * m013 - E[1, 3] * m012
-    m0124 = E[1, 0] * m124 - E[1, 1] * m024 + E[1, 2] * m014 - E[1, 4] * m012
-    m0125 = E[1, 0] * m125 - E[1, 1] * m025 + E[1, 2] * m015 - E[1, 5] * m012
-    m0134 = E[1, 0] * m134 - E[1, 1] * m034 + E[1, 3] * m014 - E[1, 4] * m013
-    m0135 = E[1, 0] * m135 - E[1, 1] * m035 + E[1, 3] * m015 - E[1, 5] * m013
-    m0145 = E[1, 0] * m145 - E[1, 1] * m045 + E[1, 4] * m015 - E[1, 5] * m014
-    m0234 = E[1, 0] * m234 - E[1, 2] * m034 + E[1, 3] * m024 - E[1, 4] * m023
-    m0235 = E[1, 0] * m235 - E[1, 2] * m035 + E[1, 3] * m025 - E[1, 5] * m023
-    m0245 = E[1, 0] * m245 - E[1, 2] * m045 + E[1, 4] * m025 - E[1, 5] * m024
-    m0345 = E[1, 0] * m345 - E[1, 3] * m045 + E[1, 4] * m035 - E[1, 5] * m034
-    m1234 = E[1, 1] * m234 - E[1, 2] * m134 + E[1, 3] * m124 - E[1, 4] * m123
-    m1235 = E[1, 1] * m235 - E[1, 2] * m135 + E[1, 3] * m125 - E[1, 5] * m123
-    m1245 = E[1, 1] * m245 - E[1, 2] * m145 + E[1, 4] * m125 - E[1, 5] * m124
-    m1345 = E[1, 1] * m345 - E[1, 3] * m145 + E[1, 4] * m135 - E[1, 5] * m134
-    m2345 = E[1, 2] * m345 - E[1, 3] * m245 + E[1, 4] * m235 - E[1, 5] * m234
-    m01234 = E[0, 0] * m1234 - E[0, 1] * m0234 + E[0, 2] * m0134 - E[0, 3] * m0124 + E[0, 4] * m0123
-    m01235 = E[0, 0] * m1235 - E[0, 1] * m0235 + E[0, 2] * m0135 - E[0, 3] * m0125 + E[0, 5] * m0123
-    m01245 = E[0, 0] * m1245 - E[0, 1] * m0245 + E[0, 2] * m0145 - E[0, 4] * m0125 + E[0, 5] * m0124
-    m01345 = E[0, 0] * m1345 - E[0, 1] * m0345 + E[0, 3] * m0145 - E[0, 4] * m0135 + E[0, 5] * m0134
-    m02345 = E[0, 0] * m2345 - E[0, 2] * m0345 + E[0, 3] * m0245 - E[0, 4] * m0235 + E[0, 5] * m0234
-    m12345 = E[0, 1] * m2345 - E[0, 2] * m1345 + E[0, 3] * m1245 - E[0, 4] * m1235 + E[0, 5] * m1234
-    n[0] = -m12345
-    n[1] = m02345
-    n[2] = -m01345
-    n[3] = m01245
-    n[4] = -m01235
-    n[5] = m01234
+def _normal(E, n):
+    """Unit normal n (d,) of the edge rows E ((d − 1), d) and the signed volume factor s with
+    s·n·x = det[E; x]; |s| is the product of the Householder pivots (|det[E; n]|).
 
-
-@nb.njit(cache=True, error_model="numpy")
-def _normal(E, n, cols, w):
-    """Cofactor vector n (d,) of the edge rows E ((d − 1), d) for any d: n·x = det[E; x], by
-    fully pivoted elimination (E is overwritten) and the Schur complement of the last row."""
+    Householder QR of Eᵀ (E is overwritten by the reflection vectors): n = Q e_d, and
+    det[E; x] = det Q · ∏ R_ii · (Qᵀx)_d, det Q = (−1)^(d − 1). Backward stable, no branches
+    on the data but the reflection signs; returns 0.0 for an exactly flat simplex."""
     r, d = E.shape
-    for j in range(d):
-        cols[j] = j
-        n[j] = 0.0
-    sign = 1.0
+    s = 1.0
     for i in range(r):
-        best, ai, bi = -1.0, i, i
-        for a in range(i, r):
-            for b in range(i, d):
-                v = abs(E[a, cols[b]])
-                if v > best:
-                    best, ai, bi = v, a, b
-        if not best > 0.0:
-            return
-        if ai != i:
-            for b in range(d):
-                E[i, b], E[ai, b] = E[ai, b], E[i, b]
-            sign = -sign
-        if bi != i:
-            cols[i], cols[bi] = cols[bi], cols[i]
-            sign = -sign
-        piv = E[i, cols[i]]
+        xx = 0.0
+        for j in range(i, d):
+            xx += E[i, j] * E[i, j]
+        nx = np.sqrt(xx)
+        if not nx > 0.0:
+            return 0.0
+        alpha = -nx if E[i, i] >= 0.0 else nx
+        s *= -alpha                                        # R_ii · det of this reflection
+        E[i, i] -= alpha
+        vv = 0.0
+        for j in range(i, d):
+            vv += E[i, j] * E[i, j]
+        inv = 1.0 / np.sqrt(vv)
+        for j in range(i, d):
+            E[i, j] *= inv                                 # unit reflection vector
         for a in range(i + 1, r):
-            m = E[a, cols[i]] / piv
-            if m != 0.0:
-                for b in range(i, d):
-                    E[a, cols[b]] -= m * E[i, cols[b]]
-    det = sign
-    for i in range(r):
-        det *= E[i, cols[i]]
-    for i in range(r - 1, -1, -1):                         # w = U1⁻¹ u
-        s = E[i, cols[r]]
-        for j in range(i + 1, r):
-            s -= E[i, cols[j]] * w[j]
-        w[i] = s / E[i, cols[i]]
-    for j in range(r):
-        n[cols[j]] = -det * w[j]
-    n[cols[r]] = det
+            dot = 0.0
+            for j in range(i, d):
+                dot += E[i, j] * E[a, j]
+            dot *= 2.0
+            for j in range(i, d):
+                E[a, j] -= dot * E[i, j]
+    for j in range(d):
+        n[j] = 0.0
+    n[d - 1] = 1.0
+    for i in range(r - 1, -1, -1):
+        dot = 0.0
+        for j in range(i, d):
+            dot += E[i, j] * n[j]
+        dot *= 2.0
+        for j in range(i, d):
+            n[j] -= dot * E[i, j]
+    return s
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def _plane(P, t, c, PL, f, tol, flip, E, cols, w):
+def _plane(P, t, c, PL, f, tol, flip, E, w):
     """Plane of the facet with vertex tuple t (d,) of points P (M, d) into column f of PL.
 
-    The normal is the cofactor vector of the edge rows e_i = P[t_i] − P[t_0] (n·x = det[e; x]),
-    normalised; offset o = −n·P[t_0]. Its sign follows the vertex order, so it carries the
+    The unit normal n of the edge rows e_i = P[t_i] − P[t_0] signed so that det[e; n] > 0
+    (:func:`_normal`); offset o = −n·P[t_0]. Its sign follows the vertex order, so it carries the
     facet's orientation. Outward means c more than tol inside. With ``flip`` an inward tuple
     has its last two vertices swapped (in place; the plane negated); without it, it is refused.
-    Returns False for a flat simplex (certificate (a)) or c within tol of the plane.
+    Returns False for a flat simplex (certificate (a)) or c within tol of the plane (c).
 
-    E (d − 1, d), cols (d,), w (2, d) are scratch.
+    E (d − 1, d) and w (2, d) are scratch.
     """
     d = P.shape[1]
     r = d - 1
@@ -219,21 +150,10 @@ def _plane(P, t, c, PL, f, tol, flip, E, cols, w):
             s += e * e
         hadamard *= s
     n = w[0]
-    norm = 0.0
-    if d == 6:
-        _normal6(E, n)
-        for j in range(d):
-            norm += n[j] * n[j]
-    if not norm > LAPLACE_RTOL * LAPLACE_RTOL * hadamard:
-        # a thin simplex: the expansion's cancellation (~1e-14 ∏|e_i| absolute) would tilt
-        # the plane; pivoted elimination is backward stable
-        _normal(E, n, cols, w[1])
-        norm = 0.0
-        for j in range(d):
-            norm += n[j] * n[j]
-    if not norm > VOLUME_RTOL * VOLUME_RTOL * hadamard:   # |n| > VOLUME_RTOL ∏|e_i|
+    vol = _normal(E, n)
+    if not vol * vol > VOLUME_RTOL * VOLUME_RTOL * hadamard:   # |det| > VOLUME_RTOL ∏|e_i|
         return False
-    scl = 1.0 / np.sqrt(norm)
+    scl = 1.0 if vol > 0.0 else -1.0
     off = 0.0
     inner = 0.0
     for j in range(d):
@@ -259,7 +179,7 @@ def _plane(P, t, c, PL, f, tol, flip, E, cols, w):
 
 @nb.njit(cache=True, error_model="numpy")
 def _seed(P, tol, out, B):
-    """d + 1 affinely independent extreme points into out (d + 1,): the lowest first
+    """Seed simplex: d + 1 affinely independent extreme points into out (d + 1,), the lowest first
     coordinate, then repeatedly the point farthest from the affine span so far (Gram–Schmidt
     basis in B (d, d)). False when some step gains no more than tol."""
     M, d = P.shape
@@ -306,7 +226,7 @@ def _seed(P, tol, out, B):
 
 @nb.njit(cache=True, error_model="numpy")
 def _position(V, g, v):
-    """Position of vertex v in facet g's tuple, −1 if absent."""
+    """Position of v in row g of V (a facet's vertex tuple or neighbours), −1 if absent."""
     for j in range(V.shape[1]):
         if V[g, j] == v:
             return j
@@ -357,7 +277,7 @@ def _insert(P, p, c, tol, ws, nf, nfree):
     Returns (facet slots used, free slots), or (−1, 0) when the cone cannot be built (flat
     facet, a horizon that is not a sphere, capacity)."""
     V, NB, PL, free, vis, mark, hor, hg = ws[0], ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7]
-    E, cols, w, tmp = ws[9], ws[10], ws[11], ws[12]
+    E, w, tmp = ws[9], ws[11], ws[12]
     M, d = P.shape
     nv = _visible(PL, nf, P[p], d, tol, vis, ws[17])
     if nv == 0:
@@ -394,7 +314,7 @@ def _insert(P, p, c, tol, ws, nf, nfree):
         else:
             return -1, 0
         t = hor[h]
-        if not _plane(P, t, c, PL, s, tol, False, E, cols, w):
+        if not _plane(P, t, c, PL, s, tol, False, E, w):
             return -1, 0
         g, k = hg[h, 0], hg[h, 1]
         # g's vertex opposite the shared ridge: the one not in t
@@ -467,6 +387,12 @@ def _cycle(V, NB, PL, nf, pos):
             g = NB[f, k]
             if g < 0 or g >= nf or g == f or PL[d, g] == DEAD:
                 return False
+            if g < f:
+                # checked in full from g's side (its entry naming f, f's vertex outside g's
+                # ridge, the parity); here only that this entry is that pair's other half
+                if _position(V, g, V[f, k]) >= 0 or _position(NB, g, f) < 0:
+                    return False
+                continue
             jg = -1
             for a in range(d):                             # pos[a]: where g's vertex a is in f
                 pos[a] = -1
@@ -524,8 +450,8 @@ def _supporting(T, V, PL, nf, tol, acc):
 def _build(P, tol, ws, seed, B, c, order_key):
     """Certified hull of P (M, d) in the workspace: returns the slots used (live facets have
     an offset other than DEAD), or 0 when it does not certify."""
-    V, NB, PL, free = ws[0], ws[1], ws[2], ws[3]
-    E, cols, w = ws[9], ws[10], ws[11]
+    V, NB, PL = ws[0], ws[1], ws[2]
+    E, w = ws[9], ws[11]
     M, d = P.shape
     if not _seed(P, tol, seed, B):
         return 0
@@ -541,7 +467,7 @@ def _build(P, tol, ws, seed, B, c, order_key):
             if i != f:
                 t[n] = seed[i]
                 n += 1
-        if not _plane(P, t, c, PL, f, tol, True, E, cols, w):
+        if not _plane(P, t, c, PL, f, tol, True, E, w):
             return 0
         for j in range(d):
             V[f, j] = t[j]
@@ -687,14 +613,14 @@ def _reuse(P, tol, SV, ns, ws, c):
     """The facets SV[:ns] of an earlier certified hull (their cycle certified then), as the
     hull of P: planes through P's points in the same vertex order, outward from P's mean,
     then certificates (a), (c), (d). Returns ns, or 0 when that fails."""
-    V, PL, E, cols, w = ws[0], ws[2], ws[9], ws[10], ws[11]
+    V, PL, E, w = ws[0], ws[2], ws[9], ws[11]
     M, d = P.shape
     for j in range(d):
         c[j] = P[:, j].mean()
     for f in range(ns):
         for j in range(d):
             V[f, j] = SV[f, j]
-        if not _plane(P, V[f], c, PL, f, tol, False, E, cols, w):
+        if not _plane(P, V[f], c, PL, f, tol, False, E, w):
             return 0
     return ns
 
