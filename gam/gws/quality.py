@@ -286,8 +286,8 @@ def epsilon_batch(Ws: ArrayLike, axes: Axes = None, failed: str | None = None,
 
     The rank test runs batched. In 3-D to 6-D the hulls are built in compiled code and
     certified (:mod:`gam.gws.hull3`, ~10× faster than qhull's set-up per call;
-    :mod:`gam.gws.hulld`, ~2–3× faster than qhull on design-sweep sets); a set whose hull does
-    not certify there, and every set in 2-D, goes to qhull, one set at a time.
+    :mod:`gam.gws.hulld`, 1.2–2.6× faster than qhull on design-sweep sets); a set whose hull
+    does not certify there, and every set in 2-D, goes to qhull, one set at a time.
 
     Parameters
     ----------
