@@ -83,3 +83,27 @@ def test_precompute_digits_do_not_depend_on_how_the_columns_are_split():
         split = assemble(p, [influence_chunk(p, c.tolist()) for c in np.array_split(cols, n)])
         for k in ("W0", "G", "Q0", "Qi"):
             assert getattr(split, k).tobytes() == getattr(whole, k).tobytes(), (n, k)
+
+
+def test_a_site_off_its_vertex_is_the_same_solution():
+    """A site whose x is 0.4 µm from another's shares its node line and is not a vertex: unit
+    forces and w there go through the basis at its point (gam.plate.fem.point_rows), and the
+    superposition is still the direct constrained solve on the same mesh, in equilibrium."""
+    from gam.plate.fem import _constrained_dofs, _argyris3, structured_mesh
+    from skfem import Basis
+
+    s = _sites()
+    extra = np.array([[s[:, 0].min() + 0.4e-6, 2.5e-3], [2.5e-3, 4.1e-3]])
+    s = np.vstack([s, extra])
+    p = InfluenceParams(A, A, 0.5e-3, 0.3, s, 6, choose_pins(s))
+    m = structured_mesh(p.plate(), p.mesh)
+    _, dofs = _constrained_dofs(Basis(m, _argyris3(), intorder=1), m, p.plate())
+    assert dofs[len(s) - 2] < 0 <= dofs[len(s) - 1]         # the off-vertex site is exercised
+    sur = build_surrogate(p)
+    cands = [np.array([0, 4, 8, len(s) - 2]), np.array([2, 6, 10, len(s) - 2, len(s) - 1])]
+    np.testing.assert_allclose([sur.shear(c) for c in cands], same_mesh_shear(p, cands),
+                               rtol=1e-6)
+    for c in cands:
+        R = sur.reactions(c)
+        assert R.sum() == pytest.approx(A * A, rel=1e-9)
+        assert R @ s[c, 0] == pytest.approx(A * A * A / 2, rel=1e-9)

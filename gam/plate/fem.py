@@ -11,17 +11,28 @@ midpoint u_n. Hence, on an edge of normal x:
   simply supported  w = 0:           u = u_y = u_yy = 0 at its vertices (Mx = 0 is natural);
   clamped           w = ∂w/∂x = 0:   also u_x = u_xy = 0 at the vertices and u_n = 0 at midpoints;
   free              nothing (Mx = Vx = 0 are natural);
-and a point support fixes u at its vertex. Shear forces need third derivatives: scikit-fem's
-``ElementGlobal`` evaluates as many derivatives of the power basis as ``derivatives`` says, so
-the subclass below sets 3 and ``DiscreteField.grad3`` is exact for the quintic (Q is then a
-piecewise quadratic, discontinuous between elements — no projection or recovery needed).
+and a point support fixes u at its vertex — or, where it is not a vertex, w at its point through
+the basis functions there (a Lagrange multiplier, its reaction). Shear forces need third
+derivatives: scikit-fem's ``ElementGlobal`` evaluates as many derivatives of the power basis as
+``derivatives`` says, so the subclass below sets 3 and ``DiscreteField.grad3`` is exact for the
+quintic (Q is then a piecewise quadratic, discontinuous between elements — no projection or
+recovery needed).
 
 Meshes (:func:`structured_mesh`) start from a tensor-product grid graded towards the plate edges
-whose node lines pass through every point support (a support replaces the grid line next to
-it, so a support 0.1 mm inside an edge leaves no sliver of elements), then bisect the elements
-around every corner and point support ``LOCAL_LEVELS`` times: isotropic elements that shrink
-towards the points where Kirchhoff shear is singular, and all of which halve when the density
-doubles (the refinement study of :mod:`gam.plate.singular`).
+whose node lines pass through the point supports (a support replaces the grid line next to it),
+then bisect the elements around every corner and point support ``LOCAL_LEVELS`` times:
+isotropic elements that shrink towards the points where Kirchhoff shear is singular, and all of
+which halve when the density doubles (the refinement study of :mod:`gam.plate.singular`).
+
+Support coordinates closer than ``MERGE`` × the local spacing to each other or to an edge share
+one node line (:func:`node_lines`). A line of its own for each would bound a sliver strip
+across the whole plate — two supports whose x differ by 0.4 µm put Q_far out by a factor of
+several thousand — while with a shared line the support a little off it is held at its true
+point (:func:`point_rows`, :func:`constrained_solve`): the constraint w(p) = 0 is continuous in
+p and is the vertex constraint when p is the vertex, so the solution is continuous in the
+support positions and converges like any other (tests/test_plate_sliver.py). Layouts whose
+coordinates are well apart (all shipped designs) keep a vertex at every support and the same
+mesh and solve as before, to the bit.
 """
 
 from __future__ import annotations
@@ -56,6 +67,12 @@ from .model import (
 GRADING = 0.3  # end spacing of the grid = (1 − GRADING) × mean spacing
 # Levels of local refinement around corners and point supports (halving the element there).
 LOCAL_LEVELS = 2
+# Support coordinates closer than MERGE × the local grid spacing share one node line
+# (node_lines): at a quarter the strip between two lines would be at most 4:1 before the local
+# refinement, which Argyris elements resolve; every shipped and thesis layout (supports
+# ≥ 0.15 mm from an edge and from each other, meshes ≥ 8) stays above it, so their meshes and
+# numbers are what they were when every support had its own line.
+MERGE = 0.25
 _LATTICE = 4   # sample points per element: the order-4 lattice (15 points, vertices included)
 
 
@@ -175,30 +192,71 @@ def _argyris3() -> ElementTriArgyris3:
 
 def node_lines(length: float, breaks, n: int, grading: float = GRADING) -> np.ndarray:
     """Node coordinates on [0, length]: ``n`` intervals clustered towards both ends by
-    s − c sin(2πs)/(2π), with a node at every break point.
+    s − c sin(2πs)/(2π), with a node line through every cluster of break points.
 
-    A break takes the place of the base nodes within half the local spacing of it, so a
-    support next to a grid line does not leave a sliver of elements along the whole plate;
-    only a break closer than that to a plate edge (or to another break) makes a narrow strip.
+    Breaks (support coordinates) closer than ``MERGE`` × the local spacing to each other share
+    one line at their midrange, and those that close to an end share the end's line
+    (:func:`support_lines`): two lines that close would bound a sliver strip across the whole
+    plate, whose Argyris elements ruin the solution (their aspect ratio grows without bound as
+    the gap closes). A support off its line is held through the basis at its point instead
+    (:func:`point_rows`). A line takes the place of the base nodes within half the local
+    spacing of it, so a support next to a grid line leaves no sliver either.
 
-    >>> x = node_lines(5.0, [0.15, 2.4], 8, grading=0.0)
-    >>> [float(v) for v in x[:6]]
-    [0.0, 0.15, 0.625, 1.25, 1.875, 2.4]
+    >>> x = node_lines(5.0, [0.2, 2.4, 2.45], 8, grading=0.0)
+    >>> [round(float(v), 6) for v in x[:6]]
+    [0.0, 0.2, 0.625, 1.25, 1.875, 2.425]
+    >>> [float(v) for v in node_lines(5.0, [0.1, 4.95], 8, grading=0.0)[[1, -2]]]
+    [0.625, 4.375]
     """
-    s = np.linspace(0.0, 1.0, int(n) + 1)
-    base = length * (s - grading * np.sin(2 * np.pi * s) / (2 * np.pi))
-    br = np.asarray(breaks, float).reshape(-1)
-    br = br[(br > 1e-9 * length) & (br < length * (1 - 1e-9))]
-    if br.size:
+    base = _base_lines(length, n, grading)
+    lines = support_lines(length, breaks, n, grading)
+    if lines.size:
         spacing = np.gradient(base)
-        d = np.min(np.abs(base[:, None] - br[None, :]), axis=1)
+        d = np.min(np.abs(base[:, None] - lines[None, :]), axis=1)
         keep = d >= 0.5 * spacing
         keep[[0, -1]] = True
         base = base[keep]
-    x = np.unique(np.concatenate([base, br]))
+    x = np.unique(np.concatenate([base, lines]))
     x = x[np.concatenate([[True], np.diff(x) > 1e-9 * length])]
     x[0], x[-1] = 0.0, length
     return x
+
+
+def _base_lines(length: float, n: int, grading: float) -> np.ndarray:
+    """The graded base grid: ``n`` + 1 node coordinates on [0, length]."""
+    s = np.linspace(0.0, 1.0, int(n) + 1)
+    return length * (s - grading * np.sin(2 * np.pi * s) / (2 * np.pi))
+
+
+def support_lines(length: float, breaks, n: int, grading: float = GRADING) -> np.ndarray:
+    """The interior node lines that carry the supports' coordinates ``breaks`` on [0, length].
+
+    Sorted breaks are chained while each gap is below ``MERGE`` × the base spacing at the
+    gap's middle; a chain within that distance of an end lies on the end's line (no line
+    added), any other on its midrange. Both rules commute with the mirror x → length − x, so a
+    symmetric layout keeps a symmetric grid. Breaks ``MERGE`` spacings apart or more keep a
+    line each, exactly at their coordinate: the meshes of well-separated layouts are unchanged.
+
+    >>> [round(float(v), 9) for v in support_lines(5.0, [1.0, 1.0004, 4.0], 16)]
+    [1.0002, 4.0]
+    """
+    base = _base_lines(length, n, grading)
+    spacing = np.gradient(base)
+
+    def h(c):
+        return MERGE * float(np.interp(c, base, spacing))
+
+    br = np.asarray(breaks, float).reshape(-1)
+    br = np.sort(br[(br > 1e-9 * length) & (br < length * (1 - 1e-9))])
+    chains: list[list[float]] = []
+    for c in br:
+        if chains and c - chains[-1][-1] < h(0.5 * (c + chains[-1][-1])):
+            chains[-1].append(float(c))
+        else:
+            chains.append([float(c)])
+    lines = [0.5 * (ch[0] + ch[-1]) for ch in chains
+             if ch[0] >= h(0.5 * ch[0]) and length - ch[-1] >= h(0.5 * (length + ch[-1]))]
+    return np.array(lines, float)
 
 
 def _grid(plate: Plate, n: int, grading: float) -> MeshTri:
@@ -232,12 +290,14 @@ def graded_points(plate: Plate) -> np.ndarray:
 
 def structured_mesh(plate: Plate, n: int, grading: float = GRADING,
                     levels: int = LOCAL_LEVELS) -> MeshTri:
-    """A MeshTri of about n × n cells (× 2 triangles), nodes on every point support, refined
-    ``levels`` times around every corner and point support.
+    """A MeshTri of about n × n cells (× 2 triangles), refined ``levels`` times around every
+    corner and point support; a support is a vertex unless its coordinate shares a node line
+    with another support or an edge (:func:`node_lines`).
 
-    Each level bisects (conforming red–green–blue refinement) the elements touching those
-    points, so the elements there are 2^−levels of the grid's and the size grows by about 2
-    per ring outwards: a graded mesh in which doubling ``n`` halves every element.
+    Each level bisects (conforming red–green–blue refinement) the elements around those
+    points (:func:`_elements_at`), so the elements there are 2^−levels of the grid's and the
+    size grows by about 2 per ring outwards: a graded mesh in which doubling ``n`` halves every
+    element.
     """
     if n < 2:
         raise InputError(f"mesh density must be ≥ 2, got {n}", field="mesh")
@@ -245,28 +305,48 @@ def structured_mesh(plate: Plate, n: int, grading: float = GRADING,
     pts = graded_points(plate)
     tol = 1e-9 * max(plate.a, plate.b)
     for _ in range(int(levels)):
-        at = np.zeros(m.p.shape[1], dtype=bool)
+        marked = np.zeros(m.t.shape[1], dtype=bool)
         for x, y in pts:
-            at |= np.hypot(m.p[0] - x, m.p[1] - y) < tol
-        m = m.refined(np.flatnonzero(at[m.t].any(axis=0)))
+            marked |= _elements_at(m, x, y, tol)
+        m = m.refined(np.flatnonzero(marked))
     return m
 
 
+def _elements_at(m, x: float, y: float, tol: float) -> np.ndarray:
+    """(nel,) bool: the elements around the point (x, y), m. At a vertex (within ``tol``) its
+    fan; elsewhere the fan of its nearest vertex (ties included, so mirrored points mark
+    mirrored elements) and the elements whose closure holds the point — the same fan as the
+    point tends to the vertex, so the mesh does not jump as a support leaves its line."""
+    d = np.hypot(m.p[0] - x, m.p[1] - y)
+    dmin = float(d.min())
+    if dmin < tol:
+        return (d < tol)[m.t].any(axis=0)
+    fan = (d < dmin + tol)[m.t].any(axis=0)
+    v = m.p[:, m.t]                                        # (2, 3, nel)
+    e1, e2 = v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]
+    det = e1[0] * e2[1] - e1[1] * e2[0]
+    rx, ry = x - v[0, 0], y - v[1, 0]
+    l1 = (rx * e2[1] - ry * e2[0]) / det
+    l2 = (e1[0] * ry - e1[1] * rx) / det
+    eps = 1e-9
+    return fan | ((l1 >= -eps) & (l2 >= -eps) & (l1 + l2 <= 1 + eps))
+
+
 def local_size(m, points) -> float:
-    """Longest edge (m) of the elements touching any of ``points`` (k, 2): the element size
-    at the corners and supports, which the refinement study halves."""
+    """Longest edge (m) of the elements around any of ``points`` (k, 2) (:func:`_elements_at`):
+    the element size at the corners and supports, which the refinement study halves."""
     tol = 1e-9 * float(np.ptp(m.p[0]))
     out = 0.0
     for x, y in np.asarray(points, float):
-        at = np.hypot(m.p[0] - x, m.p[1] - y) < tol
-        v = m.p[:, m.t[:, at[m.t].any(axis=0)]]            # (2, 3, k) vertices
+        v = m.p[:, m.t[:, _elements_at(m, x, y, tol)]]    # (2, 3, k) vertices
         e = v - v[:, [1, 2, 0]]
         out = max(out, float(np.hypot(e[0], e[1]).max()))
     return out
 
 
 def _constrained_dofs(basis, mesh, plate: Plate) -> tuple[np.ndarray, np.ndarray]:
-    """(all constrained DOFs, the u DOFs of point supports in plate.points order)."""
+    """(all constrained DOFs, the u DOFs of point supports in plate.points order, −1 for a
+    support that is not a vertex: :func:`point_rows` holds it)."""
     p = mesh.p
     tol = 1e-9 * max(plate.a, plate.b)
     nd = basis.nodal_dofs  # rows: u, u_x, u_y, u_xx, u_xy, u_yy
@@ -290,11 +370,75 @@ def _constrained_dofs(basis, mesh, plate: Plate) -> tuple[np.ndarray, np.ndarray
     for (x, y) in plate.points:
         d = np.hypot(p[0] - x, p[1] - y)
         v = int(np.argmin(d))
-        if d[v] > tol:
-            raise RuntimeError("point support is not a mesh vertex")  # node_lines guarantees it
-        pts.append(nd[0, v])
-    fix.append(np.array(pts, dtype=int))
-    return np.unique(np.concatenate(fix)).astype(int), np.array(pts, dtype=int)
+        pts.append(int(nd[0, v]) if d[v] <= tol else -1)
+    pts_a = np.array(pts, dtype=int)
+    fix.append(pts_a[pts_a >= 0])
+    return np.unique(np.concatenate(fix)).astype(int), pts_a
+
+
+def point_rows(basis, pts, finder=None):
+    """(k, ndofs) CSR matrix of the basis functions' values at the points ``pts`` (k, 2), m:
+    row j · u = w(p_j), a point constraint or a unit point force wherever p_j lies.
+
+    scikit-fem's ``CellBasis.probes`` (the element holding each point, the reference point by
+    the inverse map, every local basis function there), with an optional cached
+    ``element_finder`` for callers that probe many layouts on one mesh (gam.plate.robust).
+    """
+    from scipy.sparse import csr_matrix
+
+    pts = np.asarray(pts, float).reshape(-1, 2)
+    if finder is None:
+        finder = basis.mesh.element_finder(mapping=basis.mapping)
+    cells = finder(pts[:, 0], pts[:, 1])
+    X = basis.mapping.invF(pts.T[:, :, None], tind=cells)
+    phi = np.array([np.asarray(basis.elem.gbasis(basis.mapping, X, i, tind=cells)[0])[:, 0]
+                    for i in range(basis.Nbfun)])               # (Nb, k)
+    rows = np.repeat(np.arange(len(pts))[None], basis.Nbfun, axis=0)
+    return csr_matrix((phi.ravel(), (rows.ravel(), basis.element_dofs[:, cells].ravel())),
+                      shape=(len(pts), basis.N))
+
+
+def support_rows(basis, point_dofs: np.ndarray, pts):
+    """(k, ndofs) CSR rows w(p_j) of point supports: the exact unit row of the u DOF where
+    the support is a vertex (``point_dofs`` ≥ 0), :func:`point_rows` elsewhere."""
+    from scipy.sparse import csr_matrix, vstack
+
+    pts = np.asarray(pts, float).reshape(-1, 2)
+    rows = []
+    for dof, pt in zip(point_dofs, pts, strict=True):
+        if dof >= 0:
+            rows.append(csr_matrix(([1.0], ([0], [int(dof)])), shape=(1, basis.N)))
+        else:
+            rows.append(point_rows(basis, pt[None]))
+    return vstack(rows).tocsr() if rows else csr_matrix((0, basis.N))
+
+
+def constrained_solve(K, f, fixed, C=None) -> tuple[np.ndarray, np.ndarray]:
+    """(u, λ): K u = f with the DOFs ``fixed`` zero and, if given, C u = 0 for the rows of C
+    (k, ndofs) (point supports inside elements), whose forces λ (k,) are the multipliers of
+    [K Cᵀ; C 0] (K u + Cᵀ λ = f: λ_j is the reaction of support j, as −(K u − f) at a vertex).
+
+    Argyris DOFs mix w, its slopes and curvatures, whose scales differ by powers of h: a
+    symmetric diagonal (Jacobi) scaling keeps the system well conditioned, and each constraint
+    row is scaled to unit length in it. Without C this is the plain condensed solve.
+    """
+    from scipy.sparse import bmat
+    from scipy.sparse.linalg import spsolve
+
+    scale = 1.0 / np.sqrt(np.abs(K.diagonal()))
+    S = diags(scale)
+    Ks = S @ K @ S
+    if C is None or C.shape[0] == 0:
+        return scale * solve(*condense(Ks, scale * f, D=fixed)), np.zeros(0)
+    free = np.setdiff1d(np.arange(K.shape[0]), fixed)
+    CS = (C @ S).tocsr()[:, free]
+    norm = np.sqrt(np.asarray(CS.multiply(CS).sum(axis=1)).ravel())
+    A = bmat([[Ks.tocsr()[free][:, free], (diags(1 / norm) @ CS).T],
+              [diags(1 / norm) @ CS, None]]).tocsc()
+    x = spsolve(A, np.concatenate([scale[free] * f[free], np.zeros(C.shape[0])]))
+    u = np.zeros(K.shape[0])
+    u[free] = scale[free] * x[:len(free)]
+    return u, x[len(free):] / norm
 
 
 def _lattice(order: int) -> tuple[np.ndarray, np.ndarray]:
@@ -357,19 +501,20 @@ def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution
     K = asm(bending, basis)
     f = asm(load, basis)
     fixed, point_dofs = _constrained_dofs(basis, m, plate)
-    # Argyris DOFs mix w, its slopes and curvatures, whose scales differ by powers of h: a
-    # symmetric diagonal (Jacobi) scaling keeps the condensed system well conditioned.
-    scale = 1.0 / np.sqrt(np.abs(K.diagonal()))
-    S = diags(scale)
-    us = solve(*condense(S @ K @ S, scale * f, D=fixed))
-    u = scale * us
-    if not np.all(np.isfinite(u)):
+    off = point_dofs < 0
+    C = point_rows(basis, np.array(plate.points, float)[off]) if off.any() else None
+    u, lam = constrained_solve(K, f, fixed, C)
+    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(lam))):
         raise InputError("the finite-element system is singular: the plate is a mechanism",
                          field="edges")
     residual = K @ u - f
-    # reaction resisting the load = −(K u − f) at the supports
-    point_reactions = -residual[point_dofs]
+    # reaction resisting the load = −(K u − f) at the vertex supports, the multiplier elsewhere
+    point_reactions = np.zeros(len(point_dofs))
+    point_reactions[~off] = -residual[point_dofs[~off]]
+    point_reactions[off] = lam
     total = -float(np.sum(residual[basis.nodal_dofs[0][np.isin(basis.nodal_dofs[0], fixed)]]))
+    if off.any():
+        total += float(np.sum(lam))
 
     Xr, sub = _lattice(_LATTICE)
     sb = Basis(m, elem, quadrature=(Xr, np.ones(Xr.shape[1])))

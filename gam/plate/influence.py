@@ -27,7 +27,14 @@ import numpy as np
 from scipy.sparse import diags
 from scipy.sparse.linalg import splu
 
-from .fem import _argyris3, _constrained_dofs, _lattice, structured_mesh
+from .fem import (
+    _argyris3,
+    _constrained_dofs,
+    _lattice,
+    constrained_solve,
+    structured_mesh,
+    support_rows,
+)
 from .model import Plate
 
 _PINS = 3
@@ -64,7 +71,9 @@ def choose_pins(sites: np.ndarray) -> tuple:
 
 
 def _model(p: InfluenceParams):
-    """Mesh, basis, stiffness, load vector, site u-DOFs of the all-sites free plate."""
+    """Mesh, basis, stiffness, load vector, site u-DOFs (−1 where a site is not a vertex) and
+    site rows (N, ndofs) CSR, row j · U = w at site j (gam.plate.fem.support_rows), of the
+    all-sites free plate."""
     from skfem import Basis, BilinearForm, LinearForm, asm
     from skfem.helpers import dd, ddot, trace
 
@@ -85,7 +94,17 @@ def _model(p: InfluenceParams):
     K = asm(bending, basis)
     f = asm(load, basis)
     _, site_dofs = _constrained_dofs(basis, m, plate)
-    return m, elem, basis, K, f, site_dofs
+    return m, elem, basis, K, f, site_dofs, support_rows(basis, site_dofs, p.sites)
+
+
+def pin_dofs(basis, m, p: InfluenceParams) -> np.ndarray:
+    """The u DOFs of the mesh vertices nearest the three pinned sites (the sites' own where they
+    are vertices). The pins need not be supports: a determinate pinned plate under a balanced
+    load has no pin reactions, so any three non-collinear pins give the same superposition."""
+    out = []
+    for x, y in p.sites[list(p.pins)]:
+        out.append(int(basis.nodal_dofs[0][np.argmin(np.hypot(m.p[0] - x, m.p[1] - y))]))
+    return np.array(out, dtype=int)
 
 
 def _sampler(m, elem):
@@ -128,8 +147,8 @@ def influence_chunk(p: InfluenceParams, columns) -> dict:
     """Solve the pinned reference plate for the load (column −1) and unit point forces at the
     sites ``columns`` (indices into ``p.sites``). Returns {"columns", "w" (len, N) deflection
     at every site, "Qx", "Qy" (len, P) shear at the sample points, "xy" (P, 2)}."""
-    m, elem, basis, K, f, site_dofs = _model(p)
-    free, scale, lu = pinned_factor(K, site_dofs[list(p.pins)])
+    m, elem, basis, K, f, site_dofs, rows = _model(p)
+    free, scale, lu = pinned_factor(K, pin_dofs(basis, m, p))
     cols = list(columns)
     U = np.zeros((K.shape[0], len(cols)))
     xy, shear = _sampler(m, elem)
@@ -138,14 +157,12 @@ def influence_chunk(p: InfluenceParams, columns) -> dict:
     # depends on how many columns it holds, so a column's digits would depend on how the
     # precompute was split between workers
     for c, s in enumerate(cols):
-        F = f.copy() if s < 0 else np.zeros(K.shape[0])
-        if s >= 0:
-            F[site_dofs[s]] = 1.0
+        F = f.copy() if s < 0 else rows[s].toarray().ravel()
         U[free, c] = scale[free] * lu.solve(scale[free] * F[free])
         qc = shear(U[:, c:c + 1])
         qx[c], qy[c] = qc[0][0], qc[1][0]
     D = p.plate().D
-    return {"columns": np.array(cols), "w": U[site_dofs].T.copy(), "Qx": D * qx, "Qy": D * qy,
+    return {"columns": np.array(cols), "w": (rows @ U).T.copy(), "Qx": D * qx, "Qy": D * qy,
             "xy": xy}
 
 
@@ -249,12 +266,7 @@ def same_mesh_shear(p: InfluenceParams, candidates, radius: float | None = None)
     """The finite substitute from a direct constrained solve of each candidate (a list of site
     index arrays) on the surrogate's own mesh: w = 0 at its supports, no pins, no
     superposition — checks the influence algebra independently of discretisation."""
-    from skfem import condense, solve
-
-    m, elem, basis, K, f, site_dofs = _model(p)
-    scale = 1.0 / np.sqrt(np.abs(K.diagonal()))
-    S = diags(scale)
-    Ks = S @ K @ S
+    m, elem, basis, K, f, site_dofs, rows = _model(p)
     xy, shear = _sampler(m, elem)
     D = p.plate().D
     r = p.t if radius is None else float(radius)
@@ -262,7 +274,9 @@ def same_mesh_shear(p: InfluenceParams, candidates, radius: float | None = None)
     out = []
     for idx in candidates:
         idx = np.asarray(idx, dtype=int)
-        u = scale * solve(*condense(Ks, scale * f, D=site_dofs[idx]))
+        on = site_dofs[idx] >= 0
+        u, _ = constrained_solve(K, f, site_dofs[idx][on],
+                                 rows[idx[~on]] if not on.all() else None)
         qx, qy = (q[0] for q in shear(u[:, None]))
         pts = np.vstack([corners, p.sites[idx]])
         keep = np.all(np.hypot(xy[:, None, 0] - pts[:, 0], xy[:, None, 1] - pts[:, 1]) >= r,

@@ -18,21 +18,24 @@ bootstrap interval is on Q₀.₉₅.
 
 Why a fixed-mesh surrogate and not a full solve per sample
 -----------------------------------------------------------
-A full :func:`gam.plate.fem.fem` solve re-meshes for every layout (node lines through every
-support). The re-meshing changes Q_far by a few per cent between meshes of the same density —
-the same size as the spread 50 µm tolerances cause — and two supports whose x (or y) differ by
-less than a micrometre leave a sliver element that puts Q_far out by an order of magnitude. A
-coarse full solve is also ~0.25 s, 64 s for 256 samples. :class:`PointShear` instead builds the
-grasp's own finest ``gam plate`` mesh (density ``MESH``, graded and refined at the nominal
-supports) once, factorises it pinned at three nominal supports, and for each sample solves the
-response to a unit force at each moved support (Argyris basis functions evaluated at the point,
-``skfem``'s probe): the reactions and a rigid motion then make w vanish at the moved supports
-and balance the load — the influence method of :mod:`gam.plate.influence`, with supports at any
-point instead of at mesh nodes. The nominal layout gives exactly the finite-element solution
-``gam plate`` reports (same mesh, same space); a moved layout the solution on that mesh with the
-support inside an element. Each sample costs k back-substitutions and one contraction
-(~50 ms for three or four supports). Its agreement with full solves on perturbed layouts is
-tested (tests/test_plate_robust.py: within 5 %, the scatter between meshes).
+A full :func:`gam.plate.fem.fem` solve re-meshes for every layout (node lines through the
+supports). It is trustworthy on moved layouts — supports whose x (or y) nearly coincide with
+another's or with an edge share a node line and are held at their true points, so its Q_far is
+continuous in the support positions (tests/test_plate_sliver.py) — but the re-meshing changes
+Q_far by a few per cent between meshes of the same density, the same size as the spread 50 µm
+tolerances cause, and a coarse full solve is ~0.25 s, 64 s for 256 samples. :class:`PointShear`
+instead builds the grasp's own finest ``gam plate`` mesh (density ``MESH``, graded and refined at
+the nominal supports) once, factorises it pinned at the vertices of three nominal supports, and
+for each sample solves the response to a unit force at each moved support (Argyris basis
+functions evaluated at the point, :func:`gam.plate.fem.point_rows`, scikit-fem's probe — the
+same rows by which a full solve holds a support that is not a vertex): the reactions and a rigid
+motion then make w vanish at the moved supports and balance the load — the influence method of
+:mod:`gam.plate.influence`, with supports at any point instead of at mesh nodes. The nominal
+layout gives exactly the finite-element solution ``gam plate`` reports (same mesh, same space);
+a moved layout the solution on that mesh with the support inside an element. Each sample costs k
+back-substitutions and one contraction (~50 ms for three or four supports). Its agreement with
+full solves on perturbed layouts is tested (tests/test_plate_robust.py: within 5 %, the scatter
+between meshes).
 
 Read a spread against the discretisation: Q_far is a maximum over the element lattice at ≥ t
 from the supports, so it moves by a few per cent between meshes, and the nominal layout (its
@@ -59,7 +62,8 @@ from ..errors import InputError
 from ..uncertainty import CI_LEVEL, Uncertainty, bootstrap_quantile, draw_positions
 from .analysis import MESH, plate_maxima
 from .grasps import _snap, is_face_grasp, plate_for_grasp, supports_for_grasp
-from .influence import InfluenceParams, _model, _sampler, choose_pins, pinned_factor
+from .fem import point_rows
+from .influence import InfluenceParams, _model, _sampler, choose_pins, pin_dofs, pinned_factor
 from .model import Plate
 
 #: Samples unless told otherwise: a power of two (Sobol's balance); 64 keeps the three thesis
@@ -113,8 +117,8 @@ class PointShear:
         sites = np.array(plate.points, float)
         p = InfluenceParams(plate.a, plate.b, plate.t, plate.nu, sites, int(mesh),
                             choose_pins(sites))
-        m, self._elem, self._basis, K, f, site_dofs = _model(p)
-        self._free, self._scale, self._lu = pinned_factor(K, site_dofs[list(p.pins)])
+        m, self._elem, self._basis, K, f, _, _ = _model(p)
+        self._free, self._scale, self._lu = pinned_factor(K, pin_dofs(self._basis, m, p))
         self._finder = m.element_finder(mapping=self._basis.mapping)
         self.xy, self._shear = _sampler(m, self._elem)
         self._D = p.plate().D
@@ -137,15 +141,7 @@ class PointShear:
 
     def _probe(self, pts: np.ndarray) -> np.ndarray:
         """(k, ndofs) the basis functions' values at the points (k, 2): row j · U = w(p_j)."""
-        b = self._basis
-        cells = self._finder(pts[:, 0], pts[:, 1])
-        X = b.mapping.invF(pts.T[:, :, None], tind=cells)
-        phi = np.array([np.asarray(self._elem.gbasis(b.mapping, X, i, tind=cells)[0])[:, 0]
-                        for i in range(b.Nbfun)])                      # (Nb, k)
-        out = np.zeros((len(pts), b.N))
-        rows = np.repeat(np.arange(len(pts))[None], b.Nbfun, axis=0)
-        out[rows, b.element_dofs[:, cells]] = phi
-        return out
+        return point_rows(self._basis, pts, self._finder).toarray()
 
     def reactions(self, pts) -> tuple[np.ndarray | None, np.ndarray]:
         """(R (k,) support reactions per unit q, N/Pa, or None if the supports are collinear;
