@@ -460,7 +460,9 @@ def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution
 
     Fields are sampled on the order-4 lattice of every element (vertices and edges included),
     so maxima include boundary and corner values. Reactions come from the residual K u − f at
-    the constrained u DOFs (point supports) and from 2|Mxy| at supported corners.
+    the constrained u DOFs (point supports at vertices), from the Lagrange multipliers of
+    point supports inside elements (:func:`constrained_solve`) and from 2|Mxy| at supported
+    corners.
 
     Parameters
     ----------
