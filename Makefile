@@ -133,10 +133,8 @@ test: lint types contracts $(STAMP) ## everything CI runs: static checks, then a
 
 benchmarks: $(STAMP) ## run the benchmark scripts (figures quoted in README.md)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
-	@for a in --listing --linf --hull6; do echo "== benchmarks/bench_gws.py $$a"; \
+	@for a in --listing --linf; do echo "== benchmarks/bench_gws.py $$a"; \
 	    $(BIN)/python benchmarks/bench_gws.py $$a || exit 1; done
-	@echo "== benchmarks/bench_design.py --shipped --n 100000 --skip-one"; \
-	    $(BIN)/python benchmarks/bench_design.py --shipped --n 100000 --skip-one
 
 clean: ## remove executed notebooks, figures and the book (committed tables and ledger stay)
 	rm -rf results/notebooks results/figures results/book build

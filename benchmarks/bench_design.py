@@ -9,13 +9,7 @@ resident memory (batches are streamed; a worker holds one batch at a time).
 
 Targets: 10⁶ candidates ≤ 5 min with 2 workers on the 2-core machine; 2 workers ≥ 1.7× one.
 
-``--shipped`` instead sweeps the design space as shipped: ε in FzTxTy and 6-D (the 6-D hulls by
-:mod:`gam.gws.hulld`, qhull where they do not certify), plate shear and placement; target 10⁵
-candidates ≤ 5 min with 2 workers. The load average is printed before and after each run
-(other users share the machine).
-
-Run: ``.venv/bin/python benchmarks/bench_design.py --n 1000000`` (full) or ``--n 20000``;
-``--shipped --n 100000 --skip-one``.
+Run: ``.venv/bin/python benchmarks/bench_design.py --n 1000000`` (full) or ``--n 20000``.
 """
 
 from __future__ import annotations
@@ -65,23 +59,18 @@ def main(argv=None):
     ap.add_argument("--batch", type=int, default=2048)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--skip-one", action="store_true", help="only the W-worker run")
-    ap.add_argument("--shipped", action="store_true",
-                    help="the shipped space: eps in FzTxTy and 6-D, shear, placement")
     args = ap.parse_args(argv)
 
     print_machine()
-    space = load_space(ROOT / "data" / "design" / "thesis_chip.toml")
-    if not args.shipped:
-        space = variant(space, epsilon=SUBSPACES, shear=False)
-    print(f"candidates: {args.n}, eps in {', '.join(space.epsilon)}, shear {space.shear}, "
-          f"batch {args.batch}, seed {args.seed}")
+    space = variant(load_space(ROOT / "data" / "design" / "thesis_chip.toml"),
+                    epsilon=SUBSPACES, shear=False)
+    print(f"candidates: {args.n}, eps in {', '.join(SUBSPACES)}, batch {args.batch}, "
+          f"seed {args.seed}")
     with tempfile.TemporaryDirectory() as tmp:
         runs = {}
         for w in ([args.workers] if args.skip_one else [1, args.workers]):
-            load0 = os.getloadavg()[0]
             dt, s, rss = run(space, args.n, w, Path(tmp) / f"w{w}.parquet", args.batch, args.seed)
             runs[w] = dt
-            print(f"{w} worker(s): load average {load0:.2f} before, {os.getloadavg()[0]:.2f} after")
             print(f"{w} worker(s): {dt:8.1f} s  {args.n / dt:9.0f} candidates/s  "
                   f"failed {s['failed']}  feasible front {s['pareto_size']}  "
                   f"peak RSS per worker {', '.join(f'{r:.0f}' for r in rss)} MB")
@@ -91,10 +80,6 @@ def main(argv=None):
             print(f"speed-up {args.workers} vs 1 worker: {runs[1] / runs[args.workers]:.2f}x "
                   f"(target >= 1.7); rows identical: {same}")
         w = max(runs)
-        if args.shipped:
-            print(f"extrapolated 10^5 candidates with {w} worker(s): "
-                  f"{1e5 / args.n * runs[w] / 60:.1f} min (target <= 5)")
-            return
         print(f"extrapolated 10^6 candidates with {w} worker(s): {1e6 / args.n * runs[w] / 60:.1f} "
               f"min (target <= 5)")
 

@@ -19,7 +19,6 @@ import numpy as np
 def compile_all() -> float:
     """Call every kernel once on a tiny input (all signatures gam uses); returns seconds."""
     from .gws.hull3 import epsilon3_batch, hull3
-    from .gws.hulld import epsilond_batch, hulld
     from .gws.listing import listing_a1
 
     t0 = time.perf_counter()
@@ -27,11 +26,6 @@ def compile_all() -> float:
     for reuse in (False, True):
         epsilon3_batch(tet, [0], [1e-12], reuse=reuse)
     hull3(tet[0], 1e-12)
-    for d in (4, 5, 6):                # one compiled version serves every d; d = 6 first
-        simplex = np.vstack([np.zeros(d), np.eye(d), -np.ones(d) / d])[None]
-        for reuse in (False, True):
-            epsilond_batch(simplex, [0], [1e-12], reuse=reuse)
-        hulld(simplex[0], 1e-12)
     listing_a1()
     return time.perf_counter() - t0
 

@@ -193,11 +193,7 @@ def test_uncertifiable_hull_is_a_counted_failure(monkeypatch):
     def never(*a, **k):
         raise quality.HullError("forced")
 
-    def declined(P, sets, tol, reuse=False):       # the compiled 6-D hull does not certify
-        return np.zeros(len(P)), np.full(len(P), quality.FALLBACK)
-
     monkeypatch.setattr(quality, "_hull", never)
-    monkeypatch.setattr(quality, "epsilond_batch", declined)
     W = np.hstack([np.eye(6), -np.eye(6)])
     with pytest.raises(quality.HullError):
         epsilon(W)

@@ -19,7 +19,6 @@ All from gam's own verified methods:
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
 
 import numpy as np
 
@@ -42,26 +41,13 @@ def placement_base(space: DesignSpace) -> OutcomeModel:
     return base.with_(chip_size=min(space.chip.size_x, space.chip.size_y), rotation_pocket=True)
 
 
-def batches(space: DesignSpace, cand: Candidates) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-    """The candidates' wrench sets, one batch per contact count (same M within a batch).
-
-    Yields
-    ------
-    rows : numpy.ndarray
-        Indices into ``cand`` of the candidates with this contact count.
-    Ws : numpy.ndarray
-        (len(rows), 6, M) their wrench sets, N (:func:`gam.design.candidates.wrench_sets`).
-    """
-    for k in np.unique(cand.k):
-        rows = np.flatnonzero(cand.k == k)
-        yield rows, wrench_sets(space, cand.positions[rows, :k], cand.tilt[rows, None],
-                                cand.mu[rows, None])
-
-
 def _epsilons(space: DesignSpace, cand: Candidates) -> dict:
     """{key: (B,) ε, N}: wrench sets built per contact count, batched."""
     out = {key: np.full(len(cand), np.nan) for key in space.epsilon}
-    for rows, Ws in batches(space, cand):
+    for k in np.unique(cand.k):
+        rows = np.flatnonzero(cand.k == k)
+        Ws = wrench_sets(space, cand.positions[rows, :k], cand.tilt[rows, None],
+                         cand.mu[rows, None])
         for key in space.epsilon:
             out[key][rows] = epsilon_batch(Ws, None if key == "all" else key, failed="nan")
     return out

@@ -14,10 +14,10 @@ Sign convention of :func:`epsilon` (W is 6×M, rows Fx, Fy, Fz, Tx, Ty, Tz, in N
 
 The hulls are exact: rank deficiency is detected before any hull is built, and a hull is used
 only when certified (:mod:`gam.gws.certificate`); if nothing certifies, :class:`HullError` is
-raised, which a sweep counts as a failed candidate. :func:`epsilon_batch` builds 3-D hulls
-(:mod:`gam.gws.hull3`) and 4- to 6-D hulls (:mod:`gam.gws.hulld`) in compiled code under the
-same certificate and uses qhull only where that does not certify; with ``reuse=True`` it tries
-the previous set's facet structure first.
+raised, which a sweep counts as a failed candidate. :func:`epsilon_batch` builds 3-D hulls in
+compiled code under the same certificate (:mod:`gam.gws.hull3`) and uses qhull only where that
+does not certify; with ``reuse=True`` it tries the previous set's facet structure first
+(:func:`~gam.gws.certificate.certify_surface`).
 """
 
 from __future__ import annotations
@@ -33,7 +33,6 @@ from ..errors import InputError
 from .certificate import (BOUNDARY_RTOL, RANK_RTOL, HullError, _affine_rank, _hull, _Hull,
                           _zero_spread, certify_surface)
 from .hull3 import FALLBACK, epsilon3_batch
-from .hulld import epsilond_batch
 from .nearest import _outside_distance
 
 WRENCH_AXES = ("Fx", "Fy", "Fz", "Tx", "Ty", "Tz")
@@ -284,10 +283,9 @@ def epsilon_batch(Ws: ArrayLike, axes: Axes = None, failed: str | None = None,
                   reuse: bool = False) -> np.ndarray:
     """:func:`epsilon` for B wrench sets at once.
 
-    The rank test runs batched. In 3-D to 6-D the hulls are built in compiled code and
-    certified (:mod:`gam.gws.hull3`, ~10× faster than qhull's set-up per call;
-    :mod:`gam.gws.hulld`, 1.2–2.6× faster than qhull on design-sweep sets); a set whose hull
-    does not certify there, and every set in 2-D, goes to qhull, one set at a time.
+    The rank test runs batched. In 3-D the hulls are built in compiled code and certified
+    (:mod:`gam.gws.hull3`, ~10× faster than qhull's set-up per call); a set whose hull does
+    not certify there, and every set in other dimensions, goes to qhull, one set at a time.
 
     Parameters
     ----------
@@ -300,10 +298,9 @@ def epsilon_batch(Ws: ArrayLike, axes: Axes = None, failed: str | None = None,
         NaN, so a sweep counts it as a failed candidate and goes on.
     reuse : bool
         Try the previous set's facet structure first (neighbouring sets of a structured sweep
-        usually share it); used only when certified for the new points
-        (:mod:`gam.gws.hull3`, :mod:`gam.gws.hulld`; for the sets left to qhull,
-        :func:`~gam.gws.certificate.certify_surface`), else a new hull. Values equal qhull's
-        to round-off.
+        usually share it); used only when certified for the new points (3-D:
+        :mod:`gam.gws.hull3`; otherwise :func:`~gam.gws.certificate.certify_surface`), else
+        a new hull. Values equal qhull's to round-off.
 
     Returns
     -------
@@ -323,11 +320,10 @@ def epsilon_batch(Ws: ArrayLike, axes: Axes = None, failed: str | None = None,
         e = np.minimum(hi, -lo)
         return np.where(full, _snap_many(e, scale), 0.0)
     sets = np.flatnonzero(full)
-    compiled = epsilon3_batch if d == 3 else epsilond_batch if d >= 4 else None
-    if compiled is not None:
-        ec, status = compiled(P, sets, BOUNDARY_RTOL * scale, reuse=reuse)
+    if d == 3:
+        e3, status = epsilon3_batch(P, sets, BOUNDARY_RTOL * scale, reuse=reuse)
         done = sets[status[sets] != FALLBACK]
-        out[done] = _snap_many(ec[done], scale[done])
+        out[done] = _snap_many(e3[done], scale[done])
         sets = sets[status[sets] == FALLBACK]
     _epsilon_qhull(P, sets, scale, out, failed, reuse)
     return out
