@@ -445,7 +445,7 @@ def test_time_options_are_bounded(tmp_path, capsys, args):
 
 
 def test_a_misbehaving_tcp_host_gets_protocol_replies_and_the_server_survives(tmp_path):
-    import resource
+    import tracemalloc
     import socket
     seen = {}
 
@@ -473,7 +473,15 @@ def test_a_misbehaving_tcp_host_gets_protocol_replies_and_the_server_survives(tm
             seen["after"] = ask(b"G0 X10\nM114\n", 2)
             a.sendall(b"G0 X2")                     # vanishes in the middle of a line
 
-    rc, got, out = serve_in_process(tmp_path, ["--tcp", "127.0.0.1:0"], client, max_seconds=60)
+    # The server's own allocations, not the test process's lifetime peak (which earlier
+    # in-process tests set): a server that kept the 10 MB line or the storm would show here.
+    tracemalloc.start()
+    try:
+        rc, got, out = serve_in_process(tmp_path, ["--tcp", "127.0.0.1:0"], client,
+                                        max_seconds=60)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
     assert seen["garbage"][0].startswith("echo:line 1: error [malformed]")
     assert seen["garbage"][1] == "ok"
     assert seen["garbage*"] == ["Error:No Line Number with checksum, Last Line: 0", "Resend: 1",
@@ -484,7 +492,8 @@ def test_a_misbehaving_tcp_host_gets_protocol_replies_and_the_server_survives(tm
     assert set(seen["storm"]) == {"Resend: 1"}
     assert seen["good"] == ["ok"] and seen["end"] == ["ok"] and seen["after"] == ["ok", "ok"]
     assert rc == 2 and "program end" in out and got["error_count"] == 1
-    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss < 1_000_000     # KB: < 1 GB
+    # the client's own 10 MB line is traced too; a server that kept it would double the peak
+    assert peak < 16 * 2 ** 20, f"{peak / 2 ** 20:.0f} MiB allocated at the peak"
 
 
 def test_a_tcp_host_is_refused_while_a_pty_host_is_connected(tmp_path):
