@@ -28,6 +28,7 @@ from .search import (
     default_batch,
     metadata,
     points_batch,
+    share,
     surrogate_for,
 )
 from .space import DesignSpace
@@ -83,9 +84,7 @@ def optimize(space: DesignSpace, out, generations: int = 20, population: int = 6
     batch = default_batch(robust, 64) if batch is None else batch
     t0 = time.perf_counter()
     surrogate = surrogate_for(space, client)
-    sur = surrogate
-    if client is not None and surrogate is not None:
-        sur = client.scatter(surrogate, broadcast=True)
+    sur = surrogate if client is None else share(client, surrogate)
     sink = ResultSink(space, out, metadata(space, seed, command, robust))
     n = generations * population
     with atomic_path(out, field="--out") as tmp, _progress(n, progress) as bar:

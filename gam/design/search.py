@@ -394,6 +394,22 @@ def sweep(space: DesignSpace, n: int, out, seed: int = 0, client=None, batch: in
     return summary
 
 
+def _held(obj):
+    """The result of the task that holds an object shared by a sweep's tasks."""
+    return obj
+
+
+def share(client, obj):
+    """``obj`` on the cluster as the result of a task, not as scattered data.
+
+    Scattered data has no recipe: when the workers holding it die mid-sweep, its dependants are
+    cancelled ("already forgotten", dask/distributed#3149) even with ``broadcast=True``. A
+    task's result is recomputed from the task the scheduler keeps, so a lost worker costs a
+    recomputation, never the sweep.
+    """
+    return None if obj is None else client.submit(_held, obj, pure=False)
+
+
 def _evaluate(space, jobs, seed, client, store, bar, robust=None) -> None:
     """Evaluate ``jobs`` ((start, size) batches) and put each into ``store`` as it finishes."""
     surrogate = surrogate_for(space, client)
@@ -402,7 +418,7 @@ def _evaluate(space, jobs, seed, client, store, bar, robust=None) -> None:
             store.put(start, size, sweep_batch(space, surrogate, start, size, seed, robust))
             bar.update(size)
         return
-    sur = client.scatter(surrogate, broadcast=True) if surrogate is not None else None
+    sur = share(client, surrogate)
     workers = max(1, len(client.scheduler_info()["workers"]))
     submit = lambda s, k: client.submit(sweep_batch, space, sur, s, k, seed,  # noqa: E731
                                         robust, pure=False)
