@@ -71,6 +71,7 @@ def test_surrogate_equals_direct_fem_on_20_random_candidates(surrogate):
     assert np.allclose(fast, direct, rtol=1e-6)          # what it really is: the same solution
 
 
+@pytest.mark.slow
 def test_precompute_digits_do_not_depend_on_how_the_columns_are_split():
     # how many workers share the precompute decides the split; no column may change by a bit
     from gam.plate.influence import assemble, influence_chunk

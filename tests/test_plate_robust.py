@@ -101,6 +101,7 @@ def test_the_spread_is_not_nothing_under_thesis_like_tolerances(three_run):
     assert three_run.p95 > three_run.p05
 
 
+@pytest.mark.slow
 def test_same_seed_same_numbers_other_seed_other_numbers(three, unc, three_run):
     assert prb.robust_shear(three, unc, N, seed=0) == three_run
     other = prb.robust_shear(three, unc, N, seed=1)
@@ -235,6 +236,7 @@ def run(capsys, *argv):
     return rc, out.out, out.err
 
 
+@pytest.mark.slow
 def test_cli_json_gains_a_robust_object(capsys):
     rc, out, _ = run(capsys, "--grasp", "three_point", "--uncertainty", "thesis_like",
                      "--samples", "4", "--seed", "2", "--total-load", "0.75", "--json")
