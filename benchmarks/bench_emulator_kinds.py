@@ -1,6 +1,6 @@
 """Benchmark: ``gam emulate PROGRAM --json`` on 10⁶-line programs of several kinds, each in its
 own process (the command as a user runs it, default Hyrel profile), CPU time, wall time and
-peak resident memory from ``wait4``. Target for every kind: ≤ 15 s and ≤ 300 MB (issue 20).
+peak resident memory from ``wait4``. Target for every kind: ≤ 15 s and ≤ 300 MB.
 
 Kinds (each a 2-line header and a repeated cycle, in ``gen``):
 

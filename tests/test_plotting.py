@@ -104,7 +104,7 @@ def test_every_gripper_keeps_one_distinct_colour_marker_and_its_own_name():
     assert gripper_label("gap_rim") == "gap_rim" and gripper_label("three_point") == "three-point"
 
 
-# --- issue 21 §1: per-figure checks ------------------------------------------------------
+# --- per-figure checks (what a reader of the book found) ---------------------------------------
 
 def _hull(points):
     """A HullQuality of a 3-D point set (the origin inside), from gam.gws."""
