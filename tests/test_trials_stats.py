@@ -399,3 +399,131 @@ def test_summaries_carry_their_keys_and_hand_values():
     assert c["rms_other"] == pytest.approx(math.sqrt(14 / 3))
     assert c["ms_difference"] == pytest.approx(14 / 3 - 0.14 / 3)
     assert c["p_mann_whitney"] == pytest.approx(0.05)
+
+
+# ----------------------------------------------------------------------------- seeded streams
+# The seeds are part of the published numbers: a different stream gives different intervals and
+# p-values in results/. Each is checked against scipy called directly with the documented
+# generator, so a changed seed, default or derivation fails here.
+
+def _scipy_rms_ci(x, n_resamples, seed, level=0.95, method="BCa"):
+    """scipy.stats.bootstrap of sqrt(mean(x²)) with np.random.default_rng(seed) (reference)."""
+    res = sst.bootstrap((np.asarray(x, float),),
+                        lambda s, axis: np.sqrt(np.mean(s ** 2, axis=axis)),
+                        n_resamples=n_resamples, vectorized=True, axis=-1,
+                        confidence_level=level, method=method, rng=np.random.default_rng(seed))
+    return float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
+def test_bootstrap_is_scipys_with_the_documented_seed():
+    """Default seed 0 and DEFAULT_BOOTSTRAP resamples, BCa at 95 %; other seeds, levels and
+    the percentile method are passed through unchanged."""
+    x = np.random.default_rng(21).normal(0.0, 0.2, 10)
+    assert st.bootstrap_rms_ci(x) == _scipy_rms_ci(x, st.DEFAULT_BOOTSTRAP, 0)
+    assert st.bootstrap_rms_ci(x, 400, seed=5, level=0.8, method="percentile") == \
+        _scipy_rms_ci(x, 400, 5, 0.8, "percentile")
+
+
+def test_rms_intervals_seed_per_cell():
+    """Cell seed = seed + 10 · gripper_seed_index(gripper) + axis index (x 0, y 1, θ 2): here
+    surface (index 0) and four_point (index 2) with seed 3 use seeds 3, 4, 5 and 23, 24, 25."""
+    rng = np.random.default_rng(8)
+    pl = pd.DataFrame({"gripper": ["four_point"] * 6 + ["surface"] * 6,
+                       "trial": list(range(1, 7)) * 2, "x_error_mm": rng.normal(0, 0.1, 12),
+                       "y_error_mm": rng.normal(0, 0.2, 12),
+                       "theta_error_deg": rng.normal(0, 1.0, 12)})
+    ci = st.rms_intervals(pl, n_resamples=300, seed=3, level=0.9, method="percentile")
+    assert list(ci["gripper"]) == ["surface"] * 3 + ["four_point"] * 3     # display order
+    for g, base in (("surface", 3), ("four_point", 23)):
+        s = pl[pl["gripper"] == g]
+        for j, (axis, col) in enumerate((("x", "x_error_mm"), ("y", "y_error_mm"),
+                                         ("theta", "theta_error_deg"))):
+            row = ci[(ci["gripper"] == g) & (ci["axis"] == axis)].iloc[0]
+            assert (row["ci_low"], row["ci_high"]) == \
+                _scipy_rms_ci(s[col], 300, base + j, 0.9, "percentile")
+            assert row["level"] == 0.9 and row["n"] == 6
+
+
+def test_rms_intervals_defaults_are_the_clis():
+    """Without arguments: seed 0, DEFAULT_BOOTSTRAP resamples, BCa at 95 % (surface's x cell
+    uses seed 0 + 10 · 0 + 0 = 0)."""
+    x = np.random.default_rng(4).normal(0, 0.1, 8)
+    pl = pd.DataFrame({"gripper": ["surface"] * 8, "trial": range(1, 9), "x_error_mm": x,
+                       "y_error_mm": x, "theta_error_deg": x})
+    row = st.rms_intervals(pl).iloc[0]
+    assert (row["axis"], row["level"]) == ("x", 0.95)
+    assert (row["ci_low"], row["ci_high"]) == _scipy_rms_ci(x, st.DEFAULT_BOOTSTRAP, 0)
+
+
+def _scipy_mse_p(a, b, n_resamples, seed):
+    """scipy.stats.permutation_test of mean(b²) − mean(a²), random splits (reference)."""
+    return float(sst.permutation_test(
+        (np.asarray(a) ** 2, np.asarray(b) ** 2), lambda u, v, axis: v.mean(axis) - u.mean(axis),
+        permutation_type="independent", vectorized=True, n_resamples=n_resamples,
+        alternative="greater", rng=np.random.default_rng(seed)).pvalue)
+
+
+def test_permutation_beyond_max_splits_is_scipys_seeded_stream():
+    """C(12, 6) = 924 splits > max_splits = 100: n_resamples random splits drawn by
+    np.random.default_rng(seed), seed 0 by default (fewer resamples than splits, so scipy does
+    not fall back to enumerating them)."""
+    rng = np.random.default_rng(13)
+    a, b = rng.normal(0, 1.0, 6), rng.normal(0, 1.3, 6)
+    r = st.mse_permutation_test(a, b, max_splits=100, n_resamples=199)
+    assert r["exact"] is False and r["n_splits"] == 924 and r["reason"] == ""
+    assert r["statistic"] == pytest.approx(np.mean(b ** 2) - np.mean(a ** 2))
+    assert r["p_value"] == _scipy_mse_p(a, b, 199, 0)
+    assert st.mse_permutation_test(a, b, max_splits=100, n_resamples=199, seed=9)["p_value"] \
+        == _scipy_mse_p(a, b, 199, 9)
+
+
+def test_permutation_defaults_enumerate_n_10_exactly():
+    """Defaults: C(20, 10) = 184 756 ≤ MAX_SPLITS splits, all enumerated; scipy's exact test
+    (n_resamples = inf) agrees."""
+    rng = np.random.default_rng(17)
+    a, b = rng.normal(0, 1.0, 10), rng.normal(0, 1.2, 10)
+    r = st.mse_permutation_test(a, b)
+    assert r["exact"] is True and r["n_splits"] == 184_756
+    assert r["p_value"] == pytest.approx(_scipy_mse_p(a, b, np.inf, 0), rel=1e-12)
+
+
+def test_significant_means_strictly_below_alpha():
+    """Candidate errors (0, 0) against (1, −1) on every axis: p = 1/6 per axis (one split of
+    C(4, 2) = 6), Holm over the 3 rows gives 3 · 1/6 = 0.5 for each (exact in binary).
+    ``significant`` is p_holm < alpha: False at alpha = 0.5, True just above it, and False at
+    the default alpha 0.05."""
+    df = pd.DataFrame({"gripper": ["mine"] * 2 + ["theirs"] * 2, "trial": [1, 2, 1, 2],
+                       "x_error_mm": [0.0, 0.0, 1.0, -1.0], "y_error_mm": [0.0, 0.0, 1.0, -1.0],
+                       "theta_error_deg": [0.0, 0.0, 1.0, -1.0]})
+    at = st.compare_grippers(df, "mine", alpha=0.5)
+    assert at["p_holm"].tolist() == [0.5, 0.5, 0.5]
+    assert at["significant"].tolist() == [False] * 3
+    assert st.compare_grippers(df, "mine", alpha=np.nextafter(0.5, 1.0))["significant"].all()
+    assert not st.compare_grippers(df, "mine")["significant"].any()
+
+
+def test_compare_grippers_defaults_candidate_four_point_against_the_others():
+    """Default candidate four_point, others every other gripper in display order."""
+    df = pd.DataFrame({"gripper": ["three_point"] * 2 + ["four_point"] * 2 + ["surface"] * 2,
+                       "trial": [1, 2] * 3, "x_error_mm": [1.0, -1.0, 0.0, 0.0, 1.0, 1.0],
+                       "y_error_mm": 0.1, "theta_error_deg": 0.1})
+    out = st.compare_grippers(df)
+    assert set(out["candidate"]) == {"four_point"}
+    assert out["other"].tolist()[:2] == ["surface", "three_point"]
+    assert out[out["axis"] == "x"]["p_permutation"].tolist() == pytest.approx([1 / 6, 1 / 6])
+
+
+def test_pass_summary_all_pass_and_none_pass():
+    """A gripper whose every placement is within ±0.4 mm / ±1° (§3.1.2, bounds inclusive) passes all;
+    one whose every placement fails passes none; the mixed one of the earlier test does not."""
+    pl = pd.DataFrame({"gripper": ["four_point"] * 3 + ["surface"] * 2, "trial": [1, 2, 3, 1, 2],
+                       "x_error_mm": [0.4, -0.4, 0.0, 0.6, 0.0],
+                       "y_error_mm": [0.0, 0.4, -0.4, 0.0, -0.7],
+                       "theta_error_deg": [1.0, -1.0, 0.0, 0.0, 0.0]})
+    s = st.pass_summary(st.pass_fail(pl)).set_index("gripper")
+    assert s.loc["four_point"].to_dict() == {"n": 3, "n_pass_x": 3, "n_pass_y": 3,
+                                             "n_pass_theta": 3, "n_pass": 3, "pass_rate": 1.0,
+                                             "all_pass": True}
+    assert s.loc["surface"].to_dict() == {"n": 2, "n_pass_x": 1, "n_pass_y": 1,
+                                          "n_pass_theta": 2, "n_pass": 0, "pass_rate": 0.0,
+                                          "all_pass": False}

@@ -196,7 +196,9 @@ def bootstrap_rms_ci(x, n_resamples: int = DEFAULT_BOOTSTRAP, seed: int = 0, lev
 def rms_intervals(df: pd.DataFrame, n_resamples: int = DEFAULT_BOOTSTRAP, seed: int = 0,
                   level: float = 0.95, method: str = "BCa") -> pd.DataFrame:
     """RMS and its bootstrap interval per (gripper, axis); one seed per cell, derived from
-    ``seed`` and the cell's gripper and axis (:func:`gripper_seed_index`)."""
+    ``seed`` and the cell's gripper and axis: ``seed + 10 · gripper_seed_index(gripper) + j``
+    with j = 0, 1, 2 for x, y, θ (:func:`gripper_seed_index`), so a cell's interval never
+    depends on the other grippers in the file."""
     rows = []
     for g, s in df.groupby("gripper", sort=False):
         i = gripper_seed_index(g)
