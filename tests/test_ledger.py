@@ -1,4 +1,7 @@
+import errno
 import math
+import os
+import tempfile
 
 import pandas as pd
 import pytest
@@ -487,3 +490,56 @@ def test_inert_every_formula_start():
         assert ledger.inert(c + "x") == "'" + c + "x"
         assert ledger.inert(ledger.inert(c + "x")) == "'" + c + "x"    # idempotent
     assert ledger.inert("x=1") == "x=1" and ledger.inert(-1.0) == -1.0
+
+
+def test_write_part_of_no_rows_is_a_header(tmp_path):
+    """A notebook that enters no claim still writes its part: the header only, read back as
+    no rows."""
+    p = ledger.write_part([], tmp_path, "09_none")
+    assert p.read_text().splitlines() == [HEADER]
+    assert len(ledger.read_part(p)) == 0
+
+
+def test_summary_lists_every_matrix():
+    df = pd.DataFrame({"id": ["A.r1c1", "A.r1c2", "B.r1c1", "B.r2c1", "B.r3c1", "x"],
+                       "status": ["reproduced"] * 6})
+    assert ledger.summary(df) == ("3 claims: 3 reproduced (matrix A: 2 cells in 1 claim; "
+                                  "matrix B: 3 cells in 1 claim); 6 rows: 6 reproduced")
+
+
+def test_read_part_field_count_error_names_the_part(tmp_path):
+    p = _part(tmp_path, "p.csv", _row("a"), _row("b") + ",extra")
+    with pytest.raises(ledger.InputError) as e:
+        ledger.read_part(p)
+    assert (e.value.file, e.value.line) == (str(p), 3)
+    assert e.value.message == "ledger part: 11 fields but the header has 10"
+
+
+def test_collate_refuses_an_output_linked_to_a_part_before_writing(tmp_path):
+    p = _part(tmp_path, "p.csv", _row("a"))
+    before = p.read_bytes()
+    os.link(p, tmp_path / "ledger.md")
+    with pytest.raises(ledger.InputError) as e:
+        ledger.collate(tmp_path)
+    assert (e.value.file, e.value.field) == (str(tmp_path / "ledger.md"), "ledger.md")
+    assert e.value.message == f"is the input part p.csv ({p}); writing it would destroy it"
+    assert p.read_bytes() == before and not (tmp_path / "ledger.csv").exists()
+
+
+@pytest.mark.parametrize("name", ["ledger.csv", "ledger.md"])
+def test_collate_write_error_names_the_output(tmp_path, monkeypatch, name):
+    """A full disk while writing one output (the temporary file beside it cannot be made) is
+    one InputError naming that output, not a traceback."""
+    _part(tmp_path, "p.csv", _row("a"))
+    real = tempfile.mkstemp
+
+    def full(*a, prefix="", **kw):
+        if prefix.startswith(f".{name}."):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(*a, prefix=prefix, **kw)
+
+    monkeypatch.setattr(tempfile, "mkstemp", full)
+    with pytest.raises(ledger.InputError) as e:
+        ledger.collate(tmp_path)
+    assert e.value.field == name and e.value.file.endswith(name)
+    assert "No space left on device" in e.value.message

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import shutil
+import warnings
 
 import numpy as np
 import pandas as pd
@@ -527,3 +528,57 @@ def test_pass_summary_all_pass_and_none_pass():
     assert s.loc["surface"].to_dict() == {"n": 2, "n_pass_x": 1, "n_pass_y": 1,
                                           "n_pass_theta": 2, "n_pass": 0, "pass_rate": 0.0,
                                           "all_pass": False}
+
+
+# ----------------------------------------------------------------------------- defaults, order
+
+def test_implied_values_default_to_the_experimental_base():
+    """base="experimental" unless told: 10 % above F = 1 is ε = 1.1, and back."""
+    assert st.implied_epsilon(1.0, 10.0) == pytest.approx(1.1)
+    assert st.implied_peak(1.1, 10.0) == pytest.approx(1.0)
+    assert st.percent_difference(1.1, 1.0) == pytest.approx(10.0)
+
+
+def test_unknown_base_message_names_it():
+    for f in (st.percent_difference, st.implied_peak, st.implied_epsilon):
+        with pytest.raises(ValueError, match="^base must be 'experimental' or 'epsilon', "
+                                             "not 'mean'$"):
+            f(1.0, 1.0, "mean")
+
+
+def test_pull_trials_ascending_trials_within_gripper():
+    """Trials of one gripper come out in ascending trial number whatever the file's order."""
+    df = _pull([("surface", t, i, 0.1 * i, 0.01 * t + 0.001 * i) for t in (3, 1, 2)
+                for i in range(3)])
+    t = st.pull_trials(df, lever=1e-3)
+    assert list(t["trial"]) == [1, 2, 3]
+    assert list(t["peak_force_N"]) == pytest.approx([0.012, 0.022, 0.032])
+
+
+def test_one_value_has_no_sd_and_no_warning():
+    """The sd of one value is NaN by definition (ddof 1), computed without NumPy's
+    "Degrees of freedom <= 0" RuntimeWarning, which would reach the CLI's stderr."""
+    t = st.pull_trials(_pull([("surface", 1, 0, 0.0, 0.2)]), lever=1e-3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert math.isnan(st.pull_summary(t).iloc[0]["peak_force_sd_N"])
+        assert math.isnan(st.describe([0.3])["sd"])
+
+
+def test_pass_fail_keeps_file_order_within_a_gripper():
+    """Rows go to display order by gripper, keeping the file's order within one (a stable
+    sort: an unstable one reorders the 10 trials of each gripper here)."""
+    trials = [7, 3, 9, 1, 10, 2, 8, 4, 6, 5]
+    pl = pd.DataFrame({"gripper": ["four_point", "three_point", "surface"] * 10,
+                       "trial": np.repeat(trials, 3), "x_error_mm": 0.0, "y_error_mm": 0.0,
+                       "theta_error_deg": 0.0})
+    pf = st.pass_fail(pl)
+    assert list(pf["gripper"]) == ["surface"] * 10 + ["three_point"] * 10 + ["four_point"] * 10
+    assert list(pf["trial"]) == trials * 3
+
+
+def test_min_failures_of_rounded_printed_statistics():
+    """Printed statistics are rounded, so an RMS a little above max |x| (impossible for exact
+    values) can occur: range ±0.4 = tol, RMS 0.41. The range and median give no failure and the
+    RMS bound needs M² > tol², so the answer is 0, not a division by zero."""
+    assert st.min_failures(-0.4, 0.4, 0.0, 0.41, 10, 0.4) == 0

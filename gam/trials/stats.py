@@ -45,6 +45,8 @@ def _order(df: pd.DataFrame) -> pd.DataFrame:
 def pull_trials(df: pd.DataFrame, lever: float = PULL_LEVER) -> pd.DataFrame:
     """Per trial: peak force (N), displacement at the (first) peak (mm), torque = peak × lever.
 
+    One row per (gripper, trial): grippers in display order, trials ascending within each.
+
     ``lever`` in metres (§4.1: 2.5 mm from the centre of mass); the torque column is in N·mm,
     the unit the thesis quotes.
     """
