@@ -543,3 +543,32 @@ def test_collate_write_error_names_the_output(tmp_path, monkeypatch, name):
         ledger.collate(tmp_path)
     assert e.value.field == name and e.value.file.endswith(name)
     assert "No space left on device" in e.value.message
+
+
+def test_read_part_exact_columns_in_any_order(tmp_path):
+    """data/README.md: the exact ledger columns, in any order; an extra one is named."""
+    d = tmp_path / "ledger"
+    d.mkdir()
+    values = dict(zip(ledger.LEDGER_COLUMNS, _row("a").split(","), strict=True))
+    cols = ledger.LEDGER_COLUMNS[::-1]
+    p = d / "reversed.csv"
+    p.write_text(",".join(cols) + "\n" + ",".join(values[c] for c in cols) + "\n")
+    df = ledger.read_part(p)
+    assert list(df.columns) == ledger.LEDGER_COLUMNS and df["id"].tolist() == ["a"]
+    assert (df["thesis_value"][0], df["status"][0], df["source"][0]) == (1.0, "reproduced", "nb")
+    p = d / "extra.csv"
+    p.write_text(HEADER + ",extra\n" + _row("a") + ",x\n")
+    with pytest.raises(ledger.InputError) as e:
+        ledger.read_part(p)
+    assert (e.value.file, e.value.line, e.value.field) == (str(p), 1, "extra")
+    assert e.value.message.startswith("ledger part: unexpected column (expected: id, section,")
+
+
+def test_reference_text_that_looks_like_numbers_stays_as_written(tmp_path):
+    """id, quantity and unit are text even when every cell of the column parses as a number
+    (an id 3.10 is not 3.1)."""
+    _write_refs(tmp_path, "n.csv", "id,section,quantity,unit,thesis_value\n"
+                "3.10,3,1.50,1,2\n3.2,3,007,2,3\n")
+    refs = ledger.load_references(tmp_path)
+    assert list(refs.index) == ["3.10", "3.2"]
+    assert list(refs["quantity"]) == ["1.50", "007"] and list(refs["unit"]) == ["1", "2"]

@@ -582,3 +582,14 @@ def test_min_failures_of_rounded_printed_statistics():
     values) can occur: range ±0.4 = tol, RMS 0.41. The range and median give no failure and the
     RMS bound needs M² > tol², so the answer is 0, not a division by zero."""
     assert st.min_failures(-0.4, 0.4, 0.0, 0.41, 10, 0.4) == 0
+
+
+def test_permutation_p_does_not_depend_on_the_unit():
+    """Errors in mm, 0.1 mm or µm give the same p: the statistic scales by k², and so must the
+    rounding tolerance of the tie rule. Here b is a reordering of a, so the observed difference
+    and many splits' are 0 exactly in arithmetic but not in floating point."""
+    a = np.array([0.35, 0.82, 0.33, -1.3, 0.91])
+    b = np.array([0.33, 0.82, 0.35, -1.3, 0.91])
+    p = st.mse_permutation_test(a, b)["p_value"]
+    for k in (10.0, 1000.0):
+        assert st.mse_permutation_test(k * a, k * b)["p_value"] == p
