@@ -3,6 +3,7 @@ cases, closed forms and invariances."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import shutil
 import warnings
@@ -593,3 +594,75 @@ def test_permutation_p_does_not_depend_on_the_unit():
     p = st.mse_permutation_test(a, b)["p_value"]
     for k in (10.0, 1000.0):
         assert st.mse_permutation_test(k * a, k * b)["p_value"] == p
+
+
+# ----------------------------------------------------------------------------- resistance, more
+
+def test_load_wrench_point_reference_and_direction_by_hand():
+    """Force d̂ at r about c: [d̂ ; (r − c) × d̂]. A non-unit direction is normalised; a sideways
+    pull at the default point (lever, 0, 0) is along its arm (no torque); r − c = (0, 1, 1) mm
+    with d̂ = x̂ gives (0, 1, −1) mm."""
+    assert rs.load_wrench(2.5e-3, (0, 0, -2)) == pytest.approx([0, 0, -1, 0, 2.5e-3, 0])
+    assert rs.load_wrench(2.5e-3, (3, 0, 0)) == pytest.approx([1, 0, 0, 0, 0, 0])
+    w = rs.load_wrench(direction=(1, 0, 0), point=(0, 2e-3, 1e-3), reference=(0, 1e-3, 0))
+    assert w == pytest.approx([1, 0, 0, 0, 1e-3, -1e-3])
+
+
+def test_lp_invariant_under_translation_and_records_its_inputs():
+    """Moving the contacts, the centre of mass, the suction point and the load point by the
+    same offset changes nothing; the result names its bound and HiGHS' message. The default
+    bound is L1 (the closed form of test_lp_closed_forms_flat_grasp)."""
+    a, L, Fb, mu = 2.2e-3, 2.5e-3, 0.75, 0.3
+    cfg = _flat_grasp(a, mu)
+    t = np.array([1e-3, -2e-3, 0.5e-3])
+    moved = dataclasses.replace(cfg, positions=cfg.positions + t)
+    for bound in ("L1", "Linf"):
+        r0 = rs.max_pull_force(cfg, lever=L, bound=bound)
+        r1 = rs.max_pull_force(moved, lever=L, bound=bound, point=np.array([L, 0, 0]) + t,
+                               suction_point=t, com=t)
+        assert r1.force == pytest.approx(r0.force, rel=1e-7)
+        assert r1.suction == pytest.approx(r0.suction, rel=1e-7, abs=1e-9)
+        assert (r1.bound, type(r1.status)) == (bound, str) and r1.status
+    c = 1 / math.sqrt(1 + mu * mu)
+    assert rs.max_pull_force(cfg, lever=L).force == pytest.approx(Fb / (1 + L / a + L / (a * c)),
+                                                                  rel=1e-7)
+    with pytest.raises(ValueError, match="^bound must be 'L1' or 'Linf', not 'L2'$"):
+        rs.max_pull_force(cfg, bound="L2")
+
+
+def test_lp_torque_is_force_times_the_arm():
+    """A pull −ẑ at (L, y, 0): torque = P·‖r × d̂‖ = P·sqrt(L² + y²) (arm from Tx and Ty)."""
+    L, y = 2.5e-3, 1e-3
+    r = rs.max_pull_force(_flat_grasp(), lever=L, point=(L, y, 0.0), bound="Linf")
+    assert r.force > 0 and r.torque == pytest.approx(r.force * math.hypot(L, y))
+
+
+def test_lp_without_suction_and_at_the_centre():
+    """No suction: the contacts only push the chip away from the gripper, so no pull is
+    balanced (P = 0, s = 0). A pull at the centre of mass (lever 0) is held by the suction
+    alone: P = F_b (L1 and Linf)."""
+    cfg = _flat_grasp()
+    r = rs.max_pull_force(dataclasses.replace(cfg, suction=False), lever=2.5e-3, bound="Linf")
+    assert r.force == pytest.approx(0.0, abs=1e-9) and r.suction == 0.0
+    for bound in ("L1", "Linf"):
+        assert rs.max_pull_force(cfg, lever=0.0, bound=bound).force == pytest.approx(0.75, rel=1e-6)
+
+
+def test_directional_extent_is_along_the_direction_and_may_be_negative():
+    """1-D hulls: [−1, 2] reaches 2 along +1 and 1 along −1; [−2, −1] lies behind the origin
+    along +1: the largest t on the line is −1 (t is free)."""
+    assert rs.directional_extent([[2.0, -1.0]], [1.0]) == pytest.approx(2.0)
+    assert rs.directional_extent([[2.0, -1.0]], [-3.0]) == pytest.approx(1.0)
+    assert rs.directional_extent([[-1.0, -2.0]], [1.0]) == pytest.approx(-1.0)
+
+
+def test_lp_push_into_the_gripper_without_suction():
+    """No suction, a load pushing the chip into the gripper at the centre (d̂ = +ẑ): the
+    contacts hold it with their normal share c = 1/√(1+μ²) of the budget — L1: P = F_b·c for
+    the whole grasp; Linf: 4·F_b·c, F_b per contact — and no suction force is reported."""
+    mu, Fb = 0.3, 0.75
+    cfg = dataclasses.replace(_flat_grasp(mu=mu), suction=False)
+    c = 1 / math.sqrt(1 + mu * mu)
+    for bound, expected in (("L1", Fb * c), ("Linf", 4 * Fb * c)):
+        r = rs.max_pull_force(cfg, direction=(0, 0, 1), point=(0, 0, 0), bound=bound)
+        assert r.force == pytest.approx(expected, rel=1e-7) and r.suction == 0.0
