@@ -16,6 +16,12 @@ centre of mass. Measures, on one core:
 in GNU Octave (``benchmarks/octave/``, benchmark-only; skipped when ``octave`` is not on PATH)
 on the same grasps, and prints the ratio and the largest difference of the values.
 
+``--hull6`` instead measures the 6-D ε of the shipped design space's candidates
+(``data/design/thesis_chip.toml``, 3–6 contacts, Sobol seed 0) on one core: the compiled,
+certified expansion of :mod:`gam.gws.inscribed` (qhull where it does not certify), through
+``epsilon_batch``, beside the qhull path alone on a subset, with the fallback rate, the largest
+|Δε| between the two and the load average (the machine is shared); target ≥ 2,000 ε/s per core.
+
 ``--linf`` instead measures the L∞ (Minkowski sum) 6-D ε of the four-point grasp: the command
 ``gam gws four_point --model Linf`` in a fresh process (wall time, peak RSS), the ε alone
 (``gam.gws.minkowski``), and with ``--linf-qhull`` the previous route, qhull on all sums.
@@ -181,6 +187,61 @@ def bench_linf(repeat, qhull=False):
         print(f"{name:40s} {sec:8.2f} {mb:>8s}  {eps!r:20s} {target}")
 
 
+def _design_batches(n, seed):
+    """(B, 6, M) wrench sets of the shipped design space's first n Sobol candidates, one array
+    per contact count."""
+    from pathlib import Path
+
+    from gam.design.candidates import decode, sobol_points, wrench_sets
+    from gam.design.space import load_space
+
+    space = load_space(Path(__file__).resolve().parents[1] / "data" / "design" / "thesis_chip.toml")
+    cand = decode(space, sobol_points(space, 0, n, seed))
+    for k in np.unique(cand.k):
+        rows = np.flatnonzero(cand.k == k)
+        yield wrench_sets(space, cand.positions[rows, :k], cand.tilt[rows, None],
+                          cand.mu[rows, None])
+
+
+def bench_hull6(n, n_qhull, seed):
+    """6-D ε per core on n design-sweep sets: the compiled expansion (through epsilon_batch) vs
+    qhull (n_qhull sets, the first of each contact count), process CPU time and wall time."""
+    from gam.gws.certificate import BOUNDARY_RTOL
+    from gam.gws.inscribed import FALLBACK, inscribed_batch
+    from gam.gws.quality import _batch_points, _epsilon_qhull
+    from gam.jit import compile_all
+
+    compile_all()
+    print(f"6-D eps of {n} design-sweep candidates (thesis_chip, seed {seed}); "
+          f"load average {os.getloadavg()[0]:.2f}")
+    worst, fallback, sets_q = 0.0, 0, 0
+    cpu_f = wall_f = cpu_q = wall_q = 0.0
+    for Ws in _design_batches(n, seed):
+        t0, c0 = time.perf_counter(), time.process_time()
+        fast = epsilon_batch(Ws, None, failed="nan")
+        wall_f += time.perf_counter() - t0
+        cpu_f += time.process_time() - c0
+        P = _batch_points(Ws, None)
+        scale = np.abs(P).max(axis=(1, 2))
+        _, status = inscribed_batch(P, np.arange(len(P)), BOUNDARY_RTOL * scale)
+        fallback += int((status == FALLBACK).sum())
+        m = max(1, round(n_qhull * len(P) / n))
+        ref = np.zeros(m)
+        t0, c0 = time.perf_counter(), time.process_time()
+        _epsilon_qhull(P[:m], np.arange(m), scale[:m], ref, "nan", False)
+        wall_q += (time.perf_counter() - t0) * len(P) / m
+        cpu_q += (time.process_time() - c0) * len(P) / m
+        sets_q += m
+        worst = max(worst, float(np.nanmax(np.abs(fast[:m] - ref) / scale[:m])))
+    print(f"{'6-D eps, compiled expansion':40s} {n / cpu_f:8.0f} eps/s per core (CPU), "
+          f"{n / wall_f:8.0f} eps/s wall   >= 2000  " + ("ok" if n / cpu_f >= 2000 else "MISSED"))
+    print(f"{'6-D eps, qhull path alone':40s} {n / cpu_q:8.0f} eps/s per core (CPU), "
+          f"{n / wall_q:8.0f} eps/s wall   ({sets_q} sets, scaled to {n})")
+    print(f"fallback to qhull: {fallback} of {n} ({100 * fallback / n:.2f} %); "
+          f"max |eps - eps_qhull| / max|W| on {sets_q} sets: {worst:.1e}; "
+          f"load average after {os.getloadavg()[0]:.2f}")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1000)
@@ -190,6 +251,10 @@ def main(argv=None):
     ap.add_argument("--listing", action="store_true",
                     help="only Listing A.1 per call, Python against GNU Octave (if installed)")
     ap.add_argument("--listing-n", type=int, default=200, help="grasps for --listing")
+    ap.add_argument("--hull6", action="store_true",
+                    help="only the 6-D eps of design-sweep sets: compiled expansion vs qhull")
+    ap.add_argument("--hull6-n", type=int, default=10000, help="design-sweep sets for --hull6")
+    ap.add_argument("--hull6-qhull", type=int, default=2000, help="of which timed by qhull")
     ap.add_argument("--linf", action="store_true",
                     help="only the L-inf (Minkowski sum) 6-D eps of the four-point grasp")
     ap.add_argument("--linf-qhull", action="store_true",
@@ -197,6 +262,8 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     print_machine()
+    if args.hull6:
+        return bench_hull6(args.hull6_n, args.hull6_qhull, args.seed)
     if args.linf:
         return bench_linf(args.repeat, qhull=args.linf_qhull)
     if args.listing:

@@ -19,6 +19,7 @@ import numpy as np
 def compile_all() -> float:
     """Call every kernel once on a tiny input (all signatures gam uses); returns seconds."""
     from .gws.hull3 import epsilon3_batch, hull3
+    from .gws.inscribed import inscribed_batch
     from .gws.listing import listing_a1
 
     t0 = time.perf_counter()
@@ -26,6 +27,9 @@ def compile_all() -> float:
     for reuse in (False, True):
         epsilon3_batch(tet, [0], [1e-12], reuse=reuse)
     hull3(tet[0], 1e-12)
+    for d in (4, 5, 6):
+        box = np.array(np.meshgrid(*[[-1.0, 1.0]] * d)).reshape(d, -1).T
+        inscribed_batch(np.stack([box, box + 3.0]), [0, 1], [1e-12, 1e-12])  # inside, outside
     listing_a1()
     return time.perf_counter() - t0
 

@@ -193,7 +193,11 @@ def test_uncertifiable_hull_is_a_counted_failure(monkeypatch):
     def never(*a, **k):
         raise quality.HullError("forced")
 
+    def declined(P, sets, tol):           # the compiled 4- to 6-D path does not certify
+        return np.zeros(len(P)), np.full(len(P), quality.FALLBACK)
+
     monkeypatch.setattr(quality, "_hull", never)
+    monkeypatch.setattr(quality, "inscribed_batch", declined)
     W = np.hstack([np.eye(6), -np.eye(6)])
     with pytest.raises(quality.HullError):
         epsilon(W)

@@ -8,6 +8,8 @@ One module per job:
 - :mod:`~gam.gws.nearest` — distance from the origin to a hull (nearest point, Wolfe);
 - :mod:`~gam.gws.quality` — signed ε, failure direction, volume; axis selections (§2.3.4);
 - :mod:`~gam.gws.hull3` — compiled, certified 3-D hulls for batches (numba);
+- :mod:`~gam.gws.inscribed` — the 4- to 6-D ε of batches from the part of the hull nearest the
+  origin (compiled, certified);
 - :mod:`~gam.gws.minkowski` — the L∞ 6-D ε from the Minkowski sum's facet normals;
 - :mod:`~gam.gws.evaluate` — a configuration's wrench set, corrected ε and listing values;
 - :mod:`~gam.gws.listing` — faithful ports of Listing A.1 and Appendix A.2;

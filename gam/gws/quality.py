@@ -15,9 +15,10 @@ Sign convention of :func:`epsilon` (W is 6×M, rows Fx, Fy, Fz, Tx, Ty, Tz, in N
 The hulls are exact: rank deficiency is detected before any hull is built, and a hull is used
 only when certified (:mod:`gam.gws.certificate`); if nothing certifies, :class:`HullError` is
 raised, which a sweep counts as a failed candidate. :func:`epsilon_batch` builds 3-D hulls in
-compiled code under the same certificate (:mod:`gam.gws.hull3`) and uses qhull only where that
-does not certify; with ``reuse=True`` it tries the previous set's facet structure first
-(:func:`~gam.gws.certificate.certify_surface`).
+compiled code under the same certificate (:mod:`gam.gws.hull3`), finds the 4- to 6-D ε from
+the part of the hull nearest the origin (:mod:`gam.gws.inscribed`, certified the same way) and
+uses qhull only where those do not certify; with ``reuse=True`` it tries the previous set's
+facet structure first (:func:`~gam.gws.certificate.certify_surface`).
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ from ..errors import InputError
 from .certificate import (BOUNDARY_RTOL, RANK_RTOL, HullError, _affine_rank, _hull, _Hull,
                           _zero_spread, certify_surface)
 from .hull3 import FALLBACK, epsilon3_batch
+from .inscribed import MAX_DIM, inscribed_batch
 from .nearest import _outside_distance
 
 WRENCH_AXES = ("Fx", "Fy", "Fz", "Tx", "Ty", "Tz")
@@ -284,8 +286,10 @@ def epsilon_batch(Ws: ArrayLike, axes: Axes = None, failed: str | None = None,
     """:func:`epsilon` for B wrench sets at once.
 
     The rank test runs batched. In 3-D the hulls are built in compiled code and certified
-    (:mod:`gam.gws.hull3`, ~10× faster than qhull's set-up per call); a set whose hull does
-    not certify there, and every set in other dimensions, goes to qhull, one set at a time.
+    (:mod:`gam.gws.hull3`, ~10× faster than qhull's set-up per call); in 4 to 6 dimensions only
+    the part of the hull nearest the origin is built, in compiled code, and certified
+    (:mod:`gam.gws.inscribed`, ~15× faster than qhull on design-sweep sets). A set that does
+    not certify there, and every set in 2-D, goes to qhull, one set at a time.
 
     Parameters
     ----------
@@ -299,8 +303,8 @@ def epsilon_batch(Ws: ArrayLike, axes: Axes = None, failed: str | None = None,
     reuse : bool
         Try the previous set's facet structure first (neighbouring sets of a structured sweep
         usually share it); used only when certified for the new points (3-D:
-        :mod:`gam.gws.hull3`; otherwise :func:`~gam.gws.certificate.certify_surface`), else
-        a new hull. Values equal qhull's to round-off.
+        :mod:`gam.gws.hull3`; on the qhull path :func:`~gam.gws.certificate.certify_surface`),
+        else a new hull. Values equal qhull's to round-off.
 
     Returns
     -------
@@ -320,10 +324,12 @@ def epsilon_batch(Ws: ArrayLike, axes: Axes = None, failed: str | None = None,
         e = np.minimum(hi, -lo)
         return np.where(full, _snap_many(e, scale), 0.0)
     sets = np.flatnonzero(full)
-    if d == 3:
-        e3, status = epsilon3_batch(P, sets, BOUNDARY_RTOL * scale, reuse=reuse)
+    if 3 <= d <= MAX_DIM:
+        tol = BOUNDARY_RTOL * scale
+        e, status = (epsilon3_batch(P, sets, tol, reuse=reuse) if d == 3
+                     else inscribed_batch(P, sets, tol))
         done = sets[status[sets] != FALLBACK]
-        out[done] = _snap_many(e3[done], scale[done])
+        out[done] = _snap_many(e[done], scale[done])
         sets = sets[status[sets] == FALLBACK]
     _epsilon_qhull(P, sets, scale, out, failed, reuse)
     return out
