@@ -9,6 +9,9 @@ resident memory (batches are streamed; a worker holds one batch at a time).
 
 Targets: 10⁶ candidates ≤ 5 min with 2 workers on the 2-core machine; 2 workers ≥ 1.7× one.
 
+``--shipped`` instead sweeps the space exactly as shipped (ε in FzTxTy and 6-D, the plate shear,
+placement and footprint): target 10⁵ candidates ≤ 5 min with 2 workers.
+
 Run: ``.venv/bin/python benchmarks/bench_design.py --n 1000000`` (full) or ``--n 20000``.
 """
 
@@ -59,13 +62,17 @@ def main(argv=None):
     ap.add_argument("--batch", type=int, default=2048)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--skip-one", action="store_true", help="only the W-worker run")
+    ap.add_argument("--shipped", action="store_true",
+                    help="the space as shipped (6-D eps and shear), target 10^5 in <= 5 min")
     args = ap.parse_args(argv)
 
     print_machine()
-    space = variant(load_space(ROOT / "data" / "design" / "thesis_chip.toml"),
-                    epsilon=SUBSPACES, shear=False)
-    print(f"candidates: {args.n}, eps in {', '.join(SUBSPACES)}, batch {args.batch}, "
-          f"seed {args.seed}")
+    space = load_space(ROOT / "data" / "design" / "thesis_chip.toml")
+    if not args.shipped:
+        space = variant(space, epsilon=SUBSPACES, shear=False)
+    target = 1e5 if args.shipped else 1e6
+    print(f"candidates: {args.n}, eps in {', '.join(space.epsilon)}, shear {space.shear}, "
+          f"batch {args.batch}, seed {args.seed}; load average {os.getloadavg()[0]:.2f}")
     with tempfile.TemporaryDirectory() as tmp:
         runs = {}
         for w in ([args.workers] if args.skip_one else [1, args.workers]):
@@ -80,8 +87,9 @@ def main(argv=None):
             print(f"speed-up {args.workers} vs 1 worker: {runs[1] / runs[args.workers]:.2f}x "
                   f"(target >= 1.7); rows identical: {same}")
         w = max(runs)
-        print(f"extrapolated 10^6 candidates with {w} worker(s): {1e6 / args.n * runs[w] / 60:.1f} "
-              f"min (target <= 5)")
+        print(f"extrapolated {target:.0e} candidates with {w} worker(s): "
+              f"{target / args.n * runs[w] / 60:.1f} min (target <= 5); "
+              f"load average after {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":

@@ -21,6 +21,7 @@ def compile_all() -> float:
     from .gws.hull3 import epsilon3_batch, hull3
     from .gws.inscribed import inscribed_batch
     from .gws.listing import listing_a1
+    from .plate.influence import _max_shear
 
     t0 = time.perf_counter()
     tet = np.array([[[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]])
@@ -31,6 +32,8 @@ def compile_all() -> float:
         box = np.array(np.meshgrid(*[[-1.0, 1.0]] * d)).reshape(d, -1).T
         inscribed_batch(np.stack([box, box + 3.0]), [0, 1], [1e-12, 1e-12])  # inside, outside
     listing_a1()
+    _max_shear(np.ones((2, 3)), np.ones((1, 2, 3)), np.ones(1), np.zeros(1, dtype=np.int64),
+               np.zeros((1, 3), dtype=bool), np.ones(3, dtype=bool))
     return time.perf_counter() - t0
 
 

@@ -1,5 +1,7 @@
 """Plate-shear surrogate (gam.plate.influence) against direct finite-element solves."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -69,6 +71,22 @@ def test_surrogate_equals_direct_fem_on_20_random_candidates(surrogate):
     fast = np.array([surrogate.shear(c) for c in cands])
     assert np.allclose(fast, direct, rtol=0.02)
     assert np.allclose(fast, direct, rtol=1e-6)          # what it really is: the same solution
+
+
+def test_shear_is_the_largest_field_value_away_from_corners_and_supports(surrogate):
+    """The compiled pass equals max |Qx|, |Qy| of the field over the kept sample points
+    (NumPy, from :meth:`field`), and is NaN when every point is hidden."""
+    p = surrogate.params
+    for c in _candidates(len(p.sites), 30, seed=4):
+        Q = surrogate.field(c)
+        if Q is None:
+            assert np.isnan(surrogate.shear(c))
+            continue
+        keep = surrogate.far_corners & ~surrogate.near[c].any(axis=0)
+        want = np.abs(Q[:, keep]).max() / p.a
+        assert surrogate.shear(c) == pytest.approx(want, rel=1e-13)
+    hidden = dataclasses.replace(surrogate, far_corners=np.zeros_like(surrogate.far_corners))
+    assert np.isnan(hidden.shear([0, 4, 8]))
 
 
 @pytest.mark.slow

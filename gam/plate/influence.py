@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba as nb
 import numpy as np
 from scipy.sparse import diags
 from scipy.sparse.linalg import splu
@@ -214,14 +215,48 @@ class ShearSurrogate:
 
     def shear(self, idx) -> float:
         """Finite-substitute shear coefficient Q/(q a) of supports at sites ``idx`` (NaN if the
-        supports cannot hold the plate)."""
-        Q = self.field(idx)
-        if Q is None:
+        supports cannot hold the plate): max |Qx|, |Qy| of :meth:`field` over the sample
+        points away from the corners and from every support, in one compiled pass."""
+        R = self.reactions(idx)
+        if R is None:
             return float("nan")
-        keep = self.far_corners & ~np.logical_or.reduce(self.near[np.asarray(idx, dtype=int)])
-        if not keep.any():
-            return float("nan")
-        return float(max(np.abs(Q[0, keep]).max(), np.abs(Q[1, keep]).max()) / self.params.a)
+        q = _max_shear(self.Q0, self.Qi, R, np.asarray(idx, dtype=np.int64), self.near,
+                       self.far_corners)
+        return float("nan") if q < 0 else float(q / self.params.a)
+
+
+SHEAR_BLOCK = 512     # sample points per block of _max_shear: its scratch stays in cache
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _max_shear(Q0, Qi, R, idx, near, far):
+    """max over sample points p with far[p] and no near[idx, p] of |Q0[c, p] − Σ_j R_j Qi[idx_j,
+    c, p]| (c = x, y), N/m per unit q; −1.0 when no point is kept.
+
+    Block by block into a small scratch, without (k, 2, P) temporaries: a sweep evaluates this
+    per candidate, and copying the rows per call costs more in page faults than the arithmetic
+    (Dask workers return freed memory to the system eagerly).
+    """
+    k, P = idx.shape[0], Q0.shape[1]
+    buf = np.empty((2, SHEAR_BLOCK))
+    best = -1.0
+    for p0 in range(0, P, SHEAR_BLOCK):
+        n = min(SHEAR_BLOCK, P - p0)
+        for c in range(2):
+            for i in range(n):
+                buf[c, i] = Q0[c, p0 + i]
+            for j in range(k):
+                r, row = R[j], Qi[idx[j], c]
+                for i in range(n):
+                    buf[c, i] -= r * row[p0 + i]
+        for i in range(n):
+            p = p0 + i
+            hidden = not far[p]
+            for j in range(k):
+                hidden = hidden or near[idx[j], p]
+            if not hidden:
+                best = max(best, abs(buf[0, i]), abs(buf[1, i]))
+    return best
 
 
 def assemble(p: InfluenceParams, chunks, radius: float | None = None) -> ShearSurrogate:
