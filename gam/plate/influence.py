@@ -230,8 +230,8 @@ SHEAR_BLOCK = 512     # sample points per block of _max_shear: its scratch stays
 
 @nb.njit(cache=True, error_model="numpy")
 def _max_shear(Q0, Qi, R, idx, near, far):
-    """max over sample points p with far[p] and no near[idx, p] of |Q0[c, p] − Σ_j R_j Qi[idx_j,
-    c, p]| (c = x, y), N/m per unit q; −1.0 when no point is kept.
+    """The largest |Q0[c, p] − Σ_j R_j Qi[idx_j, c, p]| (c = x, y) over the sample points p
+    with far[p] and no near[idx, p], N/m per unit q; −1.0 when no point is kept.
 
     Block by block into a small scratch, without (k, 2, P) temporaries: a sweep evaluates this
     per candidate, and copying the rows per call costs more in page faults than the arithmetic
