@@ -219,3 +219,15 @@ def test_cli_bad_space_file_exits_2(tmp_path):
     line = _line_of(bad.read_text(), "mu")
     assert r.returncode == 2 and "grasp.mu" in r.stderr and f":{line}:" in r.stderr, r.stderr
     assert not (tmp_path / "o.parquet").exists()
+
+
+def test_summary_rate_reads_at_any_speed():
+    """The summary line's rate: whole numbers from 10/s, two significant digits below (never
+    "0/s" for a slow robust sweep), and a word when no time was measured."""
+    from gam.commands.design import _rate
+
+    assert _rate(1234.6) == "1,235/s"
+    assert _rate(10.0) == "10/s"
+    assert _rate(0.37) == "0.37/s"
+    assert _rate(0.0042) == "0.0042/s"
+    assert _rate(None) == "no time measured"

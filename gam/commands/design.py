@@ -179,13 +179,21 @@ def _check(args):
     return space
 
 
+def _rate(per_second) -> str:
+    """Candidates per second for the summary line: whole numbers from 10/s, two significant
+    digits below (a robust sweep of few candidates runs at a fraction of one per second)."""
+    if per_second is None:
+        return "no time measured"
+    return f"{per_second:,.0f}/s" if per_second >= 10 else f"{per_second:.2g}/s"
+
+
 def _report(args, summary, space):
     summary.pop("front", None)
     if args.json:
         print(to_json(summary))
         return 0
     print(f"{summary['evaluated']} of {summary['n']} candidates evaluated, {summary['failed']} "
-          f"failed, {summary['seconds']:.1f} s ({summary['per_second']:.0f}/s); Pareto front "
+          f"failed, {summary['seconds']:.1f} s ({_rate(summary['per_second'])}); Pareto front "
           f"{summary['pareto_size']} designs -> {args.out}")
     b = summary["best"]
     if b:

@@ -28,7 +28,7 @@ from .search import (
     default_batch,
     metadata,
     points_batch,
-    share,
+    shared_surrogate,
     surrogate_for,
 )
 from .space import DesignSpace
@@ -83,8 +83,7 @@ def optimize(space: DesignSpace, out, generations: int = 20, population: int = 6
         check_robust(space, robust, generations * population)
     batch = default_batch(robust, 64) if batch is None else batch
     t0 = time.perf_counter()
-    surrogate = surrogate_for(space, client)
-    sur = surrogate if client is None else share(client, surrogate)
+    sur = surrogate_for(space) if client is None else shared_surrogate(space, client)
     sink = ResultSink(space, out, metadata(space, seed, command, robust))
     n = generations * population
     with atomic_path(out, field="--out") as tmp, _progress(n, progress) as bar:

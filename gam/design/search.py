@@ -5,9 +5,9 @@ batches; each batch is one Dask task (decode, evaluate, return its columns), so 
 depend on the number of workers or on where a batch ran, and the same seed gives the same rows.
 At most two batches per worker are in flight and finished batches are written in order to a
 Parquet file as they arrive, so memory stays bounded per worker and in the client.
-The plate-shear surrogate is precomputed once as a Dask job (:func:`gam.plate.influence.
-build_surrogate`, one column at a time, so its digits do not depend on how many workers
-shared it) and broadcast to the workers.
+The plate-shear surrogate is built once per sweep by one task on a worker
+(:func:`shared_surrogate`; :func:`gam.plate.influence.build_surrogate` solves one column at a
+time, so its digits do not depend on where it ran) and fetched from there by the batches.
 
 The cluster: a ``distributed.LocalCluster`` (processes, one thread each) by default, or an
 existing scheduler by address. NSGA-II (pymoo) runs in the client and sends each generation's
@@ -394,31 +394,34 @@ def sweep(space: DesignSpace, n: int, out, seed: int = 0, client=None, batch: in
     return summary
 
 
-def _held(obj):
-    """The result of the task that holds an object shared by a sweep's tasks."""
-    return obj
+def _built_surrogate(space: DesignSpace):
+    """The shear surrogate of ``space``, built by the worker that runs this task."""
+    return surrogate_for(space)
 
 
-def share(client, obj):
-    """``obj`` on the cluster as the result of a task, not as scattered data.
+def shared_surrogate(space: DesignSpace, client):
+    """The shear surrogate of ``space`` on the cluster: the result of a task that builds it on
+    a worker (None without shear).
 
-    Scattered data has no recipe: when the workers holding it die mid-sweep, its dependants are
-    cancelled ("already forgotten", dask/distributed#3149) even with ``broadcast=True``. A
-    task's result is recomputed from the task the scheduler keeps, so a lost worker costs a
-    recomputation, never the sweep.
+    Not scattered: scattered data has no recipe, and when the workers holding it die mid-sweep
+    its dependants are cancelled ("already forgotten", dask/distributed#3149); a task's result
+    is rebuilt from the task the scheduler keeps, so a lost worker costs a rebuild, never the
+    sweep. Built there rather than shipped: the client sends a design space of a few kB, not
+    the surrogate's ~20 MB of arrays in the task graph. Its digits do not depend on where it is
+    built (:func:`gam.plate.influence.build_surrogate` solves one column at a time).
     """
-    return None if obj is None else client.submit(_held, obj, pure=False)
+    return client.submit(_built_surrogate, space, pure=False) if space.shear else None
 
 
 def _evaluate(space, jobs, seed, client, store, bar, robust=None) -> None:
     """Evaluate ``jobs`` ((start, size) batches) and put each into ``store`` as it finishes."""
-    surrogate = surrogate_for(space, client)
     if client is None:       # in this process, batch after batch (same rows)
+        surrogate = surrogate_for(space)
         for start, size in jobs:
             store.put(start, size, sweep_batch(space, surrogate, start, size, seed, robust))
             bar.update(size)
         return
-    sur = share(client, surrogate)
+    sur = shared_surrogate(space, client)
     workers = max(1, len(client.scheduler_info()["workers"]))
     submit = lambda s, k: client.submit(sweep_batch, space, sur, s, k, seed,  # noqa: E731
                                         robust, pure=False)
