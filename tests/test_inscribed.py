@@ -306,3 +306,21 @@ def test_extreme_scales_fall_back_to_qhull(unit):
     got = _eps(P)
     for g, p in zip(got, P, strict=True):
         assert g == pytest.approx(hull_quality(_w(p)).epsilon, rel=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["lattice", "near-duplicates"])
+def test_degenerate_sets_equal_qhull(kind):
+    """Points of the lattice {−1, 0, 1}^d (many coplanar on every facet and on the origin's
+    planes) and clouds with each point doubled 1e-13 away: equal to qhull or declined, never
+    a different ε."""
+    rng = np.random.default_rng(len(kind))
+    for _ in range(60):
+        d = int(rng.integers(4, 7))
+        M = int(rng.integers(d + 1, 30))
+        if kind == "lattice":
+            P = rng.integers(-1, 2, size=(M, d)).astype(float)
+        else:
+            base = rng.normal(size=(M, d))
+            P = np.vstack([base, base + 1e-13 * rng.normal(size=(M, d))])
+        ref = hull_quality(_w(P), AXES[d]).epsilon
+        assert _eps(P)[0] == pytest.approx(ref, abs=1e-12 * np.abs(P).max())
