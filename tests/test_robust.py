@@ -255,6 +255,15 @@ def test_sensitivities_equal_finite_differences_of_gam_gws(tmp_path, capsys, thr
         assert sens[2].d_eps_dy[s] == pytest.approx(0.0, abs=1e-6)
 
 
+def test_a_contact_that_does_not_matter_reads_exactly_zero(three):
+    """Round-off is not a sensitivity: the middle contact of the three-point layout lies on its
+    mirror line y = 0, so ε(y + h) = ε(y − h) in every subspace, 6-D included: it reads 0.0
+    exactly, not ±1e-15 that changes with the hull's facet order."""
+    sens = rb.sensitivity(three)
+    assert all(v == 0.0 for v in sens[2].d_eps_dy.values())
+    assert sens[0].d_eps_dy["all"] != 0.0            # a contact that matters still does
+
+
 def test_cli_json_robust_and_sensitivity(capsys, tmp_path):
     empty = tmp_path / "none.toml"
     empty.write_text("")

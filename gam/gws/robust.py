@@ -40,6 +40,7 @@ from ..uncertainty import (  # noqa: F401  (N_BOOT: the bootstrap's size, re-exp
     sample_dimensions,
     sobol_uniforms,
 )
+from .certificate import BOUNDARY_RTOL
 from .evaluate import SUBSPACES
 from .quality import epsilon_batch
 from .wrenches import grasp_wrench_set
@@ -289,6 +290,16 @@ def sensitivity(cfg: GraspConfig, subspaces=SUBSPACES, step: float = FD_STEP) ->
     moved = Samples(P, np.full((4 * k, k), cfg.tilt), np.full(4 * k, cfg.mu))
     e = {s: v.reshape(k, 4) for s, v in sample_epsilon(cfg, moved, subspaces).items()}
     return [Sensitivity(contact=cfg.contact_names[i],
-                        d_eps_dx={s: float((e[s][i, 0] - e[s][i, 1]) / (2 * step)) for s in e},
-                        d_eps_dy={s: float((e[s][i, 2] - e[s][i, 3]) / (2 * step)) for s in e})
+                        d_eps_dx={s: _slope(e[s][i, 0], e[s][i, 1], step) for s in e},
+                        d_eps_dy={s: _slope(e[s][i, 2], e[s][i, 3], step) for s in e})
             for i in range(k)]
+
+
+def _slope(plus: float, minus: float, step: float) -> float:
+    """Central difference (plus − minus) / (2 step), N/m; 0.0 when the two ε differ by no more
+    than their round-off (``BOUNDARY_RTOL`` of the larger), so a contact that does not matter
+    reads 0, not ±1e-15 that changes with the hull's facet order."""
+    diff = plus - minus
+    if abs(diff) <= BOUNDARY_RTOL * max(abs(plus), abs(minus)):
+        return 0.0
+    return float(diff / (2 * step))
