@@ -11,6 +11,7 @@ Runs with any Python 3 (standard library only), so it works before .venv exists.
 from __future__ import annotations
 
 import ast
+import functools
 import json
 import sys
 from pathlib import Path
@@ -57,6 +58,16 @@ def _with_parents(name: str) -> list[str]:
     return [".".join(parts[: i + 1]) for i in range(len(parts))]
 
 
+@functools.cache
+def _imports_of(name: str) -> tuple[str, ...]:
+    """The gam modules (and their parent packages) that module ``name`` imports; parsed once
+    per run, not once per notebook that reaches it."""
+    f = module_file(name)
+    tree = ast.parse(f.read_text(encoding="utf-8"), str(f))
+    pkg = name if f.name == "__init__.py" else name.rpartition(".")[0]
+    return tuple(p for m in sorted(imported(tree, pkg)) for p in _with_parents(m))
+
+
 def closure(names: set[str]) -> set[Path]:
     """Every gam source file loaded when ``names`` are imported."""
     todo = [p for n in names for p in _with_parents(n)]
@@ -66,10 +77,7 @@ def closure(names: set[str]) -> set[Path]:
         if name in seen or module_file(name) is None:
             continue
         seen.add(name)
-        f = module_file(name)
-        tree = ast.parse(f.read_text(encoding="utf-8"), str(f))
-        pkg = name if f.name == "__init__.py" else name.rpartition(".")[0]
-        todo += [p for m in imported(tree, pkg) for p in _with_parents(m)]
+        todo += _imports_of(name)
     return {module_file(n) for n in seen}
 
 

@@ -21,6 +21,12 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ.setdefault("SOURCE_DATE_EPOCH", "0")
 # The kernels show tables in full, as `make notebooks` runs them (mk/ipython: pandas options).
 os.environ.setdefault("IPYTHONDIR", str(ROOT / "mk" / "ipython"))
+# One BLAS thread per process (read when numpy/scipy load OpenBLAS, after this line; the
+# subprocesses and notebook kernels the tests start inherit it): the tests run as two xdist
+# workers on two cores, and each worker's second OpenBLAS thread only competes with the other
+# worker (measured: a sixth less CPU for the same plate/hull tests, a quarter less wall time).
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 
 def execute_notebook(nb: Path, results_dir: Path, **parameters) -> Path:

@@ -137,11 +137,12 @@ def test_compare_text_names_untestable_and_bad_name(tmp_path, capsys):
 
 
 def test_cli_default_resamples_is_the_notebooks(root):
-    import nbformat
-
     from gam.trials.stats import DEFAULT_BOOTSTRAP
-    nb = nbformat.read(root / "notebooks" / "05_placement.ipynb", as_version=4)
-    params = next(c.source for c in nb.cells if "parameters" in c.metadata.get("tags", []))
+
+    # the notebook's JSON read directly: nbformat costs seconds of imports (its jsonschema)
+    nb = json.loads((root / "notebooks" / "05_placement.ipynb").read_text(encoding="utf-8"))
+    params = next("".join(c["source"]) for c in nb["cells"]
+                  if "parameters" in c.get("metadata", {}).get("tags", []))
     # None = gam.trials.stats.DEFAULT_BOOTSTRAP, the CLI's default
     assert "n_bootstrap = None" in params or f"n_bootstrap = {DEFAULT_BOOTSTRAP}" in params
 

@@ -10,7 +10,6 @@ import re
 import tokenize
 from pathlib import Path
 
-import papermill
 import pytest
 from conftest import NOTEBOOKS, ROOT
 from IPython.core.inputtransformer2 import TransformerManager
@@ -174,6 +173,8 @@ def test_papermill_sees_every_parameter(nb):
     src = _parameters(nb)
     assert parameter_problems(src) == [], nb.name
     assigned = [n.targets[0].id for n in ast.parse(src).body]
+    import papermill                 # here, not at collection: 3-4 s of imports (nbformat's jsonschema)
+
     seen = papermill.inspect_notebook(str(nb))
     assert list(seen) == assigned, f"{nb.name}: papermill sees {list(seen)}, the cell sets {assigned}"
 
