@@ -16,6 +16,18 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+#: The notebooks with the longest thesis-input runs, longest first (papermill's recorded
+#: durations of `make all`, 2026-12-17: 03 52 s, 02 36 s, 08 34 s, 07 19 s, 06 17 s, 05 14 s,
+#: 04 10 s, 01 8 s). ``regenerated`` runs them in this order, so the two xdist workers that
+#: share the executions finish together instead of one waiting for the other's last long
+#: notebook; only the order depends on it (a notebook not named here runs last).
+LONGEST_NOTEBOOKS_FIRST = ("03_plate_shear", "02_grasp_wrench_space", "08_robustness",
+                           "07_design_space", "06_machine_emulator", "05_placement")
+
+
+def _longest_first(notebooks: list[Path]) -> list[Path]:
+    order = {stem: i for i, stem in enumerate(LONGEST_NOTEBOOKS_FIRST)}
+    return sorted(notebooks, key=lambda nb: order.get(nb.stem, len(order)))
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ.setdefault("SOURCE_DATE_EPOCH", "0")
@@ -84,8 +96,9 @@ def executed(session_results):
 def _run_free_notebooks(session_results: Path) -> None:
     """Execute, once, every notebook that no other xdist worker is executing right now, skipping
     (not waiting for) those whose lock is held: two workers that both need every notebook share
-    the executions instead of one waiting while the other runs them one after another."""
-    for nb in NOTEBOOKS:
+    the executions instead of one waiting while the other runs them one after another. The
+    longest first (:data:`LONGEST_NOTEBOOKS_FIRST`), so neither worker ends on a long one."""
+    for nb in _longest_first(NOTEBOOKS):
         done = session_results / f".{nb.stem}.done"
         if done.exists():
             continue
@@ -123,8 +136,11 @@ def regenerated(executed, session_results) -> Path:
 #: the two xdist workers in collection order (``--dist loadscope --no-loadscope-reorder``): the
 #: longest first, so no worker starts a two-minute module while the other is nearly done. A
 #: module missing here is only scheduled later; nothing else depends on the list.
+#: test_book and test_notebooks lead: both wait for every thesis notebook (``regenerated``),
+#: which the two workers then execute together from the start, and the book build that follows
+#: is the longest chain of the run; every other module can run beside it.
 SLOWEST_FIRST = (
-    "test_design_faults", "test_readme", "test_notebooks", "test_book", "test_other_inputs",
+    "test_book", "test_notebooks", "test_design_faults", "test_readme", "test_other_inputs",
     "test_cli_gws", "test_design_distributed", "test_plate_notebook", "test_ch3_notebooks",
     "test_ch4_notebooks", "test_fuzz_cli", "test_plate_supports", "test_emulator_notebook",
     "test_design_notebook", "test_influence",

@@ -122,7 +122,7 @@ def test_decode_is_deterministic_and_sites_distinct():
     assert np.all((c.tilt >= sp.tilt[0]) & (c.tilt <= sp.tilt[1]))
 
 
-def test_written_candidate_reevaluates_to_the_same_epsilon(tmp_path):
+def test_written_candidate_reevaluates_to_the_same_epsilon(tmp_path, capsys):
     """A candidate written in the data/grasps format is read back by gam.grasp.load_grasp and
     evaluated by gam.gws.evaluate (the code behind `gam gws`) to the sweep's ε."""
     sp = load_space(THESIS)
@@ -139,10 +139,13 @@ def test_written_candidate_reevaluates_to_the_same_epsilon(tmp_path):
         assert ev["FzTxTy"] == pytest.approx(cols["eps_FzTxTy_N"][b], rel=1e-9, abs=1e-12)
         assert ev["all"] == pytest.approx(cols["eps_all_N"][b], rel=1e-9, abs=1e-12)
         assert back.stopper_clearance == pytest.approx(c.clearance[b], rel=1e-12)
-    out = subprocess.run([sys.executable, "-m", "gam", "gws", str(path), "--json"],
-                         capture_output=True, text=True, cwd=ROOT)
-    assert out.returncode == 0, out.stderr
-    assert json.loads(out.stdout)["epsilon"]["FzTxTy"] == pytest.approx(
+    # `gam gws` reads the written file (gam.cli.main, the entry point's function, in this
+    # process: tests/test_cli_gws.py runs the real entry point)
+    from gam import cli
+
+    capsys.readouterr()
+    assert cli.main(["gws", str(path), "--json"]) == 0, capsys.readouterr().err
+    assert json.loads(capsys.readouterr().out)["epsilon"]["FzTxTy"] == pytest.approx(
         cols["eps_FzTxTy_N"][5], rel=1e-9, abs=1e-12)
 
 
@@ -212,10 +215,22 @@ def test_cli_bad_input_exits_2(args, field):
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and field in r.stderr, r.stderr
 
 
-def test_cli_bad_space_file_exits_2(tmp_path):
+def _gam_here(capsys, *args):
+    """``gam design ARGS`` through :func:`gam.cli.main` in this process (the function the
+    entry point runs; ``test_cli_bad_input_exits_2`` and ``tests/test_cli_gws.py`` run the
+    real entry point): no interpreter start and imports, seconds per call for a sweep."""
+    from gam import cli
+
+    capsys.readouterr()
+    rc = cli.main(["design", *args])
+    out = capsys.readouterr()
+    return subprocess.CompletedProcess(["gam", "design", *args], rc, out.out, out.err)
+
+
+def test_cli_bad_space_file_exits_2(tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text(TINY.read_text().replace("mu = 0.3", "mu = -1"))
-    r = _gam("sweep", str(bad), "--n", "4", "--out", str(tmp_path / "o.parquet"))
+    r = _gam_here(capsys, "sweep", str(bad), "--n", "4", "--out", str(tmp_path / "o.parquet"))
     line = _line_of(bad.read_text(), "mu")
     assert r.returncode == 2 and "grasp.mu" in r.stderr and f":{line}:" in r.stderr, r.stderr
     assert not (tmp_path / "o.parquet").exists()

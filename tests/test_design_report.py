@@ -50,19 +50,21 @@ def test_standing_has_no_na_and_agrees_in_number():
     assert "- x: 1 front design," in dr.fronts_markdown({"x": front([0.2], [0.5])}, EPS)
 
 
-def test_a_face_grasp_gets_the_shear_gam_plate_gives_it():
+def test_a_face_grasp_gets_the_shear_gam_plate_gives_it(capsys, monkeypatch):
     """The thesis' surface grasp (normals along −z) stands in notebook 07 with the shear of its
     plate model — the value ``gam plate --grasp surface`` prints — not with that of point
     supports at the four contacts that model its face in the wrench space."""
     import json
-    import subprocess
-    import sys
     from pathlib import Path
 
+    from gam import cli
     from gam.grasp import load_grasp
 
     root = Path(__file__).resolve().parents[1]
-    cli = subprocess.run([sys.executable, "-m", "gam", "plate", "--grasp", "surface", "--json"],
-                         cwd=root, capture_output=True, text=True, check=True)
-    assert dr.face_grasp_shear(load_grasp(root / "data" / "grasps" / "surface.toml")) == (
-        json.loads(cli.stdout)["Q_far"])
+    # gam.cli.main, the function the entry point runs, in this process (saves seconds of
+    # interpreter start and imports; tests/test_cli_gws.py runs the real entry point)
+    monkeypatch.chdir(root)
+    capsys.readouterr()
+    assert cli.main(["plate", "--grasp", "surface", "--json"]) == 0
+    printed = json.loads(capsys.readouterr().out)["Q_far"]
+    assert dr.face_grasp_shear(load_grasp(root / "data" / "grasps" / "surface.toml")) == printed

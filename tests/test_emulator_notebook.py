@@ -112,7 +112,10 @@ def test_notebook_05_reads_the_emulated_campaign_unchanged(out, tmp_path):
     if not nb.exists():
         pytest.skip("notebook 05 not present")
     csv = out / "tables" / "emulated_placement.csv"
-    done = execute_notebook(nb, tmp_path, data_path=str(csv), data_note="emulated campaign")
+    # 200 bootstrap resamples, not gam's 9999: this checks that 05 reads the emulated campaign
+    # (its schema, its grippers), not the intervals' digits
+    done = execute_notebook(nb, tmp_path, data_path=str(csv), data_note="emulated campaign",
+                            n_bootstrap=200)
     assert done.exists() and (tmp_path / "ledger" / "05_placement.csv").exists()
 
 

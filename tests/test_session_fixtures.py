@@ -16,7 +16,8 @@ def test_a_held_notebook_is_skipped_and_the_others_run_once(tmp_path, monkeypatc
     with open(tmp_path / f".{busy}.lock", "a") as held:     # another worker executes it now
         fcntl.flock(held, fcntl.LOCK_EX)
         conftest._run_free_notebooks(tmp_path)
-    assert ran == [nb.stem for nb in conftest.NOTEBOOKS[2:]]
+    assert ran == [nb.stem for nb in conftest._longest_first(conftest.NOTEBOOKS)
+                   if nb.stem not in (busy, done)]
     assert not (tmp_path / f".{busy}.done").exists()
     conftest._run_free_notebooks(tmp_path)                  # the lock is free: only it is left
     assert ran[-1] == busy and len(ran) == len(conftest.NOTEBOOKS) - 1
@@ -40,3 +41,11 @@ def test_the_slowest_modules_come_first():
 def test_every_listed_module_exists():
     tests = conftest.ROOT / "tests"
     assert [n for n in conftest.SLOWEST_FIRST if not (tests / f"{n}.py").is_file()] == []
+
+
+def test_the_longest_notebooks_run_first_and_none_is_lost():
+    order = [nb.stem for nb in conftest._longest_first(conftest.NOTEBOOKS)]
+    assert sorted(order) == sorted(nb.stem for nb in conftest.NOTEBOOKS)      # each once
+    listed = [s for s in conftest.LONGEST_NOTEBOOKS_FIRST if s in order]
+    assert order[:len(listed)] == listed
+    assert set(conftest.LONGEST_NOTEBOOKS_FIRST) <= set(order)              # no stale name
