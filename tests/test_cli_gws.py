@@ -1,6 +1,6 @@
 """``gam gws`` as a user runs it: exit codes and one-line messages.
 
-A few tests run the real entry point (``python -m gam`` in a subprocess: JSON, text and one
+Two tests run the real entry point (``python -m gam`` in a subprocess: JSON and one
 refusal); the others call :func:`gam.cli.main`, the function that entry point runs, in this
 process (``gam`` below) — the same parser and the same one top-level handler, without the
 second or so of interpreter start and imports each subprocess costs.
@@ -70,8 +70,8 @@ def test_listing_only_when_asked_and_model_switch(tmp_path, gam):
     assert b["epsilon"]["all"] >= a["epsilon"]["all"]
 
 
-def test_human_readable():
-    r = gam_process(FOUR, "--listing")
+def test_human_readable(gam):
+    r = gam(FOUR, "--listing")
     assert r.returncode == 0
     assert "FzTyTz" in r.stdout and "Listing A.1" in r.stdout and "four_point" in r.stdout
 
