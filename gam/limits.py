@@ -73,6 +73,8 @@ TRIAL_BOUNDS = {"x_error_mm": 1e3, "y_error_mm": 1e3, "displacement_mm": 1e3, "f
 #: Bootstrap resamples (10,000 on the thesis' 30 placements take ~1 s), and resampled values in
 #: all (resamples × placements × 3 axes; scipy draws a gripper's resamples at once).
 MAX_BOOTSTRAP = 100_000
+#: Bootstrap resamples of the placement RMS intervals unless --bootstrap says otherwise.
+DEFAULT_BOOTSTRAP = 9999
 MAX_BOOTSTRAP_DRAWS = 30_000_000
 
 #: Seeds of random streams (bootstrap, Sobol scrambling, NSGA-II): numpy's legacy seeding,
@@ -85,6 +87,8 @@ MAX_EVALUATIONS = 10_000_000
 #: Sampled grippers of one robust ε (``--samples``): 2^16 wrench sets of the four-point grasp
 #: are about 0.1 GB, and the 6-D hulls of that many take minutes.
 MAX_ROBUST_SAMPLES = 2 ** 16
+#: Sampled grippers per robust ε unless --samples says otherwise (gam gws, gam design).
+DEFAULT_ROBUST_SAMPLES = 256
 #: Robust design search (``--uncertainty``): candidates × samples per candidate. 10⁴ × 256
 #: take about 2–3 min on the 2-core machine with 2 workers, so 10⁸ is hours, not days.
 MAX_SAMPLED_GRASPS = 100_000_000

@@ -101,3 +101,22 @@ def test_a_listener_that_is_not_a_scheduler_is_refused(behaviour, words, tmp_pat
             c.close()
     assert rc == 2 and err.count("\n") == 1 and words in err and "--scheduler" in err
     assert not (tmp_path / "o.parquet").exists()
+
+
+@pytest.mark.parametrize("argv, heavy", [
+    (["gws", str(ROOT / "tests" / "data" / "hostile" / "grasp_mu_1e308.toml")], "gam.gws.quality"),
+    (["gws", "four_point", "--samples", "0"], "gam.gws.quality"),
+    (["trials", "placement", str(ROOT / "tests" / "data" / "hostile" / "placement_nul.csv")],
+     "scipy.stats"),
+])
+def test_a_refused_input_does_not_wait_for_the_numerics(argv, heavy):
+    """A file or option refused while it is read ends before the numeric modules load (numba
+    kernels, scipy.stats: seconds of start-up per refusal otherwise), in a fresh interpreter."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from gam.cli import main; status = main(sys.argv[1:]); "
+            f"print(status, {heavy!r} in sys.modules)")
+    done = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True,
+                          cwd=ROOT, timeout=120)
+    assert done.stdout.split() == ["2", "False"], done.stdout + done.stderr

@@ -39,9 +39,8 @@ from ..errors import InputError
 from ..io import guard_outputs, to_json
 from . import COMMANDS, ascii_int, option_int
 
-#: Samples per candidate unless --samples says otherwise (gam.gws.robust.DEFAULT_SAMPLES, which
-#: this module does not import at start-up: it pulls in scipy.stats; a test checks they agree).
-DEFAULT_SAMPLES = 256
+#: Samples per candidate unless --samples says otherwise.
+DEFAULT_SAMPLES = limits.DEFAULT_ROBUST_SAMPLES
 MAX_SAMPLES = limits.MAX_ROBUST_SAMPLES
 
 #: A scheduler address: tcp://HOST:PORT, HOST a name, an IPv4 address or a bracketed IPv6 one.

@@ -21,15 +21,16 @@ from __future__ import annotations
 
 import math
 
+from .. import limits
 from ..errors import InputError
 from ..facts import MM
 from ..grasp import WRENCH_MODELS, check_size, load_grasp, replace
 from ..grippers import resolve_grasp_path
-from ..gws import LISTING_KEYS, SUBSPACES, evaluate, listing_values
-from ..gws import robust as rb
 from ..io import guard_outputs, to_json
-from ..uncertainty import load_uncertainty, resolve_uncertainty_path
 from . import COMMANDS, option_int
+
+# gam.gws and gam.uncertainty (numba kernels, scipy.stats: ~1.5 s) are imported inside the
+# functions that compute, so a file refused while it is read costs no more than reading it.
 
 
 def register(sub) -> None:
@@ -50,9 +51,9 @@ def register(sub) -> None:
                    help="also give ε under this uncertainty model (data/uncertainty/NAME.toml or "
                    "a file, format: data/uncertainty/README.md) and ε's sensitivity to each "
                    "contact's position")
-    p.add_argument("--samples", metavar="N", default=str(rb.DEFAULT_SAMPLES),
-                   help=f"samples with --uncertainty (1 to {rb.MAX_SAMPLES:,}; default "
-                   f"{rb.DEFAULT_SAMPLES})")
+    p.add_argument("--samples", metavar="N", default=str(limits.DEFAULT_ROBUST_SAMPLES),
+                   help=f"samples with --uncertainty (1 to {limits.MAX_ROBUST_SAMPLES:,}; default "
+                   f"{limits.DEFAULT_ROBUST_SAMPLES})")
     p.add_argument("--seed", metavar="S", default="0",
                    help="seed of the samples and the bootstrap (integer ≥ 0; default 0)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
@@ -61,6 +62,8 @@ def register(sub) -> None:
 
 def robust_result(cfg, unc, samples: int, seed: int) -> dict:
     """The ``robust`` and ``sensitivity`` parts of the JSON document (ε in N, slopes in N/mm)."""
+    from ..gws import robust as rb
+
     rob = rb.robust_epsilon(cfg, unc, samples, seed)
     keys = ("nominal", "mean", "median", "p05", "p05_ci", "p_force_closure", "samples", "failed")
     sens = [{"contact": s.contact,
@@ -75,6 +78,8 @@ def robust_result(cfg, unc, samples: int, seed: int) -> dict:
 
 def result(cfg, model=None, listing=False) -> dict:
     """The CLI's JSON document for a loaded config."""
+    from ..gws import SUBSPACES, evaluate, listing_values
+
     ev = evaluate(cfg, model=model)
     out = {"epsilon": {k: ev["epsilon"][k] for k in SUBSPACES},
            "failure_direction": {k: ev["failure_direction"][k] for k in SUBSPACES}}
@@ -90,7 +95,7 @@ def _fmt_dir(d) -> str:
 def run(args) -> int:
     """``gam gws``: ε per subspace of one grasp file, as text or JSON; exit status."""
     path = resolve_grasp_path(args.config, field="NAME|CONFIG.toml")
-    samples = option_int(args.samples, "--samples", 1, rb.MAX_SAMPLES, "a sample count")
+    samples = option_int(args.samples, "--samples", 1, limits.MAX_ROBUST_SAMPLES, "a sample count")
     seed = option_int(args.seed, "--seed", 0, 2 ** 63 - 1, "a seed")
     guard_outputs({}, {"NAME|CONFIG.toml": path})
     cfg = load_grasp(path)
@@ -98,10 +103,13 @@ def run(args) -> int:
         check_size(cfg, args.model, field="--model")
     unc = None
     if args.uncertainty is not None:
+        from ..uncertainty import load_uncertainty, resolve_uncertainty_path
+
         unc = load_uncertainty(resolve_uncertainty_path(args.uncertainty, field="--uncertainty"))
         if args.model not in (None, "L1"):
             raise InputError("--uncertainty samples the L1 wrench model only", field="--model")
     doc = result(cfg, model=args.model, listing=args.listing)
+    from ..gws import LISTING_KEYS, SUBSPACES          # loaded by result()
     if unc is not None:
         doc.update(robust_result(replace(cfg, wrench_model=args.model or cfg.wrench_model), unc,
                                  samples, seed))
@@ -127,6 +135,8 @@ def run(args) -> int:
 
 
 def _print_robust(doc: dict) -> None:
+    from ..gws import SUBSPACES
+
     u = doc["uncertainty"]
     print(f"  under {u['name']} ({u['file']}), {u['samples']} samples, seed {u['seed']}:")
     print(f"  {'subspace':<9} {'nominal':>9} {'mean':>9} {'p05':>9} {'p05 95% CI':>19} "

@@ -13,7 +13,7 @@ from ..errors import InputError
 from ..facts import MM, PLACEMENT_REQUIREMENT, PULL_LEVER, Requirement
 from ..grippers import check_gripper_name, order_grippers
 from ..io import guard_outputs, to_json
-from ..trials import schemas, stats
+from ..trials import schemas
 from . import COMMANDS, ascii_float, ascii_int
 
 
@@ -36,7 +36,7 @@ def register(sub) -> None:
                     help="requirement on |x|, |y|, mm (default: §3.1.2's ±%(default)g)")
     pl.add_argument("--rotation-tol-deg", type=ascii_float, default=PLACEMENT_REQUIREMENT.rotation_deg,
                     help="requirement on |θ|, deg (default: §3.1.2's ±%(default)g)")
-    pl.add_argument("--bootstrap", type=ascii_int, default=stats.DEFAULT_BOOTSTRAP, metavar="B",
+    pl.add_argument("--bootstrap", type=ascii_int, default=limits.DEFAULT_BOOTSTRAP, metavar="B",
                     help="bootstrap resamples for the RMS confidence intervals (0: none; "
                     f"at most {limits.MAX_BOOTSTRAP:,}; default %(default)d, as in notebook 05)")
     pl.add_argument("--seed", type=ascii_int, default=0,
@@ -68,10 +68,19 @@ def _records(df):
     return df.to_dict(orient="records")
 
 
+def _stats():
+    """gam.trials.stats, imported once a CSV has been read: it pulls in scipy.stats (~1 s), which
+    a refused file or option should not wait for."""
+    from ..trials import stats
+
+    return stats
+
+
 def _pull(args) -> tuple[dict, list]:
     _positive(args.lever_mm, "--lever-mm", 1e3)
     guard_outputs({}, {"FILE.csv": args.file})
     df = schemas.load_pull(args.file)
+    stats = _stats()
     trials = stats.pull_trials(df, lever=args.lever_mm * MM)
     summary = stats.pull_summary(trials)
     out = {"file": args.file, "lever_mm": args.lever_mm,
@@ -93,6 +102,7 @@ def _placement(args) -> tuple[dict, list]:
         check_gripper_name(args.compare, "--compare")
     guard_outputs({}, {"FILE.csv": args.file})
     df = schemas.load_placement(args.file)
+    stats = _stats()
     req = Requirement(position=args.position_tol_mm * MM, rotation_deg=args.rotation_tol_deg)
     summary = stats.placement_summary(df)
     if args.bootstrap:
@@ -123,7 +133,7 @@ def _placement(args) -> tuple[dict, list]:
 def _comparison_text(tests: pd.DataFrame, candidate: str) -> str:
     if tests.empty:
         return f"  no other gripper in the file to compare {candidate} with"
-    return tests[list(stats.COMPARISON_KEYS)].to_string(index=False)
+    return tests[list(_stats().COMPARISON_KEYS)].to_string(index=False)
 
 
 def run(args) -> int:

@@ -46,7 +46,7 @@ from .quality import epsilon_batch
 from .wrenches import grasp_wrench_set
 
 #: Samples the CLI draws unless told otherwise (a power of two keeps Sobol's balance).
-DEFAULT_SAMPLES = 256
+DEFAULT_SAMPLES = limits.DEFAULT_ROBUST_SAMPLES
 #: Most samples one evaluation may draw (gam.limits.MAX_ROBUST_SAMPLES).
 MAX_SAMPLES = limits.MAX_ROBUST_SAMPLES
 #: The robust ε is this quantile of the sampled ε.

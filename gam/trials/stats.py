@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats as sst
 
+from .. import limits
 from ..facts import PLACEMENT_REQUIREMENT, PULL_LEVER, Requirement
 from ..grippers import order_grippers
 from ..placement import PLACEMENT_AXES, gripper_seed_index, rms
@@ -23,7 +24,7 @@ from ..placement import PLACEMENT_AXES, gripper_seed_index, rms
 #: axis -> (placement CSV column, unit)
 #: Bootstrap resamples per RMS interval: one default for the CLI and the notebooks, so the same
 #: data give the same intervals everywhere.
-DEFAULT_BOOTSTRAP = 9999
+DEFAULT_BOOTSTRAP = limits.DEFAULT_BOOTSTRAP
 #: Smallest group a comparison of two grippers can test: with one value per group the
 #: permutation distribution has two points and says nothing about spread.
 MIN_GROUP = 2
