@@ -39,9 +39,8 @@ from ..errors import InputError
 from ..io import guard_outputs, to_json
 from . import COMMANDS, ascii_int, option_int
 
-#: Samples per candidate unless --samples says otherwise (gam.gws.robust.DEFAULT_SAMPLES, which
-#: this module does not import at start-up: it pulls in scipy.stats; a test checks they agree).
-DEFAULT_SAMPLES = 256
+#: Samples per candidate unless --samples says otherwise.
+DEFAULT_SAMPLES = limits.DEFAULT_ROBUST_SAMPLES
 MAX_SAMPLES = limits.MAX_ROBUST_SAMPLES
 
 #: A scheduler address: tcp://HOST:PORT, HOST a name, an IPv4 address or a bracketed IPv6 one.
@@ -179,13 +178,21 @@ def _check(args):
     return space
 
 
+def _rate(per_second) -> str:
+    """Candidates per second for the summary line: whole numbers from 10/s, two significant
+    digits below (a robust sweep of few candidates runs at a fraction of one per second)."""
+    if per_second is None:
+        return "no time measured"
+    return f"{per_second:,.0f}/s" if per_second >= 10 else f"{per_second:.2g}/s"
+
+
 def _report(args, summary, space):
     summary.pop("front", None)
     if args.json:
         print(to_json(summary))
         return 0
     print(f"{summary['evaluated']} of {summary['n']} candidates evaluated, {summary['failed']} "
-          f"failed, {summary['seconds']:.1f} s ({summary['per_second']:.0f}/s); Pareto front "
+          f"failed, {summary['seconds']:.1f} s ({_rate(summary['per_second'])}); Pareto front "
           f"{summary['pareto_size']} designs -> {args.out}")
     b = summary["best"]
     if b:
