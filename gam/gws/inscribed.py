@@ -181,6 +181,25 @@ def _plane(P, t, c, PL, f, tol, flip, E, w):
 # the expansion
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _orthogonal(P, i, i0, B, s):
+    """Row s of B: P[i] − P[i0] minus its projections on the unit rows 0 … s − 1 (modified
+    Gram–Schmidt); returns its squared length."""
+    d = P.shape[1]
+    for j in range(d):
+        B[s, j] = P[i, j] - P[i0, j]
+    for u in range(s):
+        dot = 0.0
+        for j in range(d):
+            dot += B[s, j] * B[u, j]
+        for j in range(d):
+            B[s, j] -= dot * B[u, j]
+    q = 0.0
+    for j in range(d):
+        q += B[s, j] * B[s, j]
+    return q
+
+
 @nb.njit(cache=True, error_model="numpy")
 def _seed(P, tol, out, B):
     """Seed simplex: d + 1 affinely independent extreme points into out (d + 1,), the lowest first
@@ -195,34 +214,13 @@ def _seed(P, tol, out, B):
     for s in range(d):
         best, bi = 0.0, -1
         for i in range(M):
-            q = 0.0
-            for j in range(d):
-                B[s, j] = P[i, j] - P[i0, j]
-            for u in range(s):
-                dot = 0.0
-                for j in range(d):
-                    dot += B[s, j] * B[u, j]
-                for j in range(d):
-                    B[s, j] -= dot * B[u, j]
-            for j in range(d):
-                q += B[s, j] * B[s, j]
+            q = _orthogonal(P, i, i0, B, s)
             if q > best:
                 best, bi = q, i
         if bi < 0 or not np.sqrt(best) > tol:
             return False
         out[s + 1] = bi
-        for j in range(d):                                 # recompute the chosen direction
-            B[s, j] = P[bi, j] - P[i0, j]
-        for u in range(s):
-            dot = 0.0
-            for j in range(d):
-                dot += B[s, j] * B[u, j]
-            for j in range(d):
-                B[s, j] -= dot * B[u, j]
-        r = 0.0
-        for j in range(d):
-            r += B[s, j] * B[s, j]
-        r = np.sqrt(r)
+        r = np.sqrt(_orthogonal(P, bi, i0, B, s))         # the chosen direction, normalised
         for j in range(d):
             B[s, j] /= r
     return True
