@@ -76,6 +76,22 @@ def option_int(text: str | None, option: str, lo: int, hi: int, what: str) -> in
     return n
 
 
+def uncertainty_options(p, use: str, samples_help: str, seed_help: str, *,
+                        samples_default: str | None = None, seed_option: str = "--seed",
+                        seed_default: str | None = None) -> None:
+    """Add ``--uncertainty``, ``--samples`` and the samples' seed option to parser ``p``.
+
+    One wording of the uncertainty model's argument (a name in data/uncertainty/ or a file) for
+    every command that samples one; ``use`` says what the command does with it, the other texts
+    its sample limit, default and seed (each command has its own).
+    """
+    p.add_argument("--uncertainty", metavar="NAME|U.toml", default=None,
+                   help=f"{use} (data/uncertainty/NAME.toml or a file; format: "
+                   "data/uncertainty/README.md)")
+    p.add_argument("--samples", metavar="N", default=samples_default, help=samples_help)
+    p.add_argument(seed_option, metavar="S", default=seed_default, help=seed_help)
+
+
 def ascii_int(text: str) -> int:
     """The argparse ``type`` of an integer option: ASCII digits only, at most 20 of them (``int()``
     would take ``"١٢"``, ``"１２"``, ``"1_000"`` and 4,300-digit numbers). The range is checked

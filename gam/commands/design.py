@@ -37,7 +37,7 @@ from pathlib import Path
 from .. import limits
 from ..errors import InputError
 from ..io import guard_outputs, to_json
-from . import COMMANDS, ascii_int, option_int
+from . import COMMANDS, ascii_int, option_int, uncertainty_options
 
 #: Samples per candidate unless --samples says otherwise.
 DEFAULT_SAMPLES = limits.DEFAULT_ROBUST_SAMPLES
@@ -64,17 +64,13 @@ def _common(p):
     p.add_argument("--seed", type=ascii_int, default=0, help="seed of the Sobol scrambling / NSGA-II")
     p.add_argument("--out", required=True, metavar="OUT.parquet", help="result rows (Parquet)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
-    p.add_argument("--uncertainty", metavar="NAME|U.toml", default=None,
-                   help="robust search: score ε as ε₀.₀₅ of sampled grippers under this "
-                   "uncertainty model (data/uncertainty/NAME.toml or a file; format: "
-                   "data/uncertainty/README.md); the nominal ε stays a column")
-    p.add_argument("--samples", metavar="N", default=None,
-                   help=f"sampled grippers per candidate with --uncertainty (1 to "
-                   f"{MAX_SAMPLES:,}, default {DEFAULT_SAMPLES}; candidates × samples at most "
-                   f"{limits.MAX_SAMPLED_GRASPS:,})")
-    p.add_argument("--sample-seed", metavar="S", default=None,
-                   help="seed of the samples with --uncertainty (default 0; separate from "
-                   "--seed, so that every sweep meets the same sampled errors)")
+    uncertainty_options(
+        p, "robust search, the nominal ε kept as a column: score ε as ε₀.₀₅ of sampled "
+        "grippers under this uncertainty model",
+        f"sampled grippers per candidate with --uncertainty (1 to {MAX_SAMPLES:,}, default "
+        f"{DEFAULT_SAMPLES}; candidates × samples at most {limits.MAX_SAMPLED_GRASPS:,})",
+        "seed of the samples with --uncertainty (default 0; separate from --seed, so that every "
+        "sweep meets the same sampled errors)", seed_option="--sample-seed")
 
 
 def register(sub) -> None:

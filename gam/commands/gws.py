@@ -27,7 +27,7 @@ from ..facts import MM
 from ..grasp import WRENCH_MODELS, check_size, load_grasp, replace
 from ..grippers import resolve_grasp_path
 from ..io import guard_outputs, to_json
-from . import COMMANDS, option_int
+from . import COMMANDS, option_int, uncertainty_options
 
 # gam.gws and gam.uncertainty (numba kernels, scipy.stats: ~1.5 s) are imported inside the
 # functions that compute, so a file refused while it is read costs no more than reading it.
@@ -47,15 +47,13 @@ def register(sub) -> None:
                    help="wrench model: L1 (union) or Linf (Minkowski sum); default: the config's")
     p.add_argument("--listing", action="store_true",
                    help="also give Listing A.1's three printed values (its own labels)")
-    p.add_argument("--uncertainty", metavar="NAME|U.toml", default=None,
-                   help="also give ε under this uncertainty model (data/uncertainty/NAME.toml or "
-                   "a file, format: data/uncertainty/README.md) and ε's sensitivity to each "
-                   "contact's position")
-    p.add_argument("--samples", metavar="N", default=str(limits.DEFAULT_ROBUST_SAMPLES),
-                   help=f"samples with --uncertainty (1 to {limits.MAX_ROBUST_SAMPLES:,}; default "
-                   f"{limits.DEFAULT_ROBUST_SAMPLES})")
-    p.add_argument("--seed", metavar="S", default="0",
-                   help="seed of the samples and the bootstrap (integer ≥ 0; default 0)")
+    uncertainty_options(
+        p, "also give ε, and its sensitivity to each contact's position, under this uncertainty "
+        "model",
+        f"samples with --uncertainty (1 to {limits.MAX_ROBUST_SAMPLES:,}; default "
+        f"{limits.DEFAULT_ROBUST_SAMPLES})",
+        "seed of the samples and the bootstrap (integer ≥ 0; default 0)",
+        samples_default=str(limits.DEFAULT_ROBUST_SAMPLES), seed_default="0")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=run)
 

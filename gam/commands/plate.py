@@ -48,7 +48,7 @@ from ..plate.analysis import MESH, MIN_MESH
 from ..plate import robust as prb
 from ..plate.grasps import READINGS, plate_for_grasp, supports_for_grasp
 from ..uncertainty import load_uncertainty, resolve_uncertainty_path
-from . import COMMANDS, ascii_float, ascii_int, option_int
+from . import COMMANDS, ascii_float, ascii_int, option_int, uncertainty_options
 
 #: key -> label of the text output, coefficient and (with a load) unit
 _LABELS = {"w_max": ("w D/(q a^4)", "um"), "Mx_max": ("Mx/(q a^2)", "N mm/mm"),
@@ -117,16 +117,11 @@ def register(sub) -> None:
                       help="uniform load, N/mm²: also report N/mm, kPa, N and µm")
     load.add_argument("--total-load", type=ascii_float, default=None, metavar="N",
                       help="total force spread uniformly over the plate, N (q = N/(a b))")
-    p.add_argument("--uncertainty", metavar="NAME|U.toml", default=None,
-                   help="with --grasp: also give Q_far with the point supports moved by this "
-                   "uncertainty model's samples (data/uncertainty/NAME.toml or a file, format: "
-                   "data/uncertainty/README.md)")
-    p.add_argument("--samples", metavar="N", default=None,
-                   help=f"samples with --uncertainty (1 to {prb.MAX_SAMPLES:,}; default "
-                   f"{prb.DEFAULT_SAMPLES})")
-    p.add_argument("--seed", metavar="S", default=None,
-                   help="seed of the samples and the bootstrap with --uncertainty (integer ≥ 0; "
-                   "default 0)")
+    uncertainty_options(
+        p, "with --grasp: also give Q_far with the point supports moved by this uncertainty "
+        "model's samples",
+        f"samples with --uncertainty (1 to {prb.MAX_SAMPLES:,}; default {prb.DEFAULT_SAMPLES})",
+        "seed of the samples and the bootstrap with --uncertainty (integer ≥ 0; default 0)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
