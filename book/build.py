@@ -253,7 +253,8 @@ def figures_page(results: Path, notebooks: list[Path], captions: dict,
                  specs: dict[str, dict]) -> str:
     """Every saved figure (``<results>/figures/*.png``) on one page, numbered and captioned, in
     the thesis' order (book/figures.toml), each linking the notebook cell that drew it; a
-    figure with no caption entry comes last, as "Figure ?"."""
+    figure with no caption entry comes last, as "Figure ?". A figure with a rotatable view
+    (``specs``) says that its notebook's page has it."""
     pngs = {p.stem: p for p in sorted((results / "figures").glob("*.png"))}
     owner = _owners(results, notebooks, "figures/*.png")
     metas = {stem: caption_for(stem, captions) for stem in pngs}
@@ -274,9 +275,12 @@ def figures_page(results: Path, notebooks: list[Path], captions: dict,
             part = p
             lines += [f"## {PARTS.get(p, 'Figures without a caption entry')}", ""]
         src = owner.get(f"{stem}.png", "other")
+        turn = " (and rotatable there)" if stem in specs else ""
         link = (f' <a class="fig-source" href="notebooks/{src}.html#fig-{stem}">drawn in '
-                f'{src}</a>' if src != "other" else "")
-        fig = figure_html(meta, pngs[stem], "", specs.get(stem))
+                f'{src}</a>{turn}' if src != "other" else "")
+        # the rotatable views stay on their notebook's page: each is a WebGL scene, and a
+        # gallery of six of them is slow to open
+        fig = figure_html(meta, pngs[stem], "")
         fig = fig.replace("</figcaption>", f"{link}</figcaption>")
         lines += ["```{raw} html", fig.replace(f'id="fig-{stem}"', f'id="gallery-{stem}"'),
                   "```", ""]
@@ -344,8 +348,7 @@ def figure_html(meta: dict, png: Path, prefix: str, spec: dict | None = None) ->
     alt = html.escape(f"{label} — {caption}", quote=True)
     view = ""
     if spec is not None:
-        view = (f'<script src="{prefix}_static/plotly.min.js"></script>'
-                f'<div class="gws-3d" id="gws3d-{stem}" data-spec="gws3d-data-{stem}" '
+        view = (f'<div class="gws-3d" id="gws3d-{stem}" data-spec="gws3d-data-{stem}" '
                 f'role="img" aria-label="{alt} (rotatable)"></div>'
                 f'<script type="application/json" id="gws3d-data-{stem}">'
                 + json.dumps(spec, separators=(",", ":")).replace("</", "<\\/") + "</script>"

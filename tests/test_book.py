@@ -321,16 +321,19 @@ def test_rotatable_wrench_spaces_render_offline(rendered, book, tmp_path):
 
     soup = BeautifulSoup(page.read_text(encoding="utf-8"), "html.parser")
     head = "".join(str(t) for t in soup.select("head link[rel=stylesheet], head script"))
-    for div in soup.select("div.gws-3d"):
-        fig = div.find_parent("figure")
-        single = page.with_name(f"{div['id']}.html")
-        single.write_text(f"<html><head>{head}</head><body><div class='body'>{fig}</div>"
-                          "</body></html>", encoding="utf-8")
-        try:
-            dom = _render(single, html_root, tmp_path / "profile")
-        finally:
+    singles = [page.with_name(f"{div['id']}.html") for div in soup.select("div.gws-3d")]
+    for single, div in zip(singles, soup.select("div.gws-3d"), strict=True):
+        single.write_text(f"<html><head>{head}</head><body><div class='body'>"
+                          f"{div.find_parent('figure')}</div></body></html>", encoding="utf-8")
+    try:
+        with ThreadPoolExecutor(max_workers=2) as pool:      # two Chromium processes at a time
+            doms = list(pool.map(lambda ip: _render(ip[1], html_root, tmp_path / f"p{ip[0]}"),
+                                 enumerate(singles)))
+    finally:
+        for single in singles:
             single.unlink()
-        assert dom.report["gws"][0]["rendered"], f"{div['id']}: not drawn on its own"
+    for single, dom in zip(singles, doms, strict=True):
+        assert dom.report["gws"][0]["rendered"], f"{single.stem}: not drawn on its own"
 
 
 def test_findings_and_ledger_rows_link_to_a_cell(rendered, book):
