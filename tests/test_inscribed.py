@@ -326,3 +326,25 @@ def test_degenerate_sets_equal_qhull(kind):
             P = np.vstack([base, base + 1e-13 * rng.normal(size=(M, d))])
         ref = hull_quality(_w(P), AXES[d]).epsilon
         assert _eps(P)[0] == pytest.approx(ref, abs=1e-12 * np.abs(P).max())
+
+
+def test_a_64_ray_grasp_certifies_and_equals_qhull():
+    """The four-point grasp with 64 rays per cone (257 points in 6-D: a step's horizon has
+    ~400 ridges, more than the design-sweep table holds) is built here, not in qhull, and its
+    ε equals qhull's hull to round-off; ray_convergence's ε (gam.gws.evaluate.epsilons) is
+    evaluate's in every subspace."""
+    from gam.grasp import load_grasp
+    from gam.gws.evaluate import config_wrench_set, epsilons, evaluate
+
+    cfg = load_grasp(ROOT / "data" / "grasps" / "four_point.toml")
+    W = config_wrench_set(cfg, n_rays=64)
+    P = _batch_points(W[None], None)
+    scale = np.abs(P).max()
+    eps, status = inscribed_batch(P, [0], np.array([BOUNDARY_RTOL * scale]))
+    assert status[0] == BUILT
+    assert eps[0] == pytest.approx(hull_quality(W).epsilon, abs=1e-12 * scale)
+    for n in (8, 64):
+        ref = evaluate(cfg, n_rays=n)["epsilon"]
+        got = epsilons(cfg, n_rays=n)
+        assert got.keys() == ref.keys()
+        assert all(got[k] == pytest.approx(ref[k], abs=1e-12 * scale) for k in ref)

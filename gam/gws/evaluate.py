@@ -23,7 +23,7 @@ from . import wrenches as wr
 from .contacts import force_rays, tilted_normals
 from .listing import listing_a1, listing_a1_wrench_set
 from .minkowski import minkowski_quality
-from .quality import hull_quality
+from .quality import epsilon_batch, hull_quality
 
 #: Subspaces reported by :func:`evaluate`; keys name axes in the order Fx, Fy, Fz, Tx, Ty, Tz.
 SUBSPACES = ("FxFyFz", "TxTyTz", "FzTyTz", "FzTxTy", "all")
@@ -160,6 +160,31 @@ def evaluate(cfg: GraspConfig, model: str | None = None, reference: str | None =
         fdir[s] = None if fd is None else [float(v) for v in np.asarray(fd).ravel()]
         vol[s] = float(q.volume)
     return {"epsilon": eps, "failure_direction": fdir, "volume": vol}
+
+
+def epsilons(cfg: GraspConfig, model: str | None = None, reference: str | None = None,
+             n_rays: int | None = None, subspaces=SUBSPACES) -> dict[str, float]:
+    """Only the ``epsilon`` of :func:`evaluate` (the same values to round-off, NaN where no
+    hull certifies), without the whole hull its volume and failure direction need: the L1
+    model's ε comes from :func:`~gam.gws.quality.epsilon_batch`'s certified compiled paths (a
+    6-D hull of 64 rays per cone takes qhull about a second; the part nearest the origin a
+    millisecond), the L∞ model's from gam.gws.minkowski as in :func:`evaluate`.
+
+    Parameters
+    ----------
+    cfg, model, reference, n_rays, subspaces
+        As for :func:`evaluate`.
+
+    Returns
+    -------
+    dict
+        {subspace: ε in N}.
+    """
+    if (model or cfg.wrench_model) == "Linf":
+        return evaluate(cfg, model, reference, n_rays, subspaces)["epsilon"]
+    W = config_wrench_set(cfg, model=model, reference=reference, n_rays=n_rays)[None]
+    return {s: float(epsilon_batch(W, None if s == "all" else s, failed="nan")[0])
+            for s in subspaces}
 
 
 def listing_values(cfg: GraspConfig, model: str | None = None, n_rays: int | None = None,

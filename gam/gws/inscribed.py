@@ -72,8 +72,11 @@ MIN_DIM, MAX_DIM = 4, 6
 FACET_CAPACITY = 64
 # Slots of the ridge table that pairs one step's new facets (stamped per step, so it holds one
 # step's (d − 1) · horizon ridges): small enough to stay in cache; a step with more than a
-# quarter of it filled is refused (FALLBACK) — a design-sweep step makes ~55 facets.
+# quarter of it filled is refused (FALLBACK) — a design-sweep step makes ~55 facets. Larger
+# sets get RIDGE_SLOTS_PER_POINT slots per point (the next power of two): the four-point
+# grasp with 64 rays per cone (257 points in 6-D) has a step with a 400-ridge horizon.
 RIDGE_TABLE = 8192
+RIDGE_SLOTS_PER_POINT = 128
 DEAD = -1e300          # offset of a freed facet slot: no point is ever outside it
 WOLFE_TOL = 1e-12      # as gam.gws.nearest.min_norm_point
 WOLFE_ZERO = 1e-14     # weights at or below this leave the corral (as nearest._minor_cycles)
@@ -388,7 +391,7 @@ def _insert(P, p, c, tol, ws, nf, nfree):
         nfree += 1
     if nh < 0:
         return -1, 0
-    if 4 * (d - 1) * nh > RIDGE_TABLE:
+    if 4 * (d - 1) * nh > ws[13].shape[0]:
         return -1, 0
     nf, nfree = _cone(P, c, tol, ws, nh, nf, nfree)
     if nf < 0 or not _pair(ws, nh, p, M):
@@ -640,6 +643,8 @@ def _min_norm(P):
 def _workspace(M, d):
     cap = FACET_CAPACITY * M + 64
     size = RIDGE_TABLE
+    while size < RIDGE_SLOTS_PER_POINT * M:
+        size *= 2
     return (np.empty((cap, d), dtype=np.int64), np.full((cap, d), -1, dtype=np.int64),
             np.empty((d + 1, cap)), np.empty(cap, dtype=np.int64),
             np.empty(cap, dtype=np.int64), np.zeros(cap, dtype=np.bool_),

@@ -25,7 +25,7 @@ from scipy.optimize import brentq
 
 from ..grasp import GraspConfig, replace
 from . import listing
-from .evaluate import LISTING_KEYS, evaluate, listing_values, listing_wrench_set
+from .evaluate import LISTING_KEYS, epsilons, evaluate, listing_values, listing_wrench_set
 from .quality import epsilon
 from .wrenches import reference_point, torque_scale
 
@@ -326,7 +326,7 @@ def ray_convergence(cfg: GraspConfig, rays=(4, 6, 8, 12, 16, 24, 32, 48, 64)) ->
     rows = []
     for n in rays:
         lv = listing_values(cfg, n_rays=n)
-        ev = evaluate(cfg, n_rays=n)["epsilon"]
+        ev = epsilons(cfg, n_rays=n)
         rows.append(dict(grasp=cfg.name, n_rays=int(n),
                          **{f"listing_{k}_N": lv[k] for k in LISTING_KEYS},
                          **{f"corrected_{k}_N": v for k, v in ev.items()}))
