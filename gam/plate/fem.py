@@ -135,6 +135,19 @@ class ElementTriArgyris3(ElementTriArgyris):
                 V[:, jtr, itr] = self.gdof(F, w, jtr)
         return V
 
+    def _values(self, mapping, X, tind):
+        """Derivatives (dx, dy), dx + dy ≤ 3, of all 21 basis functions at the points:
+        {(dx, dy): (21, nel, nqp)}, one batched product per derivative for every function
+        (skfem asks for them one at a time), cached with the monomials it is made of."""
+        key = (X.tobytes(), tind.tobytes())
+        if getattr(self, "_vkey", None) == key:
+            return self._vals
+        A = self.V[tind].transpose(0, 2, 1)      # (nel, 21 functions, 21 monomials)
+        vals = {d: np.matmul(A, m.transpose(1, 0, 2)).transpose(1, 0, 2)
+                for d, m in self._monomials(mapping, X, tind).items()}
+        self._vkey, self._vals = key, vals
+        return vals
+
     def _monomials(self, mapping, X, tind):
         """Derivatives (dx, dy), dx + dy ≤ 3, of the 21 scaled monomials at the points:
         {(dx, dy): (21, nel, nqp)}, cached because gbasis is called once per basis function."""
@@ -172,9 +185,7 @@ class ElementTriArgyris3(ElementTriArgyris):
         if self.V is None:
             self._pbasis_init(self.maxdeg, self.dim, self.derivatives, self.tensorial_basis)
             self.V = np.linalg.inv(self._eval_dofs(mapping.mesh))
-        Vi = self.V[tind][:, :, i]  # (nel, 21): coefficients of basis function i
-        mono = self._monomials(mapping, X, np.asarray(tind))
-        cache = {d: np.einsum("en,nep->ep", Vi, m) for d, m in mono.items()}
+        cache = {d: v[i] for d, v in self._values(mapping, X, np.asarray(tind)).items()}
         U = []
         for k in range(self.derivatives + 1):
             arr = np.zeros((self.dim,) * k + cache[(0, 0)].shape)
