@@ -1,13 +1,30 @@
 """Hostile input for gam gws, plate, trials, design and ledger: every run ends cleanly.
 
-Each case runs ``python -m gam ...`` in a subprocess under limits set in ``preexec_fn``: 10 s of
-CPU (RLIMIT_CPU: the machine is shared, so CPU time, not wall time, is what a case costs; a wall
-clock of 60 s catches a process that sleeps), and memory: an address-space limit of 1 GiB (2.5
-GiB for ``design``, whose Dask cluster maps more than it uses) and a peak resident set of at most
-1 GiB read from ``wait4``. The outcome must be exit status 0 or 2 (as the case says), no
-"Traceback", and on failure exactly one line on stderr. Inputs are compared before and after:
-no command may change one. The corpus is ``tests/data/hostile/``; hypothesis adds mutations of
-the shipped files, run in-process (the same loaders, without a Python start-up per example).
+Each case runs ``gam ...`` in a child process under limits: 10 s of CPU (RLIMIT_CPU: the
+machine is shared, so CPU time, not wall time, is what a case costs; a wall clock of 60 s
+catches a process that sleeps), and memory: an address space of at most 1 GiB (2.5 GiB for
+``design``, whose Dask cluster maps more than it uses) beyond what the child starts with, and
+a peak resident set of at most 1 GiB read from ``wait4``. The outcome must be exit status 0 or
+2 (as the case says), no "Traceback", on failure exactly one line on stderr, and no process
+of the child's left running. The regular files a case names are compared before and after: no
+command may change one. The corpus is ``tests/data/hostile/``; hypothesis adds mutations of the
+shipped files, run in-process (the same loaders, without a Python start-up per example).
+
+The children are forked by a fork server (tests/fork_server.py) that has imported gam and its
+dependencies once: a refused case costs ~0.03 s instead of ~1.8 s of Python start-up and
+imports. It runs ``gam/__main__.py`` as ``python -m gam`` does, with the interpreter's exit
+semantics; :func:`test_entry_point_agrees_with_fork_server` runs one case per command as a real
+``python -m gam`` as well (the entry point under the limits) and requires the same outcome, and
+:func:`test_fork_server_catches_failures` shows that each check can fail through the server.
+The limits are today's ``python -m gam`` ones, absolute: the server maps 0.63 GiB after its
+imports, what a fresh ``gam plate`` or ``gam design`` maps too (a refused ``gam gws`` 0.1, a
+``gam trials`` 0.35 before pyarrow's mimalloc tries to reserve a 1 GiB arena; under either limit
+that reservation fails and mimalloc takes 128 MiB, as in a fresh process. A limit stated as
+1 GiB of headroom above the server would let the reservation just fit and leave nothing:
+pyarrow then fails "malloc of size 64"). The peak RSS of a forked child starts at the
+anonymous pages it inherits (~0.17 GiB, asserted below half the limit in the self-test), as a
+``python -m gam`` started from pytest starts at the pytest worker's. ``GAM_FUZZ_FRESH=1`` runs
+every case both ways and requires the same outcome (after a change to what gam imports).
 """
 
 from __future__ import annotations
@@ -15,12 +32,15 @@ from __future__ import annotations
 import os
 import resource
 import signal
+import stat
 import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import pytest
+from fork_server import Zygote
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -38,6 +58,69 @@ PY = sys.executable
 CPU_S = 10
 WALL_S = 60
 GIB = 1 << 30
+#: Every case also as a real ``python -m gam``, compared (slow: ~2 s each).
+BOTH_WAYS = os.environ.get("GAM_FUZZ_FRESH") == "1"
+
+
+class Outcome(NamedTuple):
+    """What a case did: exit status, stderr, CPU seconds, peak RSS (bytes) and whether
+    processes it started outlived it."""
+
+    status: int
+    stderr: str
+    cpu_s: float
+    max_rss: int
+    leftovers: bool = False
+
+
+def _address_space(argv) -> int:
+    """RLIMIT_AS of a case, bytes."""
+    return int(2.5 * GIB) if argv[0] == "design" else GIB
+
+
+def _inputs(argv, cwd: Path) -> dict:
+    """The bytes of every regular file among ``argv`` (special files are never read)."""
+    files = {}
+    for arg in argv:
+        path = cwd / arg
+        try:
+            if stat.S_ISREG(path.stat().st_mode):
+                files[path] = path.read_bytes()
+        except OSError:
+            pass                         # a loop, a name too long, no such file
+    return files
+
+
+@pytest.fixture(scope="module")
+def zygote(tmp_path_factory):
+    """A fork server for this module's cases (one per xdist worker: --dist loadscope)."""
+    server = Zygote(ROOT, tmp_path_factory.mktemp("fork-server") / "server.log")
+    yield server
+    server.close()
+
+
+@pytest.fixture(scope="module")
+def gam(zygote):
+    """``gam(*args, cwd=...)``: the :class:`Outcome` of ``gam *args`` forked by the server."""
+    def run(*args, cwd: Path = ROOT) -> Outcome:
+        argv = [str(a) for a in args]
+        before = _inputs(argv, cwd)
+        err = cwd / ".fuzz-stderr"
+        reply = zygote.run(argv=argv, cwd=str(cwd), stderr=str(err), cpu_s=CPU_S,
+                           wall_s=WALL_S, address_space=_address_space(argv))
+        outcome = _outcome(reply, err)
+        assert _inputs(argv, cwd) == before, f"gam {' '.join(argv)} changed an input"
+        if BOTH_WAYS:
+            fresh = run_fresh(*argv, cwd=cwd)
+            assert (fresh.status, fresh.stderr) == outcome[:2], (fresh, outcome)
+        return outcome
+    return run
+
+
+def _outcome(reply: dict, err: Path) -> Outcome:
+    text = err.read_text(errors="replace")
+    err.unlink()
+    return Outcome(reply["status"], text, reply["cpu_s"], reply["max_rss"], reply["leftovers"])
 
 
 def _limits(address_space: int):
@@ -47,14 +130,15 @@ def _limits(address_space: int):
     return apply
 
 
-def run_gam(*args, cwd: Path = ROOT):
-    """(exit status, stderr, CPU seconds, peak RSS bytes) of ``gam *args`` under the limits."""
+def run_fresh(*args, cwd: Path = ROOT) -> Outcome:
+    """The :class:`Outcome` of a real ``python -m gam *args`` under the limits (the address
+    space absolute: the process starts empty)."""
     argv = [str(a) for a in args]
-    space = int(2.5 * GIB) if argv[0] == "design" else GIB
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     with open(os.devnull, "w") as out, open(cwd / ".fuzz-stderr", "w+") as err:
         p = subprocess.Popen([PY, "-m", "gam", *argv], cwd=cwd, stdin=subprocess.DEVNULL,
-                             stdout=out, stderr=err, env=env, preexec_fn=_limits(space))
+                             stdout=out, stderr=err, env=env,
+                             preexec_fn=_limits(_address_space(argv)))
         deadline = time.monotonic() + WALL_S
         while True:
             pid, status, usage = os.wait4(p.pid, os.WNOHANG)
@@ -65,21 +149,23 @@ def run_gam(*args, cwd: Path = ROOT):
                 pid, status, usage = os.wait4(p.pid, 0)
                 break
             time.sleep(0.05)
-        p.returncode = os.waitstatus_to_exitcode(status)
         err.seek(0)
         text = err.read()
     (cwd / ".fuzz-stderr").unlink()
-    return p.returncode, text, usage.ru_utime + usage.ru_stime, usage.ru_maxrss * 1024
+    return Outcome(os.waitstatus_to_exitcode(status), text, usage.ru_utime + usage.ru_stime,
+                   usage.ru_maxrss * 1024)
 
 
-def check(result, allowed=(0, 2)):
-    rc, err, cpu, rss = result
+def check(result: Outcome, allowed=(0, 2)):
+    """``result``'s stderr, after asserting that it ended cleanly within the limits."""
+    rc, err, cpu, rss, leftovers = result
     assert rc in allowed, f"exit {rc} (allowed {allowed}); stderr: {err[-2000:]}"
     assert "Traceback" not in err, err[-2000:]
     if rc != 0:
         assert err.count("\n") == 1 and err.endswith("\n"), f"not one line: {err!r}"
     assert cpu <= CPU_S, f"{cpu:.1f} s of CPU"
     assert rss <= GIB, f"peak RSS {rss / GIB:.2f} GiB"
+    assert not leftovers, "processes it started were still running (killed)"
     return err
 
 
@@ -148,38 +234,105 @@ def _mark(name):
 
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=_mark(n)) for n in GRASPS])
-def test_gws_corpus(name, tmp_path):
+def test_gws_corpus(name, tmp_path, gam):
     allowed = (0, 2)
-    check(run_gam("gws", _h(name), "--json", "--listing", cwd=tmp_path), allowed)
+    check(gam("gws", _h(name), "--json", "--listing", cwd=tmp_path), allowed)
 
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=_mark(n)) for n in GRASPS[:4]])
-def test_gws_corpus_linf(name, tmp_path):
-    check(run_gam("gws", _h(name), "--model", "Linf", cwd=tmp_path))
+def test_gws_corpus_linf(name, tmp_path, gam):
+    check(gam("gws", _h(name), "--model", "Linf", cwd=tmp_path))
 
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=_mark(n)) for n in SPACES])
-def test_design_corpus(name, tmp_path):
-    err = check(run_gam("design", "sweep", _h(name), "--n", "4", "--out", "o.parquet",
+def test_design_corpus(name, tmp_path, gam):
+    err = check(gam("design", "sweep", _h(name), "--n", "4", "--out", "o.parquet",
                         "--json", cwd=tmp_path), (2,))
     assert name.removeprefix("space_").removesuffix(".toml") and err.startswith("gam design")
 
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=_mark(n)) for n in TRIALS])
-def test_trials_corpus(name, tmp_path):
+def test_trials_corpus(name, tmp_path, gam):
     allowed = (0,) if name in VALID else (2,)
-    check(run_gam("trials", "placement", _h(name), "--bootstrap", "100", cwd=tmp_path), allowed)
+    check(gam("trials", "placement", _h(name), "--bootstrap", "100", cwd=tmp_path), allowed)
 
 
 @pytest.mark.parametrize("case, argv", [pytest.param(c, a, marks=_mark(c)) for c, a in ARGS])
-def test_argument_corpus(case, argv, tmp_path):
-    check(run_gam(*argv, cwd=tmp_path), (2,))
+def test_argument_corpus(case, argv, tmp_path, gam):
+    check(gam(*argv, cwd=tmp_path), (2,))
+
+
+# ------------------------------------------------------------------------------------------
+# the fork server itself: the real entry point agrees with it, and its checks can fail
+
+#: One refused case per command (from the corpus), also run as a real ``python -m gam``.
+FRESH = {
+    "gws": ["gws", _h("grasp_mu_1e308.toml"), "--json", "--listing"],
+    "plate": ["plate", "--mesh", "1000000", "--points", "corners"],
+    "trials": ["trials", "placement", _h("placement_error_1e308.csv"), "--bootstrap", "100"],
+    "design": ["design", "sweep", _h("space_placement_gripper_nonexistent.toml"), "--n", "4",
+               "--out", "o.parquet"],
+    "ledger": ["ledger", "collate", "."],
+    "emulate": ["emulate", ROOT / "data" / "gcode" / "appendix_a3.gcode", "--wafer",
+                "\u0662\u0665\u0660,250"],
+}
+
+
+@pytest.mark.parametrize("command", FRESH)
+def test_entry_point_agrees_with_fork_server(command, tmp_path, gam):
+    (tmp_path / "ledger").mkdir()
+    (tmp_path / "ledger" / "p.csv").write_bytes(PARTS["extra_fields"])
+    fresh = run_fresh(*FRESH[command], cwd=tmp_path)
+    forked = gam(*FRESH[command], cwd=tmp_path)
+    assert check(fresh, (2,)) == check(forked, (2,))
+    assert forked.status == fresh.status
+
+
+def test_fork_server_catches_failures(zygote, tmp_path):
+    err = tmp_path / "stderr"
+
+    def run(code, space=GIB):
+        return _outcome(zygote.run(code=code, cwd=str(tmp_path), stderr=str(err), cpu_s=1,
+                                   wall_s=3.0, address_space=space, grace_s=0.2), err)
+
+    # an exception escaping gam/__main__.py: a traceback and exit status 1, as python -m gam
+    broken = run("import runpy, sys\nimport gam.cli\nsys.argv = ['gam', 'gws']\n"
+                 "gam.cli.main = lambda argv=None: 1 / 0\n"
+                 "runpy.run_module('gam', run_name='__main__', alter_sys=True)")
+    assert broken.status == 1 and broken.stderr.startswith("Traceback")
+    assert "ZeroDivisionError" in broken.stderr
+    with pytest.raises(AssertionError, match="exit 1"):
+        check(broken)
+    assert run("import sys; sys.exit('two\\nlines')")[:2] == (1, "two\nlines\n")
+    with pytest.raises(AssertionError, match="not one line"):
+        check(run("import sys; sys.exit('two\\nlines')"), (1,))
+    assert run("import sys; sys.exit(2)").status == 2
+    assert run("print('to /dev/null')")[:2] == (0, "")
+    # a child spinning is stopped by RLIMIT_CPU (SIGXCPU), one sleeping by the wall clock
+    spin = run("while True: pass")
+    assert spin.status == -signal.SIGXCPU and 0.9 <= spin.cpu_s < 2    # tick accounting
+    sleeper = zygote.run(code="import time; time.sleep(60)", cwd=str(tmp_path),
+                         stderr=str(err), cpu_s=1, wall_s=0.5, address_space=GIB)
+    assert sleeper["killed"] and sleeper["status"] == -signal.SIGKILL
+    # a process the child started and left running is reported (and killed)
+    orphan = run("import os, time\nif os.fork() == 0:\n    time.sleep(60)")
+    assert orphan.status == 0 and orphan.leftovers
+    with pytest.raises(AssertionError, match="still running"):
+        check(orphan)
+    # memory: what a child touches shows in its peak RSS, with room below the limit; what it
+    # maps beyond the address-space limit fails
+    idle = run("pass")
+    assert idle.max_rss < GIB / 2
+    grown = run("b = bytearray(300 << 20)")
+    assert grown.max_rss - idle.max_rss > 290 << 20
+    too_much = run("b = bytearray(256 << 20)", space=zygote.info["vm"] + (128 << 20))
+    assert too_much.status == 1 and "MemoryError" in too_much.stderr
 
 
 # ------------------------------------------------------------------------------------------
 # special files, links and outputs onto inputs (made at run time: they cannot be committed)
 
-def test_special_files_as_inputs(tmp_path):
+def test_special_files_as_inputs(tmp_path, gam):
     fifo = tmp_path / "fifo.toml"
     os.mkfifo(fifo)
     loop = tmp_path / "loop.toml"
@@ -190,14 +343,14 @@ def test_special_files_as_inputs(tmp_path):
         if target == "/dev/zero":
             zero.symlink_to("/dev/zero")
             target = zero
-        err = check(run_gam("gws", target, cwd=tmp_path), (2,))
+        err = check(gam("gws", target, cwd=tmp_path), (2,))
         assert "no such file" not in err or target == tmp_path / ("x" * 300 + ".toml")
-    err = check(run_gam("gws", loop, cwd=tmp_path), (2,))
+    err = check(gam("gws", loop, cwd=tmp_path), (2,))
     assert "symbolic link loop" in err
 
 
 @pytest.mark.slow
-def test_design_never_writes_over_its_inputs(tmp_path):
+def test_design_never_writes_over_its_inputs(tmp_path, gam):
     space = tmp_path / "s.toml"
     space.write_text(TINY.read_text())
     link = tmp_path / "s.parquet"
@@ -206,10 +359,10 @@ def test_design_never_writes_over_its_inputs(tmp_path):
     os.link(space, hard)
     before = _snapshot([space])
     for out in (link, hard):
-        err = check(run_gam("design", "sweep", space, "--n", "4", "--out", out, cwd=tmp_path),
+        err = check(gam("design", "sweep", space, "--n", "4", "--out", out, cwd=tmp_path),
                     (2,))
         assert "destroy" in err
-    err = check(run_gam("design", "optimize", space, "--out", "a.parquet", "--best-grasp",
+    err = check(gam("design", "optimize", space, "--out", "a.parquet", "--best-grasp",
                         "a.parquet", cwd=tmp_path), (2,))
     assert _snapshot([space]) == before
 
@@ -236,37 +389,37 @@ PARTS = {
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=[] if n == "extra_fields" else
                                                [pytest.mark.slow]) for n in PARTS])
-def test_ledger_bad_part(name, tmp_path):
+def test_ledger_bad_part(name, tmp_path, gam):
     (tmp_path / "ledger").mkdir()
     (tmp_path / "ledger" / "p.csv").write_bytes(PARTS[name])
-    err = check(run_gam("ledger", "collate", tmp_path, cwd=tmp_path), (2,))
+    err = check(gam("ledger", "collate", tmp_path, cwd=tmp_path), (2,))
     assert "p.csv" in err
     assert not (tmp_path / "ledger.csv").exists()
 
 
 @pytest.mark.slow
-def test_ledger_special_parts(tmp_path):
+def test_ledger_special_parts(tmp_path, gam):
     (tmp_path / "ledger").mkdir()
     loop = tmp_path / "ledger" / "loop.csv"
     loop.symlink_to(loop)
-    assert "symbolic link loop" in check(run_gam("ledger", "collate", tmp_path, cwd=tmp_path),
+    assert "symbolic link loop" in check(gam("ledger", "collate", tmp_path, cwd=tmp_path),
                                          (2,))
     loop.unlink()
     (tmp_path / "ledger" / "zero.csv").symlink_to("/dev/zero")
-    assert "device" in check(run_gam("ledger", "collate", tmp_path, cwd=tmp_path), (2,))
+    assert "device" in check(gam("ledger", "collate", tmp_path, cwd=tmp_path), (2,))
     (tmp_path / "ledger" / "zero.csv").unlink()
     (tmp_path / "ledger" / "out.csv").symlink_to(tmp_path / "ledger.csv")
     (tmp_path / "ledger.csv").write_text(f"{HEADER}\n{GOOD}\n")
-    assert "destroy" in check(run_gam("ledger", "collate", tmp_path, cwd=tmp_path), (2,))
+    assert "destroy" in check(gam("ledger", "collate", tmp_path, cwd=tmp_path), (2,))
 
 
-def test_ledger_text_is_made_inert(tmp_path):
+def test_ledger_text_is_made_inert(tmp_path, gam):
     (tmp_path / "ledger").mkdir()
     note = '=HYPERLINK("http://evil","x") <script>alert(1)</script>'
     (tmp_path / "ledger" / "p.csv").write_text(
         f'{HEADER}\na,T,x,N,1,2,0.01,differs-explained,"{note.replace(chr(34), chr(34) * 2)}",'
         f"01_x\n")
-    check(run_gam("ledger", "collate", tmp_path, cwd=tmp_path), (0,))
+    check(gam("ledger", "collate", tmp_path, cwd=tmp_path), (0,))
     csv_text = (tmp_path / "ledger.csv").read_text()
     assert ",'=HYPERLINK" in csv_text.replace('"', "")
     md = (tmp_path / "ledger.md").read_text()
