@@ -142,7 +142,7 @@ def regenerated(executed, session_results) -> Path:
 SLOWEST_FIRST = (
     "test_book", "test_notebooks", "test_design_faults", "test_readme", "test_other_inputs",
     "test_cli_gws", "test_design_distributed", "test_plate_notebook", "test_ch3_notebooks",
-    "test_ch4_notebooks", "test_fuzz_cli", "test_plate_supports", "test_emulator_notebook",
+    "test_ch4_notebooks", "test_plate_supports", "test_emulator_notebook",
     "test_design_notebook", "test_influence",
 )
 
