@@ -84,7 +84,9 @@ def _status_kib(field: str) -> int:
 def send(fd: int, obj) -> None:
     """Write ``obj`` to ``fd`` as one message."""
     data = pickle.dumps(obj)
-    os.write(fd, len(data).to_bytes(8, "big") + data)
+    view = memoryview(len(data).to_bytes(8, "big") + data)
+    while view:
+        view = view[os.write(fd, view):]
 
 
 def _read_exactly(fd: int, n: int) -> bytes | None:
@@ -117,7 +119,9 @@ def _exit_code(exc: SystemExit) -> int:
 
 
 def _run(request) -> int:
-    """Run the request's program as the interpreter would; its exit status."""
+    """Run the request's program as the interpreter would; its exit status (one difference: an
+    uncaught KeyboardInterrupt is 1 here, a SIGINT death in Python; gam's own handler in
+    :func:`gam.cli.run` makes it 130 before either sees it)."""
     try:
         if "code" in request:
             exec(compile(request["code"], "<fork-server self-test>", "exec"),

@@ -2,29 +2,33 @@
 
 Each case runs ``gam ...`` in a child process under limits: 10 s of CPU (RLIMIT_CPU: the
 machine is shared, so CPU time, not wall time, is what a case costs; a wall clock of 60 s
-catches a process that sleeps), and memory: an address space of at most 1 GiB (2.5 GiB for
-``design``, whose Dask cluster maps more than it uses) beyond what the child starts with, and
-a peak resident set of at most 1 GiB read from ``wait4``. The outcome must be exit status 0 or
-2 (as the case says), no "Traceback", on failure exactly one line on stderr, and no process
-of the child's left running. The regular files a case names are compared before and after: no
-command may change one. The corpus is ``tests/data/hostile/``; hypothesis adds mutations of the
-shipped files, run in-process (the same loaders, without a Python start-up per example).
+catches a process that sleeps), and memory: an address-space limit of 1 GiB (2.5 GiB for
+``design``, whose Dask cluster maps more than it uses) and a peak resident set of at most 1 GiB
+read from ``wait4``. The outcome must be exit status 0 or 2 (as the case says), no "Traceback",
+on failure exactly one line on stderr, and no process of the case's left running. The regular
+files a case names are compared before and after: no command may change one. The corpus is
+``tests/data/hostile/``; hypothesis adds mutations of the shipped files, run in-process (the
+same loaders, without a Python start-up per example).
 
 The children are forked by a fork server (tests/fork_server.py) that has imported gam and its
-dependencies once: a refused case costs ~0.03 s instead of ~1.8 s of Python start-up and
+dependencies once: a refused case costs ~0.02 s of CPU instead of ~1.8 s of Python start-up and
 imports. It runs ``gam/__main__.py`` as ``python -m gam`` does, with the interpreter's exit
 semantics; :func:`test_entry_point_agrees_with_fork_server` runs one case per command as a real
-``python -m gam`` as well (the entry point under the limits) and requires the same outcome, and
-:func:`test_fork_server_catches_failures` shows that each check can fail through the server.
-The limits are today's ``python -m gam`` ones, absolute: the server maps 0.63 GiB after its
-imports, what a fresh ``gam plate`` or ``gam design`` maps too (a refused ``gam gws`` 0.1, a
-``gam trials`` 0.35 before pyarrow's mimalloc tries to reserve a 1 GiB arena; under either limit
-that reservation fails and mimalloc takes 128 MiB, as in a fresh process. A limit stated as
-1 GiB of headroom above the server would let the reservation just fit and leave nothing:
-pyarrow then fails "malloc of size 64"). The peak RSS of a forked child starts at the
-anonymous pages it inherits (~0.17 GiB, asserted below half the limit in the self-test), as a
-``python -m gam`` started from pytest starts at the pytest worker's. ``GAM_FUZZ_FRESH=1`` runs
-every case both ways and requires the same outcome (after a change to what gam imports).
+``python -m gam`` too (the entry point under the limits) and requires the same status and
+stderr, and :func:`test_fork_server_catches_failures` shows that each check can fail through
+the server. ``GAM_FUZZ_FRESH=1`` runs every case both ways and compares them (worth doing after
+a change to what gam imports; 2026-12-18: all 105 agree).
+
+The limits stay absolute, as for ``python -m gam``. A child starts with the server's 0.63 GiB
+of mappings, what a fresh ``gam plate`` or ``gam design`` maps too (a refused ``gam gws`` maps
+0.1 GiB, ``gam trials`` 0.35 GiB), so a forked case has no more room than a fresh one. Not
+"1 GiB above the server": pyarrow's mimalloc first tries to reserve a 1 GiB arena, which fails
+under the absolute limit (it then takes 128 MiB) but just fits in that headroom and leaves
+nothing, and pyarrow fails "malloc of size 64". The peak RSS of a forked child counts the
+anonymous pages it inherits (~0.17 GiB; the self-test asserts less than half the limit and that
+growth shows), as that of a ``python -m gam`` started from pytest counts the pytest worker's
+(fork before exec; measured: 529 MiB from a 536 MiB parent), which grows with whatever the
+worker ran before; the server's is the same for every case.
 """
 
 from __future__ import annotations
