@@ -40,6 +40,11 @@ export PYTHONHASHSEED := 0
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 # The kernels show tables in full, not cut to pandas' interactive limits (what the book shows).
 export IPYTHONDIR := $(CURDIR)/mk/ipython
+# Byte-compiled modules are kept (in the ignored __pycache__ folders), even where the shell says
+# not to write them: a test run starts some hundred Python processes (notebook kernels, `gam`
+# commands, Dask workers), and each would compile gam's 22,000 lines again, each test worker the
+# tests with pytest's rewritten asserts (half of its collection: 8.1 s of CPU -> 4.5 s).
+unexport PYTHONDONTWRITEBYTECODE
 
 .PHONY: all test check lint types contracts help clean distclean venv benchmarks notebooks ledger book book-pdf
 
