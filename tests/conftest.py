@@ -130,6 +130,41 @@ def regenerated(executed, session_results) -> Path:
     return session_results
 
 
+@pytest.fixture(scope="session")
+def user_inputs(session_results) -> dict:
+    """A user's own files (tests/user_inputs.py), written once per test run into the shared
+    results directory; their paths by role."""
+    import user_inputs as ui
+
+    d = session_results / "user-inputs"
+    with _locked(session_results / ".user-inputs.lock"):
+        if not (session_results / ".user-inputs.done").exists():
+            ui.write(d)
+            (session_results / ".user-inputs.done").touch()
+    return ui.paths(d)
+
+
+@pytest.fixture(scope="session")
+def on_user_inputs(session_results, user_inputs):
+    """``on_user_inputs("01_workspace_wrench_matrix")`` -> the results dir of that notebook run
+    on the user's files with :func:`user_inputs.parameters` (once per test run, whichever
+    worker asks first, like :func:`executed`): modules that check different things of one run
+    on other inputs share its execution."""
+    import user_inputs as ui
+
+    def run(stem: str) -> Path:
+        out = session_results / "user-runs" / stem
+        done = session_results / f".user-{stem}.done"
+        with _locked(session_results / f".user-{stem}.lock"):
+            if not done.exists():
+                execute_notebook(ROOT / "notebooks" / f"{stem}.ipynb", out,
+                                 **ui.parameters(stem, user_inputs))
+                done.touch()
+        return out
+
+    return run
+
+
 #: The slowest test modules, slowest first (seconds of one full run, measured 2026-12-17 with
 #: --durations on a loaded machine: only the order matters). The modules are collected in this
 #: order, the others after them as pytest finds them, and ``make test`` hands whole modules to
@@ -157,7 +192,7 @@ def pytest_collection_modifyitems(config, items):
     marker, so ``make check`` can leave them out without a list to keep in step; the slowest
     modules come first (:data:`SLOWEST_FIRST`; a stable sort keeps each module's own order)."""
     for item in items:
-        if {"executed", "regenerated"} & set(getattr(item, "fixturenames", ())):
+        if {"executed", "regenerated", "on_user_inputs"} & set(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.notebooks)
     items.sort(key=_module_rank)
 

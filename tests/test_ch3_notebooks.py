@@ -1,13 +1,13 @@
 """Chapter 3 notebooks, executed by papermill: what they wrote and the ledger verdicts."""
 
 import json
-import math
 from pathlib import Path
 
 import pandas as pd
 import pytest
 from conftest import ROOT, execute_notebook
 from test_grasp_config import GOOD
+from user_inputs import EPS_SYM45, write_synthetic
 
 pytestmark = pytest.mark.notebooks
 
@@ -91,49 +91,32 @@ def test_nb02_has_mu_parameter():
 # ------------------------------------------------------------------------------------------
 # Synthetic designs with known answers
 
-#: Four frictionless contacts at the corners (±2.2, ±2.2, 0.25) mm, tilted −45° towards the
-#: centroid, force bound 0.75 N, the suction column Fz = −0.75 N, L1. The forces are
-#: (±0.375, ±0.375, 0.75/√2) N, so conv in FxFyFz is a square pyramid with its apex at
-#: (0, 0, −0.75) N; its nearest facets contain an edge x = 0.375 N (z = c) and the apex, at a
-#: distance 0.375·0.75/√(0.375² + (c + 0.75)²) from the origin.
-C45 = 0.75 / math.sqrt(2)
-EPS_SYM45 = 0.375 * 0.75 / math.hypot(0.375, C45 + 0.75)
-
-
-def _design(name, tilt_deg, side_face=False):
-    """The test config GOOD (Listing A.1's corner contacts) made frictionless, with torques about
-    the centre of mass; ``side_face`` moves the first contact onto the side face x = +2.5 mm."""
-    text = (GOOD.replace('name = "demo"', f'name = "{name}"')
-            .replace("tilt_deg = -90", f"tilt_deg = {tilt_deg}")
-            .replace('torque_reference = "centroid"', 'torque_reference = "com"')
-            .replace('wrench_model = "L1"', 'wrench_model = "L1"\ncontact_model = "PWoF"'))
-    return text.replace("[2.2, 2.2, 0.25]", "[2.5, 0.0, 0.0]") if side_face else text
-
-
 @pytest.fixture(scope="module")
 def synthetic(tmp_path_factory):
+    """Notebook 02 on the closed-form designs alone, frictionless (μ = 0: Listing A.1 builds
+    its cones from the run's μ whatever the contact model, so only at μ = 0 are its values the
+    closed forms too)."""
     d = tmp_path_factory.mktemp("designs")
-    (d / "sym45.toml").write_text(_design("sym45", -45))
-    # vertical frictionless forces and the suction: collinear in FxFyFz, so epsilon is exactly 0;
-    # one contact touches the side face x = +2.5 mm (in the dicing gap)
-    (d / "Flat-1.toml").write_text(_design("Flat-1", -90, side_face=True))
-    files = [str(d / "sym45.toml"), str(d / "Flat-1.toml")]
+    files = write_synthetic(d)
     out = tmp_path_factory.mktemp("synthetic_results")
-    execute_notebook(ROOT / "notebooks" / f"{NB01}.ipynb", out, grasp_files=files)
     execute_notebook(ROOT / "notebooks" / f"{NB02}.ipynb", out, grasp_files=files, mu=0.0,
                      n_rays=4, rays=[4, 8], tilt_step_deg=1.0)
     return out
 
 
-def test_nb01_on_synthetic_designs(synthetic):
-    c = pd.read_csv(synthetic / "tables" / "ch3_workspace_contacts.csv")
-    assert list(dict.fromkeys(c["grasp"])) == ["Flat-1", "sym45"]      # sorted: not thesis designs
+def test_nb01_on_synthetic_designs(on_user_inputs):
+    # notebook 01's run on the user's files (tests/user_inputs.py): the closed-form designs
+    # beside the user's rim5 and quad; test_other_inputs reads what the same run prints
+    res = on_user_inputs(NB01)
+    c = pd.read_csv(res / "tables" / "ch3_workspace_contacts.csv")
+    # sorted: not thesis designs
+    assert list(dict.fromkeys(c["grasp"])) == ["Flat-1", "quad", "rim5", "sym45"]
     side = c[(c["grasp"] == "Flat-1") & (c["x_mm"] == 2.5)]
     assert len(side) == 1 and side["side_face"].iloc[0] and side["y_mm"].iloc[0] == 0
     assert set(c.loc[c["grasp"] == "sym45", "zone"]) == {"rim"}
     assert not c.loc[c["grasp"] == "sym45", "side_face"].any()       # 0.3 mm inside the edge
     assert sorted(c.loc[c["grasp"] == "sym45", "x_mm"]) == [-2.2, -2.2, 2.2, 2.2]
-    led = _ledger(synthetic, NB01)          # A.2 states its own contacts: still scored
+    led = _ledger(res, NB01)                # A.2 states its own contacts: still scored
     assert set(led.filter(regex=r"^A2\.W", axis=0)["status"]) == {"reproduced"}
 
 

@@ -1,11 +1,13 @@
 """Every notebook on inputs that are not the thesis': the user's own grasp files (five rim
-contacts, and a four-contact layout of their own), placement and pull CSVs derived from the
-shipped ones with renamed grippers and changed values, the corrected A.3 program, a smaller
-design space and another μ. The executed notebooks' Markdown outputs must state this run: no
-thesis number (``data/thesis_values/*.csv``, as printed) and no sentence that only describes
-the thesis' inputs.
+contacts, and a four-contact layout of their own; notebook 01 also the two closed-form designs
+of test_ch3_notebooks), placement and pull CSVs derived from the shipped ones with renamed
+grippers and changed values, the corrected A.3 program, a smaller design space and another μ
+(tests/user_inputs.py). The executed notebooks' Markdown outputs must state this run: no thesis
+number (``data/thesis_values/*.csv``, as printed) and no sentence that only describes the
+thesis' inputs.
 
-Small parameters keep the whole file to a few minutes on two cores.
+The runs are ``conftest.on_user_inputs``'s, shared with the modules that check other things
+of them; small parameters keep the whole file to a few minutes on two cores.
 """
 
 from __future__ import annotations
@@ -16,12 +18,12 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from conftest import ROOT, execute_notebook
+from conftest import ROOT
+from user_inputs import STEMS
 
 pytestmark = pytest.mark.notebooks
 
 DATA = ROOT / "data"
-RIM5 = ROOT / "tests" / "data" / "grasps" / "rim5.toml"
 
 #: Sentences (or their telling parts) that describe only the thesis' own inputs.
 THESIS_ONLY = (
@@ -69,95 +71,10 @@ def markdown_outputs(executed_nb: Path) -> str:
                      for o in c.get("outputs", []))
 
 
-def _grasp_quad(path: Path) -> Path:
-    """A four-contact design of the user's own: contacts at (±2.1, ±2.1) mm, tilt −25°."""
-    text = (DATA / "grasps" / "four_point.toml").read_text()
-    text = re.sub(r'^name = .*$', 'name = "quad"', text, count=1, flags=re.M)
-    text = text.replace('status = "recovered"', 'status = "assumed"')
-    text = text.replace("tilt_deg = -12.0", "tilt_deg = -25.0").replace("2.2,", "2.1,")
-    path.write_text(text)
-    return path
-
-
-RENAME = {"surface": "flat", "three_point": "tri", "four_point": "rim5"}
-
-
-def _placement(path: Path) -> Path:
-    """The shipped placement reconstruction, grippers renamed, values changed, one gripper
-    with two trials fewer."""
-    df = pd.read_csv(DATA / "trials" / "placement.csv")
-    df["gripper"] = df["gripper"].map(RENAME)
-    df["x_error_mm"] = (0.8 * df["x_error_mm"] + 0.013).round(4)
-    df["y_error_mm"] = (1.1 * df["y_error_mm"] - 0.007).round(4)
-    df["theta_error_deg"] = (0.62 * df["theta_error_deg"]).round(3)
-    df = df[~((df["gripper"] == "tri") & (df["trial"] > df["trial"].max() - 2))]
-    df.to_csv(path, index=False)
-    return path
-
-
-def _pull(path: Path) -> Path:
-    """The shipped pull reconstruction, grippers renamed, forces scaled by 1.07."""
-    df = pd.read_csv(DATA / "trials" / "pull.csv")
-    df["gripper"] = df["gripper"].map(RENAME)
-    df["force_N"] = (1.07 * df["force_N"]).round(5)
-    df.to_csv(path, index=False)
-    return path
-
-
-def _space(path: Path) -> Path:
-    """The thesis chip's design space with 4–5 contacts, μ = 0.4 and rim5's release model."""
-    text = (DATA / "design" / "thesis_chip.toml").read_text()
-    text = text.replace('name = "thesis_chip"', 'name = "user_chip"')
-    text = re.sub(r"^count = \[3, 6\]", "count = [4, 5]", text, flags=re.M)
-    text = re.sub(r"^mu = 0\.3 ", "mu = 0.4 ", text, flags=re.M)
-    text = text.replace('"../machines/placement_model.toml"',
-                        json.dumps(str(DATA / "machines" / "placement_model.toml")))
-    text = text.replace('placement_gripper = "four_point"',
-                        f"placement_gripper = {json.dumps(str(RIM5))}")
-    path.write_text(text)
-    return path
-
-
-@pytest.fixture(scope="module")
-def inputs(tmp_path_factory) -> dict:
-    d = tmp_path_factory.mktemp("other_inputs")
-    grasps = [str(RIM5), str(_grasp_quad(d / "quad.toml"))]
-    return {"dir": d, "grasps": grasps, "placement": str(_placement(d / "placement.csv")),
-            "pull": str(_pull(d / "pull.csv")), "space": str(_space(d / "space.toml"))}
-
-
-def parameters(stem: str, i: dict) -> dict:
-    """Each notebook's non-thesis inputs, with parameters small enough for a test."""
-    return {
-        "01_workspace_wrench_matrix": dict(grasp_files=i["grasps"]),
-        "02_grasp_wrench_space": dict(grasp_files=i["grasps"], mu=0.4, tilt_step_deg=2.0,
-                                      rays=[4, 8, 16]),
-        "03_plate_shear": dict(grasp_files=i["grasps"], meshes=[4, 8], refine_meshes=[4, 8, 16]),
-        "04_pull_tests": dict(data_path=i["pull"], data_note="test data"),
-        "05_placement": dict(data_path=i["placement"], candidate="rim5", n_bootstrap=200,
-                             n_reconstructions=2, data_note="test data"),
-        "06_machine_emulator": dict(program=str(DATA / "gcode" / "a3_corrected.gcode"),
-                                    gripper=str(RIM5), sweep_gripper=str(RIM5),
-                                    trials_path=i["placement"], n_trials=6, n_large=400,
-                                    z_feeds_mm_s=[5, 150], plays_mm=[0.0, 0.05]),
-        "07_design_space": dict(space_file=i["space"], n=48, n_variant=24, mu_values=[0.4],
-                                counts=[5]),
-        "08_robustness": dict(grasp_files=i["grasps"], samples=8, design_space_file=i["space"],
-                              design_candidates=128, design_samples=32),
-    }[stem]
-
-
-STEMS = ["01_workspace_wrench_matrix", "02_grasp_wrench_space", "03_plate_shear",
-         "04_pull_tests", "05_placement", "06_machine_emulator", "07_design_space",
-         "08_robustness"]
-
-
 @pytest.mark.parametrize("stem", STEMS)
-def test_notebook_states_its_own_run(stem, inputs):
-    out = inputs["dir"] / stem
-    done = execute_notebook(ROOT / "notebooks" / f"{stem}.ipynb", out,
-                            **parameters(stem, inputs))
-    md = markdown_outputs(done)
+def test_notebook_states_its_own_run(stem, on_user_inputs):
+    out = on_user_inputs(stem)
+    md = markdown_outputs(out / "notebooks" / f"{stem}.ipynb")
     assert md.strip(), "the notebook printed no Markdown"
     assert leaks(md) == [], f"{stem} prints thesis numbers or sentences: {leaks(md)}"
     ledger = out / "ledger" / f"{stem}.csv"
