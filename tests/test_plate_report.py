@@ -14,6 +14,8 @@ from gam.grasp import GraspConfig, load_grasp
 from gam.plate import grasp_plate, plate_for_grasp, supports_for_grasp
 from gam.plate.grasps import readings_of
 from gam.reports import plate as report
+
+from conftest import ROOT
 from gam.workspace import Chip
 
 MM = 1e-3
@@ -88,3 +90,26 @@ def test_thesis_run_needs_thesis_files_and_chip(root):
     assert report.is_thesis_plate_run(files, root / "data", **chip)
     assert not report.is_thesis_plate_run(files, root / "data", **{**chip, "nu": 0.25})
     assert not report.is_thesis_plate_run(files[:2], root / "data", **chip)
+
+
+def test_thesis_values_only_for_the_thesis_files_on_the_thesis_chip(tmp_path):
+    """Table 3.4's printed shear forces are for the thesis' chip, ν and 0.75 N: another ν or
+    load, or a copy of a thesis grasp file elsewhere, gets none (the findings compared a 1.6 N
+    run's shear with the 0.75 N value)."""
+    import shutil
+
+    from gam.ledger import load_references
+    from gam.reports import plate as report
+
+    data = ROOT / "data"
+    refs = load_references(data)
+    names = ["four_point", "three_point"]
+    files = [str(data / "grasps" / f"{n}.toml") for n in names]
+    chip = dict(report.THESIS_CHIP)
+    got = report.thesis_values(refs, names, files, data, **chip)
+    assert got == {n: float(refs.loc[f"T3.4.{n}", "thesis_value"]) for n in names}
+    for k, v in (("nu", 0.25), ("total_force_N", 1.6), ("t_mm", 0.4)):
+        assert report.thesis_values(refs, names, files, data, **{**chip, k: v}) == {}
+    copy = tmp_path / "four_point.toml"
+    shutil.copy(data / "grasps" / "four_point.toml", copy)
+    assert report.thesis_values(refs, ["four_point"], [str(copy)], data, **chip) == {}

@@ -11,6 +11,8 @@ scored only when the run's inputs are the thesis' (``thesis_inputs``).
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 
@@ -20,7 +22,7 @@ from ..errors import InputError
 from ..plate.grasps import READINGS, THESIS_READINGS, plate_for_grasp, readings_of
 from ..plate.model import STRENGTH_SILICON
 from ..plate.singular import refinement_study
-from .designs import is_thesis_run, load_designs
+from .designs import grasp_paths, is_thesis_run, load_designs
 
 #: The thesis' chip (§3.1.1, §3.4) and the load of its printed computations (App. A.2 and
 #: Listing A.1 bound the contact forces by 0.75 N; §3.4–3.5 state no load): a run with other
@@ -58,11 +60,15 @@ def grasp_plates(grasp_files, data_dir, reading: str, **plate_kw) -> dict:
     return out
 
 
+def _is_thesis_chip(chip: dict) -> bool:
+    """Whether ``chip`` (a_mm, b_mm, t_mm, nu, total_force_N) is :data:`THESIS_CHIP`."""
+    return all(float(chip[k]) == v for k, v in THESIS_CHIP.items())
+
+
 def is_thesis_plate_run(grasp_files, data_dir, **chip) -> bool:
     """True when the grasp files are the thesis' three and ``chip`` (a_mm, b_mm, t_mm, nu,
     total_force_N) is :data:`THESIS_CHIP`."""
-    return is_thesis_run(grasp_files, data_dir) and all(
-        float(chip[k]) == v for k, v in THESIS_CHIP.items())
+    return is_thesis_run(grasp_files, data_dir) and _is_thesis_chip(chip)
 
 
 def shear_tables(grasp_files, data_dir, meshes, **plate_kw):
@@ -93,8 +99,21 @@ def refinement_long_table(studies: dict) -> pd.DataFrame:
                       for g, st in studies.items()], ignore_index=True)
 
 
-def thesis_values(refs, names) -> dict:
-    """{design: Table 3.4 value, N/mm} for the designs that have one."""
+def thesis_values(refs, names, grasp_files, data_dir, **chip) -> dict:
+    """{design: Table 3.4 value, N/mm} for the designs of ``names`` that the run can be held
+    to it: the thesis' own grasp file (``data_dir/grasps/<name>.toml``) on the thesis' chip,
+    ν and load (:data:`THESIS_CHIP`; ``chip`` as for :func:`is_thesis_plate_run`). Empty on
+    any other chip, ν or load: the printed values are shear forces of those inputs only."""
+    if not _is_thesis_chip(chip):
+        return {}
+    given = {p.resolve() for p in grasp_paths(grasp_files, data_dir)}
+    return {n: v for n, v in _table_values(refs, names).items()
+            if (Path(data_dir) / "grasps" / f"{n}.toml").resolve() in given}
+
+
+def _table_values(refs, names) -> dict:
+    """{design: Table 3.4 value, N/mm} for the designs of ``names`` that have one (the ledger's
+    labelled references, scored only on the thesis' inputs)."""
     return {n: float(refs.loc[f"T3.4.{n}", "thesis_value"]) for n in names
             if f"T3.4.{n}" in refs.index}
 
@@ -200,7 +219,7 @@ def ledger_rows(t34: pd.DataFrame, studies: dict, refs, reading: str, qa_N_per_m
     the run's load (``total_force_N``) is the one the value checks. Its note names the load the
     value implies, §3.3's stated bound and what the other reading of Table 3.3 gives.
     """
-    thesis = thesis_values(refs, studies)
+    thesis = _table_values(refs, studies)
     rows = t34[(t34["reading"] == reading) & t34["grasp"].isin(list(thesis))]
     out = []
     for r in rows.itertuples(index=False):
