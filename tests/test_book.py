@@ -1,5 +1,6 @@
 """The HTML book, checked as a reader sees it: built from this session's executed notebooks
-(``regenerated``), then every page opened in headless Chromium.
+(``regenerated``), then every page opened in headless Chromium (two long-lived browsers,
+one per render thread, driven over the DevTools protocol: tests/chromium_cdp.py).
 
 Fails on a Sphinx warning or a broken local link (Sphinx' linkcheck, local links only), a
 missing notebook page, a notebook page with fewer figures than its notebook has, an image the
@@ -23,8 +24,9 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
+import queue
 import shutil
-import subprocess
+import threading
 from concurrent.futures import ThreadPoolExecutor
 from html.parser import HTMLParser
 from pathlib import Path
@@ -32,6 +34,7 @@ from urllib.parse import unquote, urlsplit
 
 import pandas as pd
 import pytest
+from chromium_cdp import BrowserError, Chromium
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists()
@@ -39,12 +42,20 @@ CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/ch
 SCREENSHOTS = ROOT / "results" / "book" / "_screenshots"
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--hide-scrollbars", "--virtual-time-budget=8000", "--enable-unsafe-swiftshader",
+         "--hide-scrollbars", "--enable-unsafe-swiftshader",
          # no network: every request that is not a local file goes to a closed port
          "--proxy-server=127.0.0.1:9", "--proxy-bypass-list=<-loopback>"]
+#: The window (and viewport) every page is rendered and screenshotted in.
+WINDOW = (1280, 1800)
+#: Virtual milliseconds a page runs after its load event (what --virtual-time-budget gave).
+BUDGET_MS = 8000
+#: Real seconds a page may take (notebook 02 takes ~20 s at load 5); past it the page fails.
+PAGE_TIMEOUT = 180
+#: Render threads, each with one long-lived Chromium: the machine has two cores.
+RENDER_THREADS = 2
 
 # Appended to a copy of each page: after load, every image the browser failed to decode and
-# every element carrying an id are written into the DOM, where --dump-dom shows them.
+# every element carrying an id are written into the DOM, where the DOM dump shows them.
 PROBE = """<script>
 function gamProbe() {
   document.querySelectorAll("img").forEach(function (i) {
@@ -151,27 +162,78 @@ class _Page(HTMLParser):
             self._in_report = False
 
 
-def _render(page: Path, html_root: Path, profile: Path, fragment: str = "",
+def _render(page: Path, html_root: Path, browser: Chromium, fragment: str = "",
             query: str = "") -> _Page:
-    """The DOM of ``page`` after Chromium loaded it (through a probe copy beside it), and its
+    """The DOM of ``page`` after ``browser`` loaded it (through a probe copy beside it), and its
     screenshot under results/book/_screenshots/."""
     probe = page.with_name(f"_probe_{page.name}")
     probe.write_text(page.read_text(encoding="utf-8").replace("</body>", PROBE + "</body>"),
                      encoding="utf-8")
     parts = page.relative_to(html_root).with_suffix("").parts + ((fragment,) if fragment else ())
     png = SCREENSHOTS / ("__".join(parts).replace("=", "-") + ".png")
+    url = probe.as_uri() + (f"?{query}" if query else "") + (f"#{fragment}" if fragment else "")
     try:
-        out = subprocess.run([CHROMIUM, *FLAGS, f"--user-data-dir={profile}",
-                              "--window-size=1280,1800", f"--screenshot={png}", "--dump-dom",
-                              probe.as_uri() + (f"?{query}" if query else "")
-                              + (f"#{fragment}" if fragment else "")],
-                             capture_output=True, text=True, timeout=180)
+        dom, shot = browser.render(url, BUDGET_MS, PAGE_TIMEOUT)
+    except BrowserError as e:
+        raise AssertionError(f"{page.name}: Chromium did not render the page: {e}") from e
     finally:
         probe.unlink()
+    png.write_bytes(shot)
     parsed = _Page()
-    parsed.feed(out.stdout)
-    assert parsed.done, f"{page.name}: Chromium did not render the page: {out.stderr[-500:]}"
+    parsed.feed(dom)
+    assert parsed.done, (f"{page.name}: Chromium did not render the page: "
+                         f"{browser.stderr_tail()[-500:]}")
     return parsed
+
+
+def _heaviest_first(pages: list[Path]) -> list[int]:
+    """Indices of ``pages``, those with the most rotatable (WebGL) views first, then the
+    longest: notebook 02's six views take ~20 s, the plain pages under a second each, so the
+    other thread renders those meanwhile instead of both waiting for notebook 02 at the end."""
+    def weight(i):
+        text = pages[i].read_text(encoding="utf-8")
+        return text.count("gws-3d"), len(text)
+    return sorted(range(len(pages)), key=weight, reverse=True)
+
+
+def _render_all(pages: list[Path], html_root: Path, browsers: list[Chromium]) -> list[_Page]:
+    """The rendered DOMs of ``pages`` (in that order): one thread per browser, each taking the
+    next page from a shared queue; after a failure no thread starts another page."""
+    jobs: queue.SimpleQueue[int] = queue.SimpleQueue()
+    for i in _heaviest_first(pages):
+        jobs.put(i)
+    doms: list[_Page | None] = [None] * len(pages)
+    failed = threading.Event()
+
+    def work(browser):
+        while not failed.is_set():
+            try:
+                i = jobs.get_nowait()
+            except queue.Empty:
+                return
+            try:
+                doms[i] = _render(pages[i], html_root, browser)
+            except BaseException:
+                failed.set()
+                raise
+
+    with ThreadPoolExecutor(max_workers=len(browsers)) as pool:
+        for f in [pool.submit(work, b) for b in browsers]:
+            f.result()
+    return doms  # type: ignore[return-value]
+
+
+@pytest.fixture(scope="module")
+def browsers(tmp_path_factory):
+    """One long-lived Chromium per render thread (each in a fresh profile), shared by the
+    module's tests and closed after the last of them, also when one failed."""
+    work = tmp_path_factory.mktemp("chromium")
+    pool = [Chromium(CHROMIUM, FLAGS, work / f"browser{k}", WINDOW) for k in range(RENDER_THREADS)]
+    try:
+        yield pool
+    finally:
+        for browser in pool:
+            browser.close()
 
 
 @pytest.fixture(scope="module")
@@ -195,17 +257,12 @@ def _internal_target(page: Path, href: str) -> tuple[Path, str] | None:
 
 
 @pytest.fixture(scope="module")
-def rendered(book, tmp_path_factory) -> dict[Path, _Page]:
-    """{page: rendered DOM} for every page of the book, two Chromium processes at a time."""
+def rendered(book, browsers) -> dict[Path, _Page]:
+    """{page: rendered DOM} for every page of the book, on the two browsers."""
     _, html_root = book
     pages = sorted(p for p in html_root.rglob("*.html") if "_static" not in p.parts)
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
-    # a profile of its own for every page: two Chromium processes never share one
-    profiles = [tmp_path_factory.mktemp("chromium") for _ in pages]
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        doms = pool.map(lambda ip: _render(ip[1], html_root, profiles[ip[0]]),
-                        enumerate(pages))
-        return dict(zip(pages, doms, strict=True))
+    return dict(zip(pages, _render_all(pages, html_root, browsers), strict=True))
 
 
 def test_images_load(rendered, book):
@@ -263,12 +320,12 @@ def test_ledger_page_shows_every_row(rendered, book):
     assert rendered[html_root / "ledger.html"].ledger_rows == len(ledger)
 
 
-def test_ledger_filter_from_the_address(book, tmp_path):
+def test_ledger_filter_from_the_address(book, browsers):
     """ledger.html#status=S (the front page links each status count so) shows only S rows."""
     results, html_root = book
     ledger = pd.read_csv(results / "ledger.csv")
     status = ledger["status"].value_counts().index[-1]
-    dom = _render(html_root / "ledger.html", html_root, tmp_path / "profile",
+    dom = _render(html_root / "ledger.html", html_root, browsers[0],
                   fragment=f"status={status}")
     assert dom.visible_rows == int((ledger["status"] == status).sum())
 
@@ -307,7 +364,7 @@ def test_every_figure_is_numbered_captioned_and_links_its_pdf(rendered, book):
     assert not problems, "\n".join(problems)
 
 
-def test_rotatable_wrench_spaces_render_offline(rendered, book, tmp_path):
+def test_rotatable_wrench_spaces_render_offline(rendered, book, browsers):
     """Each plotly view was drawn (WebGL canvas) with the network off, and is screenshotted
     alone (a page of its own beside the notebook page) for review."""
     _, html_root = book
@@ -326,9 +383,7 @@ def test_rotatable_wrench_spaces_render_offline(rendered, book, tmp_path):
         single.write_text(f"<html><head>{head}</head><body><div class='body'>"
                           f"{div.find_parent('figure')}</div></body></html>", encoding="utf-8")
     try:
-        with ThreadPoolExecutor(max_workers=2) as pool:      # two Chromium processes at a time
-            doms = list(pool.map(lambda ip: _render(ip[1], html_root, tmp_path / f"p{ip[0]}"),
-                                 enumerate(singles)))
+        doms = _render_all(singles, html_root, browsers)
     finally:
         for single in singles:
             single.unlink()
@@ -377,9 +432,9 @@ def test_notebook_pages_have_downloads_command_and_stamp(book):
         assert soup.select("details.hide"), f"{page.name}: code cells are not collapsed"
 
 
-def test_search_finds_a_number(book, tmp_path):
+def test_search_finds_a_number(book, browsers):
     _, html_root = book
-    dom = _render(html_root / "search.html", html_root, tmp_path / "profile", query="q=0.3462")
+    dom = _render(html_root / "search.html", html_root, browsers[0], query="q=0.3462")
     assert dom.report["search_results"] > 0, "searching 0.3462 finds no page"
 
 
