@@ -76,6 +76,8 @@ class Chromium:
         cmd = ["/bin/sh", "-c", 'exec "$@" 3<&0 4>&1 </dev/null >&2', "sh", self.exe,
                *self.flags, f"--user-data-dir={profile}", "--remote-debugging-pipe",
                "about:blank"]
+        # A session of its own, so close() can kill the whole group; should this process die
+        # without closing it, Chromium quits on the pipe's end of file (measured: < 1 s).
         with open(self._stderr, "wb") as err:
             self.proc = subprocess.Popen(cmd, stdin=to_r, stdout=from_w, stderr=err,
                                          start_new_session=True, close_fds=True)
@@ -89,14 +91,14 @@ class Chromium:
     def running(self) -> bool:
         return self.proc is not None and self.proc.poll() is None
 
-    def close(self) -> None:
-        """Browser.close, then SIGKILL to the process group whatever it did (renderers and
-        the GPU process included), and the pipes closed; safe to call twice."""
+    def close(self, graceful: bool = True) -> None:
+        """Browser.close (if ``graceful``), then SIGKILL to the process group whatever it did
+        (renderers and the GPU process included), and the pipes closed; safe to call twice."""
         if self.proc is None:
             return
         proc, self.proc = self.proc, None
-        with contextlib.suppress(OSError, BrowserError):
-            if proc.poll() is None:
+        with contextlib.suppress(OSError, subprocess.TimeoutExpired):
+            if graceful and proc.poll() is None:
                 self._send("Browser.close", {}, None)
                 proc.wait(CLOSE_GRACE)
         with contextlib.suppress(ProcessLookupError, PermissionError):
@@ -133,12 +135,12 @@ class Chromium:
             data = data[os.write(self._to_browser, data):]
         return self._next_id
 
-    def _read_message(self, deadline: float) -> dict:
+    def _read_message(self, deadline: float, awaited: str) -> dict:
         """The next message, waiting until ``deadline`` (time.monotonic) at most."""
         while (end := self._buffer.find(b"\0")) < 0:
             left = deadline - time.monotonic()
             if left <= 0:
-                raise BrowserError("no answer from Chromium in time")
+                raise BrowserError(f"no {awaited} from Chromium within the page's time")
             if not select.select([self._from_browser], [], [], left)[0]:
                 continue
             chunk = os.read(self._from_browser, 1 << 20)
@@ -154,7 +156,7 @@ class Chromium:
         """The result of one command; the events read meanwhile are kept for ``event``."""
         mid = self._send(method, params or {}, session)
         while True:
-            msg = self._read_message(deadline)
+            msg = self._read_message(deadline, f"answer to {method}")
             if msg.get("id") == mid:
                 if "error" in msg:
                     raise BrowserError(f"{method}: {msg['error']}")
@@ -170,7 +172,7 @@ class Chromium:
                         and match(ev.get("params", {}))):
                     del self._events[i]
                     return ev.get("params", {})
-            msg = self._read_message(deadline)
+            msg = self._read_message(deadline, f"{method} event")
             if "method" in msg:
                 self._events.append(msg)
             if msg.get("method") == "Inspector.targetCrashed":
@@ -192,7 +194,7 @@ class Chromium:
                 self._stderr_mark = 0
             return self._render(url, budget_ms, deadline)
         except (BrowserError, OSError, ValueError, KeyError) as e:
-            self.close()
+            self.close(graceful=False)      # a browser that failed a page is not trusted
             raise BrowserError(f"{e}; Chromium's stderr ends:\n{self.stderr_tail()}") from e
 
     def _render(self, url: str, budget_ms: int, deadline: float) -> tuple[str, bytes]:

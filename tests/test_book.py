@@ -26,7 +26,9 @@ import json
 import os
 import queue
 import shutil
+import sys
 import threading
+import time
 from concurrent.futures import ThreadPoolExecutor
 from html.parser import HTMLParser
 from pathlib import Path
@@ -245,6 +247,45 @@ def book(tmp_path_factory, request):
     status = _builder().build(results, tmp / "html", tmp / "src", linkcheck=True, pdf=True)
     assert status == 0, "the book build or its local link check reported a problem (see above)"
     return results, tmp / "html"
+
+
+def _live_processes(pgid: int) -> list[int]:
+    """The pids of process group ``pgid`` that are not zombies (which PID 1 reaps)."""
+    live = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue                                    # ended meanwhile
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            live.append(int(stat.parent.name))
+    return live
+
+
+def test_a_page_that_fails_to_render_fails_in_time(tmp_path, monkeypatch):
+    """A page that never loads fails after the page timeout with Chromium's stderr in the
+    message and its browser killed, a page without the probe fails too, and the next page is
+    rendered by a fresh browser: what keeps a broken page from hanging or passing the tests."""
+    monkeypatch.setattr(sys.modules[__name__], "SCREENSHOTS", tmp_path)
+    monkeypatch.setattr(sys.modules[__name__], "PAGE_TIMEOUT", 3)
+    pages = {"hang": "<script>while (true) {}</script>", "no_probe": "<p>no closing body tag",
+             "plain": "<p id='x'>a plain page</p>"}
+    for name, body in pages.items():
+        (tmp_path / f"{name}.html").write_text(f"<html><body>{body}" +
+                                               ("</body></html>" if name != "no_probe" else ""))
+    with Chromium(CHROMIUM, FLAGS, tmp_path / "browser", WINDOW) as browser:
+        start = time.monotonic()
+        with pytest.raises(AssertionError, match="hang.html: Chromium did not render the page: "
+                           "no Page.lifecycleEvent event .* Chromium's stderr ends"):
+            _render(tmp_path / "hang.html", tmp_path, browser)
+        assert time.monotonic() - start < 3 + 15, "the page timeout did not end the page"
+        assert browser.proc is None
+        with pytest.raises(AssertionError, match="no_probe.html: Chromium did not render"):
+            _render(tmp_path / "no_probe.html", tmp_path, browser)
+        pgid = browser.proc.pid
+        assert "x" in _render(tmp_path / "plain.html", tmp_path, browser).ids
+        assert browser.starts == 2 and (tmp_path / "plain.png").stat().st_size > 0
+    assert not _live_processes(pgid), "Chromium processes outlived close()"
 
 
 def _internal_target(page: Path, href: str) -> tuple[Path, str] | None:
