@@ -78,12 +78,14 @@ class Chromium:
                "about:blank"]
         # A session of its own, so close() can kill the whole group; should this process die
         # without closing it, Chromium quits on the pipe's end of file (measured: < 1 s).
-        with open(self._stderr, "wb") as err:
-            self.proc = subprocess.Popen(cmd, stdin=to_r, stdout=from_w, stderr=err,
-                                         start_new_session=True, close_fds=True)
-        os.close(to_r)
-        os.close(from_w)
-        self._to_browser, self._from_browser = to_w, from_r
+        self._to_browser, self._from_browser = to_w, from_r    # close() closes them
+        try:
+            with open(self._stderr, "wb") as err:
+                self.proc = subprocess.Popen(cmd, stdin=to_r, stdout=from_w, stderr=err,
+                                             start_new_session=True, close_fds=True)
+        finally:
+            os.close(to_r)              # Chromium's ends: its copies are all it needs
+            os.close(from_w)
         self._buffer.clear()
         self._events.clear()
         self.starts += 1
@@ -94,9 +96,15 @@ class Chromium:
     def close(self, graceful: bool = True) -> None:
         """Browser.close (if ``graceful``), then SIGKILL to the process group whatever it did
         (renderers and the GPU process included), and the pipes closed; safe to call twice."""
-        if self.proc is None:
-            return
         proc, self.proc = self.proc, None
+        if proc is not None:
+            self._end(proc, graceful)
+        for fd in (self._to_browser, self._from_browser):
+            with contextlib.suppress(OSError):
+                os.close(fd)
+        self._to_browser = self._from_browser = -1
+
+    def _end(self, proc: subprocess.Popen, graceful: bool) -> None:
         with contextlib.suppress(OSError, subprocess.TimeoutExpired):
             if graceful and proc.poll() is None:
                 self._send("Browser.close", {}, None)
@@ -105,10 +113,6 @@ class Chromium:
             os.killpg(proc.pid, signal.SIGKILL)
         with contextlib.suppress(subprocess.TimeoutExpired):
             proc.wait(CLOSE_GRACE)
-        for fd in (self._to_browser, self._from_browser):
-            with contextlib.suppress(OSError):
-                os.close(fd)
-        self._to_browser = self._from_browser = -1
 
     def __enter__(self) -> Chromium:
         return self
