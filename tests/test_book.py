@@ -406,8 +406,10 @@ def test_every_figure_is_numbered_captioned_and_links_its_pdf(rendered, book):
 
 
 def test_rotatable_wrench_spaces_render_offline(rendered, book, browsers):
-    """Each plotly view was drawn (WebGL canvas) with the network off, and is screenshotted
-    alone (a page of its own beside the notebook page) for review."""
+    """Each plotly view was drawn (WebGL canvas) with the network off on its page; one view of
+    each kind (the hulls, the projections: one builder, book/build.py's figure_html and
+    gws_spec, makes every view of a kind) is drawn alone too, from the page's head scripts and
+    its own figure markup only, and screenshotted (a page of its own) for review."""
     _, html_root = book
     views = [(p, g) for p, dom in rendered.items() for g in dom.report.get("gws", [])]
     page = html_root / "notebooks" / "02_grasp_wrench_space.html"
@@ -419,8 +421,12 @@ def test_rotatable_wrench_spaces_render_offline(rendered, book, browsers):
 
     soup = BeautifulSoup(page.read_text(encoding="utf-8"), "html.parser")
     head = "".join(str(t) for t in soup.select("head link[rel=stylesheet], head script"))
-    singles = [page.with_name(f"{div['id']}.html") for div in soup.select("div.gws-3d")]
-    for single, div in zip(singles, soup.select("div.gws-3d"), strict=True):
+    # the first view of each kind: every view costs seconds of software WebGL
+    kinds = {div["id"].rsplit("_", 1)[-1]: div for div in reversed(soup.select("div.gws-3d"))}
+    assert set(kinds) == {"hulls", "projections"}, sorted(kinds)
+    divs = list(kinds.values())
+    singles = [page.with_name(f"{div['id']}.html") for div in divs]
+    for single, div in zip(singles, divs, strict=True):
         single.write_text(f"<html><head>{head}</head><body><div class='body'>"
                           f"{div.find_parent('figure')}</div></body></html>", encoding="utf-8")
     try:

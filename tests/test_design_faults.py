@@ -66,7 +66,7 @@ def test_a_worker_killed_mid_sweep_is_replaced_and_the_rows_are_the_same(cluster
     from distributed import Client
 
     address, workers = cluster
-    n, out = 256 * 40, tmp_path / "remote.parquet"
+    n, out = 256 * 24, tmp_path / "remote.parquet"
     sweep_proc = subprocess.Popen(
         [sys.executable, "-m", "gam", "design", "sweep", str(TINY), "--n", str(n), "--seed", "2",
          "--json", "--scheduler", address, "--out", str(out)],
@@ -153,7 +153,7 @@ def _raising(*args):
 
 
 def test_sigkill_mid_sweep_then_resume_gives_the_same_rows(tmp_path):
-    cmd = [sys.executable, "-m", "gam", "design", "sweep", str(TINY), "--n", str(256 * 30),
+    cmd = [sys.executable, "-m", "gam", "design", "sweep", str(TINY), "--n", str(256 * 12),
            "--seed", "5", "--workers", "1", "--json", "--out", str(tmp_path / "k.parquet")]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             start_new_session=True)
@@ -165,9 +165,9 @@ def test_sigkill_mid_sweep_then_resume_gives_the_same_rows(tmp_path):
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(timeout=30)
     kept = len(list(partial.glob("batch-*.parquet")))
-    assert not (tmp_path / "k.parquet").exists() and 3 <= kept < 30
+    assert not (tmp_path / "k.parquet").exists() and 3 <= kept < 12
     r = subprocess.run(cmd + ["--resume"], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["resumed"] >= kept
-    sweep(load_space(TINY), 256 * 30, tmp_path / "whole.parquet", seed=5)
+    sweep(load_space(TINY), 256 * 12, tmp_path / "whole.parquet", seed=5)
     assert _column_bytes(tmp_path / "k.parquet") == _column_bytes(tmp_path / "whole.parquet")

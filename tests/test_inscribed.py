@@ -337,14 +337,13 @@ def test_a_64_ray_grasp_certifies_and_equals_qhull():
     from gam.gws.evaluate import config_wrench_set, epsilons, evaluate
 
     cfg = load_grasp(ROOT / "data" / "grasps" / "four_point.toml")
-    W = config_wrench_set(cfg, n_rays=64)
-    P = _batch_points(W[None], None)
+    P = _batch_points(config_wrench_set(cfg, n_rays=64)[None], None)
     scale = np.abs(P).max()
     eps, status = inscribed_batch(P, [0], np.array([BOUNDARY_RTOL * scale]))
     assert status[0] == BUILT
-    assert eps[0] == pytest.approx(hull_quality(W).epsilon, abs=1e-12 * scale)
     for n in (8, 64):
-        ref = evaluate(cfg, n_rays=n)["epsilon"]
+        ref = evaluate(cfg, n_rays=n)["epsilon"]      # qhull's whole hull in 6-D ("all")
         got = epsilons(cfg, n_rays=n)
         assert got.keys() == ref.keys()
         assert all(got[k] == pytest.approx(ref[k], abs=1e-12 * scale) for k in ref)
+    assert eps[0] == pytest.approx(ref["all"], abs=1e-12 * scale)
