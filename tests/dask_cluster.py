@@ -15,6 +15,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 DASK = Path(sys.executable).parent / "dask"
 START_TIMEOUT = 120
+#: Seconds the processes get to exit on SIGTERM before SIGKILL.
+STOP_GRACE = 5
 
 
 def _spawn(*args):
@@ -28,9 +30,12 @@ def _stop(procs):
     for p in procs:
         if p.poll() is None:
             os.killpg(p.pid, signal.SIGTERM)
+    # a worker whose peer was killed can sit out its reconnect timeouts after SIGTERM (seen:
+    # the whole 20 s this waited before): 5 s of grace for all, then SIGKILL
+    deadline = time.monotonic() + STOP_GRACE
     for p in procs:
         try:
-            p.wait(timeout=20)
+            p.wait(timeout=max(deadline - time.monotonic(), 0.01))
         except subprocess.TimeoutExpired:
             os.killpg(p.pid, signal.SIGKILL)
             p.wait(timeout=10)

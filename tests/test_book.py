@@ -285,7 +285,11 @@ def test_a_page_that_fails_to_render_fails_in_time(tmp_path, monkeypatch):
         pgid = browser.proc.pid
         assert "x" in _render(tmp_path / "plain.html", tmp_path, browser).ids
         assert browser.starts == 2 and (tmp_path / "plain.png").stat().st_size > 0
-    assert not _live_processes(pgid), "Chromium processes outlived close()"
+    # SIGKILL is delivered, not awaited: a process of the group may still be exiting
+    deadline = time.monotonic() + 5
+    while _live_processes(pgid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _live_processes(pgid), "Chromium processes outlived close() by 5 s"
 
 
 def _internal_target(page: Path, href: str) -> tuple[Path, str] | None:
