@@ -64,29 +64,18 @@ def test_figures_written(out):
 
 
 @pytest.fixture(scope="module")
-def own_designs(tmp_path_factory):
-    """Notebook 03 on a user's designs: a face grasp of one's own (the simply supported plate),
-    five rim contacts, two side-face contacts in the gap plus two on the rim, beside the
-    thesis' four-point file; ν = 0.25, 1.6 N, meshes 12 and gam plate's default 24.
+def own_designs(on_user_inputs):
+    """Notebook 03 on a user's designs (tests/user_inputs.py, the run test_other_inputs reads
+    for thesis numbers too): a face grasp of one's own (the simply supported plate), five rim
+    contacts, two side-face contacts in the gap plus two on the rim, beside the thesis'
+    four-point file; ν = 0.25, 1.6 N, meshes 12 and gam plate's default 24.
 
     Two meshes, not three: every value checked here is the finest mesh's (compared with gam
     plate at 24) or the textbook coefficient, and the singular verdicts come from the growth
     rate between the two; a third mesh adds only the rate's spread, which no test here reads
     (measured: shear tables 2.3 s less CPU than with [8, 16, 24], the same Q_far, Q_max and
     singular columns)."""
-    from conftest import ROOT, execute_notebook
-
-    d = tmp_path_factory.mktemp("own_designs")
-    text = (ROOT / "data" / "grasps" / "surface.toml").read_text(encoding="utf-8")
-    (d / "flat.toml").write_text(text.replace('name = "surface"', 'name = "flat"'), encoding="utf-8")
-    own = ROOT / "tests" / "data" / "grasps"
-    out = d / "results"
-    execute_notebook(ROOT / "notebooks" / f"{STEM}.ipynb", out,
-                     grasp_files=[str(d / "flat.toml"), str(own / "rim5.toml"),
-                                  str(own / "gap_rim.toml"),
-                                  str(ROOT / "data" / "grasps" / "four_point.toml")],
-                     nu=0.25, total_force_N=1.6, meshes=[12, 24])
-    return out
+    return on_user_inputs(STEM)
 
 
 def test_own_design_gets_the_textbook_answer(own_designs):

@@ -21,6 +21,8 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "data"
 RIM5 = ROOT / "tests" / "data" / "grasps" / "rim5.toml"
+#: Two side-face contacts in the gap plus two on the rim.
+GAP_RIM = ROOT / "tests" / "data" / "grasps" / "gap_rim.toml"
 
 #: Four frictionless contacts at the corners (±2.2, ±2.2, 0.25) mm, tilted −45° towards the
 #: centroid, force bound 0.75 N, the suction column Fz = −0.75 N, L1. The forces are
@@ -106,13 +108,20 @@ def paths(d: Path) -> dict:
     return {"dir": d, "grasps": [str(RIM5), str(d / "quad.toml")],
             "synthetic": [str(d / "sym45.toml"), str(d / "Flat-1.toml")],
             "placement": str(d / "placement.csv"), "pull": str(d / "pull.csv"),
-            "space": str(d / "space.toml")}
+            "space": str(d / "space.toml"),
+            # a face grasp of one's own, five rim contacts, side-face contacts in the gap and
+            # the thesis' own four-point file (test_plate_notebook reads this run too)
+            "plate_grasps": [str(d / "flat.toml"), str(RIM5), str(GAP_RIM),
+                             str(DATA / "grasps" / "four_point.toml")]}
 
 
 def write(d: Path) -> dict:
     """Write the user's files into ``d`` (created); returns :func:`paths`."""
     d.mkdir(parents=True, exist_ok=True)
     _grasp_quad(d / "quad.toml")
+    text = (DATA / "grasps" / "surface.toml").read_text(encoding="utf-8")
+    (d / "flat.toml").write_text(text.replace('name = "surface"', 'name = "flat"'),
+                                 encoding="utf-8")
     write_synthetic(d)
     _placement(d / "placement.csv")
     _pull(d / "pull.csv")
@@ -132,7 +141,10 @@ def parameters(stem: str, i: dict) -> dict:
         "01_workspace_wrench_matrix": dict(grasp_files=i["grasps"] + i["synthetic"]),
         "02_grasp_wrench_space": dict(grasp_files=i["grasps"], mu=0.4, tilt_step_deg=2.0,
                                       rays=[4, 8, 16]),
-        "03_plate_shear": dict(grasp_files=i["grasps"], meshes=[4, 8]),
+        # ν and load not the thesis', meshes 12 and gam plate's default 24 (test_plate_notebook
+        # compares with gam plate there)
+        "03_plate_shear": dict(grasp_files=i["plate_grasps"], nu=0.25, total_force_N=1.6,
+                               meshes=[12, 24]),
         "04_pull_tests": dict(data_path=i["pull"], data_note="test data"),
         "05_placement": dict(data_path=i["placement"], candidate="rim5", n_bootstrap=200,
                              n_reconstructions=2, data_note="test data"),
