@@ -181,7 +181,8 @@ def _per_contact(x, lead):
     x = np.asarray(x, dtype=float)
     if x.ndim == 0:                              # the usual case; broadcast_to costs more
         return np.full(lead, x)
-    return np.ascontiguousarray(np.broadcast_to(x, lead))
+    # a copy: broadcast_to's view is read-only, which numba compiles as another signature
+    return np.array(np.broadcast_to(x, lead), order="C")
 
 
 def _listing_columns(t_pts, angle, mu, F_norm, n_rays, suction):
@@ -276,7 +277,8 @@ def _listing_eps_all(W, seed):
     out = []
     for rows in _SUBSPACE_ROWS:
         P, K = _listing_hull(np.ascontiguousarray(W[rows].T), rng)   # lines 82–91
-        out.append(_min_facet_distance(P, K))                         # lines 92–98
+        # int64 whichever hull gave K: one compiled signature (the one gam.jit warms)
+        out.append(_min_facet_distance(P, np.asarray(K, dtype=np.int64)))   # lines 92–98
     return out
 
 
