@@ -150,10 +150,7 @@ class ElementTriArgyris3(ElementTriArgyris):
 
     def _monomials(self, mapping, X, tind):
         """Derivatives (dx, dy), dx + dy ≤ 3, of the 21 scaled monomials at the points:
-        {(dx, dy): (21, nel, nqp)}, cached because gbasis is called once per basis function."""
-        key = (X.tobytes(), tind.tobytes())
-        if getattr(self, "_mkey", None) == key:
-            return self._mono
+        {(dx, dy): (21, nel, nqp)} (computed once per point set: :meth:`_values` caches)."""
         h = self._h[tind][:, None]
         x = (mapping.F(X, tind=tind) - self._c[:, tind][:, :, None]) / h[None]
         xp = [np.ones_like(x[0])]
@@ -175,7 +172,6 @@ class ElementTriArgyris3(ElementTriArgyris):
                     cy = np.prod(np.arange(j - dy + 1, j + 1)) if dy else 1
                     vals.append(cx * cy * xp[i - dx] * yp[j - dy] / h ** (dx + dy))
                 mono[(dx, dy)] = np.array(vals)
-        self._mkey, self._mono = key, mono
         return mono
 
     def gbasis(self, mapping, X, i, tind=None):

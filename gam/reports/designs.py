@@ -82,10 +82,17 @@ def is_thesis_run(grasp_files, data_dir, mu: float = LISTING_MU,
     >>> is_thesis_run(["surface", "three_point", "four_point"], "data", mu=0.5)
     False
     """
-    thesis = {(Path(data_dir) / "grasps" / f"{g}.toml").resolve() for g in THESIS_GRIPPERS}
     given = [p.resolve() for p in grasp_paths(grasp_files, data_dir)]
-    return (len(given) == len(thesis) and set(given) == thesis and mu == LISTING_MU
-            and int(n_rays) == LISTING_N_RAYS)
+    return (len(given) == len(THESIS_GRIPPERS) and thesis_files(grasp_files, data_dir)
+            == set(THESIS_GRIPPERS) and mu == LISTING_MU and int(n_rays) == LISTING_N_RAYS)
+
+
+def thesis_files(grasp_files, data_dir) -> set[str]:
+    """The thesis grippers whose own file (``data_dir/grasps/<name>.toml``) is among a run's
+    grasp files (a copy elsewhere, even unchanged, is the user's)."""
+    given = {p.resolve() for p in grasp_paths(grasp_files, data_dir)}
+    return {g for g in THESIS_GRIPPERS
+            if (Path(data_dir) / "grasps" / f"{g}.toml").resolve() in given}
 
 
 def thesis_only(text: str, thesis: bool) -> str:

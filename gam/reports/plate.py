@@ -11,8 +11,6 @@ scored only when the run's inputs are the thesis' (``thesis_inputs``).
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 
@@ -22,7 +20,7 @@ from ..errors import InputError
 from ..plate.grasps import READINGS, THESIS_READINGS, plate_for_grasp, readings_of
 from ..plate.model import STRENGTH_SILICON
 from ..plate.singular import refinement_study
-from .designs import grasp_paths, is_thesis_run, load_designs
+from .designs import is_thesis_run, load_designs, thesis_files
 
 #: The thesis' chip (§3.1.1, §3.4) and the load of its printed computations (App. A.2 and
 #: Listing A.1 bound the contact forces by 0.75 N; §3.4–3.5 state no load): a run with other
@@ -106,9 +104,8 @@ def thesis_values(refs, names, grasp_files, data_dir, **chip) -> dict:
     any other chip, ν or load: the printed values are shear forces of those inputs only."""
     if not _is_thesis_chip(chip):
         return {}
-    given = {p.resolve() for p in grasp_paths(grasp_files, data_dir)}
-    return {n: v for n, v in _table_values(refs, names).items()
-            if (Path(data_dir) / "grasps" / f"{n}.toml").resolve() in given}
+    own = thesis_files(grasp_files, data_dir)
+    return {n: v for n, v in _table_values(refs, names).items() if n in own}
 
 
 def _table_values(refs, names) -> dict:
