@@ -17,6 +17,8 @@ DASK = Path(sys.executable).parent / "dask"
 START_TIMEOUT = 120
 #: Seconds the processes get to exit on SIGTERM before SIGKILL.
 STOP_GRACE = 5
+#: Workers of the cluster.
+WORKERS = 2
 
 
 def _spawn(*args):
@@ -41,28 +43,59 @@ def _stop(procs):
             p.wait(timeout=10)
 
 
-@contextlib.contextmanager
-def local_cluster(tmp_path: Path, *worker_args: str):
-    """(scheduler address, the two worker processes); ``worker_args`` go to each ``dask
-    worker`` (e.g. ``--no-nanny``, so that killing a worker's pid loses it for good)."""
-    from distributed import Client
+class Cluster:
+    """The scheduler's address and the worker processes (``workers``: the live ones)."""
 
-    sfile = tmp_path / "scheduler.json"
-    procs = [_spawn("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                    "--scheduler-file", str(sfile))]
-    try:
+    def __init__(self, sfile: Path, worker_args: tuple[str, ...]):
+        self.sfile, self.worker_args = sfile, worker_args
+        self.procs: list[subprocess.Popen] = []
+        self.address = ""
+
+    @property
+    def workers(self) -> list[subprocess.Popen]:
+        """The worker processes still running."""
+        return [p for p in self.procs[1:] if p.poll() is None]
+
+    def start(self) -> None:
+        """Start the scheduler, then :data:`WORKERS` workers."""
+        self.procs.append(_spawn("scheduler", "--host", "127.0.0.1", "--port", "0",
+                                 "--no-dashboard", "--scheduler-file", str(self.sfile)))
         t0 = time.monotonic()
-        while not sfile.exists():
+        while not self.sfile.exists():
             assert time.monotonic() - t0 < START_TIMEOUT, "scheduler did not start"
-            assert procs[0].poll() is None, "scheduler exited"
+            assert self.procs[0].poll() is None, "scheduler exited"
             time.sleep(0.2)
         time.sleep(0.5)
-        address = json.loads(sfile.read_text())["address"]
-        for _ in range(2):
-            procs.append(_spawn("worker", "--scheduler-file", str(sfile), "--nthreads", "1",
-                                "--no-dashboard", "--host", "127.0.0.1", *worker_args))
-        with Client(address, timeout="30s") as c:
-            c.wait_for_workers(2, timeout=START_TIMEOUT)
-        yield address, procs[1:]
+        self.address = json.loads(self.sfile.read_text())["address"]
+        self.ensure_workers()
+
+    def ensure_workers(self) -> None:
+        """Replace the workers a test killed, so that :data:`WORKERS` run; wait until the
+        scheduler has them all."""
+        from distributed import Client
+
+        for _ in range(WORKERS - len(self.workers)):
+            self.procs.append(_spawn("worker", "--scheduler-file", str(self.sfile), "--nthreads",
+                                     "1", "--no-dashboard", "--host", "127.0.0.1",
+                                     *self.worker_args))
+        with Client(self.address, timeout="30s") as c:
+            t0 = time.monotonic()
+            while len(c.scheduler_info()["workers"]) != WORKERS:
+                assert time.monotonic() - t0 < START_TIMEOUT, "workers did not register"
+                time.sleep(0.1)
+
+    def stop(self) -> None:
+        """Terminate every process (SIGTERM, then SIGKILL after :data:`STOP_GRACE`)."""
+        _stop(self.procs)
+
+
+@contextlib.contextmanager
+def local_cluster(tmp_path: Path, *worker_args: str):
+    """A started :class:`Cluster`, always torn down; ``worker_args`` go to each ``dask
+    worker`` (e.g. ``--no-nanny``, so that killing a worker's pid loses it for good)."""
+    cluster = Cluster(tmp_path / "scheduler.json", worker_args)
+    try:
+        cluster.start()
+        yield cluster
     finally:
-        _stop(procs)
+        cluster.stop()

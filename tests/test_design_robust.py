@@ -303,8 +303,9 @@ def test_cli_sample_options_need_an_uncertainty_model_and_an_l1_space(tmp_path, 
 
 @pytest.mark.slow
 def test_cli_robust_sweep_end_to_end(tmp_path):
-    """`python -m gam design sweep --uncertainty` on one worker: exit 0, the summary names the
-    robust objective, the rows carry it."""
+    """`python -m gam design sweep --uncertainty` on one worker (in its own process): exit 0,
+    the summary names the robust objective, the rows carry it. (One and two Dask workers give
+    the same robust rows: tests/test_design_distributed.py.)"""
     r = subprocess.run([sys.executable, "-m", "gam", "design", "sweep", str(TINY), "--n", "6",
                         "--workers", "1", "--uncertainty", "thesis_like", "--samples", "8",
                         "--sample-seed", "3", "--out", str(tmp_path / "o.parquet")],
@@ -315,25 +316,6 @@ def test_cli_robust_sweep_end_to_end(tmp_path):
     assert len(rows) == 6 and {"eps_FzTxTy_p05_N", "failed_samples"} <= set(rows)
     md = pq.read_schema(tmp_path / "o.parquet").metadata
     assert json.loads(md[b"gam.sample_seed"]) == 3 and json.loads(md[b"gam.samples"]) == 8
-
-
-@pytest.mark.slow
-def test_one_and_two_workers_give_the_same_robust_rows_bit_for_bit(space, unc, tmp_path):
-    from gam.design.search import dask_client
-
-    spec = drob.RobustSpec(unc, 32, seed=0)
-    for w in (1, 2):
-        with dask_client(workers=w) as client:
-            client.wait_for_workers(w, timeout=60)
-            sweep(space, 24, tmp_path / f"w{w}.parquet", seed=3, client=client, batch=4,
-                  robust=spec)
-    sweep(space, 24, tmp_path / "serial.parquet", seed=3, client=None, batch=4, robust=spec)
-    one, two, serial = (pq.read_table(tmp_path / f"{x}.parquet") for x in ("w1", "w2", "serial"))
-    assert one.num_rows == 24 and "eps_FzTxTy_p05_N" in one.column_names
-    for name in one.column_names:
-        a, b, c = (t[name].combine_chunks().buffers() for t in (one, two, serial))
-        assert [x.to_pybytes() for x in a if x] == [x.to_pybytes() for x in b if x] == \
-            [x.to_pybytes() for x in c if x], name
 
 
 # --------------------------------------------------------------------------------------------

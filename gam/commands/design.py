@@ -21,9 +21,13 @@ sampled grippers (gam.design.robust; the same samples for every candidate, seede
 ``--sample-seed``, not by ``--seed``, so that a new sweep of other candidates meets the same
 errors); the nominal ε, median, mean, P(force closure) and the failed samples are extra
 columns, and ``--resume`` refuses an interrupted sweep of another model, sample count or sample
-seed. The
-cluster is an embedded Dask LocalCluster of ``--workers`` processes (one thread each), or the
-scheduler at ``--scheduler tcp://HOST:8786``. Bad input exits 2 with a one-line message.
+seed. With
+one worker (the default, ``--workers 1``) the candidates are evaluated in this process, batch
+after batch, with no Dask cluster: a one-worker LocalCluster would compute the same rows on one
+core and only add its start-up (a scheduler, and a worker process that imports gam
+again). ``--workers W`` (W ≥ 2) starts an embedded Dask LocalCluster of W processes (one
+thread each); ``--scheduler tcp://HOST:8786`` uses an existing cluster. Bad input exits 2 with a
+one-line message.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ import importlib
 import os
 import re
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 from .. import limits
@@ -58,7 +63,8 @@ def _design(name):
 def _common(p):
     p.add_argument("space", metavar="SPACE.toml", help="design space (data/design/README.md)")
     p.add_argument("--workers", type=ascii_int, default=None,
-                   help="embedded LocalCluster worker processes (default 1)")
+                   help="worker processes: 1 (default) evaluates in this process, W ≥ 2 "
+                   "starts an embedded Dask LocalCluster of W")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="use an existing Dask scheduler, e.g. tcp://HOST:8786")
     p.add_argument("--seed", type=ascii_int, default=0, help="seed of the Sobol scrambling / NSGA-II")
@@ -115,6 +121,17 @@ def check_scheduler(address: str) -> str:
         raise InputError(f"{address[:100]!r} is not a scheduler address tcp://HOST:PORT "
                          "(e.g. tcp://127.0.0.1:8786)", field="--scheduler")
     return address
+
+
+@contextmanager
+def _client(args):
+    """The Dask client ``--workers`` / ``--scheduler`` ask for, or None (one worker: this
+    process evaluates the batches, the same rows without a cluster's start-up)."""
+    if args.scheduler is None and (args.workers or 1) == 1:
+        yield None
+        return
+    with _design("search").dask_client(args.workers, args.scheduler) as client:
+        yield client
 
 
 def _bounded(value: int, option: str, lo: int, hi: int, why: str = "") -> None:
@@ -214,7 +231,7 @@ def run_sweep(args) -> int:
     if robust is not None:
         _design("robust").check(space, robust, args.n)
     try:
-        with search.dask_client(args.workers, args.scheduler) as client:
+        with _client(args) as client:
             summary = search.sweep(space, args.n, args.out, seed=args.seed, client=client,
                                    progress=_progress(args), command=" ".join(sys.argv[1:]),
                                    resume=args.resume, robust=robust)
@@ -237,7 +254,7 @@ def run_optimize(args) -> int:
     robust = _robust(args, args.population * args.generations)
     if robust is not None:
         _design("robust").check(space, robust, args.population * args.generations)
-    with _design("search").dask_client(args.workers, args.scheduler) as client:
+    with _client(args) as client:
         summary = _design("optimize").optimize(space, args.out, generations=args.generations,
                            population=args.population, seed=args.seed, client=client,
                            progress=_progress(args), command=" ".join(sys.argv[1:]),
