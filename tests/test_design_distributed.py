@@ -137,39 +137,43 @@ def test_one_and_two_workers_give_the_same_rows_bit_for_bit(local, tmp_path):
             assert one[name] == two[name] == serial[name], (suffix, name)
 
 
-def _busy_workers(c, sweep_proc) -> list[str]:
-    """The workers (both) once each is running or has been given a sweep batch."""
+def _batches(keys) -> list:
+    return [k for k in keys if "sweep_batch" in str(k)]
+
+
+def _first_batches(c, sweep_proc) -> None:
+    """Return once a worker runs (or has been given) a sweep batch: the client has submitted
+    its first batches."""
     t0 = time.monotonic()
-    while True:
+    while not any(_batches(keys) for keys in c.processing().values()):
         assert time.monotonic() - t0 < START_TIMEOUT and sweep_proc.poll() is None
-        busy = sorted(w for w, keys in c.processing().items()
-                      if any("sweep_batch" in str(k) for k in keys))
-        if len(busy) == 2:
-            return busy
         time.sleep(0.02)
 
 
 def test_a_worker_killed_mid_sweep_is_replaced_and_the_rows_are_the_same(cluster, tmp_path):
-    """The sweep's client is stopped (SIGSTOP) while the worker dies, so the kill lands mid-sweep
-    however fast the batches run: the victim holds batches the client has not received, which
-    the scheduler has the surviving worker compute again."""
+    """The sweep's client is stopped (SIGSTOP) after it submitted its first batches — at most
+    two per worker of 8 — and a worker holding some of them (running, queued or finished but
+    not yet received) is killed: the kill lands mid-sweep however fast the batches run, and the
+    scheduler has the surviving worker compute the lost batches (and the surrogate) again."""
     from distributed import Client
 
-    n, out = 256 * 12, tmp_path / "remote.parquet"
+    n, out = 256 * 8, tmp_path / "remote.parquet"
     sweep_proc = subprocess.Popen(
         [sys.executable, "-m", "gam", "design", "sweep", str(TINY), "--n", str(n), "--seed", "2",
          "--json", "--scheduler", cluster.address, "--out", str(out)],
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         with Client(cluster.address, timeout="30s") as c:
-            victim = _busy_workers(c, sweep_proc)[1]
+            _first_batches(c, sweep_proc)
             os.kill(sweep_proc.pid, signal.SIGSTOP)
             try:
-                held = [k for k in [*c.processing()[victim], *c.has_what()[victim]]
-                        if "sweep_batch" in str(k)]
+                assert sweep_proc.poll() is None, "the sweep ended before the worker was killed"
+                held = {w: _batches([*c.processing()[w], *c.has_what()[w]])
+                        for w in c.scheduler_info()["workers"]}
+                victim = max(held, key=lambda w: len(held[w]))
+                assert held[victim] and len(held) == 2, held
                 pid = c.run(os.getpid, workers=[victim])[victim]
                 assert pid in {p.pid for p in cluster.workers}
-                assert held, "the victim holds no sweep batch: nothing would be lost"
                 os.kill(pid, signal.SIGKILL)
                 t0 = time.monotonic()
                 while victim in c.scheduler_info()["workers"]:
@@ -177,7 +181,6 @@ def test_a_worker_killed_mid_sweep_is_replaced_and_the_rows_are_the_same(cluster
                     time.sleep(0.02)
             finally:
                 os.kill(sweep_proc.pid, signal.SIGCONT)
-        assert sweep_proc.poll() is None, "the sweep ended before the worker was killed"
         stdout, stderr = sweep_proc.communicate(timeout=300)
     finally:
         if sweep_proc.poll() is None:
