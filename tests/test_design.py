@@ -246,3 +246,50 @@ def test_summary_rate_reads_at_any_speed():
     assert _rate(0.37) == "0.37/s"
     assert _rate(0.0042) == "0.0042/s"
     assert _rate(None) == "no time measured"
+
+
+def test_optimize_writes_a_best_grasp_that_gam_gws_agrees_with(tmp_path, capsys):
+    """`gam design optimize --workers 1 --best-grasp` (gam.cli.main, the entry point's function,
+    in this process: one worker needs no cluster; tests/test_design.py runs the real entry
+    point): the best design's grasp file, read by gam.grasp and evaluated by gam.gws, has the
+    ε the search reported."""
+    from gam.cli import main
+
+    best = tmp_path / "best.toml"
+    capsys.readouterr()
+    status = main(["design", "optimize", str(TINY), "--generations", "2", "--population", "8",
+                   "--workers", "1", "--json", "--out", str(tmp_path / "o.parquet"),
+                   "--best-grasp", str(best)])
+    out = capsys.readouterr()
+    assert status == 0, out.err
+    doc = json.loads(out.out)
+    rows = pd.read_parquet(tmp_path / "o.parquet")
+    assert doc["evaluated"] == len(rows) == 16 and set(rows["generation"]) == {0, 1}
+    ev = gws.evaluate(load_grasp(best), subspaces=("FzTxTy",))["epsilon"]["FzTxTy"]
+    assert ev == pytest.approx(doc["best"]["eps_FzTxTy_N"], rel=1e-9)
+
+
+def test_one_worker_runs_in_process_and_more_start_a_cluster(monkeypatch):
+    """`--workers 1` (and no --workers) evaluates in the gam process: no Dask client is made;
+    `--workers W ≥ 2` and `--scheduler` ask gam.design.search.dask_client for one."""
+    import argparse
+    import contextlib
+
+    import gam.design.search as search
+    from gam.commands import design
+
+    asked = []
+
+    @contextlib.contextmanager
+    def fake(workers=None, scheduler=None):
+        asked.append((workers, scheduler))
+        yield "client"
+
+    monkeypatch.setattr(search, "dask_client", fake)
+    got = {}
+    for workers, scheduler in ((None, None), (1, None), (2, None), (None, "tcp://h:1")):
+        with design._client(argparse.Namespace(workers=workers, scheduler=scheduler)) as c:
+            got[workers, scheduler] = c
+    assert got == {(None, None): None, (1, None): None, (2, None): "client",
+                   (None, "tcp://h:1"): "client"}
+    assert asked == [(2, None), (None, "tcp://h:1")]

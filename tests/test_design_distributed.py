@@ -22,7 +22,6 @@ from dask_cluster import local_cluster
 
 from gam.design import load_space
 from gam.design.search import dask_client, sweep
-from gam.grasp import load_grasp
 
 pytestmark = pytest.mark.slow
 
@@ -190,19 +189,3 @@ def test_a_worker_killed_mid_sweep_is_replaced_and_the_rows_are_the_same(cluster
     assert json.loads(stdout)["evaluated"] == n
     sweep(load_space(TINY), n, tmp_path / "serial.parquet", seed=2, client=None)
     assert _column_bytes(out) == _column_bytes(tmp_path / "serial.parquet")
-
-
-def test_optimize_writes_a_best_grasp_that_gam_gws_agrees_with(tmp_path):
-    from gam import gws
-
-    best = tmp_path / "best.toml"
-    r = subprocess.run([sys.executable, "-m", "gam", "design", "optimize", str(TINY),
-                        "--generations", "2", "--population", "8", "--workers", "1", "--json",
-                        "--out", str(tmp_path / "o.parquet"), "--best-grasp", str(best)],
-                       capture_output=True, text=True, cwd=ROOT, timeout=600)
-    assert r.returncode == 0, r.stderr
-    doc = json.loads(r.stdout)
-    rows = pd.read_parquet(tmp_path / "o.parquet")
-    assert doc["evaluated"] == len(rows) == 16 and set(rows["generation"]) == {0, 1}
-    ev = gws.evaluate(load_grasp(best), subspaces=("FzTxTy",))["epsilon"]["FzTxTy"]
-    assert ev == pytest.approx(doc["best"]["eps_FzTxTy_N"], rel=1e-9)

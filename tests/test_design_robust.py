@@ -3,8 +3,6 @@ sampled grippers as the objective, common random numbers, resumability, hostile 
 
 import dataclasses
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -301,17 +299,20 @@ def test_cli_sample_options_need_an_uncertainty_model_and_an_l1_space(tmp_path, 
     assert u.read_text() == THESIS_LIKE.read_text()
 
 
-@pytest.mark.slow
-def test_cli_robust_sweep_end_to_end(tmp_path):
-    """`python -m gam design sweep --uncertainty` on one worker (in its own process): exit 0,
-    the summary names the robust objective, the rows carry it. (One and two Dask workers give
-    the same robust rows: tests/test_design_distributed.py.)"""
-    r = subprocess.run([sys.executable, "-m", "gam", "design", "sweep", str(TINY), "--n", "6",
-                        "--workers", "1", "--uncertainty", "thesis_like", "--samples", "8",
-                        "--sample-seed", "3", "--out", str(tmp_path / "o.parquet")],
-                       capture_output=True, text=True, cwd=ROOT, timeout=600)
-    assert r.returncode == 0, r.stderr
-    assert "ε₀.₀₅ FzTxTy" in r.stdout and "nominal" in r.stdout, r.stdout
+def test_cli_robust_sweep_end_to_end(tmp_path, capsys):
+    """`gam design sweep --uncertainty` on one worker (gam.cli.main, the entry point's function,
+    in this process; the README's robust example runs the real entry point): exit 0, the summary
+    names the robust objective, the rows carry it. (One and two Dask workers give the same
+    robust rows: tests/test_design_distributed.py.)"""
+    from gam.cli import main
+
+    capsys.readouterr()
+    status = main(["design", "sweep", str(TINY), "--n", "6", "--workers", "1", "--uncertainty",
+                   "thesis_like", "--samples", "8", "--sample-seed", "3", "--out",
+                   str(tmp_path / "o.parquet")])
+    out = capsys.readouterr()
+    assert status == 0, out.err
+    assert "ε₀.₀₅ FzTxTy" in out.out and "nominal" in out.out, out.out
     rows = pd.read_parquet(tmp_path / "o.parquet")
     assert len(rows) == 6 and {"eps_FzTxTy_p05_N", "failed_samples"} <= set(rows)
     md = pq.read_schema(tmp_path / "o.parquet").metadata
