@@ -21,8 +21,17 @@ STOP_GRACE = 5
 WORKERS = 2
 
 
+def quiet_environment() -> dict[str, str]:
+    """The LocalCluster settings of gam (gam.design.search.QUIET_CLUSTER: no profiler, slow
+    health ticks) as the DASK_* variables a ``dask scheduler`` or ``dask worker`` reads."""
+    from gam.design.search import QUIET_CLUSTER
+
+    return {"DASK_" + k.upper().replace(".", "__").replace("-", "_"): str(v)
+            for k, v in QUIET_CLUSTER.items()}
+
+
 def _spawn(*args):
-    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", **quiet_environment(),
                PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
     return subprocess.Popen([str(DASK), *args], cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)

@@ -91,6 +91,20 @@ def _connect(client_class, scheduler: str):
                          f"{' '.join(str(exc).split())[:200]}", field="--scheduler") from None
 
 
+#: distributed settings of the embedded LocalCluster (its scheduler, nannies and workers): no
+#: statistical profiler (a sample every 10 ms in each worker), event-loop health ticks every 1 s
+#: (20 ms) and system-monitor samples every 5 s (0.5 s) — they feed a dashboard and warnings
+#: this cluster has not (no dashboard, logs silenced) — and the memory limit checked every 1 s
+#: (0.1 s). What they cost is CPU the sweep's workers do not get: an idle 2-worker cluster took
+#: 1.8–2.2 s of CPU per 20 s with the defaults, 0.3 s with these (2026-12-18, 2-core machine).
+QUIET_CLUSTER = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+
+
 @contextmanager
 def dask_client(workers: int | None = None, scheduler: str | None = None):
     """A distributed Client: on ``scheduler`` (an address) or an embedded LocalCluster of
@@ -104,13 +118,18 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
         finally:
             client.close()
         return
+    import dask
+
     n = 1 if workers is None else int(workers)
     # the scheduler's HTTP routes on a free port, not 8787: with another cluster on the machine
-    # distributed would warn on stderr (four lines) that the port is taken
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                      dashboard_address=None, worker_dashboard_address=None,
-                      scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-                      silence_logs=50) as cluster, Client(cluster) as client:
+    # distributed would warn on stderr (four lines) that the port is taken; the settings hold
+    # while the cluster lives (a nanny started by a later scale() reads them too) and each nanny
+    # hands them to its worker process
+    with dask.config.set(QUIET_CLUSTER), \
+            LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                         dashboard_address=None, worker_dashboard_address=None,
+                         scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                         silence_logs=50) as cluster, Client(cluster) as client:
         yield client
 
 
