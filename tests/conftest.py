@@ -165,6 +165,25 @@ def on_user_inputs(session_results, user_inputs):
     return run
 
 
+@pytest.fixture(scope="session")
+def emulated_campaign(session_results, on_user_inputs):
+    """(results dir, CSV): notebook 05 run once per test run on the campaign that notebook 06
+    emulated on the user's inputs (:func:`on_user_inputs`: rim5 alone, six placements), with
+    rim5 as the candidate. One run serves two checks: that 05 reads an emulated campaign as 06
+    wrote it (test_emulator_notebook) and what 05 says of a lab file with a single gripper that
+    is not the thesis' (test_ch4_notebooks)."""
+    csv = on_user_inputs("06_machine_emulator") / "tables" / "emulated_placement.csv"
+    out = session_results / "user-runs" / "05_on_emulated_campaign"
+    done = session_results / ".emulated-campaign.done"
+    with _locked(session_results / ".emulated-campaign.lock"):
+        if not done.exists():
+            # 99 bootstrap resamples, not gam's 9999: no test reads the intervals' digits
+            execute_notebook(ROOT / "notebooks" / "05_placement.ipynb", out, data_path=str(csv),
+                             candidate="rim5", n_bootstrap=99, data_note="emulated campaign")
+            done.touch()
+    return out, csv
+
+
 #: The slowest test modules, slowest first (seconds of one full run, measured 2026-12-17 with
 #: --durations on a loaded machine: only the order matters). The modules are collected in this
 #: order, the others after them as pytest finds them, and ``make test`` hands whole modules to

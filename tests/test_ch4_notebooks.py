@@ -176,24 +176,16 @@ def test_05_conclusion_follows_the_data(synthetic):
     assert "your data: placement.csv" in md
 
 
-@pytest.fixture(scope="module")
-def one_gripper(tmp_path_factory):
-    """A lab file with one gripper that is not the thesis': nothing can be compared."""
-    d = tmp_path_factory.mktemp("one_gripper")
-    rows = [("lab_gripper", t + 1, 0.02 * t, -0.01, 0.1 * t) for t in range(10)]
-    pd.DataFrame(rows, columns=["gripper", "trial", "x_error_mm", "y_error_mm",
-                                "theta_error_deg"]).to_csv(d / "lab.csv", index=False)
-    out = d / "results"
-    execute_notebook(ROOT / "notebooks" / "05_placement.ipynb", out, data_path=str(d / "lab.csv"),
-                     n_bootstrap=99, candidate="lab_gripper")
-    return out
-
-
-def test_05_one_gripper_is_not_testable(one_gripper):
-    t = pd.read_csv(one_gripper / "tables" / "ch4_lab_gripper_tests.csv")
+def test_05_one_gripper_is_not_testable(emulated_campaign):
+    """A lab file with one gripper that is not the thesis' (notebook 06's campaign of rim5 alone
+    on the user's inputs, conftest.emulated_campaign): nothing can be compared."""
+    one_gripper, csv = emulated_campaign
+    t = pd.read_csv(one_gripper / "tables" / "ch4_rim5_tests.csv")
     assert t.empty                                   # no other gripper in the file
+    theta = pd.read_csv(csv)["theta_error_deg"].to_numpy()
+    assert len(theta) == 6 and theta.std() > 0       # a real spread, not a constant
     s = pd.read_csv(one_gripper / "tables" / "ch4_placement_summary.csv").set_index("axis")
-    assert s.loc["theta", "rms"] == pytest.approx(math.sqrt(np.mean((0.1 * np.arange(10)) ** 2)))
+    assert s.loc["theta", "rms"] == pytest.approx(math.sqrt(np.mean(theta ** 2)), rel=TABLE)
     md = _markdown(one_gripper / "notebooks" / "05_placement.ipynb")
     assert md.count("not testable: no other gripper") == 3
     assert (_ledger(one_gripper, "05_placement")["status"] == "other-inputs").all()

@@ -1,6 +1,7 @@
 """Notebook 06 (machine emulator): what it reports on A.3 (the thesis' inputs), what it reports
-on a synthetic program whose events and times are computed here by hand (trapezoids), and that
-its emulated campaign is read by notebook 05 unchanged."""
+on a synthetic program whose events and times are computed here by hand (trapezoids; the run on
+the user's inputs of tests/user_inputs.py), and that its emulated campaign is read by notebook
+05 unchanged."""
 
 from __future__ import annotations
 
@@ -9,12 +10,10 @@ import math
 
 import pandas as pd
 import pytest
-from conftest import ROOT, execute_notebook
 
 pytestmark = pytest.mark.notebooks
 
 STEM = "06_machine_emulator"
-NB = ROOT / "notebooks" / f"{STEM}.ipynb"
 
 
 @pytest.fixture(scope="module")
@@ -26,8 +25,8 @@ def table(out, name):
     return pd.read_csv(out / "tables" / f"{name}.csv", keep_default_na=False, na_values=[""])
 
 
-def markdown_outputs(out) -> str:
-    nb = json.loads((out / "notebooks" / f"{STEM}.ipynb").read_text())
+def markdown_outputs(out, stem: str = STEM) -> str:
+    nb = json.loads((out / "notebooks" / f"{stem}.ipynb").read_text())
     return "\n".join("".join(o.get("data", {}).get("text/markdown", ""))
                      for c in nb["cells"] if c["cell_type"] == "code" for o in c.get("outputs", []))
 
@@ -107,21 +106,21 @@ def test_ledger_part(out):
     assert "pick-no-chip at lines 17, 26, 35, 44" in led.loc["A3.chips", "note"]
 
 
-def test_notebook_05_reads_the_emulated_campaign_unchanged(out, tmp_path):
-    nb = ROOT / "notebooks" / "05_placement.ipynb"
-    if not nb.exists():
-        pytest.skip("notebook 05 not present")
-    csv = out / "tables" / "emulated_placement.csv"
-    # 200 bootstrap resamples, not gam's 9999: this checks that 05 reads the emulated campaign
-    # (its schema, its grippers), not the intervals' digits
-    done = execute_notebook(nb, tmp_path, data_path=str(csv), data_note="emulated campaign",
-                            n_bootstrap=200)
-    assert done.exists() and (tmp_path / "ledger" / "05_placement.csv").exists()
+def test_notebook_05_reads_the_emulated_campaign_unchanged(emulated_campaign):
+    # notebook 06's campaign on the user's inputs (rim5 alone, six placements), read by 05 as
+    # written (test_ch4_notebooks checks its one-gripper statements on the same run)
+    res, csv = emulated_campaign
+    from gam.trials.schemas import load_placement
+    assert load_placement(csv).groupby("gripper").size().to_dict() == {"rim5": 6}
+    assert (res / "ledger" / "05_placement.csv").exists()
+    s = pd.read_csv(res / "tables" / "ch4_placement_summary.csv")
+    assert set(s["gripper"]) == {"rim5"} and set(s["axis"]) == {"x", "y", "theta"}
+    assert "Placements per gripper: rim5 6." in markdown_outputs(res, "05_placement")
 
 
 # ----------------------------------------------------------------------------- synthetic program
-# Profile data/machines/hyrel.toml: X, Y 150 mm/s and 1500 mm/s²; Z 15 mm/s and 200 mm/s²;
-# first G28 charged 0 s; G0 moves each axis on its own rest-to-rest trapezoid.
+# user_inputs.PROGRAM on profile data/machines/hyrel.toml: X, Y 150 mm/s and 1500 mm/s²;
+# Z 15 mm/s and 200 mm/s²; first G28 charged 0 s; G0 moves each axis on its own rest-to-rest trapezoid.
 
 def trap(d, v, a):
     """Rest-to-rest time (s) of d mm at v mm/s, a mm/s²: triangle if d·a < v², else trapezoid."""
@@ -130,21 +129,6 @@ def trap(d, v, a):
 
 XY, Z = (150.0, 1500.0), (15.0, 200.0)
 CSV_TOL = 1e-5          # tables carry six significant digits
-SYNTHETIC = """T0
-M660 H0 Z0
-G28
-G0 Z2
-G0 X250 Y250
-G0 Z0.5
-G4 P400
-G0 Z2
-G0 X200 Y200
-G0 X200.5
-G0 Z0.5
-G4 P400
-G0 Z2
-M2
-"""
 T_PICK = trap(2, *Z) + trap(250, *XY) + trap(1.5, *Z) + 0.4                  # end of line 7
 T_PLACE = T_PICK + trap(1.5, *Z) + trap(50, *XY) + trap(0.5, *XY) + trap(1.5, *Z) + 0.4
 T_END = T_PLACE + trap(1.5, *Z)
@@ -154,13 +138,11 @@ T_GEN = (trap(2, *Z) + trap(250, *XY) + 2 * trap(1.5, *Z) + 0.4 + trap(50, *XY)
 
 
 @pytest.fixture(scope="module")
-def synthetic(tmp_path_factory):
-    d = tmp_path_factory.mktemp("nb06_synthetic")
-    prog = d / "synthetic.gcode"
-    prog.write_text(SYNTHETIC)
-    execute_notebook(NB, d, program=str(prog), n_large=500, z_feeds_mm_s=[5, 150],
-                     plays_mm=[0.0, 0.05])
-    return d
+def synthetic(on_user_inputs):
+    """Notebook 06 on the user's inputs (tests/user_inputs.py): :data:`user_inputs.PROGRAM`
+    with the five-rim-contact gripper, the user's placement CSV, two Z feeds and two plays
+    (test_other_inputs reads what the same run prints)."""
+    return on_user_inputs(STEM)
 
 
 def test_synthetic_events_and_times_by_hand(synthetic):

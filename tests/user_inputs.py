@@ -1,12 +1,14 @@
 """A user's own inputs, one home for every test that runs a notebook on them: grasp files (five
 rim contacts, a four-contact layout of their own, and two frictionless designs whose ε is known
 in closed form), placement and pull CSVs derived from the shipped ones with renamed grippers and
-changed values, the corrected A.3 program, a smaller design space and another μ.
+changed values, a pick-and-place program whose times are known by hand, a smaller design
+space and another μ.
 
 :func:`write` puts the files in one directory; :func:`parameters` gives each notebook's
 parameters for them. ``conftest.on_user_inputs`` runs a notebook on them once per test run, so
 that test modules checking different things of the same run (test_other_inputs: no thesis
-number in what it prints; test_ch3_notebooks: the closed-form designs) share one execution.
+number in what it prints; test_ch3_notebooks: the closed-form designs; test_emulator_notebook:
+the program's hand-computed times) share one execution.
 """
 
 from __future__ import annotations
@@ -31,6 +33,25 @@ GAP_RIM = ROOT / "tests" / "data" / "grasps" / "gap_rim.toml"
 #: distance 0.375·0.75/√(0.375² + (c + 0.75)²) from the origin.
 C45 = 0.75 / math.sqrt(2)
 EPS_SYM45 = 0.375 * 0.75 / math.hypot(0.375, C45 + 0.75)
+
+#: A one-chip pick and place on the Hyrel profile whose event times test_emulator_notebook
+#: computes by hand (rest-to-rest trapezoids): pick at (250, 250) mm, place at (200.5, 200) mm,
+#: travel height 2 mm, dwell 400 ms, no G28 before the end (the first one is charged 0 s).
+PROGRAM = """T0
+M660 H0 Z0
+G28
+G0 Z2
+G0 X250 Y250
+G0 Z0.5
+G4 P400
+G0 Z2
+G0 X200 Y200
+G0 X200.5
+G0 Z0.5
+G4 P400
+G0 Z2
+M2
+"""
 
 #: The shipped trial CSVs' grippers, renamed.
 RENAME = {"surface": "flat", "three_point": "tri", "four_point": "rim5"}
@@ -108,6 +129,7 @@ def paths(d: Path) -> dict:
     return {"dir": d, "grasps": [str(RIM5), str(d / "quad.toml")],
             "synthetic": [str(d / "sym45.toml"), str(d / "Flat-1.toml")],
             "placement": str(d / "placement.csv"), "pull": str(d / "pull.csv"),
+            "program": str(d / "synthetic.gcode"),
             "space": str(d / "space.toml"),
             # a face grasp of one's own, five rim contacts, side-face contacts in the gap and
             # the thesis' own four-point file (test_plate_notebook reads this run too)
@@ -126,6 +148,7 @@ def write(d: Path) -> dict:
     _placement(d / "placement.csv")
     _pull(d / "pull.csv")
     _space(d / "space.toml")
+    (d / "synthetic.gcode").write_text(PROGRAM)
     return paths(d)
 
 
@@ -148,10 +171,12 @@ def parameters(stem: str, i: dict) -> dict:
         "04_pull_tests": dict(data_path=i["pull"], data_note="test data"),
         "05_placement": dict(data_path=i["placement"], candidate="rim5", n_bootstrap=200,
                              n_reconstructions=2, data_note="test data"),
-        "06_machine_emulator": dict(program=str(DATA / "gcode" / "a3_corrected.gcode"),
-                                    gripper=str(RIM5), sweep_gripper=str(RIM5),
-                                    trials_path=i["placement"], n_trials=6, n_large=400,
-                                    z_feeds_mm_s=[5, 150], plays_mm=[0.0, 0.05]),
+        # the campaign of rim5 alone: notebook 05 reads it as a one-gripper lab file
+        # (conftest.emulated_campaign); the program's times are computed by hand
+        "06_machine_emulator": dict(program=i["program"], gripper=str(RIM5), grippers=[str(RIM5)],
+                                    sweep_gripper=str(RIM5), trials_path=i["placement"],
+                                    n_trials=6, n_large=400, z_feeds_mm_s=[5, 150],
+                                    plays_mm=[0.0, 0.05]),
         "07_design_space": dict(space_file=i["space"], n=48, n_variant=24, mu_values=[0.4],
                                 counts=[5]),
         "08_robustness": dict(grasp_files=i["grasps"], samples=8, design_space_file=i["space"],
