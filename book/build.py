@@ -675,8 +675,8 @@ def stage(results: Path, stage_dir: Path, pdf: bool = False) -> list[Path]:
     """Assemble the Sphinx source tree in ``stage_dir``; returns the notebooks staged."""
     if stage_dir.exists():
         shutil.rmtree(stage_dir)
-    shutil.copytree(BOOK, stage_dir, ignore=shutil.ignore_patterns("build.py", "__pycache__",
-                                                                   "figures.toml"))
+    shutil.copytree(BOOK, stage_dir, ignore=shutil.ignore_patterns(
+        "build.py", "chromium_cdp.py", "__pycache__", "figures.toml"))
     point_readme_includes(stage_dir / "benchmarks.md")
     static = stage_dir / "_static"
     _bundle_scripts(static)
@@ -769,9 +769,20 @@ def publish(html_dir: Path, out: Path) -> None:
 PDF_NAME = "gam-book.pdf"
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
                   "--disable-background-networking", "--disable-component-update",
-                  "--disable-sync", "--no-pdf-header-footer", "--generate-pdf-document-outline",
-                  "--virtual-time-budget=20000", "--proxy-server=127.0.0.1:9",
+                  "--disable-sync", "--proxy-server=127.0.0.1:9",
                   "--proxy-bypass-list=<-loopback>"]
+#: Page.printToPDF's parameters: what ``--print-to-pdf --no-pdf-header-footer
+#: --generate-pdf-document-outline`` asks for (the page size and the page numbers are
+#: print.css's @page rules).
+PDF_PARAMS = {"printBackground": True, "preferCSSPageSize": True, "displayHeaderFooter": False,
+              "generateDocumentOutline": True}
+#: Seconds the whole print may take (the book prints in ~10 s at load 4).
+PRINT_TIMEOUT = 600
+#: The first print only has to find where each page starts: everything but the pages' titles
+#: (which make the outline) is laid out as in the second print but not painted, so it costs
+#: a third of a full print (measured).
+LAYOUT_ONLY = ("body.print-book * { visibility: hidden !important; } "
+               "body.print-book h1, body.print-book h1 * { visibility: visible !important; }")
 
 
 def chromium() -> str | None:
@@ -796,9 +807,10 @@ def _key(page: Path, html_root: Path) -> str:
     return "p-" + re.sub(r"[^\w-]+", "-", str(page.relative_to(html_root).with_suffix("")))
 
 
-def print_document(html_root: Path, numbers: dict[str, int] | None = None) -> tuple[str, list]:
-    """(the print document, [(key, title)]): a contents page, then each page's body with ids
-    prefixed by the page (so links between pages stay links inside the PDF)."""
+def print_document(html_root: Path) -> tuple[str, list]:
+    """(the print document, [(key, title)]): a contents page (its page numbers empty, filled in
+    by :func:`print_pdf`), then each page's body with ids prefixed by the page (so links
+    between pages stay links inside the PDF)."""
     from bs4 import BeautifulSoup
 
     pages = reading_order(html_root)
@@ -829,8 +841,8 @@ def print_document(html_root: Path, numbers: dict[str, int] | None = None) -> tu
         title = " ".join(h1.get_text("").rstrip("¶# ").split()) if h1 else page.stem
         toc.append((key, title))
         parts.append(f'<section class="print-page" id="{key}">{body.decode_contents()}</section>')
-    rows = "".join(f'<li><a href="#{k}">{html.escape(t)}</a><span class="toc-page">'
-                   f'{(numbers or {}).get(k, "")}</span></li>' for k, t in toc)
+    rows = "".join(f'<li><a href="#{k}">{html.escape(t)}</a><span class="toc-page"></span></li>'
+                   for k, t in toc)
     stamp = json.dumps(build_stamp())
     head = ('<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
             "<title>gam — Grasp Analysis Methodology, reproduced</title>"
@@ -842,10 +854,10 @@ def print_document(html_root: Path, numbers: dict[str, int] | None = None) -> tu
     return head + toc_html + "".join(parts) + "</body></html>", toc
 
 
-def read_pdf(pdf: Path) -> tuple[int, list[tuple[int, str, int]]]:
-    """(page count, outline [(level, title, page number)]) of a PDF Chromium printed (its
-    objects are not compressed into object streams; only page contents are)."""
-    data = pdf.read_bytes()
+def read_pdf(pdf: Path | bytes) -> tuple[int, list[tuple[int, str, int]]]:
+    """(page count, outline [(level, title, page number)]) of a PDF Chromium printed (a file or
+    its bytes; its objects are not compressed into object streams, only page contents are)."""
+    data = pdf if isinstance(pdf, bytes) else pdf.read_bytes()
     objs = {int(m.group(1)): m.group(2) for m in
             re.finditer(rb"(\d+) 0 obj\s*(.*?)\s*endobj", data, re.S)}
     pages_root = next(k for k, v in objs.items() if re.search(rb"/Type\s*/Pages\b", v)
@@ -892,28 +904,54 @@ def read_pdf(pdf: Path) -> tuple[int, list[tuple[int, str, int]]]:
 
 def print_pdf(html_root: Path, out: Path) -> Path:
     """Print the book (reading order, contents with page numbers, numbered pages, an outline)
-    to ``out`` with headless Chromium: once to learn where each page starts, once with those
-    numbers in the contents."""
+    to ``out`` with one headless Chromium on one load of the print document: printed once
+    unpainted (:data:`LAYOUT_ONLY`) to learn from the outline where each page starts, then
+    once more with those numbers written into the contents."""
     exe = chromium()
     if exe is None:
         raise RuntimeError("book PDF: chromium is not installed (apt-get install chromium)")
+    if str(BOOK) not in sys.path:       # book/ is no package: its DevTools driver beside this file
+        sys.path.insert(0, str(BOOK))
+    from chromium_cdp import Chromium
+
     doc = html_root / "_print.html"
-    numbers: dict[str, int] = {}
+    text, toc = print_document(html_root)
+    doc.write_text(text, encoding="utf-8")
+    out.parent.mkdir(parents=True, exist_ok=True)
     try:
-        for _ in range(2):
-            text, toc = print_document(html_root, numbers)
-            doc.write_text(text, encoding="utf-8")
-            out.parent.mkdir(parents=True, exist_ok=True)
-            with tempfile_dir() as profile:
-                subprocess.run([exe, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
-                                f"--print-to-pdf={out}", doc.as_uri()], check=True,
-                               capture_output=True, timeout=600)
-            _, outline = read_pdf(out)
-            tops = [(t, p) for lvl, t, p in outline if lvl == 1][1:]   # [0] is "Contents"
-            numbers = {k: p for (k, _), (_, p) in zip(toc, tops, strict=False)}
+        with tempfile_dir() as work, Chromium(exe, CHROMIUM_FLAGS, Path(work)) as browser, \
+                browser.page(doc.as_uri(), PRINT_TIMEOUT) as page:
+            page.evaluate("document.fonts.ready.then(() => true)")
+            page.evaluate(_style_script(LAYOUT_ONLY))
+            numbers = contents_numbers(toc, page.print_pdf(**PDF_PARAMS))
+            page.evaluate(_numbers_script(numbers))
+            out.write_bytes(page.print_pdf(**PDF_PARAMS))
     finally:
         doc.unlink(missing_ok=True)
     return out
+
+
+def contents_numbers(toc: list[tuple[str, str]], pdf: bytes) -> dict[str, int]:
+    """{page key: the PDF page its title starts on}, from the outline of ``pdf`` (its first
+    entry is the contents page itself)."""
+    _, outline = read_pdf(pdf)
+    tops = [(t, p) for lvl, t, p in outline if lvl == 1][1:]
+    return {k: p for (k, _), (_, p) in zip(toc, tops, strict=False)}
+
+
+def _style_script(css: str) -> str:
+    """JavaScript that adds ``css`` to the page as the style element #gam-layout-only."""
+    return ("(() => { const s = document.createElement('style'); s.id = 'gam-layout-only'; "
+            f"s.textContent = {json.dumps(css)}; document.head.appendChild(s); return true; }})()")
+
+
+def _numbers_script(numbers: dict[str, int]) -> str:
+    """JavaScript that removes #gam-layout-only and writes each page's number into its row of
+    the contents (the row's link names the page)."""
+    return ("(() => { document.getElementById('gam-layout-only').remove(); "
+            f"for (const [k, n] of Object.entries({json.dumps(numbers)})) "
+            "document.querySelector(`ol.toc a[href=\"#${k}\"] + .toc-page`).textContent = n; "
+            "return true; })()")
 
 
 def tempfile_dir():

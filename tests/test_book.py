@@ -1,6 +1,6 @@
 """The HTML book, checked as a reader sees it: built from this session's executed notebooks
 (``regenerated``), then every page opened in headless Chromium (two long-lived browsers,
-one per render thread, driven over the DevTools protocol: tests/chromium_cdp.py).
+one per render thread, driven over the DevTools protocol: book/chromium_cdp.py).
 
 Fails on a Sphinx warning or a broken local link (Sphinx' linkcheck, local links only), a
 missing notebook page, a notebook page with fewer figures than its notebook has, an image the
@@ -25,9 +25,11 @@ import importlib.util
 import json
 import os
 import queue
+import re
 import shutil
 import sys
 import threading
+import zlib
 import time
 from concurrent.futures import ThreadPoolExecutor
 from html.parser import HTMLParser
@@ -36,9 +38,9 @@ from urllib.parse import unquote, urlsplit
 
 import pandas as pd
 import pytest
-from chromium_cdp import BrowserError, Chromium
-
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "book"))      # the DevTools driver the book build prints with
+from chromium_cdp import BrowserError, Chromium  # noqa: E402
 CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists()
                                         else None)
 SCREENSHOTS = ROOT / "results" / "book" / "_screenshots"
@@ -489,6 +491,74 @@ def test_search_finds_a_number(book, browsers):
     assert dom.report["search_results"] > 0, "searching 0.3462 finds no page"
 
 
+def _stream(obj: bytes) -> bytes:
+    """The data of a PDF stream object, inflated if it is Flate-encoded."""
+    head, _, rest = obj.partition(b"stream")
+    raw = rest.lstrip(b"\r\n")
+    return zlib.decompressobj().decompress(raw) if b"/FlateDecode" in head else raw
+
+
+def _to_unicode(cmap: bytes) -> dict[int, str]:
+    """Glyph id -> text of a ToUnicode CMap (its bfchar and bfrange entries)."""
+    glyphs = {}
+    for block in re.findall(rb"beginbfchar(.*?)endbfchar", cmap, re.S):
+        for g, u in re.findall(rb"<([0-9A-Fa-f]+)>\s*<([0-9A-Fa-f]+)>", block):
+            glyphs[int(g, 16)] = bytes.fromhex(u.decode()).decode("utf-16-be")
+    for block in re.findall(rb"beginbfrange(.*?)endbfrange", cmap, re.S):
+        for lo, hi, u in re.findall(rb"<([0-9A-Fa-f]+)>\s*<([0-9A-Fa-f]+)>\s*<([0-9A-Fa-f]+)>",
+                                    block):
+            for i, g in enumerate(range(int(lo, 16), int(hi, 16) + 1)):
+                glyphs[g] = chr(int(u, 16) + i)
+    return glyphs
+
+
+def pdf_text_runs(pdf: bytes, page: int) -> list[str]:
+    """The text of each BT ... ET block of page ``page`` (1-based) of a PDF Chromium printed
+    (Identity-H fonts with ToUnicode maps), in the order they are drawn: read here from the
+    page's content stream, independently of the outline book/build.py reads."""
+    objs = {int(m.group(1)): m.group(2)
+            for m in re.finditer(rb"(\d+) 0 obj\s*(.*?)\s*endobj", pdf, re.S)}
+
+    def kids(k):
+        v = objs[k]
+        if not re.search(rb"/Type\s*/Pages\b", v):
+            return [k]
+        refs = re.findall(rb"(\d+) 0 R", re.search(rb"/Kids\s*\[([^\]]*)\]", v).group(1))
+        return [p for r in refs for p in kids(int(r))]
+    root = next(k for k, v in objs.items()
+                if re.search(rb"/Type\s*/Pages\b", v) and not re.search(rb"/Parent\s", v))
+    obj = objs[kids(root)[page - 1]]
+    font_refs = re.findall(rb"/(F\d+)\s+(\d+) 0 R", re.search(rb"/Font\s*<<(.*?)>>", obj, re.S)[1])
+    fonts = {n.decode(): _to_unicode(_stream(objs[int(re.search(
+        rb"/ToUnicode\s+(\d+) 0 R", objs[int(r)])[1])])) for n, r in font_refs}
+    contents = re.search(rb"/Contents\s*(\[[^\]]*\]|\d+ 0 R)", obj)[1]
+    data = b"".join(_stream(objs[int(r)]) for r in re.findall(rb"(\d+) 0 R", contents))
+    runs = []
+    for block in re.findall(rb"\bBT\b(.*?)\bET\b", data, re.S):
+        glyphs = fonts[re.search(rb"/(F\d+)\s+[\d.]+\s+Tf", block)[1].decode()]
+        hexes = b"".join(re.findall(rb"<([0-9A-Fa-f]*)>\s*Tj", block))
+        runs.append("".join(glyphs.get(int(hexes[i:i + 4], 16), "\ufffd")
+                            for i in range(0, len(hexes), 4)))
+    return runs
+
+
+def contents_rows(runs: list[str], titles: list[str]) -> dict[str, str | None]:
+    """{title: the run drawn right after it} for each title found in ``runs`` (a title may be
+    drawn as several runs when it wraps; white space is ignored in the match)."""
+    rows, i = {}, 0
+    for title in titles:
+        want = "".join(title.split())
+        for start in range(i, len(runs)):
+            j, text = start, ""
+            while j < len(runs) and len(text) < len(want):
+                text += "".join(runs[j].split())
+                j += 1
+            if text == want:
+                rows[title], i = (runs[j] if j < len(runs) else None), j + 1
+                break
+    return rows
+
+
 def test_pdf_has_every_page_in_order_with_an_outline(book):
     _, html_root = book
     build = _builder()
@@ -507,3 +577,8 @@ def test_pdf_has_every_page_in_order_with_an_outline(book):
     starts = [n for _, n in tops]
     assert starts == sorted(starts) and len(set(starts)) == len(starts), starts
     assert pages >= len(order) + 1 and pages >= starts[-1]
+    # the contents page prints, after each page's title, the page the outline starts it on
+    runs = pdf_text_runs(pdf.read_bytes(), 1)
+    assert runs[runs.index("Contents") - 3:runs.index("Contents")] == ["1", " of ", str(pages)]
+    assert contents_rows(runs, titles) == {t: str(n) for t, n in tops[1:]}, \
+        "the contents' page numbers are not where the outline starts the pages"

@@ -1,6 +1,7 @@
 """One long-lived headless Chromium, driven over the DevTools protocol (CDP) through
 ``--remote-debugging-pipe``, that renders page after page the way ``chromium --headless
---virtual-time-budget=N --dump-dom --screenshot`` renders one (used by tests/test_book.py).
+--virtual-time-budget=N --dump-dom --screenshot`` renders one (tests/test_book.py), or keeps one
+page open for scripts and prints (book/build.py prints the book twice from one load).
 
 Starting Chromium costs about a second even for a plain page, and the book test renders some
 forty pages: one browser per render thread pays that once. Each page is rendered as Chromium's
@@ -184,10 +185,13 @@ class Chromium:
 
     # -- one page ------------------------------------------------------------------------
 
-    def render(self, url: str, budget_ms: int, timeout: float) -> tuple[str, bytes]:
-        """(DOM as --dump-dom prints it, PNG screenshot) of ``url`` after it loaded and
-        ``budget_ms`` of virtual time ran; BrowserError (and the browser closed, to be started
-        afresh by the next call) if that took longer than ``timeout`` seconds or failed."""
+    @contextlib.contextmanager
+    def page(self, url: str, timeout: float, window: bool = False):
+        """A :class:`Page` on ``url`` after its load event, in a browser context of its own
+        that is disposed of after the block. Everything must be done within ``timeout``
+        seconds; on a timeout or a failure the browser is closed (the next page starts a fresh
+        one) and BrowserError carries the end of Chromium's stderr. ``window``: the page's
+        viewport is the window's size (what a screenshot needs)."""
         deadline = time.monotonic() + timeout
         try:
             if self.running():
@@ -196,12 +200,18 @@ class Chromium:
                 self.close()
                 self._start()
                 self._stderr_mark = 0
-            return self._render(url, budget_ms, deadline)
+            context, session = self._open(url, deadline, window)
+            yield Page(self, session, deadline)
+            # closes the page too; on an error the whole browser is closed instead
+            self.call("Target.disposeBrowserContext", {"browserContextId": context},
+                      deadline=deadline)
+            self._events.clear()    # the page's leftover events (the next page has new ids)
         except (BrowserError, OSError, ValueError, KeyError) as e:
             self.close(graceful=False)      # a browser that failed a page is not trusted
             raise BrowserError(f"{e}; Chromium's stderr ends:\n{self.stderr_tail()}") from e
 
-    def _render(self, url: str, budget_ms: int, deadline: float) -> tuple[str, bytes]:
+    def _open(self, url: str, deadline: float, window: bool) -> tuple[str, str]:
+        """(browser context, session) of a new target that navigated to ``url`` and loaded."""
         context = self.call("Target.createBrowserContext", deadline=deadline)["browserContextId"]
         target = self.call("Target.createTarget", {"url": "about:blank",
                                                    "browserContextId": context},
@@ -209,12 +219,13 @@ class Chromium:
         s = self.call("Target.attachToTarget", {"targetId": target, "flatten": True},
                       deadline=deadline)["sessionId"]
         self.call("Inspector.enable", session=s, deadline=deadline)     # targetCrashed
-        # The window's 1280x1800 as the page's viewport: a target of a new browser context
-        # opens in a window of its own, whose toolbar takes 87 px off --window-size; with
-        # the override the screenshots equal --screenshot's pixel for pixel (measured).
-        self.call("Emulation.setDeviceMetricsOverride",
-                  {"width": self.window[0], "height": self.window[1], "deviceScaleFactor": 0,
-                   "mobile": False}, s, deadline)
+        if window:
+            # The window's size as the page's viewport: a target of a new browser context
+            # opens in a window of its own, whose toolbar takes 87 px off --window-size; with
+            # the override the screenshots equal --screenshot's pixel for pixel (measured).
+            self.call("Emulation.setDeviceMetricsOverride",
+                      {"width": self.window[0], "height": self.window[1],
+                       "deviceScaleFactor": 0, "mobile": False}, s, deadline)
         self.call("Page.enable", session=s, deadline=deadline)
         self.call("Page.setLifecycleEventsEnabled", {"enabled": True}, s, deadline)
         nav = self.call("Page.navigate", {"url": url}, s, deadline)
@@ -223,20 +234,49 @@ class Chromium:
         # the load of this navigation (loaderId), not about:blank's, replayed on enabling
         self.event("Page.lifecycleEvent", s, deadline,
                    lambda p: p.get("name") == "load" and p.get("loaderId") == nav.get("loaderId"))
-        self.call("Emulation.setVirtualTimePolicy",
-                  {"policy": "pauseIfNetworkFetchesPending", "budget": budget_ms,
-                   "maxVirtualTimeTaskStarvationCount": 9999}, s, deadline)
-        self.event("Emulation.virtualTimeBudgetExpired", s, deadline)
-        dom = self.call("Runtime.evaluate", {"expression": DUMP_DOM, "returnByValue": True},
-                        s, deadline)["result"].get("value", "")
-        # With virtual time paused (as the budget leaves it) the screenshot of a page with
-        # WebGL canvases never comes (notebook 02 waited out the timeout); running the clock
-        # again lets the compositor draw the frame. The DOM is already taken.
-        self.call("Emulation.setVirtualTimePolicy", {"policy": "advance"}, s, deadline)
-        png = base64.b64decode(self.call("Page.captureScreenshot", {"format": "png"}, s,
-                                         deadline)["data"])
-        # closes the page too; on an error render() closes the whole browser instead
-        self.call("Target.disposeBrowserContext", {"browserContextId": context},
-                  deadline=deadline)
-        self._events.clear()        # the page's leftover events (the next page has new ids)
+        return context, s
+
+    def render(self, url: str, budget_ms: int, timeout: float) -> tuple[str, bytes]:
+        """(DOM as --dump-dom prints it, PNG screenshot) of ``url`` after it loaded and
+        ``budget_ms`` of virtual time ran; BrowserError (and the browser closed, to be started
+        afresh by the next call) if that took longer than ``timeout`` seconds or failed."""
+        with self.page(url, timeout, window=True) as page:
+            page.call("Emulation.setVirtualTimePolicy",
+                      {"policy": "pauseIfNetworkFetchesPending", "budget": budget_ms,
+                       "maxVirtualTimeTaskStarvationCount": 9999})
+            page.wait("Emulation.virtualTimeBudgetExpired")
+            dom = page.evaluate(DUMP_DOM)
+            # With virtual time paused (as the budget leaves it) the screenshot of a page with
+            # WebGL canvases never comes (notebook 02 waited out the timeout); running the
+            # clock again lets the compositor draw the frame. The DOM is already taken.
+            page.call("Emulation.setVirtualTimePolicy", {"policy": "advance"})
+            png = base64.b64decode(page.call("Page.captureScreenshot", {"format": "png"})["data"])
         return dom, png
+
+
+class Page:
+    """One loaded page of a :class:`Chromium` (from ``Chromium.page``): its session's commands,
+    all bound to the page's deadline."""
+
+    def __init__(self, browser: Chromium, session: str, deadline: float):
+        self.browser, self.session, self.deadline = browser, session, deadline
+
+    def call(self, method: str, params: dict | None = None) -> dict:
+        """The result of one command in this page's session."""
+        return self.browser.call(method, params, self.session, self.deadline)
+
+    def wait(self, method: str) -> dict:
+        """The params of this page's next ``method`` event."""
+        return self.browser.event(method, self.session, self.deadline)
+
+    def evaluate(self, expression: str):
+        """The value of a JavaScript expression in the page (a promise is awaited)."""
+        res = self.call("Runtime.evaluate", {"expression": expression, "returnByValue": True,
+                                             "awaitPromise": True})
+        if "exceptionDetails" in res:
+            raise BrowserError(f"script failed: {res['exceptionDetails'].get('text', '')}")
+        return res["result"].get("value")
+
+    def print_pdf(self, **params) -> bytes:
+        """The page printed (Page.printToPDF with ``params``), as PDF bytes."""
+        return base64.b64decode(self.call("Page.printToPDF", params)["data"])
