@@ -68,16 +68,13 @@ def own_designs(on_user_inputs):
     """Notebook 03 on a user's designs (tests/user_inputs.py, the run test_other_inputs reads
     for thesis numbers too): a face grasp of one's own (the simply supported plate), five rim
     contacts, two side-face contacts in the gap plus two on the rim, beside the thesis'
-    four-point file; ν = 0.25, 1.6 N, meshes 9 and 18.
+    four-point file; ν = 0.25, 1.6 N, meshes 12 and gam plate's default 24.
 
     Two meshes, not three: every value checked here is the finest mesh's (compared with gam
-    plate --mesh 18, which solves 6, 12 and 18) or the textbook coefficient, and the singular
-    verdicts come from the growth rate between the two; a third mesh adds only the rate's
-    spread, which no test here reads (measured: shear tables 2.3 s less CPU than with
-    [8, 16, 24], the same Q_far, Q_max and singular columns). 18, not gam plate's default 24:
-    the same verdicts and the textbook Q max to 0.1 %, for about 10 s less CPU of the notebook
-    run (measured: [12, 24] 31.5 s, [9, 18] 20.6 s of kernel CPU; 16 is too coarse for gam
-    plate's three meshes on rim5)."""
+    plate at 24) or the textbook coefficient, and the singular verdicts come from the growth
+    rate between the two; a third mesh adds only the rate's spread, which no test here reads
+    (measured: shear tables 2.3 s less CPU than with [8, 16, 24], the same Q_far, Q_max and
+    singular columns)."""
     return on_user_inputs(STEM)
 
 
@@ -114,7 +111,7 @@ def test_own_designs_match_gam_plate(own_designs, capsys):
     rows = df[df["reading"] == "points"].set_index("grasp")
     for name in ("rim5", "gap_rim"):
         path = ROOT / "tests" / "data" / "grasps" / f"{name}.toml"
-        assert main(["plate", "--grasp", str(path), "--nu", "0.25", "--mesh", "18", "--json"]) == 0
+        assert main(["plate", "--grasp", str(path), "--nu", "0.25", "--json"]) == 0
         res = json.loads(capsys.readouterr().out)
         assert rows.loc[name, "edges"] == "FFFF" and rows.loc[name, "singular"]
         assert rows.loc[name, "Q_far_coef"] == pytest.approx(res["Q_far"], rel=1e-6), name  # CSV: 6 digits

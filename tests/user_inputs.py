@@ -164,10 +164,10 @@ def parameters(stem: str, i: dict) -> dict:
         "01_workspace_wrench_matrix": dict(grasp_files=i["grasps"] + i["synthetic"]),
         "02_grasp_wrench_space": dict(grasp_files=i["grasps"], mu=0.4, tilt_step_deg=2.0,
                                       rays=[4, 8, 16]),
-        # ν and load not the thesis', meshes 9 and 18 (test_plate_notebook compares with
-        # gam plate --mesh 18, whose finest mesh is 18)
+        # ν and load not the thesis', meshes 12 and gam plate's default 24 (test_plate_notebook
+        # compares with gam plate there)
         "03_plate_shear": dict(grasp_files=i["plate_grasps"], nu=0.25, total_force_N=1.6,
-                               meshes=[9, 18]),
+                               meshes=[12, 24]),
         "04_pull_tests": dict(data_path=i["pull"], data_note="test data"),
         "05_placement": dict(data_path=i["placement"], candidate="rim5", n_bootstrap=200,
                              n_reconstructions=2, data_note="test data"),
