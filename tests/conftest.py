@@ -3,6 +3,9 @@
 ``executed(stem)`` runs one notebook through papermill (CI executes notebooks) into this test
 session's results directory, once, and returns that directory; chapter tests read what the
 notebook wrote from there. ``regenerated`` runs every notebook that way and collates the ledger.
+``on_user_inputs(stem)`` runs one on a user's own files (tests/user_inputs.py) and
+``emulated_campaign`` notebook 05 on what notebook 06 emulated there, each once per test run,
+for every module that checks something of that run.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Every notebook on inputs that are not the thesis': the user's own grasp files (five rim
 contacts, and a four-contact layout of their own; notebook 01 also the two closed-form designs
 of test_ch3_notebooks), placement and pull CSVs derived from the shipped ones with renamed
-grippers and changed values, the corrected A.3 program, a smaller design space and another μ
+grippers and changed values, a hand-timed one-chip program, a smaller design space and another μ
 (tests/user_inputs.py). The executed notebooks' Markdown outputs must state this run: no thesis
 number (``data/thesis_values/*.csv``, as printed) and no sentence that only describes the
 thesis' inputs.
