@@ -3,6 +3,9 @@
 ``executed(stem)`` runs one notebook through papermill (CI executes notebooks) into this test
 session's results directory, once, and returns that directory; chapter tests read what the
 notebook wrote from there. ``regenerated`` runs every notebook that way and collates the ledger.
+``on_user_inputs(stem)`` runs one on a user's own files (tests/user_inputs.py) and
+``emulated_campaign`` notebook 05 on what notebook 06 emulated there, each once per test run,
+for every module that checks something of that run.
 """
 
 from __future__ import annotations
@@ -163,6 +166,25 @@ def on_user_inputs(session_results, user_inputs):
         return out
 
     return run
+
+
+@pytest.fixture(scope="session")
+def emulated_campaign(session_results, on_user_inputs):
+    """(results dir, CSV): notebook 05 run once per test run on the campaign that notebook 06
+    emulated on the user's inputs (:func:`on_user_inputs`: rim5 alone, six placements), with
+    rim5 as the candidate. One run serves two checks: that 05 reads an emulated campaign as 06
+    wrote it (test_emulator_notebook) and what 05 says of a lab file with a single gripper that
+    is not the thesis' (test_ch4_notebooks)."""
+    csv = on_user_inputs("06_machine_emulator") / "tables" / "emulated_placement.csv"
+    out = session_results / "user-runs" / "05_on_emulated_campaign"
+    done = session_results / ".emulated-campaign.done"
+    with _locked(session_results / ".emulated-campaign.lock"):
+        if not done.exists():
+            # 99 bootstrap resamples, not gam's 9999: no test reads the intervals' digits
+            execute_notebook(ROOT / "notebooks" / "05_placement.ipynb", out, data_path=str(csv),
+                             candidate="rim5", n_bootstrap=99, data_note="emulated campaign")
+            done.touch()
+    return out, csv
 
 
 #: The slowest test modules, slowest first (seconds of one full run, measured 2026-12-17 with
