@@ -157,3 +157,41 @@ def test_scaled_argyris_equals_stock_element_near_the_origin():
                            ("hess", a.hess, b.hess), ("grad3", a.grad3, b.grad3)):
             np.testing.assert_allclose(u, v, rtol=0, atol=1e-7 * max(1.0, np.abs(v).max()),
                                        err_msg=f"basis {i}, {name}")
+
+
+def test_fem_cache_is_keyed_by_plate_mesh_and_grading():
+    """The finite-element solve keeps its last solutions: a repeated call gives the uncached
+    solve's numbers to the bit, and a plate, mesh or grading that differs in one input is
+    solved anew (different numbers), never served another's solution."""
+    from gam.plate.fem import GRADING, _solve
+
+    p = Plate(**SQUARE, nu=0.3, edges="SSSS")
+    first, again = fem(p, mesh=6), fem(p, mesh=6)
+    fresh = _solve(p, 6, GRADING)
+    for k in fresh.fields:
+        assert np.array_equal(again.fields[k], fresh.fields[k]), k
+        assert np.array_equal(first.fields[k], fresh.fields[k]), k
+    assert np.array_equal(again.corner_forces, fresh.corner_forces)
+    assert again.info == fresh.info
+    others = [fem(replace(p, nu=0.25), mesh=6), fem(replace(p, q=2.0), mesh=6),
+              fem(replace(p, edges="SSSC"), mesh=6), fem(p, mesh=8), fem(p, mesh=6, grading=0.1)]
+    for o in others:
+        assert o.max_abs("w") != first.max_abs("w") or o.info != first.info
+    assert fem(replace(p, q=2.0), mesh=6).max_abs("w") == pytest.approx(2 * first.max_abs("w"),
+                                                                         rel=1e-12)
+
+
+def test_fem_cache_cannot_be_changed_by_a_caller():
+    """The kept arrays are read-only and every call gets its own fields/info dicts: what one
+    caller does to its solution does not reach the next caller."""
+    p = Plate(**SQUARE, nu=0.3, edges="SSFF")
+    s = fem(p, mesh=6)
+    w0 = s.max_abs("w")
+    with pytest.raises(ValueError):
+        s.fields["w"][0] = 1.0
+    with pytest.raises(ValueError):
+        s.x[0] = 1.0
+    s.fields["w"] = np.zeros(3)
+    s.info["mesh"] = -1
+    t = fem(p, mesh=6)
+    assert t.max_abs("w") == w0 and t.info["mesh"] == 6

@@ -113,3 +113,20 @@ def test_thesis_values_only_for_the_thesis_files_on_the_thesis_chip(tmp_path):
     copy = tmp_path / "four_point.toml"
     shutil.copy(data / "grasps" / "four_point.toml", copy)
     assert report.thesis_values(refs, ["four_point"], [str(copy)], data, **chip) == {}
+
+
+def test_series_vs_fem_is_each_solution_once_per_quantity():
+    """The notebook's solver check: each column is the one solution's summary, the relative
+    difference fem/series − 1, and the two methods agree to 0.1 % on the SSSS chip."""
+    from gam.plate import SUMMARY_KEYS, Plate, fem, levy
+    from gam.reports.plate import series_vs_fem
+
+    p = Plate(a=5e-3, b=5e-3, t=0.5e-3, nu=0.3, q=3e4, edges="SSSS")
+    check = series_vs_fem(p, mesh=8)
+    assert list(check["quantity"]) == list(SUMMARY_KEYS)
+    s, f = levy(p).summary(), fem(p, mesh=8).summary()
+    assert list(check["series_coef"]) == [s[k] for k in SUMMARY_KEYS]
+    assert list(check["fem_coef"]) == [f[k] for k in SUMMARY_KEYS]
+    assert np.allclose(check["relative_difference"], check["fem_coef"] / check["series_coef"] - 1,
+                       rtol=0, atol=0)
+    assert np.all(np.abs(series_vs_fem(p, mesh=16)["relative_difference"]) < 1e-3)

@@ -37,6 +37,8 @@ mesh and solve as before, to the bit.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import itertools
 
 import numpy as np
@@ -462,6 +464,12 @@ def _lattice(order: int) -> tuple[np.ndarray, np.ndarray]:
     return X, np.array(tri)
 
 
+#: Solutions :func:`fem` keeps, most recently used first: a notebook asks for the same plate
+#: on the same mesh several times (notebook 03: one plate under two readings of Table 3.3, the
+#: series check's mesh 16 beside the refinement study's), and a mesh-32 solution is ~4 MB.
+FEM_CACHE_SIZE = 16
+
+
 def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution:
     """Solve ``plate`` with Argyris triangles on a structured mesh of density ``mesh``.
 
@@ -493,7 +501,28 @@ def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution
     >>> s = fem(Plate(edges="FFFF", points=pts), mesh=4)   # each corner carries a quarter
     >>> [round(float(r) / (s.plate.q * 25e-6), 6) for r in s.point_reactions]
     [0.25, 0.25, 0.25, 0.25]
+
+    The solution depends on (plate, mesh, grading) only, so the last :data:`FEM_CACHE_SIZE`
+    are kept (:func:`_fem_cached`; Plate is a frozen dataclass, equal plates are the same
+    problem): a repeated call returns the kept arrays, read-only, in fresh ``fields`` and
+    ``info`` dicts, so that no caller can change what the next one gets.
     """
+    sol = _fem_cached(plate, mesh, grading)
+    return dataclasses.replace(sol, fields=dict(sol.fields), info=dict(sol.info))
+
+
+@functools.lru_cache(maxsize=FEM_CACHE_SIZE)
+def _fem_cached(plate: Plate, mesh: int, grading: float) -> PlateSolution:
+    """:func:`fem`'s solve, its arrays made read-only (they are shared by every caller)."""
+    sol = _solve(plate, mesh, grading)
+    for a in (sol.x, sol.y, sol.corner_forces, sol.point_reactions, sol.triangles,
+              *sol.fields.values()):
+        a.flags.writeable = False
+    return sol
+
+
+def _solve(plate: Plate, mesh: int, grading: float) -> PlateSolution:
+    """The finite-element solution of :func:`fem` (uncached)."""
     m = structured_mesh(plate, mesh, grading)
     elem = _argyris3()
     basis = Basis(m, elem, intorder=8)

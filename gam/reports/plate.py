@@ -15,10 +15,12 @@ import numpy as np
 import pandas as pd
 
 from .. import ledger
-from ..plate.analysis import mesh_size_for, shear_table
+from ..plate.analysis import SUMMARY_KEYS, mesh_size_for, shear_table
 from ..errors import InputError
 from ..plate.grasps import READINGS, THESIS_READINGS, plate_for_grasp, readings_of
-from ..plate.model import STRENGTH_SILICON
+from ..plate.fem import fem
+from ..plate.model import STRENGTH_SILICON, Plate
+from ..plate.series import levy
 from ..plate.singular import refinement_study
 from .designs import is_thesis_run, load_designs, thesis_files
 
@@ -75,6 +77,35 @@ def shear_tables(grasp_files, data_dir, meshes, **plate_kw):
     out = {r: shear_table(grasp_plates(grasp_files, data_dir, r, **plate_kw), r, meshes)
            for r in READINGS}
     return pd.concat([out[r][0] for r in READINGS], ignore_index=True), {r: out[r][1] for r in out}
+
+
+def series_vs_fem(plate: Plate, mesh: int = 16) -> pd.DataFrame:
+    """The solver checked on a plate both methods solve (§3.4; notebook 03): the Lévy series'
+    and the finite elements' dimensionless maxima of ``plate`` (a Lévy plate, e.g. SSSS).
+
+    Each solution is computed once for all its maxima (the notebook's cell used to solve both
+    once per quantity).
+
+    Parameters
+    ----------
+    plate : Plate
+        The problem (SI); :func:`gam.plate.series.levy` must apply to it.
+    mesh : int
+        Finite-element mesh density.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per :data:`gam.plate.analysis.SUMMARY_KEYS`: quantity, series_coef, fem_coef
+        (coefficients w D/(q a⁴), M/(q a²), Q/(q a), R/(q a²), dimensionless) and
+        relative_difference (fem / series − 1).
+    """
+    series, fe = levy(plate).summary(), fem(plate, mesh=mesh).summary()
+    check = pd.DataFrame({"quantity": list(SUMMARY_KEYS),
+                          "series_coef": [series[k] for k in SUMMARY_KEYS],
+                          "fem_coef": [fe[k] for k in SUMMARY_KEYS]})
+    check["relative_difference"] = check["fem_coef"] / check["series_coef"] - 1
+    return check
 
 
 def refinement_studies(plates: dict, meshes) -> dict:
