@@ -195,3 +195,30 @@ def test_fem_cache_cannot_be_changed_by_a_caller():
     s.info["mesh"] = -1
     t = fem(p, mesh=6)
     assert t.max_abs("w") == w0 and t.info["mesh"] == 6
+
+
+def test_point_rows_are_the_probe_of_every_basis_function():
+    """point_rows evaluates only the values of the 21 Argyris functions: to the bit what
+    scikit-fem's gbasis gives at the same points (all derivatives built, the value taken), at
+    random points of a graded mesh, vertices and edge points included; and row · u is w there
+    (a quintic the element reproduces exactly)."""
+    from skfem import Basis
+
+    from gam.plate.fem import _argyris3, point_rows, structured_mesh
+
+    p = Plate(**SQUARE, nu=0.3, edges="FFFF", points=((0.2, 0.3), (0.9, 0.1), (0.4, 0.8)))
+    m = structured_mesh(p, 6)
+    basis = Basis(m, _argyris3(), intorder=8)
+    rng = np.random.default_rng(3)
+    pts = np.vstack([rng.uniform(0, 1, (40, 2)), m.p[:, :3].T, [[0.5, 0.0], [1.0, 1.0]]])
+    rows = point_rows(basis, pts).toarray()
+    cells = m.element_finder(mapping=basis.mapping)(pts[:, 0], pts[:, 1])
+    X = basis.mapping.invF(pts.T[:, :, None], tind=cells)
+    ref = np.zeros_like(rows)
+    for i in range(basis.Nbfun):
+        v = np.asarray(basis.elem.gbasis(basis.mapping, X, i, tind=cells)[0])[:, 0]
+        np.add.at(ref, (np.arange(len(pts)), basis.element_dofs[i, cells]), v)
+    assert np.array_equal(rows, ref)
+    u = basis.project(lambda x: x[0] ** 3 * x[1] ** 2 - 2 * x[1] ** 5 + x[0] * x[1])
+    w = pts[:, 0] ** 3 * pts[:, 1] ** 2 - 2 * pts[:, 1] ** 5 + pts[:, 0] * pts[:, 1]
+    assert np.allclose(rows @ u, w, atol=1e-9)

@@ -150,9 +150,24 @@ class ElementTriArgyris3(ElementTriArgyris):
         self._vkey, self._vals = key, vals
         return vals
 
-    def _monomials(self, mapping, X, tind):
-        """Derivatives (dx, dy), dx + dy ≤ 3, of the 21 scaled monomials at the points:
-        {(dx, dy): (21, nel, nqp)} (computed once per point set: :meth:`_values` caches)."""
+    def point_values(self, mapping, X, tind) -> np.ndarray:
+        """(21, nel, nqp) values of all 21 basis functions at the points: :meth:`_values`'
+        (0, 0) entry, to the bit, without the nine derivatives (a probe needs only w)."""
+        self._ensure_dofs(mapping.mesh)
+        A = self.V[tind].transpose(0, 2, 1)
+        m = self._monomials(mapping, X, tind, orders=((0, 0),))[(0, 0)]
+        return np.matmul(A, m.transpose(1, 0, 2)).transpose(1, 0, 2)
+
+    def _ensure_dofs(self, mesh) -> None:
+        """The inverted DOF matrices V (nel, 21, 21) of ``mesh``, built on first use."""
+        if self.V is None:
+            self._pbasis_init(self.maxdeg, self.dim, self.derivatives, self.tensorial_basis)
+            self.V = np.linalg.inv(self._eval_dofs(mesh))
+
+    def _monomials(self, mapping, X, tind, orders=None):
+        """Derivatives (dx, dy), dx + dy ≤ 3 (or those of ``orders``), of the 21 scaled
+        monomials at the points: {(dx, dy): (21, nel, nqp)} (computed once per point set:
+        :meth:`_values` caches)."""
         h = self._h[tind][:, None]
         x = (mapping.F(X, tind=tind) - self._c[:, tind][:, :, None]) / h[None]
         xp = [np.ones_like(x[0])]
@@ -162,27 +177,26 @@ class ElementTriArgyris3(ElementTriArgyris):
             yp.append(yp[-1] * x[1])
         exps = [(i, j) for i in range(self.maxdeg + 1) for j in range(self.maxdeg + 1)
                 if i + j <= self.maxdeg]  # the order of ElementGlobal._pbasis_init
+        if orders is None:
+            orders = [(dx, dy) for dx in range(4) for dy in range(4 - dx)]
         mono = {}
-        for dx in range(4):
-            for dy in range(4 - dx):
-                vals = []
-                for i, j in exps:
-                    if i < dx or j < dy:
-                        vals.append(np.zeros_like(x[0]))
-                        continue
-                    cx = np.prod(np.arange(i - dx + 1, i + 1)) if dx else 1
-                    cy = np.prod(np.arange(j - dy + 1, j + 1)) if dy else 1
-                    vals.append(cx * cy * xp[i - dx] * yp[j - dy] / h ** (dx + dy))
-                mono[(dx, dy)] = np.array(vals)
+        for dx, dy in orders:
+            vals = []
+            for i, j in exps:
+                if i < dx or j < dy:
+                    vals.append(np.zeros_like(x[0]))
+                    continue
+                cx = np.prod(np.arange(i - dx + 1, i + 1)) if dx else 1
+                cy = np.prod(np.arange(j - dy + 1, j + 1)) if dy else 1
+                vals.append(cx * cy * xp[i - dx] * yp[j - dy] / h ** (dx + dy))
+            mono[(dx, dy)] = np.array(vals)
         return mono
 
     def gbasis(self, mapping, X, i, tind=None):
         """Global basis function ``i`` at the points ``X`` (scikit-fem's element interface)."""
         if tind is None:
             tind = np.arange(mapping.mesh.t.shape[1])
-        if self.V is None:
-            self._pbasis_init(self.maxdeg, self.dim, self.derivatives, self.tensorial_basis)
-            self.V = np.linalg.inv(self._eval_dofs(mapping.mesh))
+        self._ensure_dofs(mapping.mesh)
         cache = {d: v[i] for d, v in self._values(mapping, X, np.asarray(tind)).items()}
         U = []
         for k in range(self.derivatives + 1):
@@ -392,6 +406,7 @@ def point_rows(basis, pts, finder=None):
     scikit-fem's ``CellBasis.probes`` (the element holding each point, the reference point by
     the inverse map, every local basis function there), with an optional cached
     ``element_finder`` for callers that probe many layouts on one mesh (gam.plate.robust).
+    ``basis`` is on :class:`ElementTriArgyris3` (every basis gam builds).
     """
     from scipy.sparse import csr_matrix
 
@@ -400,8 +415,9 @@ def point_rows(basis, pts, finder=None):
         finder = basis.mesh.element_finder(mapping=basis.mapping)
     cells = finder(pts[:, 0], pts[:, 1])
     X = basis.mapping.invF(pts.T[:, :, None], tind=cells)
-    phi = np.array([np.asarray(basis.elem.gbasis(basis.mapping, X, i, tind=cells)[0])[:, 0]
-                    for i in range(basis.Nbfun)])               # (Nb, k)
+    # values only (w, not the nine derivatives gbasis builds): the same bits as the probe
+    phi = basis.elem.point_values(basis.mapping, X, cells)[:, :, 0]     # (Nb, k)
+
     rows = np.repeat(np.arange(len(pts))[None], basis.Nbfun, axis=0)
     return csr_matrix((phi.ravel(), (rows.ravel(), basis.element_dofs[:, cells].ravel())),
                       shape=(len(pts), basis.N))
