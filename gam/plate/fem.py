@@ -158,7 +158,7 @@ class ElementTriArgyris3(ElementTriArgyris):
         m = self._monomials(mapping, X, tind, orders=((0, 0),))[(0, 0)]
         return np.matmul(A, m.transpose(1, 0, 2)).transpose(1, 0, 2)
 
-    def _ensure_dofs(self, mesh) -> None:
+    def _ensure_dofs(self, mesh):
         """The inverted DOF matrices V (nel, 21, 21) of ``mesh``, built on first use."""
         if self.V is None:
             self._pbasis_init(self.maxdeg, self.dim, self.derivatives, self.tensorial_basis)
