@@ -30,7 +30,8 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from scipy.stats import norm, qmc
+from scipy.special import ndtri
+from scipy.stats import qmc
 
 from . import tomlreader
 from .datadir import data_subdir
@@ -237,6 +238,20 @@ def sobol_uniforms(d: int, n: int, seed: int) -> np.ndarray:
     return np.clip(u, _U_TINY, 1.0 - _U_TINY)
 
 
+def normal_scores(u: np.ndarray) -> np.ndarray:
+    """Standard normal quantiles Φ⁻¹(u) of uniforms u in (0, 1), any shape.
+
+    ``scipy.special.ndtri``: the function ``scipy.stats.norm.ppf`` evaluates, to the bit, for
+    arguments inside (0, 1) (:func:`sobol_uniforms` clips them there), without its argument
+    handling — about 0.5 ms a call, which a design sweep pays twice for each of its
+    candidates.
+
+    >>> float(normal_scores(np.array([0.5]))[0]), round(float(normal_scores(0.975)), 6)
+    (0.0, 1.959964)
+    """
+    return ndtri(u)
+
+
 def moved_positions(cfg, unc: Uncertainty, u: np.ndarray) -> np.ndarray:
     """(N, k, 3) contact positions in the chip frame, m, of the samples u (N, 3k+4).
 
@@ -255,7 +270,7 @@ def moved_positions(cfg, unc: Uncertainty, u: np.ndarray) -> np.ndarray:
     u : (N, 3k + 4) uniforms in (0, 1) (:func:`sobol_uniforms`, :func:`sample_dimensions`).
     """
     n, k = len(u), cfg.k
-    z = norm.ppf(u[:, :2 * k]).reshape(n, k, 2)
+    z = normal_scores(u[:, :2 * k]).reshape(n, k, 2)
     if unc.position_distribution == "uniform":
         z = math.sqrt(3.0) * (2.0 * u[:, :2 * k] - 1.0).reshape(n, k, 2)
     g = np.repeat(cfg.positions[None], n, axis=0)

@@ -91,6 +91,24 @@ def test_zero_uncertainty_is_the_nominal_grasp_exactly(three):
         assert v.nominal == pytest.approx(ev[k], rel=1e-12)
 
 
+def test_normal_scores_are_scipy_norm_ppf_to_the_bit():
+    """The samples' normal scores (scipy.special.ndtri) are scipy.stats.norm.ppf's values,
+    bit for bit, over the Sobol uniforms a draw uses and the clipped ends of (0, 1); and they
+    are Φ⁻¹: Φ of them gives the uniforms back."""
+    from scipy.special import ndtr
+    from scipy.stats import norm
+
+    from gam.uncertainty import normal_scores, sobol_uniforms
+
+    u = sobol_uniforms(16, 4096, 7)
+    ends = np.array([2.0 ** -53, 1.0 - 2.0 ** -53, 0.5, 1e-300 + 2.0 ** -53])
+    for x in (u, ends):
+        z = normal_scores(x)
+        assert np.array_equal(z, norm.ppf(x)) and z.shape == x.shape
+    assert np.allclose(ndtr(normal_scores(u)), u, rtol=0, atol=1e-14)
+
+
+
 @pytest.mark.parametrize("dist", ["gaussian", "uniform"])
 def test_position_errors_have_the_stated_sigma(four, dist):
     sig = 0.05 * MM

@@ -26,7 +26,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import norm
 
 from .. import limits
 from ..errors import InputError
@@ -37,6 +36,7 @@ from ..uncertainty import (  # noqa: F401  (N_BOOT: the bootstrap's size, re-exp
     Uncertainty,
     bootstrap_quantile,
     moved_positions,
+    normal_scores,
     sample_dimensions,
     sobol_uniforms,
 )
@@ -134,8 +134,8 @@ def _mu(unc: Uncertainty, cfg: GraspConfig, u: np.ndarray) -> np.ndarray:
     lo, hi = unc.mu_range
     if unc.mu_distribution == "lognormal":
         m, s = 0.5 * (math.log(lo) + math.log(hi)), (math.log(hi) - math.log(lo)) / (
-            2.0 * norm.ppf(0.5 + CI_LEVEL / 2.0))
-        return np.exp(m + s * norm.ppf(u))
+            2.0 * float(normal_scores(0.5 + CI_LEVEL / 2.0)))
+        return np.exp(m + s * normal_scores(u))
     return lo + (hi - lo) * u
 
 
@@ -172,7 +172,7 @@ def perturb(cfg: GraspConfig, unc: Uncertainty, u: np.ndarray) -> Samples:
     Sobol points, and what a design sweep gives every candidate for one shared block."""
     k = cfg.k
     g = moved_positions(cfg, unc, u)         # shared with gam.plate.robust: same seed, same contacts
-    tilt = cfg.tilt + unc.tilt_sigma * norm.ppf(u[:, 2 * k:3 * k])
+    tilt = cfg.tilt + unc.tilt_sigma * normal_scores(u[:, 2 * k:3 * k])
     return Samples(positions=g, tilt=tilt, mu=_mu(unc, cfg, u[:, 3 * k]))
 
 
