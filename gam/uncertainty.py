@@ -238,12 +238,12 @@ def sobol_uniforms(d: int, n: int, seed: int) -> np.ndarray:
     return np.clip(u, _U_TINY, 1.0 - _U_TINY)
 
 
-def normal_scores(u: np.ndarray) -> np.ndarray:
+def normal_scores(u):
     """Standard normal quantiles Φ⁻¹(u) of uniforms u in (0, 1), any shape.
 
     ``scipy.special.ndtri``: the function ``scipy.stats.norm.ppf`` evaluates, to the bit, for
     arguments inside (0, 1) (:func:`sobol_uniforms` clips them there), without its argument
-    handling — about 0.5 ms a call, which a design sweep pays twice for each of its
+    handling — about 0.2 ms a call, which a design sweep pays twice for each of its
     candidates.
 
     >>> float(normal_scores(np.array([0.5]))[0]), round(float(normal_scores(0.975)), 6)
