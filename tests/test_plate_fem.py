@@ -179,6 +179,10 @@ def test_fem_cache_is_keyed_by_plate_mesh_and_grading():
         assert o.max_abs("w") != first.max_abs("w") or o.info != first.info
     assert fem(replace(p, q=2.0), mesh=6).max_abs("w") == pytest.approx(2 * first.max_abs("w"),
                                                                          rel=1e-12)
+    # an equal plate of other number types is served the kept solution, as its own plate
+    twin = replace(p, a=np.float64(p.a), q=int(p.q))
+    served = fem(twin, mesh=6)
+    assert served.plate is twin and np.array_equal(served.fields["w"], first.fields["w"])
 
 
 def test_fem_cache_cannot_be_changed_by_a_caller():

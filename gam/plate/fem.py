@@ -417,7 +417,6 @@ def point_rows(basis, pts, finder=None):
     X = basis.mapping.invF(pts.T[:, :, None], tind=cells)
     # values only (w, not the nine derivatives gbasis builds): the same bits as the probe
     phi = basis.elem.point_values(basis.mapping, X, cells)[:, :, 0]     # (Nb, k)
-
     rows = np.repeat(np.arange(len(pts))[None], basis.Nbfun, axis=0)
     return csr_matrix((phi.ravel(), (rows.ravel(), basis.element_dofs[:, cells].ravel())),
                       shape=(len(pts), basis.N))
@@ -524,7 +523,10 @@ def fem(plate: Plate, mesh: int = 16, grading: float = GRADING) -> PlateSolution
     ``info`` dicts, so that no caller can change what the next one gets.
     """
     sol = _fem_cached(plate, mesh, grading)
-    return dataclasses.replace(sol, fields=dict(sol.fields), info=dict(sol.info))
+    # the caller's own plate and arguments (an equal plate may hold np.float64 where this
+    # one holds float, a mesh 16.0 where this is 16)
+    return dataclasses.replace(sol, plate=plate, fields=dict(sol.fields),
+                               info=dict(sol.info, mesh=mesh, grading=grading))
 
 
 @functools.lru_cache(maxsize=FEM_CACHE_SIZE)
