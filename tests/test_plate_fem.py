@@ -157,3 +157,72 @@ def test_scaled_argyris_equals_stock_element_near_the_origin():
                            ("hess", a.hess, b.hess), ("grad3", a.grad3, b.grad3)):
             np.testing.assert_allclose(u, v, rtol=0, atol=1e-7 * max(1.0, np.abs(v).max()),
                                        err_msg=f"basis {i}, {name}")
+
+
+def test_fem_cache_is_keyed_by_plate_mesh_and_grading():
+    """The finite-element solve keeps its last solutions: a repeated call gives the uncached
+    solve's numbers to the bit, and a plate, mesh or grading that differs in one input is
+    solved anew (different numbers), never served another's solution."""
+    from gam.plate.fem import GRADING, _solve
+
+    p = Plate(**SQUARE, nu=0.3, edges="SSSS")
+    first, again = fem(p, mesh=6), fem(p, mesh=6)
+    fresh = _solve(p, 6, GRADING)
+    for k in fresh.fields:
+        assert np.array_equal(again.fields[k], fresh.fields[k]), k
+        assert np.array_equal(first.fields[k], fresh.fields[k]), k
+    assert np.array_equal(again.corner_forces, fresh.corner_forces)
+    assert again.info == fresh.info
+    others = [fem(replace(p, nu=0.25), mesh=6), fem(replace(p, q=2.0), mesh=6),
+              fem(replace(p, edges="SSSC"), mesh=6), fem(p, mesh=8), fem(p, mesh=6, grading=0.1)]
+    for o in others:
+        assert o.max_abs("w") != first.max_abs("w") or o.info != first.info
+    assert fem(replace(p, q=2.0), mesh=6).max_abs("w") == pytest.approx(2 * first.max_abs("w"),
+                                                                         rel=1e-12)
+    # an equal plate of other number types is served the kept solution, as its own plate
+    twin = replace(p, a=np.float64(p.a), q=int(p.q))
+    served = fem(twin, mesh=6)
+    assert served.plate is twin and np.array_equal(served.fields["w"], first.fields["w"])
+
+
+def test_fem_cache_cannot_be_changed_by_a_caller():
+    """The kept arrays are read-only and every call gets its own fields/info dicts: what one
+    caller does to its solution does not reach the next caller."""
+    p = Plate(**SQUARE, nu=0.3, edges="SSFF")
+    s = fem(p, mesh=6)
+    w0 = s.max_abs("w")
+    with pytest.raises(ValueError):
+        s.fields["w"][0] = 1.0
+    with pytest.raises(ValueError):
+        s.x[0] = 1.0
+    s.fields["w"] = np.zeros(3)
+    s.info["mesh"] = -1
+    t = fem(p, mesh=6)
+    assert t.max_abs("w") == w0 and t.info["mesh"] == 6
+
+
+def test_point_rows_are_the_probe_of_every_basis_function():
+    """point_rows evaluates only the values of the 21 Argyris functions: to the bit what
+    scikit-fem's gbasis gives at the same points (all derivatives built, the value taken), at
+    random points of a graded mesh, vertices and edge points included; and row · u is w there
+    (a quintic the element reproduces exactly)."""
+    from skfem import Basis
+
+    from gam.plate.fem import _argyris3, point_rows, structured_mesh
+
+    p = Plate(**SQUARE, nu=0.3, edges="FFFF", points=((0.2, 0.3), (0.9, 0.1), (0.4, 0.8)))
+    m = structured_mesh(p, 6)
+    basis = Basis(m, _argyris3(), intorder=8)
+    rng = np.random.default_rng(3)
+    pts = np.vstack([rng.uniform(0, 1, (40, 2)), m.p[:, :3].T, [[0.5, 0.0], [1.0, 1.0]]])
+    rows = point_rows(basis, pts).toarray()
+    cells = m.element_finder(mapping=basis.mapping)(pts[:, 0], pts[:, 1])
+    X = basis.mapping.invF(pts.T[:, :, None], tind=cells)
+    ref = np.zeros_like(rows)
+    for i in range(basis.Nbfun):
+        v = np.asarray(basis.elem.gbasis(basis.mapping, X, i, tind=cells)[0])[:, 0]
+        np.add.at(ref, (np.arange(len(pts)), basis.element_dofs[i, cells]), v)
+    assert np.array_equal(rows, ref)
+    u = basis.project(lambda x: x[0] ** 3 * x[1] ** 2 - 2 * x[1] ** 5 + x[0] * x[1])
+    w = pts[:, 0] ** 3 * pts[:, 1] ** 2 - 2 * pts[:, 1] ** 5 + pts[:, 0] * pts[:, 1]
+    assert np.allclose(rows @ u, w, atol=1e-9)
