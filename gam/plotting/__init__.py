@@ -48,20 +48,70 @@ DATA_LABEL_SIZE = 7.5
 
 
 def save_figure(fig, results_dir: str | Path, name: str, formats=("png", "pdf"), dpi: int = 150):
-    """Save ``fig`` as ``results_dir/figures/name.{png,pdf}``; returns the paths written."""
+    """Save ``fig`` as ``results_dir/figures/name.{png,pdf}``; returns the paths written.
+
+    The figure is laid out once: one tight bounding box (inches, padded by
+    :rc:`savefig.pad_inches`) serves every format, where ``bbox_inches="tight"`` would lay the
+    figure out again for each file. In a notebook that :func:`show_inline` set up, the figure is
+    then shown under its cell as the PNG just written (at the size the inline backend draws,
+    ``fig.dpi``) and leaves pyplot, so it is not drawn a third time at the end of the cell.
+    """
+    bbox = tight_bbox(fig)
     out = []
     for ext in formats:
         path = Path(results_dir) / "figures" / f"{name}.{ext}"
         with atomic_path(path) as tmp:
-            fig.savefig(tmp, format=ext, dpi=dpi, bbox_inches="tight", metadata=_METADATA.get(ext))
+            fig.savefig(tmp, format=ext, dpi=dpi, bbox_inches=bbox, metadata=_METADATA.get(ext))
         out.append(path)
+    if _SAVED_INLINE is not None and "png" in formats:
+        _show_saved_later(fig, out[list(formats).index("png")].read_bytes(), fig.dpi / dpi)
     return out
+
+
+def tight_bbox(fig):
+    """The tight bounding box of ``fig`` in inches, padded by :rc:`savefig.pad_inches` (what
+    ``savefig(bbox_inches="tight")`` computes), from one layout pass without rasterising."""
+    fig.draw_without_rendering()
+    return fig.get_tightbbox().padded(matplotlib.rcParams["savefig.pad_inches"])
+
+
+#: PNGs :func:`save_figure` wrote in the running notebook cell, shown when the cell ends:
+#: (display data, metadata). None outside a kernel :func:`show_inline` set up.
+_SAVED_INLINE: list[tuple[dict, dict]] | None = None
+
+
+def _show_saved_later(fig, png: bytes, scale: float) -> None:
+    """Queue ``png`` (the file :func:`save_figure` wrote) to be shown at ``scale`` times its
+    pixel size, and close ``fig``, which pyplot's inline backend would otherwise draw again."""
+    import base64
+    import struct
+
+    import matplotlib.pyplot as plt
+
+    w, h = (round(v * scale) for v in struct.unpack(">II", png[16:24]))   # PNG's IHDR
+    assert _SAVED_INLINE is not None
+    _SAVED_INLINE.append(({"image/png": base64.b64encode(png).decode("ascii"),
+                           "text/plain": repr(fig)}, {"image/png": {"width": w, "height": h}}))
+    plt.close(fig)
+
+
+def _show_saved() -> None:
+    """post_execute hook: display the figures this cell saved, in the order it saved them
+    (after the figures the inline backend flushes, as they were drawn before)."""
+    from IPython.display import display
+
+    assert _SAVED_INLINE is not None
+    while _SAVED_INLINE:
+        data, meta = _SAVED_INLINE.pop(0)
+        display(data, raw=True, metadata=meta)
 
 
 def show_inline() -> None:
     """In a Jupyter kernel, show every figure under the cell that made it, even when
     ``MPLBACKEND=Agg`` (make and the tests set it for headless runs): the executed notebooks,
-    and the book built from them, then carry their figures. Elsewhere it does nothing."""
+    and the book built from them, then carry their figures; a figure :func:`save_figure` wrote
+    is shown as its PNG. Elsewhere it does nothing."""
+    global _SAVED_INLINE
     try:  # IPython is deferred: scripts and the CLI that plot need not load it
         from IPython import get_ipython
     except ImportError:
@@ -69,6 +119,9 @@ def show_inline() -> None:
     shell = get_ipython()
     if shell is not None and getattr(shell, "kernel", None) is not None:
         shell.run_line_magic("matplotlib", "inline")
+        if _SAVED_INLINE is None:
+            _SAVED_INLINE = []
+            shell.events.register("post_execute", _show_saved)
 
 
 def use_style(inline: bool = True) -> None:
