@@ -22,13 +22,16 @@ import difflib
 import io
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pandas as pd
-from pandera.errors import SchemaError, SchemaErrors
 
 from . import limits
 from .errors import InputError
 from .inputs import read_text
+
+if TYPE_CHECKING:                # pandera is imported by the validation, not by reading a CSV
+    from pandera.errors import SchemaErrors
 
 #: An integer cell (ASCII digits) and a number cell (ASCII; nan and inf parse, to be refused by
 #: a finiteness check with a better message).
@@ -185,6 +188,8 @@ def raise_first(found: list[tuple], path, label: str):
 def validate(schema, df: pd.DataFrame, columns: list, key: tuple, path, label: str,
              hints: dict | None = None) -> pd.DataFrame:
     """``df`` validated by the pandera ``schema`` (lazily: every problem is counted)."""
+    from pandera.errors import SchemaError, SchemaErrors
+
     try:
         return schema.validate(df, lazy=True)
     except SchemaErrors as exc:

@@ -32,6 +32,12 @@ LISTING_N_RAYS = 8
 #: §4.1: the pull is applied 2.5 mm from the chip's centre of mass, m.
 PULL_LEVER = 2.5 * MM
 
+#: The thesis' two readings of its designs' plate supports (§3.4–3.5): Table 3.3's edges
+#: (``table``) and those of §3.4's text (``text``), for its three designs and face grasps.
+THESIS_PLATE_READINGS = ("table", "text")
+#: Every plate reading: point supports at the contacts (``points``, any grasp file) first.
+PLATE_READINGS = ("points", *THESIS_PLATE_READINGS)
+
 
 @dataclass(frozen=True)
 class Requirement:

@@ -49,13 +49,16 @@ import html
 import math
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pandas as pd
-import pandera.pandas as pa
 
 from . import csvtable, limits
 from .errors import InputError
 from .io import guard_outputs, write_csv, write_text
+
+if TYPE_CHECKING:                    # pandera is imported where a part is validated
+    import pandera.pandas as pa
 
 REFERENCE_COLUMNS = ["id", "section", "quantity", "unit", "thesis_value"]
 LEDGER_COLUMNS = ["id", "section", "quantity", "unit", "thesis_value", "computed_value",
@@ -292,6 +295,8 @@ def _number_or_empty(s: pd.Series) -> pd.Series:
 
 def _text_schema() -> pa.DataFrameSchema:
     """Pass 1 over the cells as text: the exact columns, ids present, numbers that parse."""
+    import pandera.pandas as pa
+
     nonempty = pa.Check(lambda s: s != "", error="empty cell")
     number = pa.Check(lambda s: s.str.match(csvtable.FLOAT), error="not a number")
     cols = {c: pa.Column(str) for c in LEDGER_COLUMNS}
@@ -306,6 +311,8 @@ def _text_schema() -> pa.DataFrameSchema:
 
 def _typed_schema() -> pa.DataFrameSchema:
     """Pass 2 on the converted numbers: finite values, a tolerance ≥ 0, unique ids."""
+    import pandera.pandas as pa
+
     finite = pa.Check(lambda s: s.map(math.isfinite), error="must be a finite number")
     cols = {c: pa.Column(str) for c in TEXT_COLUMNS}
     cols["thesis_value"] = pa.Column(float, finite)
@@ -317,22 +324,43 @@ def _typed_schema() -> pa.DataFrameSchema:
                               name="ledger part")
 
 
-PART_TEXT_SCHEMA = _text_schema()
-PART_SCHEMA = _typed_schema()
+#: The module constants ``PART_TEXT_SCHEMA`` and ``PART_SCHEMA`` (:func:`part_schemas`).
+_PART_SCHEMAS = ("PART_TEXT_SCHEMA", "PART_SCHEMA")
+
+
+def part_schemas() -> tuple[pa.DataFrameSchema, pa.DataFrameSchema]:
+    """(``PART_TEXT_SCHEMA``, ``PART_SCHEMA``): the two passes :func:`read_part` validates with.
+
+    Built on first use and kept as module constants, not at import: pandera's import is half a
+    second of CPU that every notebook kernel (which only writes parts) would pay. A constant
+    rebound from outside (mk/mutation_import_time.py rebinds both) is used as it is.
+    """
+    found = globals()
+    if not all(name in found for name in _PART_SCHEMAS):
+        found.update(zip(_PART_SCHEMAS, (_text_schema(), _typed_schema()), strict=True))
+    return found["PART_TEXT_SCHEMA"], found["PART_SCHEMA"]
+
+
+def __getattr__(name: str):
+    """``ledger.PART_TEXT_SCHEMA`` and ``ledger.PART_SCHEMA``, built on first use."""
+    if name in _PART_SCHEMAS:
+        return dict(zip(_PART_SCHEMAS, part_schemas(), strict=True))[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def read_part(path: str | Path) -> pd.DataFrame:
     """One ledger part, read and validated (see the module docstring); InputError names the
     part, the row and the column of the first problem."""
     label = "ledger part"
+    text_schema, schema = part_schemas()
     raw = csvtable.read_rows(path, label, allow_no_rows=True)
-    raw = csvtable.validate(PART_TEXT_SCHEMA, raw, LEDGER_COLUMNS, ("id",), path, label)
+    raw = csvtable.validate(text_schema, raw, LEDGER_COLUMNS, ("id",), path, label)
     df = raw[LEDGER_COLUMNS].copy()
     for col in ("thesis_value", "tolerance"):
         df[col] = df[col].map(float).astype(float)
     df["computed_value"] = df["computed_value"].map(
         lambda v: math.nan if v == "" else float(v)).astype(float)
-    return csvtable.validate(PART_SCHEMA, df, LEDGER_COLUMNS, ("id",), path, label)
+    return csvtable.validate(schema, df, LEDGER_COLUMNS, ("id",), path, label)
 
 
 def _check_unique_across(frames: list[tuple[Path, pd.DataFrame]]) -> None:

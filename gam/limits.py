@@ -60,6 +60,17 @@ PLATE_THICKNESS_MM = (1e-4, 1e3)
 #: resolve).
 PLATE_MAX_ASPECT = 100.0
 PLATE_MAX_MESH = 48
+#: The least mesh density a refinement study can start from (its coarsest mesh is mesh/3).
+PLATE_MIN_MESH = 6
+#: Default mesh density of ``gam.plate.plate_maxima`` (the finest of its three meshes).
+PLATE_DEFAULT_MESH = 24
+#: Robust plate shear (``gam plate --uncertainty``), samples unless told otherwise: a power of
+#: two (Sobol's balance); 64 keep the three thesis designs to about ten seconds (50 ms per
+#: sample on one core).
+PLATE_DEFAULT_ROBUST_SAMPLES = 64
+#: Most samples one robust plate evaluation may draw: each is k solves of the plate's ~7000
+#: DOFs (10–30 ms), so 4096 samples take one to two minutes.
+PLATE_MAX_ROBUST_SAMPLES = 2 ** 12
 #: Most point supports on a plate.
 PLATE_MAX_POINTS = 64
 #: Uniform load magnitude, N/mm² (1e3 N/mm² = 1 GPa), and total load, N.

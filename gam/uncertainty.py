@@ -31,7 +31,6 @@ from typing import Literal
 
 import numpy as np
 from scipy.special import ndtri
-from scipy.stats import qmc
 
 from . import tomlreader
 from .datadir import data_subdir
@@ -230,6 +229,8 @@ def sobol_uniforms(d: int, n: int, seed: int) -> np.ndarray:
 
     The caller checks n against its own limit before calling (the draw allocates n × d).
     """
+    from scipy.stats import qmc       # here: scipy.stats is 0.5 s of import a loader never needs
+
     eng = qmc.Sobol(d, scramble=True, seed=np.random.default_rng(seed))
     with warnings.catch_warnings():
         # any n is allowed; powers of two keep the balance the warning is about

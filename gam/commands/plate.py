@@ -36,19 +36,21 @@ from __future__ import annotations
 
 import argparse
 import math
+from typing import TYPE_CHECKING
 
 from .. import limits
 from ..errors import InputError
-from ..facts import MM
+from ..facts import MM, PLATE_READINGS
 from ..grasp import load_grasp
 from ..grippers import resolve_grasp_path
 from ..io import guard_outputs, to_json
-from ..plate import Plate, dimensional, plate_maxima
-from ..plate.analysis import MESH, MIN_MESH
-from ..plate import robust as prb
-from ..plate.grasps import READINGS, plate_for_grasp, supports_for_grasp
-from ..uncertainty import load_uncertainty, resolve_uncertainty_path
 from . import COMMANDS, ascii_float, ascii_int, option_int, uncertainty_options
+
+# The solvers (gam.plate: scikit-fem, scipy, numba, pandas; 2 s of CPU) and the uncertainty
+# model (scipy.stats) are imported where a plate is built, not here: the parser, and a refused
+# option, need only the limits, the readings and the defaults.
+if TYPE_CHECKING:
+    from ..plate import Plate
 
 #: key -> label of the text output, coefficient and (with a load) unit
 _LABELS = {"w_max": ("w D/(q a^4)", "um"), "Mx_max": ("Mx/(q a^2)", "N mm/mm"),
@@ -93,7 +95,7 @@ def register(sub) -> None:
     p.add_argument("--grasp", default=None, metavar="NAME|FILE.toml",
                    help="derive chip and supports from a grasp file (not with --size, "
                    "--thickness, --edges, --points)")
-    p.add_argument("--reading", default="points", choices=READINGS,
+    p.add_argument("--reading", default="points", choices=PLATE_READINGS,
                    help="with --grasp: points (point supports at the contacts; default), or "
                    "table / text (Table 3.3 / §3.4, thesis designs and face grasps)")
     p.add_argument("--size", nargs=2, type=ascii_float, metavar=("A", "B"), default=None,
@@ -108,10 +110,10 @@ def register(sub) -> None:
     p.add_argument("--method", default="auto", choices=("auto", "series", "fem"),
                    help="auto: Lévy series when two opposite edges are simply supported and "
                    "there are no points, else finite elements")
-    p.add_argument("--mesh", type=ascii_int, default=MESH,
+    p.add_argument("--mesh", type=ascii_int, default=limits.PLATE_DEFAULT_MESH,
                    help="finite-element mesh density (cells per side) of the finest of the "
                    f"three meshes solved (mesh/3, 2 mesh/3, mesh), 6–{limits.PLATE_MAX_MESH}; "
-                   f"default {MESH}")
+                   f"default {limits.PLATE_DEFAULT_MESH}")
     load = p.add_mutually_exclusive_group()
     load.add_argument("--q", type=ascii_float, default=None, metavar="N_PER_MM2",
                       help="uniform load, N/mm²: also report N/mm, kPa, N and µm")
@@ -120,7 +122,8 @@ def register(sub) -> None:
     uncertainty_options(
         p, "with --grasp: also give Q_far with the point supports moved by this uncertainty "
         "model's samples",
-        f"samples with --uncertainty (1 to {prb.MAX_SAMPLES:,}; default {prb.DEFAULT_SAMPLES})",
+        f"samples with --uncertainty (1 to {limits.PLATE_MAX_ROBUST_SAMPLES:,}; default "
+        f"{limits.PLATE_DEFAULT_ROBUST_SAMPLES})",
         "seed of the samples and the bootstrap with --uncertainty (integer ≥ 0; default 0)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
@@ -161,9 +164,9 @@ def _check_args(args) -> None:
         _within(float(args.thickness), *limits.PLATE_THICKNESS_MM, "--thickness", "mm")
     if not math.isfinite(args.nu):
         raise InputError(f"{args.nu} is not a finite number", field="--nu")
-    if not MIN_MESH <= args.mesh <= limits.PLATE_MAX_MESH:
-        raise InputError(f"{args.mesh} is outside {MIN_MESH}–{limits.PLATE_MAX_MESH} cells per "
-                         "side", field="--mesh")
+    if not limits.PLATE_MIN_MESH <= args.mesh <= limits.PLATE_MAX_MESH:
+        raise InputError(f"{args.mesh} is outside {limits.PLATE_MIN_MESH}–{limits.PLATE_MAX_MESH} "
+                         "cells per side", field="--mesh")
 
 
 def _points_text(points) -> str:
@@ -231,6 +234,8 @@ def _grasp_plate(args, q_of):
     path = resolve_grasp_path(args.grasp, field="--grasp")
     guard_outputs({}, {"--grasp": path})          # stdout may not be redirected onto it
     cfg = load_grasp(path)
+    from ..plate.grasps import plate_for_grasp, supports_for_grasp   # once the file is read
+
     supports = supports_for_grasp(cfg, args.reading)
     q = q_of(cfg.chip.size_x, cfg.chip.size_y)
     plate = plate_for_grasp(cfg, args.reading, nu=float(args.nu), q=1.0 if q is None else q)
@@ -246,6 +251,8 @@ def _plain_plate(args, q_of):
         raise InputError(f"--size must be two positive lengths (mm), got {size}",
                          field="--size")
     q = q_of(a, b)
+    from ..plate import Plate                  # the solvers, once the options are checked
+
     plate = Plate(a=a, b=b, t=float(0.5 if args.thickness is None else args.thickness) * MM,
                   nu=float(args.nu), edges=str("SSSS" if args.edges is None else args.edges),
                   points=_points(args.points, a, b), q=1.0 if q is None else q)
@@ -263,10 +270,13 @@ def _robust_args(args):
     if args.grasp is None:
         raise InputError("--uncertainty needs --grasp: the supports move with a grasp file's "
                          "contacts", field="--uncertainty")
-    samples = option_int(args.samples if args.samples is not None else str(prb.DEFAULT_SAMPLES),
-                         "--samples", 1, prb.MAX_SAMPLES, "a sample count")
+    samples = option_int(args.samples if args.samples is not None
+                         else str(limits.PLATE_DEFAULT_ROBUST_SAMPLES),
+                         "--samples", 1, limits.PLATE_MAX_ROBUST_SAMPLES, "a sample count")
     seed = option_int(args.seed if args.seed is not None else "0", "--seed", 0, 2 ** 63 - 1,
                       "a seed")
+    from ..uncertainty import load_uncertainty, resolve_uncertainty_path
+
     unc = load_uncertainty(resolve_uncertainty_path(args.uncertainty, field="--uncertainty"))
     return unc, samples, seed
 
@@ -297,10 +307,14 @@ def run(args) -> int:
 
     build = _grasp_plate if args.grasp is not None else _plain_plate
     plate, supports, q = build(args, q_of)
+    from ..plate import dimensional, plate_maxima    # the solvers, once the input is checked
+
     res = plate_maxima(plate, method=args.method, mesh=args.mesh)
     dim = None if q is None else dimensional(res, plate)
     robust = None
     if unc is not None:
+        from ..plate import robust as prb
+
         cfg = load_grasp(resolve_grasp_path(args.grasp, field="--grasp"))
         r = prb.robust_shear(cfg, unc, samples, seed, reading=args.reading, mesh=args.mesh,
                              nu=float(args.nu))

@@ -33,9 +33,9 @@ import math
 import os
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from .. import tomlreader
 from ..errors import InputError
@@ -44,6 +44,11 @@ from ..grasp import load_grasp
 from ..grippers import check_gripper_name, order_grippers, resolve_grasp_path
 from ..io import write_csv
 from ..placement import PLACEMENT_AXES, PLACEMENT_COLUMNS, gripper_seed_index, rms
+
+# pandas only where a frame is built: `gam emulate`, `gam gcode` and `gam serve` build none
+# unless told to write one (half a second of import each)
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Columns of placement CSV, in order (the Chapter 4 schema's).
 #: Gravitational acceleration, m/s² (the release fall).
@@ -283,6 +288,8 @@ def _rng(seed: int, gripper: str):
 
 def simulate(model: OutcomeModel, n: int, seed: int = 0, first_trial: int = 1) -> pd.DataFrame:
     """``n`` placements of one gripper as placement-CSV rows (trials first_trial …)."""
+    import pandas as pd
+
     e = draw(model, n, _rng(seed, model.gripper))
     return pd.DataFrame({"gripper": model.gripper,
                          "trial": np.arange(first_trial, first_trial + n, dtype=np.int64),
@@ -292,6 +299,8 @@ def simulate(model: OutcomeModel, n: int, seed: int = 0, first_trial: int = 1) -
 
 def campaign(models: dict, n: int | dict, seed: int = 0) -> pd.DataFrame:
     """A placement campaign: ``n`` placements per gripper (int, or {gripper: n})."""
+    import pandas as pd
+
     frames = [simulate(models[g], int(n[g] if isinstance(n, dict) else n), seed)
               for g in order_grippers(models)]
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=PLACEMENT_COLUMNS)
@@ -312,6 +321,8 @@ def clearance_sweep(model: OutcomeModel, plays, n: int = 0, seed: int = 0,
                     requirement: Requirement = PLACEMENT_REQUIREMENT) -> pd.DataFrame:
     """Predicted RMS (closed form) and, with ``n`` > 0, Monte-Carlo RMS and pass rate against
     the placement requirement (default §3.1.2's) for each play (m)."""
+    import pandas as pd
+
     rows = []
     for p in np.asarray(plays, float):
         m = model.with_(play=float(p))
@@ -363,6 +374,8 @@ def calibrate(model: OutcomeModel, measured: pd.DataFrame) -> dict:
 
 def parameter_table(models: dict) -> pd.DataFrame:
     """The models' parameters and closed-form RMS, one row per gripper (mm, deg)."""
+    import pandas as pd
+
     rows = []
     for g, m in models.items():
         r = predicted_rms(m)
@@ -441,6 +454,8 @@ def compare_with_trials(models: dict, emulated: pd.DataFrame, trials: pd.DataFra
 
 def placement_rms(df: pd.DataFrame) -> pd.DataFrame:
     """RMS per (gripper, axis) of placement rows: gripper, axis, unit, n, rms."""
+    import pandas as pd
+
     rows = [{"gripper": g, "axis": a, "unit": unit, "n": len(s), "rms": rms(s[col])}
             for g in order_grippers(df["gripper"].unique())
             for s in [df[df["gripper"] == g]]

@@ -9,13 +9,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
-import pandas as pd
 
 from .checks import ERROR, WARNING, Finding
 from .machine import MM, MachineProfile, Workspace, trapezoid_position
+
+# pandas only where a frame is built: `gam emulate`, `gam gcode` and `gam serve` build none
+# unless told to write one (half a second of import each)
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Columns of :attr:`EmulationResult.moves`, one row per timed segment (SI units).
 MOVE_COLUMNS = ["line", "kind", "t0_s", "duration_s", "x0_m", "y0_m", "z0_m", "x1_m", "y1_m",
@@ -158,6 +162,8 @@ class EmulationResult:
         findings were only counted after the first ``max_findings_per_code``: there it is the
         number of attempts of that status, from that row on, not listed one by one.
         """
+        import pandas as pd
+
         rows = [(*e, 1) for e in self.events]
         if failed:
             rows += [(*e, 1) for e in self.failures]
@@ -170,11 +176,15 @@ class EmulationResult:
 
     def findings_frame(self) -> pd.DataFrame:
         """The findings with columns line, severity, code, message."""
+        import pandas as pd
+
         return pd.DataFrame([(f.line, f.severity, f.code, f.message) for f in self.findings],
                             columns=["line", "severity", "code", "message"])
 
     def moves_frame(self) -> pd.DataFrame:
         """The moves table with columns :data:`MOVE_COLUMNS` (SI), ``kind`` named."""
+        import pandas as pd
+
         df = pd.DataFrame(self.moves, columns=MOVE_COLUMNS)
         df["line"] = df["line"].astype(int)
         df["kind"] = [KINDS[int(k)] for k in df["kind"]]
@@ -183,6 +193,8 @@ class EmulationResult:
     def path(self, samples: int = 24) -> pd.DataFrame:
         """The tool path sampled in time: ``samples`` points per segment; columns
         t_s, x_mm, y_mm, z_mm, line (from the trapezoidal profiles of the motion model)."""
+        import pandas as pd
+
         m = self.moves
         if len(m) == 0:
             return pd.DataFrame(columns=["t_s", "x_mm", "y_mm", "z_mm", "line"])

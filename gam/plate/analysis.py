@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from .. import limits
 from ..errors import InputError
 from .fem import graded_points
 from .model import Plate, PlateSolution
@@ -94,10 +95,11 @@ def round_off(value: float, tol: float = ROUND_OFF) -> float:
     return 0.0 if abs(value) < tol else float(value)
 
 
-#: Default mesh density of :func:`plate_maxima` (the finest of its three meshes).
-MESH = 24
+#: Default mesh density of :func:`plate_maxima` (the finest of its three meshes; in
+#: :mod:`gam.limits`, which the command's parser reads without importing the solvers).
+MESH = limits.PLATE_DEFAULT_MESH
 #: The least mesh density a refinement study can start from (its coarsest mesh is mesh/3).
-MIN_MESH = 6
+MIN_MESH = limits.PLATE_MIN_MESH
 
 
 def study_meshes(mesh: int) -> tuple:

@@ -37,15 +37,16 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..errors import InputError
-from ..facts import THESIS_GRIPPERS
+from ..facts import PLATE_READINGS, THESIS_GRIPPERS, THESIS_PLATE_READINGS
 from ..workspace import SIDE_FACE_TOL
 from .model import Plate
 
 GRASPS = THESIS_GRIPPERS
-#: The readings of Table 3.3 / §3.4, for the thesis' designs and face grasps.
-THESIS_READINGS = ("table", "text")
-#: Every reading: the point-support model first, the one for any grasp file.
-READINGS = ("points", *THESIS_READINGS)
+#: The readings of Table 3.3 / §3.4, for the thesis' designs and face grasps, and every
+#: reading, the point-support model first (in :mod:`gam.facts`, which the command's parser
+#: reads without importing the solvers).
+THESIS_READINGS = THESIS_PLATE_READINGS
+READINGS = PLATE_READINGS
 _EDGES = {("surface", "table"): "CCFF", ("surface", "text"): "SSSS",
           ("three_point", "table"): "CCFF", ("three_point", "text"): "CCFF",
           ("four_point", "table"): "FFFF", ("four_point", "text"): "FFFF"}

@@ -58,6 +58,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import limits
 from ..errors import InputError
 from ..uncertainty import CI_LEVEL, Uncertainty, bootstrap_quantile, draw_positions
 from .analysis import MESH, plate_maxima
@@ -66,12 +67,10 @@ from .fem import point_rows
 from .influence import InfluenceParams, _model, _sampler, choose_pins, pin_dofs, pinned_factor
 from .model import Plate
 
-#: Samples unless told otherwise: a power of two (Sobol's balance); 64 keeps the three thesis
-#: designs to about ten seconds (50 ms per sample on one core).
-DEFAULT_SAMPLES = 64
-#: Most samples one evaluation may draw: each is k solves of the plate's ~7000 DOFs
-#: (10–30 ms), so 4096 samples take one to two minutes.
-MAX_SAMPLES = 2 ** 12
+#: Samples unless told otherwise, and the most one evaluation may draw (in :mod:`gam.limits`,
+#: which the command's parser reads without importing the solvers).
+DEFAULT_SAMPLES = limits.PLATE_DEFAULT_ROBUST_SAMPLES
+MAX_SAMPLES = limits.PLATE_MAX_ROBUST_SAMPLES
 #: The bad-tail quantile: high shear is bad.
 BAD_QUANTILE = 0.95
 #: The low quantile reported with it.

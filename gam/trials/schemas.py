@@ -23,14 +23,17 @@ force_N (finite float ≥ 0, N); key (gripper, trial, sample).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
-import pandera.pandas as pa
 
 from .. import csvtable, limits
 from ..errors import InputError
 from ..facts import GRIPPER_NAME, THESIS_GRIPPERS
+
+if TYPE_CHECKING:                    # pandera is imported where a schema is first built
+    import pandera.pandas as pa
 
 _INT, _FLOAT = csvtable.INT, csvtable.FLOAT
 
@@ -66,6 +69,8 @@ PULL_KEY = ("gripper", "trial", "sample")
 
 def _text_schema(columns: dict, name: str) -> pa.DataFrameSchema:
     """Pass 1: the columns exist, no cell is empty, numeric cells parse."""
+    import pandera.pandas as pa
+
     cols = {}
     for col, (kind, _, desc) in columns.items():
         checks = [pa.Check(lambda s: s.str.strip() != "", error="empty cell")]
@@ -101,6 +106,8 @@ def _is_gripper_name(s: pd.Series) -> pd.Series:
 
 def _typed_schema(columns: dict, key: tuple, name: str) -> pa.DataFrameSchema:
     """Pass 2: names, ranges and keys on the converted frame."""
+    import pandera.pandas as pa
+
     cols = {}
     for col, (kind, unit, desc) in columns.items():
         if kind == "str":
@@ -130,10 +137,33 @@ def _typed_schema(columns: dict, key: tuple, name: str) -> pa.DataFrameSchema:
                               name=name)
 
 
-PLACEMENT_TEXT = _text_schema(PLACEMENT_SPEC, "placement")
-PULL_TEXT = _text_schema(PULL_SPEC, "pull")
-PLACEMENT_SCHEMA = _typed_schema(PLACEMENT_SPEC, PLACEMENT_KEY, "placement")
-PULL_SCHEMA = _typed_schema(PULL_SPEC, PULL_KEY, "pull")
+#: How each schema constant is built: ``PLACEMENT_TEXT``, ``PULL_TEXT`` (pass 1) and
+#: ``PLACEMENT_SCHEMA``, ``PULL_SCHEMA`` (pass 2), read through :func:`_schema`.
+_BUILDERS = {
+    "PLACEMENT_TEXT": lambda: _text_schema(PLACEMENT_SPEC, "placement"),
+    "PULL_TEXT": lambda: _text_schema(PULL_SPEC, "pull"),
+    "PLACEMENT_SCHEMA": lambda: _typed_schema(PLACEMENT_SPEC, PLACEMENT_KEY, "placement"),
+    "PULL_SCHEMA": lambda: _typed_schema(PULL_SPEC, PULL_KEY, "pull"),
+}
+
+
+def _schema(name: str) -> pa.DataFrameSchema:
+    """The schema constant ``name`` (a key of :data:`_BUILDERS`), built on first use and kept.
+
+    Not built at import: pandera's import is half a second of CPU that a process which reads no
+    trial CSV (``gam trials --help``, the notebooks that only import this module) would pay.
+    """
+    found = globals()
+    if name not in found:
+        found[name] = _BUILDERS[name]()
+    return found[name]
+
+
+def __getattr__(name: str):
+    """``schemas.PLACEMENT_SCHEMA`` and the other schema constants, built on first use."""
+    if name in _BUILDERS:
+        return _schema(name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 # --------------------------------------------------------------------------------------------
@@ -174,20 +204,20 @@ def _load(path, columns, text_schema, schema, key, label) -> pd.DataFrame:
 
 def load_placement(path) -> pd.DataFrame:
     """Read and validate a placement CSV (one row per placement; §4.2)."""
-    return _load(path, PLACEMENT_SPEC, PLACEMENT_TEXT, PLACEMENT_SCHEMA, PLACEMENT_KEY,
-                 "placement CSV")
+    return _load(path, PLACEMENT_SPEC, _schema("PLACEMENT_TEXT"), _schema("PLACEMENT_SCHEMA"),
+                 PLACEMENT_KEY, "placement CSV")
 
 
 def load_pull(path) -> pd.DataFrame:
     """Read and validate a pull-test CSV (one row per force sample; §4.1), sorted by key."""
-    df = _load(path, PULL_SPEC, PULL_TEXT, PULL_SCHEMA, PULL_KEY, "pull CSV")
+    df = _load(path, PULL_SPEC, _schema("PULL_TEXT"), _schema("PULL_SCHEMA"), PULL_KEY, "pull CSV")
     return df.sort_values(list(PULL_KEY), kind="stable").reset_index(drop=True)
 
 
 def validate_placement(df: pd.DataFrame, source: str = "<data frame>") -> pd.DataFrame:
     """Validate an in-memory placement table (e.g. the emulator's output) with the same schema."""
     df = df.reset_index(drop=True)
-    return _validate(PLACEMENT_SCHEMA, df, PLACEMENT_SPEC, PLACEMENT_KEY, source,
+    return _validate(_schema("PLACEMENT_SCHEMA"), df, PLACEMENT_SPEC, PLACEMENT_KEY, source,
                      "placement table")
 
 
@@ -195,7 +225,7 @@ def validate_pull(df: pd.DataFrame, source: str = "<data frame>") -> pd.DataFram
     """The pull table ``df`` checked against :data:`PULL_SCHEMA` (InputError names ``source``,
     the row and the column)."""
     df = df.reset_index(drop=True)
-    return _validate(PULL_SCHEMA, df, PULL_SPEC, PULL_KEY, source, "pull table")
+    return _validate(_schema("PULL_SCHEMA"), df, PULL_SPEC, PULL_KEY, source, "pull table")
 
 
 def schema_markdown(columns: dict, key: tuple) -> str:
