@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from ..ledger import collate, summary
 from . import COMMANDS
 
 
@@ -16,6 +15,8 @@ def register(sub) -> None:
 
 def run(args) -> int:
     """``gam ledger collate``: merge the ledger parts of a results directory; exit status."""
+    from ..ledger import collate, summary      # here: pandas is no part of the parser
+
     df = collate(args.results_dir)
     print(f"ledger: {len(df)} rows -> {args.results_dir}/ledger.csv, ledger.md: {summary(df)}")
     return 0

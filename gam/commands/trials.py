@@ -6,15 +6,19 @@ line on stderr and exit status 2.
 
 from __future__ import annotations
 
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from .. import limits
 from ..errors import InputError
 from ..facts import MM, PLACEMENT_REQUIREMENT, PULL_LEVER, Requirement
 from ..grippers import check_gripper_name, order_grippers
 from ..io import guard_outputs, to_json
-from ..trials import schemas
 from . import COMMANDS, ascii_float, ascii_int
+
+# pandas and the CSV schemas (gam.trials.schemas) are imported once the options are checked:
+# the parser and a refused option need neither (0.4 s of import).
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def register(sub) -> None:
@@ -79,6 +83,8 @@ def _stats():
 def _pull(args) -> tuple[dict, list]:
     _positive(args.lever_mm, "--lever-mm", 1e3)
     guard_outputs({}, {"FILE.csv": args.file})
+    from ..trials import schemas
+
     df = schemas.load_pull(args.file)
     stats = _stats()
     trials = stats.pull_trials(df, lever=args.lever_mm * MM)
@@ -101,6 +107,8 @@ def _placement(args) -> tuple[dict, list]:
     if args.compare is not None:
         check_gripper_name(args.compare, "--compare")
     guard_outputs({}, {"FILE.csv": args.file})
+    from ..trials import schemas
+
     df = schemas.load_placement(args.file)
     stats = _stats()
     req = Requirement(position=args.position_tol_mm * MM, rotation_deg=args.rotation_tol_deg)
@@ -139,6 +147,8 @@ def _comparison_text(tests: pd.DataFrame, candidate: str) -> str:
 def run(args) -> int:
     """``gam trials pull|placement``: validate a trial CSV and print its statistics; exit status."""
     out, text = (_pull if args.trials_command == "pull" else _placement)(args)
+    import pandas as pd
+
     if args.json:
         print(to_json(out))
         return 0

@@ -11,9 +11,9 @@ default, §3.3), signed ε without jitter, subspaces labelled by the rows they h
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 from scipy.spatial import QhullError
 
 from ..errors import InputError
@@ -24,6 +24,11 @@ from .contacts import force_rays, tilted_normals
 from .listing import listing_a1, listing_a1_wrench_set
 from .minkowski import minkowski_quality
 from .quality import epsilon_batch, hull_quality
+
+# pandas where a table is built: a Dask worker or a `gam` command evaluating designs builds none
+# (half a second of import with pyarrow)
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Subspaces reported by :func:`evaluate`; keys name axes in the order Fx, Fy, Fz, Tx, Ty, Tz.
 SUBSPACES = ("FxFyFz", "TxTyTz", "FzTyTz", "FzTxTy", "all")
@@ -246,6 +251,8 @@ def contacts_table(cfgs) -> pd.DataFrame:
         gam.workspace.ZONES; the chip's edge counts as rim) and side_face (whether the contact
         touches a side face of the chip, gam.workspace.Chip.on_side_face).
     """
+    import pandas as pd
+
     rows = []
     for cfg in cfgs:
         zones = np.atleast_1d(cfg.chip.zone_of(cfg.positions[:, :2]))

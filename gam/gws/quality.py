@@ -28,7 +28,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import linprog
 
 from ..errors import InputError
 from .certificate import (BOUNDARY_RTOL, RANK_RTOL, HullError, _affine_rank, _hull, _Hull,
@@ -353,6 +352,8 @@ def origin_in_hull(W: ArrayLike, axes: Axes = None) -> bool:
     bool
         True when the program is feasible.
     """
+    from scipy.optimize import linprog     # here: the solvers never call it
+
     P = _points(W, axes).T                                   # (d, M)
     d, M = P.shape
     A = np.vstack([P, np.ones((1, M))])

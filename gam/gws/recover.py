@@ -21,7 +21,6 @@ import math
 
 import numpy as np
 import pandas as pd
-from scipy.optimize import brentq
 
 from ..grasp import GraspConfig, replace
 from . import listing
@@ -58,6 +57,8 @@ def listing_tilt_curve(positions, tilts_rad, **kw) -> dict:
 
 def _refine(g, a, b, xtol):
     """Root of continuous g in [a, b] with g(a)·g(b) ≤ 0."""
+    from scipy.optimize import brentq
+
     ga, gb = g(a), g(b)
     if ga == 0:
         return a
@@ -278,6 +279,8 @@ def single_parameter_changes(cfg: GraspConfig, target, key="FzTxTy", tol=ROUNDIN
     listing computes rows Ty, Tz, Fz under the label "FzTxTy"); the corrected ε with torques about
     the centre of mass (rows Ty, Tz, Fz).
     """
+    from scipy.optimize import brentq
+
     lv = listing_values(cfg)
     base = lv[key]
     rows = [dict(change="none (recovered config)", parameter="-", setting=float("nan"),

@@ -42,7 +42,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linprog
 
 from ..facts import PULL_LEVER
 from .contacts import force_rays
@@ -90,6 +89,8 @@ def max_pull_force(cfg, lever: float = PULL_LEVER, direction=(0.0, 0.0, -1.0), p
                    bound: str = "L1", suction_point=(0.0, 0.0, 0.0),
                    com=(0.0, 0.0, 0.0)) -> PullResistance:
     """Largest pull the grasp ``cfg`` (gam.grasp.GraspConfig) balances; see the module text."""
+    from scipy.optimize import linprog
+
     if bound not in ("L1", "Linf"):
         raise ValueError(f"bound must be 'L1' or 'Linf', not {bound!r}")
     c = np.asarray(com, float)
@@ -139,6 +140,8 @@ def directional_extent(P, u) -> float:
 
     LP: maximise t s.t. P λ = t û, Σ λ = 1, λ ≥ 0 (t free).
     """
+    from scipy.optimize import linprog
+
     P = np.asarray(P, float)
     d, M = P.shape
     uh = np.asarray(u, float) / np.linalg.norm(u)

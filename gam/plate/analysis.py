@@ -10,7 +10,6 @@ models come from :mod:`gam.plate.grasps`).
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 
 from .. import limits
 from ..errors import InputError
@@ -227,6 +226,8 @@ def shear_table(plates: dict, reading: str = "", meshes=(8, 16, 32)):
         normal shear), the same in
         N/mm for the plate's q, and the shear stress τ = 3Q/(2t) in kPa.
     """
+    import pandas as pd          # here: a solve builds no table (Dask workers import no pandas)
+
     rows, studies = [], {}
     for grasp, plate in plates.items():
         st = refinement_study(plate, meshes=meshes)

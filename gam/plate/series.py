@@ -22,7 +22,6 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-from scipy.integrate import simpson
 
 from ..errors import InputError
 from .model import (
@@ -172,6 +171,8 @@ def levy_grid(plate: Plate, x: np.ndarray, y: np.ndarray, n_terms: int = 200) ->
 
 def levy_edge_reaction(plate: Plate, n_terms: int = 200, n_points: int = 2001) -> float:
     """∫ (−V_n) ds over the supported edges (N) by Simpson's rule on ``n_points`` per edge."""
+    from scipy.integrate import simpson     # here: scipy.integrate is 0.2 s of import
+
     total = 0.0
     xs = np.linspace(0.0, plate.a, n_points)
     ys = np.linspace(0.0, plate.b, n_points)

@@ -24,7 +24,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import pandas as pd
 
 from ..errors import InputError
 from .fem import fem, graded_points
@@ -78,6 +77,8 @@ class RefinementStudy:
     def table(self):
         """Long table: mesh, h_min_mm, quantity, coefficient of the global maximum, and of the
         maximum at distance ≥ radius from singular points."""
+        import pandas as pd          # here: a solve builds no table (Dask workers import no pandas)
+
         rows = []
         p = self.plate
         for i, n in enumerate(self.meshes):
