@@ -1,8 +1,10 @@
-"""Check the mutants mutmut 3 cannot activate: the ledger's part schemas, built at import.
+"""Check the mutants mutmut 3 cannot activate: the ledger's part schemas, built once.
 
 mutmut swaps a mutant in when a function is called, but ``gam.ledger`` builds
-``PART_TEXT_SCHEMA = _text_schema()`` and ``PART_SCHEMA = _typed_schema()`` once, when it is
-imported, before any mutant is active; their mutants always "survive". This script, run after
+``PART_TEXT_SCHEMA = _text_schema()`` and ``PART_SCHEMA = _typed_schema()`` once per process
+(on first use, :func:`gam.ledger.part_schemas`) and keeps them: a builder's mutant is active
+only if it already was when the process read its first part, which mutmut does not arrange (they
+"survived" as long as the schemas were built at import). This script, run after
 ``make mutants`` (it needs mutmut's ``mutants/`` copy), activates each of them in turn,
 rebuilds both schemas with it, rebinds the module's constants and runs ``tests/test_ledger.py``
 in this one process. It prints one line per mutant (``killed``, ``survived`` or
