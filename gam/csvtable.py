@@ -8,7 +8,8 @@ The machinery the trial CSVs (:mod:`gam.trials.schemas`) and the ledger parts
   column named twice, a row with more or fewer fields than the header, an unbalanced quote, a
   NUL byte and a field longer than :data:`gam.limits.MAX_CSV_FIELD` — each at its row;
 * :func:`validate` runs a pandera schema lazily and turns its first failure case into
-  :class:`InputError` (file, row, column), counting the others.
+  :class:`InputError` (file, row, column), counting the others;
+* :class:`FirstUse` keeps a module's schema constants, built on first use, not at import.
 
 Rows are numbered as in the file: the header is row 1, frame index ``i`` is row ``i + 2``.
 Numbers in text cells are ASCII (:data:`INT`, :data:`FLOAT`): an Arabic-Indic or fullwidth
@@ -21,8 +22,9 @@ import csv
 import difflib
 import io
 import re
+from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
@@ -40,6 +42,33 @@ FLOAT = re.compile(r"^[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$|^[+-]?(nan|inf|in
                    re.IGNORECASE | re.ASCII)
 #: Most digits of an integer cell: anything longer is outside int64.
 MAX_INT_DIGITS = 18
+
+
+class FirstUse:
+    """Module constants (pandera schemas) built on first use and kept in the module's namespace.
+
+    Not built at import: pandera's import is half a second of CPU that every process importing
+    the module would pay, most of which validate nothing (a notebook kernel that only writes
+    ledger parts, ``gam trials --help``). ``FirstUse(globals(), {NAME: builder})(NAME)`` is the
+    constant; :meth:`module_getattr`, bound as the module's ``__getattr__``, gives
+    ``module.NAME`` too. A constant rebound from outside (mk/mutation_import_time.py rebinds
+    the ledger's) is used as it is.
+    """
+
+    def __init__(self, namespace: dict[str, Any], builders: dict[str, Callable[[], Any]]):
+        self._namespace, self._builders = namespace, builders
+
+    def __call__(self, name: str) -> Any:
+        """The constant ``name``, built now if this is its first use."""
+        if name not in self._namespace:
+            self._namespace[name] = self._builders[name]()
+        return self._namespace[name]
+
+    def module_getattr(self, name: str) -> Any:
+        """A module ``__getattr__``: ``module.NAME`` for the constants, AttributeError else."""
+        if name in self._builders:
+            return self(name)
+        raise AttributeError(f"module {self._namespace['__name__']!r} has no attribute {name!r}")
 
 
 def _records(text: str, path, label: str) -> list[list[str]]:

@@ -324,28 +324,16 @@ def _typed_schema() -> pa.DataFrameSchema:
                               name="ledger part")
 
 
-#: The module constants ``PART_TEXT_SCHEMA`` and ``PART_SCHEMA`` (:func:`part_schemas`).
-_PART_SCHEMAS = ("PART_TEXT_SCHEMA", "PART_SCHEMA")
+#: The module constants ``PART_TEXT_SCHEMA`` and ``PART_SCHEMA``, built on first use.
+_schema = csvtable.FirstUse(globals(), {"PART_TEXT_SCHEMA": _text_schema,
+                                        "PART_SCHEMA": _typed_schema})
+__getattr__ = _schema.module_getattr
 
 
 def part_schemas() -> tuple[pa.DataFrameSchema, pa.DataFrameSchema]:
-    """(``PART_TEXT_SCHEMA``, ``PART_SCHEMA``): the two passes :func:`read_part` validates with.
-
-    Built on first use and kept as module constants, not at import: pandera's import is half a
-    second of CPU that every notebook kernel (which only writes parts) would pay. A constant
-    rebound from outside (mk/mutation_import_time.py rebinds both) is used as it is.
-    """
-    found = globals()
-    if not all(name in found for name in _PART_SCHEMAS):
-        found.update(zip(_PART_SCHEMAS, (_text_schema(), _typed_schema()), strict=True))
-    return found["PART_TEXT_SCHEMA"], found["PART_SCHEMA"]
-
-
-def __getattr__(name: str):
-    """``ledger.PART_TEXT_SCHEMA`` and ``ledger.PART_SCHEMA``, built on first use."""
-    if name in _PART_SCHEMAS:
-        return dict(zip(_PART_SCHEMAS, part_schemas(), strict=True))[name]
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    """(``PART_TEXT_SCHEMA``, ``PART_SCHEMA``): the two passes :func:`read_part` validates with
+    (:class:`gam.csvtable.FirstUse`: built on first use)."""
+    return _schema("PART_TEXT_SCHEMA"), _schema("PART_SCHEMA")
 
 
 def read_part(path: str | Path) -> pd.DataFrame:

@@ -181,3 +181,19 @@ def test_a_misspelt_column_says_the_expected_one_is_missing(tmp_path):
         load_placement(f)
     msg = str(e.value)
     assert "did you mean 'x_error_mm'" in msg and "column 'x_error_mm': missing column" in msg
+
+
+def test_schema_constants_are_built_once_on_first_use_and_a_rebound_one_is_kept():
+    from gam import csvtable
+
+    calls = []
+    ns = {"__name__": "some.module"}
+    first = csvtable.FirstUse(ns, {"A": lambda: calls.append("A") or object()})
+    assert "A" not in ns and calls == []                 # nothing built before it is asked for
+    a = first("A")
+    assert first.module_getattr("A") is a is ns["A"] and calls == ["A"]
+    ns["A"] = "rebound"
+    assert first("A") == "rebound" and calls == ["A"]
+    with pytest.raises(AttributeError, match="'some.module' has no attribute 'B'"):
+        first.module_getattr("B")
+    assert schemas.PULL_SCHEMA is schemas._schema("PULL_SCHEMA")

@@ -137,33 +137,15 @@ def _typed_schema(columns: dict, key: tuple, name: str) -> pa.DataFrameSchema:
                               name=name)
 
 
-#: How each schema constant is built: ``PLACEMENT_TEXT``, ``PULL_TEXT`` (pass 1) and
-#: ``PLACEMENT_SCHEMA``, ``PULL_SCHEMA`` (pass 2), read through :func:`_schema`.
-_BUILDERS = {
+#: The schema constants ``PLACEMENT_TEXT``, ``PULL_TEXT`` (pass 1) and ``PLACEMENT_SCHEMA``,
+#: ``PULL_SCHEMA`` (pass 2): ``_schema(name)``, or ``schemas.NAME``, built on first use.
+_schema = csvtable.FirstUse(globals(), {
     "PLACEMENT_TEXT": lambda: _text_schema(PLACEMENT_SPEC, "placement"),
     "PULL_TEXT": lambda: _text_schema(PULL_SPEC, "pull"),
     "PLACEMENT_SCHEMA": lambda: _typed_schema(PLACEMENT_SPEC, PLACEMENT_KEY, "placement"),
     "PULL_SCHEMA": lambda: _typed_schema(PULL_SPEC, PULL_KEY, "pull"),
-}
-
-
-def _schema(name: str) -> pa.DataFrameSchema:
-    """The schema constant ``name`` (a key of :data:`_BUILDERS`), built on first use and kept.
-
-    Not built at import: pandera's import is half a second of CPU that a process which reads no
-    trial CSV (``gam trials --help``, the notebooks that only import this module) would pay.
-    """
-    found = globals()
-    if name not in found:
-        found[name] = _BUILDERS[name]()
-    return found[name]
-
-
-def __getattr__(name: str):
-    """``schemas.PLACEMENT_SCHEMA`` and the other schema constants, built on first use."""
-    if name in _BUILDERS:
-        return _schema(name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+})
+__getattr__ = _schema.module_getattr
 
 
 # --------------------------------------------------------------------------------------------
