@@ -51,7 +51,7 @@ unexport PYTHONDONTWRITEBYTECODE
 all: notebooks ledger book-pdf ## regenerate every figure, table, the ledger, then the book and its PDF
 
 # The fast tier first in `make help`: what to run before every commit.
-check: lint types contracts $(STAMP) ## lint, types, import contracts and the unit tests (no notebook, no book), < 90 s
+check: lint types contracts $(STAMP) ## lint, types, import contracts and the unit tests (no notebook, no book, nothing marked slow), ~40 s
 	$(BIN)/python -m pytest -q -n 2 --dist loadscope --no-loadscope-reorder -m "not notebooks and not book and not slow"
 
 lint: $(STAMP) ## ruff (pyflakes, pycodestyle, bugbear, numpydoc rules; config in pyproject.toml)

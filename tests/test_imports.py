@@ -27,6 +27,8 @@ from conftest import ROOT
 
 from gam.commands import COMMANDS
 
+pytestmark = pytest.mark.slow          # three interpreters, each running every stage
+
 #: Every heavy library gam uses (top-level names, and scipy's subpackages by name).
 HEAVY = ("pandas", "pyarrow", "pandera", "hypothesis", "scipy", "scipy.stats", "scipy.optimize",
          "scipy.integrate", "numba", "skfem", "matplotlib", "distributed", "dask", "pymoo")

@@ -61,6 +61,7 @@ def test_collinear_supports_hold_nothing(surrogate):
     assert np.isnan(surrogate.shear([0, 1, 2]))
 
 
+@pytest.mark.slow
 def test_surrogate_equals_direct_fem_on_20_random_candidates(surrogate):
     """Each candidate solved directly (w = 0 at its supports, no pins, no superposition) on the
     same mesh: the finite-substitute shear agrees within 2 % (in practice to round-off)."""

@@ -328,6 +328,7 @@ def test_degenerate_sets_equal_qhull(kind):
         assert _eps(P)[0] == pytest.approx(ref, abs=1e-12 * np.abs(P).max())
 
 
+@pytest.mark.slow
 def test_a_64_ray_grasp_certifies_and_equals_qhull():
     """The four-point grasp with 64 rays per cone (257 points in 6-D: a step's horizon has
     ~400 ridges, more than the design-sweep table holds) is built here, not in qhull, and its

@@ -19,7 +19,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "mk"))
 import nbdeps  # noqa: E402  (a script directory, not a package)
 
-pytestmark = pytest.mark.skipif(shutil.which("make") is None, reason="make is not installed")
+# slow: each test runs make (dry runs) in a scratch tree
+pytestmark = [pytest.mark.slow,
+              pytest.mark.skipif(shutil.which("make") is None, reason="make is not installed")]
 
 
 @pytest.fixture()

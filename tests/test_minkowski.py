@@ -63,7 +63,8 @@ def facet_rank(summands, u, rtol=1e-9):
     return int(np.count_nonzero(s > 1e-9 * s[0]))
 
 
-@pytest.mark.parametrize("seed", range(6))
+# seed 0 in the fast tier, the other five in make test
+@pytest.mark.parametrize("seed", [0, *(pytest.param(s, marks=pytest.mark.slow) for s in range(1, 6))])
 def test_random_sums_equal_qhull_on_all_sums(seed):
     rng = np.random.default_rng(seed)
     S = [random_summand(rng, 3, 4) for _ in range(3)] + [random_summand(rng, 2, 3),
@@ -78,7 +79,7 @@ def test_random_sums_equal_qhull_on_all_sums(seed):
     assert facet_rank(S, q.failure_direction) == 5
 
 
-@pytest.mark.parametrize("n_rays", [3, 4])
+@pytest.mark.parametrize("n_rays", [3, pytest.param(4, marks=pytest.mark.slow)])
 def test_four_point_grasp_equals_qhull_in_every_subspace(n_rays):
     cfg = replace(load_grasp(FOUR), n_rays=n_rays)
     W = config_wrench_set(cfg, model="Linf")

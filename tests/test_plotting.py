@@ -56,6 +56,7 @@ def _figures(placement, a3, root):
     }
 
 
+@pytest.mark.slow
 def test_data_label_is_on_every_panel_and_absent_by_default(placement, a3, root):
     for name, make in _figures(placement, a3, root).items():
         fig = make(LABEL)

@@ -334,6 +334,7 @@ def _pyramid_epsilon(base5, z0, apex5, za):
     return min(dists)
 
 
+@pytest.mark.slow
 def test_wide_merge_pyramid_is_exact():
     """Many wrenches sharing one Fz plus a suction apex (the surface grasp at μ 0.5, 64 rays)
     make qhull's default run fail with a 'wide merge' error; ε must still be exact."""

@@ -295,6 +295,7 @@ def stream(port: str, path: Path):
         p.disconnect()
 
 
+@pytest.mark.slow
 def test_printcore_streams_a3_over_the_pty_and_the_report_is_gam_emulates(tmp_path):
     link = tmp_path / "hyrel"
     proc, report = start_server(tmp_path, "--link", str(link))
@@ -317,6 +318,7 @@ def test_printcore_streams_a3_over_the_pty_and_the_report_is_gam_emulates(tmp_pa
     assert "host closed" in out
 
 
+@pytest.mark.slow
 def test_tcp_listener_serves_printcore_too(tmp_path):
     def client(printed):
         wait_for(lambda: "listening on" in printed(), STARTUP, "the listener")
@@ -385,6 +387,7 @@ def test_corrupted_checksum_gets_error_and_resend_over_the_pty(tmp_path):
     assert rc == 0 and "program end" in out and got["errors"] == [] and not link.exists()
 
 
+@pytest.mark.slow
 def test_no_host_stops_at_max_seconds_with_a_report(tmp_path):
     link = tmp_path / "hyrel"
     t = time.monotonic()

@@ -188,6 +188,7 @@ def _place(counts: dict) -> pd.DataFrame:
                                        "theta_error_deg"])
 
 
+@pytest.mark.slow
 def test_tests_markdown_states_the_run():
     tests = stats.compare_grippers(_place({"rim5": 10, "tri": 12, "flat": 10}), "rim5")
     md = pr.tests_markdown(tests, "rim5")

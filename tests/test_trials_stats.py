@@ -479,6 +479,7 @@ def test_permutation_beyond_max_splits_is_scipys_seeded_stream():
         == _scipy_mse_p(a, b, 199, 9)
 
 
+@pytest.mark.slow
 def test_permutation_defaults_enumerate_n_10_exactly():
     """Defaults: C(20, 10) = 184 756 ≤ MAX_SPLITS splits, all enumerated; scipy's exact test
     (n_resamples = inf) agrees."""
