@@ -26,7 +26,6 @@ import json
 import os
 import queue
 import re
-import shutil
 import sys
 import threading
 import zlib
@@ -41,14 +40,23 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "book"))      # the DevTools driver the book build prints with
 from chromium_cdp import BrowserError, Chromium  # noqa: E402
-CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists()
-                                        else None)
 SCREENSHOTS = ROOT / "results" / "book" / "_screenshots"
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--hide-scrollbars", "--enable-unsafe-swiftshader",
-         # no network: every request that is not a local file goes to a closed port
-         "--proxy-server=127.0.0.1:9", "--proxy-bypass-list=<-loopback>"]
+
+
+def _builder():
+    spec = importlib.util.spec_from_file_location("book_build", ROOT / "book" / "build.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+#: book/build.py, which the book is built and its PDF printed with.
+BUILD = _builder()
+CHROMIUM = BUILD.chromium()
+#: The build's flags (headless, no network: every request that is not a local file goes to a
+#: closed port), and for screenshots no scroll bars and software WebGL.
+FLAGS = [*BUILD.CHROMIUM_FLAGS, "--disable-quic", "--hide-scrollbars",
+         "--enable-unsafe-swiftshader"]
 #: The window (and viewport) every page is rendered and screenshotted in.
 WINDOW = (1280, 1800)
 #: Virtual milliseconds a page runs after its load event (what --virtual-time-budget gave).
@@ -110,13 +118,6 @@ window.addEventListener("load", function () {
 pytestmark = [pytest.mark.book,
               pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed "
                                  "(apt-get install chromium; .ci/run does this in CI)")]
-
-
-def _builder():
-    spec = importlib.util.spec_from_file_location("book_build", ROOT / "book" / "build.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 class _Page(HTMLParser):
@@ -246,7 +247,7 @@ def book(tmp_path_factory, request):
     results = os.environ.get("GAM_BOOK_RESULTS")
     results = Path(results).resolve() if results else request.getfixturevalue("regenerated")
     tmp = tmp_path_factory.mktemp("book")
-    status = _builder().build(results, tmp / "html", tmp / "src", linkcheck=True, pdf=True)
+    status = BUILD.build(results, tmp / "html", tmp / "src", linkcheck=True, pdf=True)
     assert status == 0, "the book build or its local link check reported a problem (see above)"
     return results, tmp / "html"
 
@@ -561,7 +562,7 @@ def contents_rows(runs: list[str], titles: list[str]) -> dict[str, str | None]:
 
 def test_pdf_has_every_page_in_order_with_an_outline(book):
     _, html_root = book
-    build = _builder()
+    build = BUILD
     pdf = html_root / "downloads" / build.PDF_NAME
     assert pdf.exists(), "the book PDF was not built"
     pages, outline = build.read_pdf(pdf)

@@ -83,8 +83,7 @@ def series_vs_fem(plate: Plate, mesh: int = 16) -> pd.DataFrame:
     """The solver checked on a plate both methods solve (§3.4; notebook 03): the Lévy series'
     and the finite elements' dimensionless maxima of ``plate`` (a Lévy plate, e.g. SSSS).
 
-    Each solution is computed once for all its maxima (the notebook's cell used to solve both
-    once per quantity).
+    Each solution is computed once for all its maxima.
 
     Parameters
     ----------
